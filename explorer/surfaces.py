@@ -136,8 +136,11 @@ class Sphere(Surface):
     @staticmethod
     def _angles(uv):
         u, v, dt = _split(uv)
-        phi = TWO_PI * u
-        lat = np.pi * v - np.pi / 2
+        # Angles in float64 even for float32 uv (results are cast back by _vec): in float32,
+        # pi*1 - pi/2 rounds above pi/2 and cos(lat) comes out -4e-8 at both poles, which
+        # flips Ou and so turns Ou x Ov inward there.
+        phi = TWO_PI * u.astype(np.float64)
+        lat = np.pi * v.astype(np.float64) - np.pi / 2
         return np.cos(phi), np.sin(phi), np.cos(lat), np.sin(lat), dt
 
     def point(self, uv):

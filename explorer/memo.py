@@ -1,0 +1,61 @@
+"""Caching derived quantities on exactly the inputs they read (no dirty flags).
+
+A :class:`Memo` maps ``(name, key)`` to a computed value, where ``key`` is a tuple
+of the scene parameters the computation reads. A parameter that is not in the key
+cannot trigger a recomputation, and one that is cannot be forgotten. ``computed``
+counts real computations per name, so a test can change an unrelated input and
+assert that nothing was recomputed. Cached arrays are made read-only.
+"""
+
+from __future__ import annotations
+
+from collections import Counter, OrderedDict
+from dataclasses import fields, is_dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+
+def _freeze(value):
+    if isinstance(value, np.ndarray):
+        value.setflags(write=False)
+    elif isinstance(value, tuple):
+        for v in value:
+            _freeze(v)
+    elif is_dataclass(value) and not isinstance(value, type):
+        for f in fields(value):
+            v = getattr(value, f.name)
+            if isinstance(v, np.ndarray):
+                v.setflags(write=False)
+    return value
+
+
+class Memo:
+    """A small least-recently-used cache of named, keyed computations.
+
+    Parameters
+    ----------
+    capacity : int
+        Entries kept per name (the app keeps one or two scenes' worth).
+    """
+
+    def __init__(self, capacity: int = 3):
+        self.capacity = capacity
+        self._store: dict[str, OrderedDict] = {}
+        self.computed: Counter = Counter()
+
+    def get(self, name: str, key: tuple, compute: Callable[[], Any]):
+        """The value for (name, key), computing and storing it on a miss."""
+        slot = self._store.setdefault(name, OrderedDict())
+        if key in slot:
+            slot.move_to_end(key)
+            return slot[key]
+        value = _freeze(compute())
+        self.computed[name] += 1
+        slot[key] = value
+        while len(slot) > self.capacity:
+            slot.popitem(last=False)
+        return value
+
+    def clear(self) -> None:
+        self._store.clear()

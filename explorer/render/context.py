@@ -1,0 +1,263 @@
+"""Shading inputs of one scene over the covered pixels, computed lazily and cached.
+
+A :class:`ShadeContext` is what a technique reads: the per-pixel geometry, the
+height samples, the light and view vectors, baked maps. Each quantity is fetched
+from the renderer's :class:`~explorer.memo.Memo` under a key naming exactly the
+scene fields it depends on; a technique that does not ask for a quantity never
+causes it to be computed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from ..bump import SurfaceSample, exact_displaced_normal, sample_surface
+from ..frame import TangentFrame
+from ..heights import HeightField, make_height
+from ..lighting import half_vector
+from ..memo import Memo
+from ..representations import TextureMap, decode_rgb8, encode_rgb8, normal_map, offset_map, rotation_map
+from ..scene import Scene
+from ..surfaces import make_surface
+from ..vecmath import cross, normalize
+from .camera import Camera, preset_camera
+from .mesh import TriMesh, load_mesh, mesh_geometry, tessellate, tessellate_displaced
+from .raster import Raster, rasterize
+
+
+def scene_camera(scene: Scene) -> Camera:
+    """The camera of a scene: its look-at triple, or its preset."""
+    if scene.look_at is not None:
+        eye, target, up = scene.look_at
+        return Camera(eye=tuple(eye), target=tuple(target), up=tuple(up))
+    scale = 1.0 if scene.surface in ("plane", "mesh") else make_surface(scene.surface).scale
+    return preset_camera(scene.camera, "plane" if scene.surface == "plane" else "solid", scale)
+
+
+@dataclass(frozen=True)
+class GeometryTerms:
+    """Amplitude-free pieces of Blinn's normal at the covered pixels (all (P, 3)).
+
+    N' = normal + a (Bu cu - Bv cv) with normal = Ou x Ov, cu = n x Ov, cv = n x Ou.
+    """
+
+    sample: SurfaceSample
+    normal: np.ndarray
+    cu: np.ndarray
+    cv: np.ndarray
+
+
+class ShadeContext:
+    """Lazy, cached access to everything a technique may read for ``scene``."""
+
+    def __init__(self, scene: Scene, memo: Memo):
+        self.scene = scene
+        self.memo = memo
+        self.dtype = np.float32 if scene.float32 else np.float64
+
+    # ------------------------------------------------------------ keys
+    @property
+    def shape_key(self):
+        s = self.scene
+        return (s.surface, s.mesh_path, s.effective_tessellation)
+
+    @property
+    def height_key(self):
+        return (self.scene.height, self.scene.k)
+
+    @property
+    def view_key(self):
+        s = self.scene
+        return (*self.shape_key, s.camera, s.look_at, s.size)
+
+    # ------------------------------------------------------------ scene objects
+    @cached_property
+    def camera(self) -> Camera:
+        return scene_camera(self.scene)
+
+    @cached_property
+    def surface(self):
+        return None if self.scene.surface == "mesh" else make_surface(self.scene.surface)
+
+    @cached_property
+    def height(self) -> HeightField:
+        return self.memo.get("height", self.height_key, lambda: make_height(self.scene.height, self.scene.k))
+
+    @cached_property
+    def mesh(self) -> TriMesh:
+        s = self.scene
+        if s.surface == "mesh":
+            return self.memo.get("mesh", self.shape_key, lambda: load_mesh(s.mesh_path))
+        return self.memo.get("mesh", self.shape_key, lambda: tessellate(self.surface, *s.effective_tessellation))
+
+    @cached_property
+    def raster(self) -> Raster:
+        w, h = self.scene.size
+        return self.memo.get("raster", self.view_key, lambda: rasterize(self.mesh, self.camera, w, h))
+
+    @property
+    def amplitude(self) -> float:
+        return self.scene.effective_amplitude
+
+    # ------------------------------------------------------------ per-pixel geometry
+    @cached_property
+    def geometry(self) -> GeometryTerms:
+        """Surface point, tangents and unit normal at each covered pixel's (u, v)."""
+
+        def compute():
+            r = self.raster
+            if self.surface is None:
+                g = mesh_geometry(self.mesh, r.tri, r.bary)
+            else:
+                g = sample_surface(self.surface, r.uv.astype(self.dtype), self.scene.tangent_step)
+            return GeometryTerms(g, cross(g.ou, g.ov), cross(g.n, g.ov), cross(g.n, g.ou))
+
+        return self.memo.get("geometry", (*self.view_key, self.scene.tangent_step, self.scene.float32), compute)
+
+    @cached_property
+    def frame(self) -> TangentFrame:
+        g = self.geometry.sample
+        return self.memo.get("frame", (*self.view_key, self.scene.tangent_step, self.scene.float32),
+                             lambda: TangentFrame.from_tangents(g.ou, g.ov, g.n))
+
+    @cached_property
+    def heights(self) -> np.ndarray:
+        """B at each covered pixel."""
+        key = (*self.view_key, *self.height_key, self.scene.float32)
+        return self.memo.get("heights", key, lambda: self.height.height(self.geometry.sample.uv).astype(self.dtype))
+
+    @cached_property
+    def gradient(self) -> tuple[np.ndarray, np.ndarray]:
+        """(Bu, Bv) at each covered pixel, from the height field itself."""
+        key = (*self.view_key, *self.height_key, self.scene.float32)
+
+        def compute():
+            bu, bv = self.height.gradient(self.geometry.sample.uv)
+            return bu.astype(self.dtype), bv.astype(self.dtype)
+
+        return self.memo.get("gradient", key, compute)
+
+    @cached_property
+    def bump_direction(self) -> np.ndarray:
+        """G = Bu (n x Ov) - Bv (n x Ou), so that D = a G: amplitude- and light-free, cached."""
+        key = (*self.view_key, *self.height_key, self.scene.tangent_step, self.scene.float32)
+
+        def compute():
+            bu, bv = self.gradient
+            t = self.geometry
+            return bu[:, None] * t.cu - bv[:, None] * t.cv
+
+        return self.memo.get("bump_direction", key, compute)
+
+    @cached_property
+    def exact_normal(self) -> np.ndarray:
+        """Unit exact displaced-surface normal at each covered pixel (the error reference)."""
+        key = (*self.view_key, *self.height_key, self.amplitude)
+
+        def compute():
+            g = self.geometry.sample
+            if self.surface is None:  # a mesh has no analytic dn: zero (flat-facet approximation)
+                dn_du = dn_dv = np.zeros_like(g.n)
+            else:
+                dn_du, dn_dv = self.surface.normal_derivatives(g.uv)
+            bu, bv = self.gradient
+            return normalize(exact_displaced_normal(g.ou, g.ov, g.n, dn_du, dn_dv, self.heights, bu, bv, self.amplitude),
+                             fallback=g.n)
+
+        return self.memo.get("exact_normal", key, compute)
+
+    # ------------------------------------------------------------ light and view
+    @cached_property
+    def light_dirs(self) -> np.ndarray:
+        """Unit L at each covered pixel, world space."""
+        return self.scene.light.direction_to(self.geometry.sample.point).astype(self.dtype)
+
+    @cached_property
+    def view_dirs(self) -> np.ndarray:
+        key = (*self.view_key, self.scene.float32)
+        return self.memo.get("view_dirs", key, lambda: self.camera.view_vectors(self.geometry.sample.point).astype(self.dtype))
+
+    @cached_property
+    def half_dirs(self) -> np.ndarray:
+        return half_vector(self.light_dirs, self.view_dirs)
+
+    # ------------------------------------------------------------ per-vertex (Dot3, emboss)
+    @cached_property
+    def vertex_frame(self) -> TangentFrame:
+        m = self.mesh
+        return self.memo.get("vertex_frame", self.shape_key, lambda: TangentFrame.from_tangents(m.ou, m.ov, m.normals))
+
+    @cached_property
+    def vertex_light_tangent(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per-vertex L and H moved into each vertex's tangent space with M (slide "Dot3")."""
+        m = self.mesh
+        l_world = self.scene.light.direction_to(m.positions)
+        h_world = half_vector(l_world, self.camera.view_vectors(m.positions))
+        f = self.vertex_frame
+        return f.tangent_from_world(l_world), f.tangent_from_world(h_world)
+
+    # ------------------------------------------------------------ baked maps
+    @property
+    def map_resolution(self) -> tuple[int, int]:
+        """Texels of baked maps: the image's own, or ``map_size`` squared for procedural heights."""
+        res = getattr(self.height, "resolution", None)
+        return tuple(res) if res is not None else (self.scene.map_size, self.scene.map_size)
+
+    @property
+    def map_key(self):
+        return (*self.height_key, self.map_resolution if not hasattr(self.height, "resolution") else None)
+
+    @cached_property
+    def offset_map(self) -> TextureMap:
+        w, h = self.map_resolution
+        return self.memo.get("offset_map", self.map_key, lambda: offset_map(self.height, w, h))
+
+    @cached_property
+    def normal_map(self) -> TextureMap:
+        """The baked tangent-space normal map as the shader sees it (8-bit quantized if asked, decoded by ``green``)."""
+        s = self.scene
+        if self.surface is None:
+            raise ValueError("normal maps are baked on parametric surfaces only")
+        w, h = self.map_resolution
+        key = (s.surface, *self.map_key, self.amplitude, s.normal_bits, s.green)
+
+        def compute():
+            texels = normal_map(self.surface, self.height, self.amplitude, w, h).texels
+            if s.normal_bits == 8 or s.green != "opengl":
+                rgb = encode_rgb8(texels, "opengl")
+                texels = decode_rgb8(rgb, s.green) if s.normal_bits == 8 else _flip_green(texels, s.green)
+            return TextureMap(texels)
+
+        return self.memo.get("normal_map", key, compute)
+
+    @cached_property
+    def rotation_map(self) -> TextureMap:
+        s = self.scene
+        key = (s.surface, *self.map_key, self.amplitude, s.normal_bits, s.green)
+        return self.memo.get("rotation_map", key, lambda: rotation_map(self.normal_map.texels))
+
+    # ------------------------------------------------------------ displacement reference
+    @cached_property
+    def displaced_raster(self) -> Raster:
+        s = self.scene
+        if self.surface is None:
+            raise ValueError("true displacement is available on parametric surfaces only")
+        tess = s.effective_displace_tessellation
+        key = (s.surface, tess, *self.height_key, self.amplitude, s.camera, s.look_at, s.size)
+        w, h = s.size
+
+        def compute():
+            mesh = tessellate_displaced(self.surface, self.height, self.amplitude, *tess)
+            return rasterize(mesh, self.camera, w, h)
+
+        return self.memo.get("displaced_raster", key, compute)
+
+
+def _flip_green(texels, green):
+    out = np.array(texels)
+    if green == "directx":
+        out[..., 1] *= -1
+    return out

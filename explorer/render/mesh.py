@@ -1,0 +1,181 @@
+"""Triangle meshes for the rasterizer: tessellated parametric surfaces and UV-mapped OBJ files.
+
+A :class:`TriMesh` carries, per vertex, the position, (u, v), the tangents Ou, Ov and
+the unit normal. For a parametric surface they are the analytic values at the vertex;
+for a loaded mesh the tangents come from each triangle's edge and uv differences,
+
+    [e1 e2] = [Ou Ov] [du1 du2; dv1 dv2]   =>   [Ou Ov] = [e1 e2] [du1 du2; dv1 dv2]^-1,
+
+averaged over the triangles around each vertex (area-weighted through the
+unnormalized edge vectors), the usual construction for normal mapping.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..bump import SurfaceSample, displace, exact_displaced_normal
+from ..heights import HeightField
+from ..surfaces import Surface
+from ..vecmath import cross, dot, normalize
+
+MAX_TESSELLATION = 2048
+
+
+@dataclass(frozen=True, eq=False)
+class TriMesh:
+    """Per-vertex arrays (V, 3) / (V, 2) and faces (F, 3), all read-only."""
+
+    positions: np.ndarray
+    uv: np.ndarray
+    faces: np.ndarray
+    ou: np.ndarray
+    ov: np.ndarray
+    normals: np.ndarray
+    label: str = "mesh"
+    key: tuple = field(init=False, repr=False)
+
+    def __post_init__(self):
+        for name in ("positions", "uv", "faces", "ou", "ov", "normals"):
+            a = np.ascontiguousarray(getattr(self, name))
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "key", (self.label, self.positions.shape, self.faces.shape,
+                                         hash(self.positions.tobytes()), hash(self.faces.tobytes())))
+
+    def __hash__(self):
+        return hash(self.key)
+
+    def __eq__(self, other):
+        return isinstance(other, TriMesh) and self.key == other.key
+
+    def interpolate(self, values, tri, bary) -> np.ndarray:
+        """Barycentric blend of a per-vertex array at pixels: values (V, ...) -> (P, ...)."""
+        corners = values[self.faces[tri]]  # (P, 3, ...)
+        w = bary.reshape(bary.shape + (1,) * (corners.ndim - 2))
+        return np.sum(corners * w, axis=1)
+
+
+def grid_uv(nu: int, nv: int) -> np.ndarray:
+    """(nv+1, nu+1, 2) vertex (u, v) of a grid; the seam column u = 1 is duplicated."""
+    u = np.linspace(0.0, 1.0, nu + 1)
+    v = np.linspace(0.0, 1.0, nv + 1)
+    uu, vv = np.meshgrid(u, v)
+    return np.stack((uu, vv), axis=-1)
+
+
+def grid_faces(nu: int, nv: int) -> np.ndarray:
+    """Two counter-clockwise (seen from the Ou x Ov side) triangles per grid cell, (2 nu nv, 3)."""
+    idx = np.arange((nu + 1) * (nv + 1)).reshape(nv + 1, nu + 1)
+    a, b = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel()
+    c, d = idx[1:, 1:].ravel(), idx[1:, :-1].ravel()
+    return np.concatenate((np.stack((a, b, c), 1), np.stack((a, c, d), 1))).astype(np.int64)
+
+
+def check_tessellation(nu: int, nv: int) -> None:
+    if not (1 <= nu <= MAX_TESSELLATION and 1 <= nv <= MAX_TESSELLATION):
+        raise ValueError(f"tessellation must be between 1 and {MAX_TESSELLATION} per direction, got {nu}x{nv}")
+
+
+def tessellate(surface: Surface, nu: int, nv: int) -> TriMesh:
+    """A (nu x nv)-cell grid over the surface with analytic per-vertex frames."""
+    check_tessellation(nu, nv)
+    uv = grid_uv(nu, nv).reshape(-1, 2)
+    ou, ov = surface.tangents(uv)
+    return TriMesh(surface.point(uv), uv, grid_faces(nu, nv), ou, ov, surface.unit_normal(uv),
+                   label=f"{surface.name}@{nu}x{nv}")
+
+
+def tessellate_displaced(surface: Surface, height: HeightField, amplitude: float, nu: int, nv: int) -> TriMesh:
+    """The surface truly displaced, O' = O + a B n, with the exact displaced normals per vertex."""
+    check_tessellation(nu, nv)
+    uv = grid_uv(nu, nv).reshape(-1, 2)
+    ou, ov = surface.tangents(uv)
+    n = surface.unit_normal(uv)
+    b = height.height(uv)
+    bu, bv = height.gradient(uv)
+    dn_du, dn_dv = surface.normal_derivatives(uv)
+    exact = normalize(exact_displaced_normal(ou, ov, n, dn_du, dn_dv, b, bu, bv, amplitude), fallback=n)
+    return TriMesh(displace(surface.point(uv), n, b, amplitude), uv, grid_faces(nu, nv), ou, ov, exact,
+                   label=f"{surface.name}+{amplitude:g}@{nu}x{nv}")
+
+
+def uv_tangents(positions, uv, faces) -> tuple[np.ndarray, np.ndarray]:
+    """Per-vertex Ou, Ov from triangle edges and uv differences, summed over adjacent faces."""
+    p0, p1, p2 = (positions[faces[:, i]] for i in range(3))
+    t0, t1, t2 = (uv[faces[:, i]] for i in range(3))
+    e1, e2 = p1 - p0, p2 - p0
+    d1, d2 = t1 - t0, t2 - t0
+    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+    ok = np.abs(det) > 1e-14
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)[:, None]
+    # Weight by triangle area so that small slivers do not dominate: scale by |e1 x e2|.
+    area = np.linalg.norm(cross(e1, e2), axis=1)[:, None]
+    fu = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * inv
+    fv = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * inv
+    ou = np.zeros_like(positions)
+    ov = np.zeros_like(positions)
+    for i in range(3):  # three scatter-adds, one per corner, not a loop over points
+        np.add.at(ou, faces[:, i], fu * area)
+        np.add.at(ov, faces[:, i], fv * area)
+    count = np.zeros(len(positions))
+    for i in range(3):
+        np.add.at(count, faces[:, i], area[:, 0])
+    count = np.where(count > 0, count, 1.0)[:, None]
+    return ou / count, ov / count
+
+
+def load_mesh(path) -> TriMesh:
+    """Load a UV-mapped triangle mesh (OBJ, PLY, ...) through trimesh.
+
+    Raises
+    ------
+    ValueError
+        If the file is missing, unreadable, has no faces or no texture coordinates.
+    """
+    import trimesh
+
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"mesh file {str(p)!r} does not exist")
+    try:
+        m = trimesh.load(str(p), force="mesh", process=False)
+    except Exception as exc:
+        raise ValueError(f"cannot read mesh {str(p)!r}: {type(exc).__name__}: {exc}".splitlines()[0]) from None
+    if not hasattr(m, "faces") or len(m.faces) == 0:
+        raise ValueError(f"mesh {str(p)!r} has no triangles")
+    uv = getattr(getattr(m, "visual", None), "uv", None)
+    if uv is None or len(uv) != len(m.vertices):
+        raise ValueError(f"mesh {str(p)!r} has no per-vertex texture coordinates")
+    pos = np.asarray(m.vertices, dtype=np.float64)
+    faces = np.asarray(m.faces, dtype=np.int64)
+    uv = np.asarray(uv, dtype=np.float64)
+    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(uv))):
+        raise ValueError(f"mesh {str(p)!r} has non-finite vertices or uv")
+    normals = normalize(np.asarray(m.vertex_normals, dtype=np.float64))
+    ou, ov = uv_tangents(pos, uv, faces)
+    return TriMesh(pos, uv, faces, ou, ov, normals, label=p.name)
+
+
+def mesh_geometry(mesh: TriMesh, tri, bary) -> SurfaceSample:
+    """Per-pixel geometry of a mesh: interpolated position, tangents and renormalized normal."""
+    n = normalize(mesh.interpolate(mesh.normals, tri, bary))
+    ou = mesh.interpolate(mesh.ou, tri, bary)
+    ov = mesh.interpolate(mesh.ov, tri, bary)
+    # Keep Ou x Ov on the side of the shading normal (mirrored uv islands flip it).
+    flip = dot(cross(ou, ov), n) < 0
+    ov = np.where(flip[:, None], -ov, ov)
+    return SurfaceSample(mesh.interpolate(mesh.uv, tri, bary), mesh.interpolate(mesh.positions, tri, bary), ou, ov, n)
+
+
+def export_mesh(mesh: TriMesh, path) -> None:
+    """Write a mesh (for example the displaced surface) as OBJ or PLY through trimesh."""
+    import trimesh
+
+    tm = trimesh.Trimesh(vertices=np.asarray(mesh.positions), faces=np.asarray(mesh.faces),
+                         vertex_normals=np.asarray(mesh.normals), process=False)
+    tm.visual = trimesh.visual.TextureVisuals(uv=np.asarray(mesh.uv))
+    tm.export(str(path))

@@ -1,0 +1,140 @@
+"""Vectorized z-buffer rasterization into a per-pixel record (the renderer's first pass).
+
+For every triangle the pixels whose centres fall in its screen bounding box are
+enumerated at once (numpy ``repeat``, no loop over pixels), their edge functions
+give barycentrics, and the nearest candidate per pixel wins. Triangles are taken in
+chunks so memory stays bounded whatever the tessellation. Barycentrics are
+perspective-correct (divided by view depth and renormalized) for perspective
+cameras, as GPUs interpolate varyings, and affine for orthographic ones.
+
+The record depends only on the mesh, the camera and the image size: moving the
+light or the amplitude never re-rasterizes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .camera import Camera
+from .mesh import TriMesh
+
+CHUNK_CANDIDATES = 4_000_000
+
+
+@dataclass(frozen=True)
+class Raster:
+    """What each pixel sees. Arrays over *covered* pixels only (P of them), row-major order.
+
+    Attributes
+    ----------
+    width, height : int
+    index : (P,) int64
+        Flat pixel index (row * width + column) of each covered pixel.
+    tri : (P,) int64
+        Triangle seen.
+    bary : (P, 3)
+        Perspective-correct barycentrics of the triangle's three corners.
+    depth : (P,)
+        View depth.
+    mesh : TriMesh
+    """
+
+    width: int
+    height: int
+    index: np.ndarray
+    tri: np.ndarray
+    bary: np.ndarray
+    depth: np.ndarray
+    mesh: TriMesh
+
+    @property
+    def mask(self) -> np.ndarray:
+        """(H, W) bool, True where the surface covers the pixel."""
+        m = np.zeros(self.width * self.height, dtype=bool)
+        m[self.index] = True
+        return m.reshape(self.height, self.width)
+
+    @property
+    def uv(self) -> np.ndarray:
+        """(P, 2) interpolated (u, v) of each covered pixel."""
+        return self.mesh.interpolate(self.mesh.uv, self.tri, self.bary)
+
+    def scatter(self, values, background=0.0) -> np.ndarray:
+        """Covered-pixel values (P, ...) -> a full image (H, W, ...) with ``background`` elsewhere."""
+        values = np.asarray(values)
+        out = np.full((self.width * self.height,) + values.shape[1:], background, dtype=values.dtype)
+        out[self.index] = values
+        return out.reshape((self.height, self.width) + values.shape[1:])
+
+
+def rasterize(mesh: TriMesh, camera: Camera, width: int, height: int) -> Raster:
+    """Rasterize ``mesh`` seen by ``camera`` into a W x H :class:`Raster`."""
+    px, py, pz = camera.project(mesh.positions, width, height)
+    f = mesh.faces
+    x, y, z = px[f], py[f], pz[f]  # (F, 3) each
+    # Signed doubled area in screen space; both windings are kept (open surfaces show their back).
+    area = (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
+    x0 = np.clip(np.ceil(x.min(1) - 0.5), 0, width).astype(np.int64)
+    x1 = np.clip(np.floor(x.max(1) - 0.5), -1, width - 1).astype(np.int64)
+    y0 = np.clip(np.ceil(y.min(1) - 0.5), 0, height).astype(np.int64)
+    y1 = np.clip(np.floor(y.max(1) - 0.5), -1, height - 1).astype(np.int64)
+    live = (np.abs(area) > 1e-12) & (z.min(1) > 1e-6) & (x1 >= x0) & (y1 >= y0)
+    tris = np.flatnonzero(live)
+    bw = (x1 - x0 + 1)[tris]
+    bh = (y1 - y0 + 1)[tris]
+    counts = bw * bh
+
+    best_depth = np.full(width * height, np.inf)
+    best_tri = np.full(width * height, -1, dtype=np.int64)
+    best_bary = np.zeros((width * height, 3))
+
+    # Chunk triangles so that no more than CHUNK_CANDIDATES pixel candidates exist at once.
+    ends = np.cumsum(counts)
+    start = 0
+    while start < len(tris):
+        base = ends[start - 1] if start else 0
+        stop = max(start + 1, int(np.searchsorted(ends, base + CHUNK_CANDIDATES, side="right")))
+        sel = slice(start, stop)
+        t = np.repeat(tris[sel], counts[sel])
+        first = np.repeat(np.cumsum(counts[sel]) - counts[sel], counts[sel])
+        local = np.arange(len(t)) - first
+        w_ = np.repeat(bw[sel], counts[sel])
+        cx = x0[t] + local % w_
+        cy = y0[t] + local // w_
+        sx, sy = cx + 0.5, cy + 0.5
+        X, Y, A = x[t], y[t], area[t]
+        # Edge functions: b0 is the weight of corner 0, etc.
+        b0 = ((X[:, 1] - sx) * (Y[:, 2] - sy) - (X[:, 2] - sx) * (Y[:, 1] - sy)) / A
+        b1 = ((X[:, 2] - sx) * (Y[:, 0] - sy) - (X[:, 0] - sx) * (Y[:, 2] - sy)) / A
+        b2 = 1.0 - b0 - b1
+        eps = -1e-9
+        inside = (b0 >= eps) & (b1 >= eps) & (b2 >= eps)
+        t, cx, cy = t[inside], cx[inside], cy[inside]
+        b = np.stack((b0[inside], b1[inside], b2[inside]), axis=1)
+        zz = z[t]
+        if camera.orthographic:  # attributes are affine in screen space
+            pw = b
+            depth = np.sum(b * zz, axis=1)
+        else:  # perspective-correct: screen barycentrics over depth, renormalized
+            pw = b / zz
+            depth = 1.0 / pw.sum(1)
+            pw *= depth[:, None]
+        pix = cy * width + cx
+        # Nearest candidate per pixel in this chunk, then merge with the running buffer.
+        order = np.lexsort((depth, pix))
+        pix_s = pix[order]
+        keep = np.ones(len(order), dtype=bool)
+        keep[1:] = pix_s[1:] != pix_s[:-1]
+        win = order[keep]
+        pix_w = pix[win]
+        closer = depth[win] < best_depth[pix_w]
+        win, pix_w = win[closer], pix_w[closer]
+        best_depth[pix_w] = depth[win]
+        best_tri[pix_w] = t[win]
+        best_bary[pix_w] = pw[win]
+        start = stop
+
+    index = np.flatnonzero(best_tri >= 0)
+    return Raster(width, height, index, best_tri[index], best_bary[index], best_depth[index], mesh)
