@@ -1,0 +1,146 @@
+"""Scene options shared by every command (``render``, ``explore``, benches) and TOML presets.
+
+:func:`add_scene_options` declares them on an argparse parser; :func:`scene_from_args`
+turns parsed arguments (over an optional TOML preset) into a validated
+:class:`~explorer.scene.Scene`. Any problem raises :class:`UsageError`, which the
+command line prints as one line with exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tomllib
+from pathlib import Path
+
+from .heights import HEIGHT_NAMES
+from .lighting import Light, Material
+from .render.camera import CAMERA_PRESETS
+from .scene import RENORM_MODES, TECHNIQUE_NAMES, Scene
+from .surfaces import SURFACES
+
+
+class UsageError(Exception):
+    """Bad input from the user: reported as one line, exit status 2."""
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        if "x" in text.lower():
+            w, h = text.lower().split("x")
+            return int(w), int(h)
+        n = int(text)
+        return n, n
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must be N or WxH, got {text!r}") from None
+
+
+def _vec3(text: str) -> tuple[float, float, float]:
+    try:
+        parts = [float(x) for x in text.replace(" ", "").split(",")]
+    except ValueError:
+        parts = []
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"expected three comma-separated numbers, got {text!r}")
+    return tuple(parts)
+
+
+def add_scene_options(p: argparse.ArgumentParser) -> None:
+    """Declare the scene options (defaults None: the Scene's or preset's default applies)."""
+    g = p.add_argument_group("scene")
+    g.add_argument("--preset", metavar="FILE.toml", help="read scene settings from a TOML file (options given here override it)")
+    g.add_argument("--surface", help=f"surface: {', '.join((*SURFACES, 'mesh'))} (default sphere)")
+    g.add_argument("--mesh", dest="mesh_path", metavar="FILE", help="a UV-mapped OBJ/PLY mesh (implies --surface mesh)")
+    g.add_argument("--height", help=f"height field: {', '.join(HEIGHT_NAMES)}, or an image file (default brick)")
+    g.add_argument("--k", type=int, help="frequency of waves / ripples / dimples")
+    g.add_argument("--amplitude", type=float, help="bump amplitude a (world units); default depends on the height")
+    g.add_argument("--technique", help=f"technique: {', '.join(TECHNIQUE_NAMES)} (default blinn)")
+    g.add_argument("--mistake", action="store_true", default=None, help="use the classic mistake unit-N + D instead of (Ou x Ov) + D")
+    g = p.add_argument_group("light and camera")
+    g.add_argument("--azimuth", type=float, help="light azimuth in degrees, from +x towards +y (default -60)")
+    g.add_argument("--elevation", type=float, help="light elevation in degrees above the xy plane (default 35)")
+    g.add_argument("--light", type=_vec3, metavar="X,Y,Z", help="light direction vector (overrides azimuth/elevation)")
+    g.add_argument("--point-light", type=_vec3, metavar="X,Y,Z", help="a point light at this position instead")
+    g.add_argument("--camera", help=f"camera preset: {', '.join(CAMERA_PRESETS)} (default: default)")
+    g.add_argument("--eye", type=_vec3, metavar="X,Y,Z", help="look-at camera: eye position")
+    g.add_argument("--target", type=_vec3, metavar="X,Y,Z", help="look-at camera: target (default origin)")
+    g.add_argument("--up", type=_vec3, metavar="X,Y,Z", help="look-at camera: up vector (default +z)")
+    g.add_argument("--size", type=_size, metavar="N|WxH", help="image size in pixels (default 512)")
+    g = p.add_argument_group("technique options")
+    g.add_argument("--renorm", help=f"Dot3 renormalization of the interpolated light: {', '.join(RENORM_MODES)} (default normalize)")
+    g.add_argument("--cube-size", type=int, help="normalization cube map edge in texels (default 16)")
+    g.add_argument("--vertex-8bit", action="store_true", default=None, help="pass Dot3's per-vertex light as an 8-bit colour")
+    g.add_argument("--normal-bits", type=int, choices=(8, 32), help="normal map storage: 8-bit RGB or float (default 32)")
+    g.add_argument("--green", choices=("opengl", "directx"), help="decode the normal map with this green convention (default opengl)")
+    g.add_argument("--map-size", type=int, help="baked map resolution for procedural heights (default 512)")
+    g.add_argument("--emboss-shift", type=float, help="emboss shift in texels (default 1)")
+    g.add_argument("--tessellation", type=_size, metavar="NU[xNV]", help="surface grid cells for rasterization")
+    g.add_argument("--tangent-step", type=float, help="central-difference step h for Ou, Ov (default: analytic)")
+    g.add_argument("--float32", action="store_true", default=None, help="shade in float32")
+    g = p.add_argument_group("lighting")
+    g.add_argument("--shininess", type=float, help="specular exponent s in (N.H)^s (default 8)")
+    g.add_argument("--ambient", type=float, help="ambient weight (default 0.12)")
+    g.add_argument("--diffuse", type=float, help="diffuse weight (default 0.8)")
+    g.add_argument("--specular", type=float, help="specular weight (default 0.35)")
+
+
+_SCENE_KEYS = ("surface", "mesh_path", "height", "k", "amplitude", "technique", "mistake", "camera", "size", "renorm",
+               "cube_size", "vertex_8bit", "normal_bits", "green", "map_size", "emboss_shift", "tessellation",
+               "tangent_step", "float32")
+_MATERIAL_KEYS = ("shininess", "ambient", "diffuse", "specular")
+
+
+def read_preset(path) -> dict:
+    """Settings from a TOML preset: the option names with ``_`` or ``-``, flat or under [scene]."""
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise UsageError(f"preset {str(p)!r} does not exist") from None
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise UsageError(f"cannot read preset {str(p)!r}: {exc}".splitlines()[0]) from None
+    data = data.get("scene", data)
+    return {k.replace("-", "_"): v for k, v in data.items()}
+
+
+def scene_from_args(args: argparse.Namespace, base: Scene | None = None) -> Scene:
+    """A validated Scene from options, over ``--preset`` values, over ``base`` (or the defaults)."""
+    preset = read_preset(args.preset) if getattr(args, "preset", None) else {}
+    known = set(_SCENE_KEYS) | set(_MATERIAL_KEYS) | {"azimuth", "elevation", "light", "point_light", "eye", "target", "up"}
+    unknown = sorted(k for k in preset if k not in known)
+    settings = dict(preset)
+    for k, v in vars(args).items():
+        if v is not None and k in known:
+            settings[k] = v
+    if unknown:
+        raise UsageError(f"unknown preset setting(s): {', '.join(unknown)}")
+    try:
+        scene = base or Scene()
+        kw = {k: settings[k] for k in _SCENE_KEYS if k in settings}
+        for k in ("size", "tessellation"):
+            if k in kw:
+                kw[k] = tuple(int(x) for x in (kw[k] if isinstance(kw[k], (list, tuple)) else (kw[k], kw[k])))
+        if settings.get("mesh_path"):
+            kw["surface"] = "mesh"
+        if any(k in settings for k in _MATERIAL_KEYS):
+            m = scene.material
+            kw["material"] = Material(**{**m.__dict__, **{k: float(settings[k]) for k in _MATERIAL_KEYS if k in settings}})
+        kw["light"] = _light(settings, scene.light)
+        if any(k in settings for k in ("eye", "target", "up")):
+            if "eye" not in settings:
+                raise UsageError("a look-at camera needs --eye")
+            kw["look_at"] = (tuple(settings["eye"]), tuple(settings.get("target", (0, 0, 0))), tuple(settings.get("up", (0, 0, 1))))
+        return scene.replace(**kw)
+    except UsageError:
+        raise
+    except (ValueError, TypeError) as exc:
+        raise UsageError(str(exc).splitlines()[0]) from None
+
+
+def _light(settings: dict, current: Light) -> Light:
+    if settings.get("point_light") is not None:
+        return Light("point", tuple(settings["point_light"]))
+    if settings.get("light") is not None:
+        return Light("directional", tuple(settings["light"]))
+    if "azimuth" in settings or "elevation" in settings:
+        return Light.from_angles(float(settings.get("azimuth", -60.0)), float(settings.get("elevation", 35.0)))
+    return current

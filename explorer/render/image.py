@@ -1,0 +1,111 @@
+"""Images out of the renderer: error heat maps with a colour bar, captions, atomic PNG writes.
+
+Text is drawn with Pillow (already a dependency of PyVista, declared explicitly in
+``pyproject.toml`` because we use it directly): its built-in scalable font needs no
+font files on the machine.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+# A perceptually ordered ramp (inferno-like), from black through purple and orange to pale yellow.
+_RAMP = np.array(
+    [[0.0, 0.0, 0.02], [0.26, 0.04, 0.41], [0.58, 0.15, 0.40], [0.87, 0.32, 0.23], [0.99, 0.65, 0.04], [0.99, 1.0, 0.64]]
+)
+
+
+def colormap(t) -> np.ndarray:
+    """Map t in [0, 1] (any shape) to RGB (..., 3) along the ramp."""
+    t = np.clip(np.nan_to_num(np.asarray(t, dtype=np.float64)), 0, 1) * (len(_RAMP) - 1)
+    i = np.minimum(t.astype(int), len(_RAMP) - 2)
+    f = (t - i)[..., None]
+    return _RAMP[i] * (1 - f) + _RAMP[i + 1] * f
+
+
+def font(size: int):
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:  # Pillow < 10.1 has only the fixed bitmap font
+        return ImageFont.load_default()
+
+
+def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=(0.11, 0.12, 0.15)) -> np.ndarray:
+    """An (H, W + bar, 3) float image: the angle error as colours, with a labelled colour bar in degrees.
+
+    ``vmax`` defaults to the 99th percentile of the error (at least 0.01 degree), so a
+    few outliers do not wash out the picture; values above it saturate.
+    """
+    from PIL import Image, ImageDraw
+
+    err = np.where(mask, np.nan_to_num(error_deg_image), 0.0)
+    if vmax is None:
+        vmax = float(np.percentile(err[mask], 99)) if mask.any() else 1.0
+        vmax = max(vmax, 0.01)
+    h, w = err.shape
+    img = colormap(err / vmax)
+    img[~mask] = background
+    bar_w = max(60, w // 6)
+    canvas = np.empty((h, w + bar_w, 3))
+    canvas[:, :w] = img
+    canvas[:, w:] = background
+    y0, y1 = int(0.08 * h), int(0.92 * h)
+    ramp = colormap(np.linspace(1, 0, max(y1 - y0, 1)))[:, None, :]
+    x0 = w + max(6, bar_w // 8)
+    canvas[y0:y1, x0 : x0 + max(6, bar_w // 6)] = ramp
+    pil = Image.fromarray(np.rint(canvas * 255).astype(np.uint8))
+    d = ImageDraw.Draw(pil)
+    f = font(max(9, h // 28))
+    tx = x0 + max(6, bar_w // 6) + 3
+    for frac in (0.0, 0.5, 1.0):
+        y = y1 - frac * (y1 - y0)
+        d.text((tx, y - h // 56), f"{frac * vmax:.3g}", fill=(235, 235, 235), font=f)
+    d.text((w + 4, max(1, y0 - h // 18)), "error, deg", fill=(235, 235, 235), font=f)
+    return np.asarray(pil, dtype=np.float64) / 255.0
+
+
+def caption(image, lines, scale: float = 1.0) -> np.ndarray:
+    """Draw text lines on a strip under ``image`` (float (H, W, 3) or uint8); returns uint8."""
+    from PIL import Image, ImageDraw
+
+    a = np.asarray(image)
+    if a.dtype != np.uint8:
+        a = np.rint(np.clip(a, 0, 1) * 255).astype(np.uint8)
+    h, w = a.shape[:2]
+    size = max(10, int(scale * max(w, 400) / 42))
+    f = font(size)
+    strip = int(len(lines) * size * 1.35 + size * 0.6)
+    out = Image.new("RGB", (w, h + strip), (20, 22, 27))
+    out.paste(Image.fromarray(a[..., :3]), (0, 0))
+    d = ImageDraw.Draw(out)
+    for i, line in enumerate(lines):
+        d.text((size // 2, h + size // 3 + i * size * 1.35), line, fill=(240, 240, 240), font=f)
+    return np.asarray(out)
+
+
+def write_png(path, image) -> Path:
+    """Write an RGB image atomically (temp file, then rename): nothing half-written on failure."""
+    from PIL import Image
+
+    a = np.asarray(image)
+    if a.dtype != np.uint8:
+        a = np.rint(np.clip(np.nan_to_num(a), 0, 1) * 255).astype(np.uint8)
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    if not parent.is_dir():
+        raise ValueError(f"output folder {str(parent)!r} does not exist")
+    fd, tmp = tempfile.mkstemp(suffix=".png", dir=parent)
+    os.close(fd)
+    try:
+        Image.fromarray(a).save(tmp, format="PNG")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
