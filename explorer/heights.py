@@ -216,7 +216,9 @@ def check_map(values, what="height map") -> np.ndarray:
         bad = ~np.isfinite(a)
         if bad.any():
             n_nan = int(np.isnan(a).sum())
-            raise ValueError(f"{what} contains {n_nan} NaN and {int(bad.sum()) - n_nan} infinite values")
+            n_inf = int(bad.sum()) - n_nan
+            parts = [f"{n} {kind}" for n, kind in ((n_nan, "NaN"), (n_inf, "infinite")) if n]
+            raise ValueError(f"{what} contains {' and '.join(parts)} value(s)")
     return a
 
 

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .bump import perturb_blinn, sample_surface
+from .bump import blinn_offset, sample_surface
 from .frame import TangentFrame
 from .heights import HeightField, check_map, sample_bilinear, texel_centres
 from .surfaces import Surface
@@ -104,26 +104,52 @@ def offset_map(height: HeightField, width: int, height_px: int | None = None, wr
 # ---------------------------------------------------------------- tangent-space normals
 
 
-def tangent_normals(surface: Surface, height: HeightField, amplitude: float, uv) -> np.ndarray:
-    """Blinn's N' at ``uv`` expressed in the local frame (t, b, n), unit, (..., 3)."""
+@dataclass(frozen=True)
+class TangentTerms:
+    """Amplitude-free pieces of Blinn's normal at a set of points, in their tangent frames.
+
+    N'(a) = normalize(M (Ou x Ov + a G)) with G = Bu (n x Ov) - Bv (n x Ou); storing the
+    two tangent-space vectors makes re-baking a normal map for a new amplitude cheap.
+    """
+
+    normal: np.ndarray
+    bump: np.ndarray
+
+    def normals(self, amplitude: float) -> np.ndarray:
+        """Unit tangent-space N' for amplitude a, (..., 3)."""
+        return normalize(self.normal + amplitude * self.bump)
+
+
+def tangent_terms(surface: Surface, height: HeightField, uv) -> TangentTerms:
+    """M (Ou x Ov) and M G at ``uv``, M the frame (t, b, n) of each point."""
     g = sample_surface(surface, uv)
     bu, bv = height.gradient(g.uv)
-    n_world = normalize(perturb_blinn(g.ou, g.ov, g.n, bu, bv, amplitude), fallback=g.n)
     frame = TangentFrame.from_tangents(g.ou, g.ov, g.n)
-    return normalize(frame.tangent_from_world(n_world))
+    d_unit = blinn_offset(g.ou, g.ov, g.n, bu, bv, 1.0)
+    return TangentTerms(frame.tangent_from_world(g.normal), frame.tangent_from_world(d_unit))
+
+
+def tangent_normals(surface: Surface, height: HeightField, amplitude: float, uv) -> np.ndarray:
+    """Blinn's N' at ``uv`` expressed in the local frame (t, b, n), unit, (..., 3).
+
+    Where N' has no direction (a pole of the sphere with no bump) the result is +z.
+    """
+    return tangent_terms(surface, height, uv).normals(amplitude)
 
 
 def normal_map(surface: Surface, height: HeightField, amplitude: float, width: int,
-               height_px: int | None = None, wrap=(True, True)) -> TextureMap:
+               height_px: int | None = None, wrap=(True, True), terms: TangentTerms | None = None) -> TextureMap:
     """Bake the tangent-space normal map (float, unit vectors) at texel centres.
 
     On the plane (orthonormal unit tangents) this is the familiar
     normalize(-a Bu, -a Bv, 1); on curved surfaces it includes the stretch of Ou and Ov,
     so decoding it in the same frame gives back Blinn's N' exactly at texel centres.
+    ``terms`` (from :func:`tangent_terms` at the texel centres) skips the geometry.
     """
     height_px = width if height_px is None else height_px
-    uv = texel_centres(width, height_px)
-    return TextureMap(tangent_normals(surface, height, amplitude, uv), wrap=wrap)
+    if terms is None:
+        terms = tangent_terms(surface, height, texel_centres(width, height_px))
+    return TextureMap(terms.normals(amplitude), wrap=wrap)
 
 
 def encode_rgb8(normals, convention: str = "opengl") -> np.ndarray:

@@ -59,7 +59,7 @@ def test_light_below_surface_is_dark():
             L = np.asarray(Light.from_angles(az, el).direction_to(np.zeros(3)))
             d, sp = diffuse_specular(Z, L, half_vector(L, Z))
             assert d == 0.0 and sp == 0.0
-    # Grazing light: elevation 0 gives N.L = 0 exactly... numerically.
+    # Grazing light: elevation 0 gives L.z = sin(0) = 0, so N.L = 0 on the plane.
     L = np.asarray(direction_from_angles(30.0, 0.0))
     d, sp = diffuse_specular(Z, L, half_vector(L, Z))
     assert d == 0.0 and sp == 0.0

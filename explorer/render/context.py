@@ -16,10 +16,12 @@ import numpy as np
 
 from ..bump import SurfaceSample, exact_displaced_normal, sample_surface
 from ..frame import TangentFrame
-from ..heights import HeightField, make_height
+from ..heights import HeightField, make_height, texel_centres
 from ..lighting import half_vector
 from ..memo import Memo
-from ..representations import TextureMap, decode_rgb8, encode_rgb8, normal_map, offset_map, rotation_map
+from ..representations import (TextureMap, decode_rgb8, encode_rgb8, normal_map, normalize_quat, offset_map, quat_rotate,
+                               rotation_map, tangent_terms)
+from .dot3 import range_compress_8bit
 from ..scene import Scene
 from ..surfaces import make_surface
 from ..vecmath import cross, normalize
@@ -154,17 +156,23 @@ class ShadeContext:
 
     @cached_property
     def exact_normal(self) -> np.ndarray:
-        """Unit exact displaced-surface normal at each covered pixel (the error reference)."""
+        """Unit exact displaced-surface normal at each covered pixel (the error reference).
+
+        Always from analytic tangents in float64, whatever ``tangent_step`` and ``float32``
+        say (those are approximations under test, so the key does not name them).
+        """
         key = (*self.view_key, *self.height_key, self.amplitude)
 
         def compute():
-            g = self.geometry.sample
             if self.surface is None:  # a mesh has no analytic dn: zero (flat-facet approximation)
+                g = mesh_geometry(self.mesh, self.raster.tri, self.raster.bary)
                 dn_du = dn_dv = np.zeros_like(g.n)
             else:
+                g = sample_surface(self.surface, self.raster.uv)
                 dn_du, dn_dv = self.surface.normal_derivatives(g.uv)
-            bu, bv = self.gradient
-            return normalize(exact_displaced_normal(g.ou, g.ov, g.n, dn_du, dn_dv, self.heights, bu, bv, self.amplitude),
+            b = self.height.height(g.uv)
+            bu, bv = self.height.gradient(g.uv)
+            return normalize(exact_displaced_normal(g.ou, g.ov, g.n, dn_du, dn_dv, b, bu, bv, self.amplitude),
                              fallback=g.n)
 
         return self.memo.get("exact_normal", key, compute)
@@ -197,7 +205,10 @@ class ShadeContext:
         l_world = self.scene.light.direction_to(m.positions)
         h_world = half_vector(l_world, self.camera.view_vectors(m.positions))
         f = self.vertex_frame
-        return f.tangent_from_world(l_world), f.tangent_from_world(h_world)
+        l_ts, h_ts = f.tangent_from_world(l_world), f.tangent_from_world(h_world)
+        if self.scene.vertex_8bit:  # passed as an 8-bit vertex colour, 0.5 L + 0.5
+            return range_compress_8bit(l_ts), range_compress_8bit(h_ts)
+        return l_ts, h_ts
 
     # ------------------------------------------------------------ baked maps
     @property
@@ -225,13 +236,50 @@ class ShadeContext:
         key = (s.surface, *self.map_key, self.amplitude, s.normal_bits, s.green)
 
         def compute():
-            texels = normal_map(self.surface, self.height, self.amplitude, w, h).texels
+            terms = self.memo.get("tangent_terms", (s.surface, *self.map_key),
+                                  lambda: tangent_terms(self.surface, self.height, texel_centres(w, h)))
+            texels = normal_map(self.surface, self.height, self.amplitude, w, h, terms=terms).texels
             if s.normal_bits == 8 or s.green != "opengl":
                 rgb = encode_rgb8(texels, "opengl")
                 texels = decode_rgb8(rgb, s.green) if s.normal_bits == 8 else _flip_green(texels, s.green)
             return TextureMap(texels)
 
         return self.memo.get("normal_map", key, compute)
+
+    @property
+    def map_normal_key(self):
+        s = self.scene
+        return (*self.view_key, s.surface, *self.map_key, self.amplitude, s.normal_bits, s.green)
+
+    @cached_property
+    def map_normal_tangent(self) -> np.ndarray:
+        """Tangent-space N' fetched bilinearly from the normal map at each pixel, renormalized."""
+        return self.memo.get("map_normal", self.map_normal_key,
+                             lambda: normalize(self.normal_map.sample(self.geometry.sample.uv)).astype(self.dtype))
+
+    @cached_property
+    def rotated_normal(self) -> np.ndarray:
+        """World N' = frame(q z q*) with q the nlerp-blended quaternion map at each pixel."""
+
+        def compute():
+            q = normalize_quat(self.rotation_map.sample(self.geometry.sample.uv))
+            z = np.zeros((len(q), 3))
+            z[:, 2] = 1.0
+            return self.frame.world_from_tangent(quat_rotate(q, z)).astype(self.dtype)
+
+        return self.memo.get("rotated_normal", self.map_normal_key, compute)
+
+    @cached_property
+    def offset_direction(self) -> np.ndarray:
+        """G from the offset-vector map: Bu, Bv sampled bilinearly from stored texels."""
+        g = self.geometry
+        key = (*self.view_key, *self.map_key, self.scene.tangent_step, self.scene.float32)
+
+        def compute():
+            buv = self.offset_map.sample(g.sample.uv).astype(self.dtype)
+            return buv[:, 0:1] * g.cu - buv[:, 1:2] * g.cv
+
+        return self.memo.get("offset_direction", key, compute)
 
     @cached_property
     def rotation_map(self) -> TextureMap:

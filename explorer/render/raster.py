@@ -14,6 +14,7 @@ light or the amplitude never re-rasterizes.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -49,24 +50,34 @@ class Raster:
     depth: np.ndarray
     mesh: TriMesh
 
-    @property
+    @cached_property
     def mask(self) -> np.ndarray:
-        """(H, W) bool, True where the surface covers the pixel."""
+        """(H, W) bool, True where the surface covers the pixel (read-only)."""
         m = np.zeros(self.width * self.height, dtype=bool)
         m[self.index] = True
+        m.setflags(write=False)
         return m.reshape(self.height, self.width)
 
-    @property
+    @cached_property
     def uv(self) -> np.ndarray:
-        """(P, 2) interpolated (u, v) of each covered pixel."""
-        return self.mesh.interpolate(self.mesh.uv, self.tri, self.bary)
+        """(P, 2) interpolated (u, v) of each covered pixel (read-only)."""
+        uv = self.mesh.interpolate(self.mesh.uv, self.tri, self.bary)
+        uv.setflags(write=False)
+        return uv
 
-    def scatter(self, values, background=0.0) -> np.ndarray:
-        """Covered-pixel values (P, ...) -> a full image (H, W, ...) with ``background`` elsewhere."""
+    def scatter(self, values, background=0.0, out=None) -> np.ndarray:
+        """Covered-pixel values (P, ...) -> a full image (H, W, ...) with ``background`` elsewhere.
+
+        ``background`` may be a scalar or a per-channel tuple; ``out`` reuses a buffer.
+        """
         values = np.asarray(values)
-        out = np.full((self.width * self.height,) + values.shape[1:], background, dtype=values.dtype)
-        out[self.index] = values
-        return out.reshape((self.height, self.width) + values.shape[1:])
+        shape = (self.width * self.height,) + values.shape[1:]
+        if out is None:
+            out = np.empty(shape, dtype=values.dtype)
+        flat = out.reshape(shape)
+        flat[...] = background
+        flat[self.index] = values
+        return flat.reshape((self.height, self.width) + values.shape[1:])
 
 
 def rasterize(mesh: TriMesh, camera: Camera, width: int, height: int) -> Raster:

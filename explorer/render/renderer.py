@@ -35,16 +35,19 @@ class Frame:
     scene : Scene
     raster : Raster
         The pixels this technique shaded (the displaced raster for ``displacement``).
-    shading : Shading
-    rgb : (H, W, 3) float in [0, 1]
+    rgb : (H, W, 3) float32 in [0, 1]
     context : ShadeContext
     """
 
     scene: Scene
     raster: Raster
-    shading: Shading
     rgb: np.ndarray
     context: ShadeContext
+
+    @cached_property
+    def shading(self) -> Shading:
+        """The technique's per-pixel terms and normal, by the numpy reference path (computed on demand)."""
+        return TECHNIQUES[self.scene.technique].shade(self.context)
 
     @property
     def mask(self) -> np.ndarray:
@@ -115,12 +118,60 @@ class Renderer:
         """Rasterize (cached) and shade ``scene``; returns a :class:`Frame`."""
         ctx = self.context(scene)
         technique = TECHNIQUES[scene.technique]
-        shading = technique.shade(ctx)
         raster = ctx.displaced_raster if technique.displaced else ctx.raster
-        colours = combine(shading.diffuse, shading.specular, scene.material, scene.light, shading.extra)
-        rgb = raster.scatter(colours.astype(np.float32), 0.0)
-        rgb[~raster.mask] = BACKGROUND
-        return Frame(scene, raster, shading, rgb, ctx)
+        frame_shading = None
+        rgb = _fast_image(ctx)
+        if rgb is None:
+            frame_shading = technique.shade(ctx)
+            colours = combine(frame_shading.diffuse, frame_shading.specular, scene.material, scene.light,
+                              frame_shading.extra).astype(np.float32)
+            rgb = raster.scatter(colours, np.asarray(BACKGROUND, dtype=np.float32))
+        frame = Frame(scene, raster, rgb, ctx)
+        if frame_shading is not None:
+            frame.__dict__["shading"] = frame_shading  # already computed: seed the cached property
+        return frame
+
+
+def _background(raster: Raster) -> np.ndarray:
+    img = np.empty((raster.height * raster.width, 3), dtype=np.float32)
+    img[...] = BACKGROUND
+    return img
+
+
+def _fast_image(ctx: ShadeContext) -> np.ndarray | None:
+    """The (H, W, 3) image by the fused kernels, or None where the technique has none.
+
+    Same numbers as the numpy path (:mod:`explorer.render.techniques` then
+    :func:`explorer.lighting.combine`); see :mod:`explorer.render.kernels`. The
+    kernels write the covered pixels straight into a copy of the background.
+    """
+    s = ctx.scene
+    if s.technique not in ("none", "blinn", "offset-map", "rotation", "normal-map"):
+        return None
+    from . import kernels
+
+    r = ctx.raster
+    margs = kernels.material_args(s.material, s.light)
+    out = ctx.memo.get("background", (r.width, r.height), lambda: _background(r)).copy()
+    if s.technique == "normal-map":
+        l_v, h_v = ctx.vertex_light_tangent
+        kernels.shade_dot3(ctx.map_normal_tangent, r.tri, r.bary, r.mesh.faces, np.ascontiguousarray(l_v),
+                           np.ascontiguousarray(h_v), kernels.RENORM_CODES[s.renorm], s.cube_size, *margs, r.index, out)
+    else:
+        g = ctx.geometry
+        n = g.sample.n
+        if s.technique == "none":
+            base, bump, a = n, n, 0.0
+        elif s.technique == "rotation":
+            base, bump, a = ctx.rotated_normal, n, 0.0
+        else:
+            base = n if s.mistake else g.normal
+            bump = ctx.bump_direction if s.technique == "blinn" else ctx.offset_direction
+            a = ctx.amplitude
+        light = np.asarray(s.light.vector, dtype=np.float64)
+        kernels.shade_world(base, bump, a, n, g.sample.point, light, s.light.kind == "point", ctx.view_dirs, *margs,
+                            r.index, out)
+    return out.reshape(r.height, r.width, 3)
 
 
 def render(scene: Scene) -> Frame:

@@ -15,10 +15,9 @@ from typing import Callable
 import numpy as np
 
 from ..lighting import diffuse_specular, half_vector
-from ..representations import normalize_quat, quat_rotate
 from ..vecmath import dot, normalize
 from .context import ShadeContext
-from .dot3 import range_compress_8bit, renormalize
+from .dot3 import renormalize
 
 
 @dataclass(frozen=True)
@@ -81,19 +80,7 @@ def shade_blinn(ctx: ShadeContext) -> Shading:
 
 def shade_offset_map(ctx: ShadeContext) -> Shading:
     """Blinn's N' with (Bu, Bv) sampled bilinearly from the stored offset-vector map."""
-    g = ctx.geometry
-    key = (*ctx.view_key, *ctx.map_key, ctx.scene.tangent_step, ctx.scene.float32)
-
-    def compute():
-        buv = ctx.offset_map.sample(g.sample.uv).astype(ctx.dtype)
-        return buv[:, 0:1] * g.cu - buv[:, 1:2] * g.cv
-
-    return light_world(ctx, blinn_normal(ctx, ctx.memo.get("offset_direction", key, compute)))
-
-
-def _map_normal_tangent(ctx: ShadeContext) -> np.ndarray:
-    key = (*ctx.view_key, ctx.scene.surface, *ctx.map_key, ctx.amplitude, ctx.scene.normal_bits, ctx.scene.green)
-    return ctx.memo.get("map_normal", key, lambda: normalize(ctx.normal_map.sample(ctx.geometry.sample.uv)))
+    return light_world(ctx, blinn_normal(ctx, ctx.offset_direction))
 
 
 def shade_normal_map(ctx: ShadeContext) -> Shading:
@@ -107,10 +94,8 @@ def shade_normal_map(ctx: ShadeContext) -> Shading:
     and renormalized.
     """
     s = ctx.scene
-    n_ts = _map_normal_tangent(ctx)
+    n_ts = ctx.map_normal_tangent
     l_v, h_v = ctx.vertex_light_tangent
-    if s.vertex_8bit:
-        l_v, h_v = range_compress_8bit(l_v), range_compress_8bit(h_v)
     r = ctx.raster
     l_px = renormalize(ctx.mesh.interpolate(l_v, r.tri, r.bary), s.renorm, s.cube_size)
     h_px = renormalize(ctx.mesh.interpolate(h_v, r.tri, r.bary), s.renorm, s.cube_size)
@@ -121,18 +106,11 @@ def shade_normal_map(ctx: ShadeContext) -> Shading:
 def shade_rotation(ctx: ShadeContext) -> Shading:
     """N' = R n: n rotated by a stored per-texel quaternion (slide "Bump Mapping Representation").
 
-    The quaternion map is blended bilinearly and renormalized (nlerp); it rotates the
-    tangent-space z axis, and the result goes to world space with the pixel's frame.
+    See :attr:`ShadeContext.rotated_normal`: the quaternion map is blended bilinearly
+    and renormalized (nlerp), rotates the tangent-space z axis, and the result goes
+    to world space with the pixel's frame.
     """
-    key = (*ctx.view_key, ctx.scene.surface, *ctx.map_key, ctx.amplitude, ctx.scene.normal_bits, ctx.scene.green)
-
-    def compute():
-        q = normalize_quat(ctx.rotation_map.sample(ctx.geometry.sample.uv))
-        z = np.zeros((len(q), 3))
-        z[:, 2] = 1.0
-        return ctx.frame.world_from_tangent(quat_rotate(q, z)).astype(ctx.dtype)
-
-    return light_world(ctx, ctx.memo.get("rotated_normal", key, compute))
+    return light_world(ctx, ctx.rotated_normal)
 
 
 def shade_emboss(ctx: ShadeContext) -> Shading:

@@ -1,0 +1,251 @@
+"""The lesson base class and the panels a snapshot is made of.
+
+A lesson is a small class whose :meth:`Lesson.story` tells one idea of the lecture
+step by step, manim-style: it changes the scene with :meth:`Lesson.set` and takes
+named snapshots with :meth:`Lesson.snap`. Nothing is rendered while the story runs:
+each snapshot is recorded as a :class:`Step` (the scene at that moment, the probe,
+the caption, the formula and the panels to draw), so the same story serves the
+headless runner (which renders every step to a PNG) and the app (which steps
+through the recorded scenes live with the n / b keys and shows the caption).
+
+Panels are lazy descriptions, bound to the lesson's scene when the snapshot is
+taken::
+
+    cpu(technique="emboss")      # the CPU image of the current scene with one change
+    error(amplitude=0.1)         # the angle error against the exact displaced normal
+    vtk(panes="scene")           # the VTK scene with the Ou, Ov, N, D, N' glyphs at the probe
+    plot(draw)                   # a matplotlib figure drawn by draw(ax) (numbers from the core)
+    table(rows)                  # a numeric panel (monospace text)
+    picture(array_or_function)   # any image: a height map, a normal map...
+
+and :func:`wrong` / :func:`right` label a panel as the mistake or the right picture.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from ..lighting import Light
+from ..scene import Scene
+
+_SLUG = re.compile(r"^[a-z0-9][a-z0-9-]*$")
+
+
+def _light_angles(light: Light) -> tuple[float, float]:
+    x, y, z = light.vector
+    r = math.sqrt(x * x + y * y + z * z)
+    return math.degrees(math.atan2(y, x)), math.degrees(math.asin(max(-1.0, min(1.0, z / r))))
+
+
+def apply_changes(scene: Scene, changes: dict) -> Scene:
+    """``scene.replace(**changes)``, where ``azimuth`` / ``elevation`` (degrees) set a directional light."""
+    changes = dict(changes)
+    az, el = changes.pop("azimuth", None), changes.pop("elevation", None)
+    if az is not None or el is not None:
+        az0, el0 = _light_angles(scene.light)
+        changes["light"] = Light.from_angles(az0 if az is None else az, el0 if el is None else el)
+    return scene.replace(**changes) if changes else scene
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One picture of a snapshot, before rendering.
+
+    Attributes
+    ----------
+    kind : str
+        ``cpu``, ``error``, ``vtk``, ``plot``, ``table`` or ``picture``.
+    changes : dict
+        Scene changes relative to the lesson's scene at snapshot time.
+    label : str
+        Drawn above the panel.
+    verdict : str or None
+        ``wrong`` (red, crossed), ``right`` (green, ticked) or None.
+    options : dict
+        Kind-specific: ``vmax`` (error), ``panes`` (vtk), ``mark_probe`` (cpu), ...
+    payload : any
+        ``plot``: a function draw(ax) or draw(fig); ``table``: rows of strings;
+        ``picture``: an image array or a function (w, h) -> image.
+    scene, probe :
+        Filled in by :meth:`Lesson.snap`.
+    """
+
+    kind: str
+    changes: dict = field(default_factory=dict)
+    label: str = ""
+    verdict: str | None = None
+    options: dict = field(default_factory=dict)
+    payload: Any = None
+    scene: Scene | None = None
+    probe: tuple[float, float] | None = None
+
+    def bind(self, scene: Scene, probe) -> "Panel":
+        """The panel with its scene resolved against the lesson's current scene."""
+        if self.kind in ("cpu", "error", "vtk"):
+            return dataclasses.replace(self, scene=apply_changes(scene, self.changes), probe=probe)
+        return dataclasses.replace(self, probe=probe)
+
+
+def cpu(label: str = "", mark_probe: bool = False, **changes) -> Panel:
+    """The CPU image of the lesson's scene with ``changes`` (Scene fields, or azimuth / elevation)."""
+    return Panel("cpu", changes, label, options={"mark_probe": mark_probe})
+
+
+def error(label: str = "", vmax: float | None = None, **changes) -> Panel:
+    """Heat map of the angle between the technique's N' and the exact displaced normal (degrees).
+
+    ``vmax`` fixes the top of the colour scale (give the same one to panels that are compared).
+    """
+    return Panel("error", changes, label, options={"vmax": vmax})
+
+
+def vtk(label: str = "", panes: str = "scene", **changes) -> Panel:
+    """The VTK scene: the surface with the Ou, Ov, N, D, N' glyphs at the probe (``panes``: scene, image, both)."""
+    if panes not in ("scene", "image", "both"):
+        raise ValueError(f"vtk panes must be scene, image or both, got {panes!r}")
+    return Panel("vtk", changes, label, options={"panes": panes})
+
+
+def plot(draw: Callable, label: str = "", **options) -> Panel:
+    """A matplotlib plot: ``draw(ax)`` fills one dark-themed axes (``draw(fig)`` with ``figure=True``)."""
+    return Panel("plot", {}, label, options=options, payload=draw)
+
+
+def table(rows, label: str = "", **options) -> Panel:
+    """A numeric panel: rows of text (strings), drawn in a monospace font."""
+    return Panel("table", {}, label, options=options, payload=[str(r) for r in rows])
+
+
+def picture(image, label: str = "", **options) -> Panel:
+    """Any image: an array (H, W[, 3]) in [0, 1] or uint8, or a function (w, h) -> such an array."""
+    return Panel("picture", {}, label, options=options, payload=image)
+
+
+def wrong(panel: Panel, label: str | None = None) -> Panel:
+    """Mark a panel as the mistake (red label with a cross)."""
+    return dataclasses.replace(panel, verdict="wrong", label=panel.label if label is None else label)
+
+
+def right(panel: Panel, label: str | None = None) -> Panel:
+    """Mark a panel as the right picture (green label with a tick)."""
+    return dataclasses.replace(panel, verdict="right", label=panel.label if label is None else label)
+
+
+@dataclass(frozen=True)
+class Step:
+    """One recorded snapshot of a lesson.
+
+    Attributes
+    ----------
+    name : str
+        Slug, unique within the lesson (used in the file name).
+    caption : str
+        What the picture shows, in a sentence or two.
+    formula : str
+        A matplotlib mathtext formula (``$...$``) or plain text; may be empty.
+    scene : Scene
+        The lesson's scene when the snapshot was taken (what the app shows live).
+    probe : (u, v)
+        The glyph probe.
+    panels : tuple of Panel
+    key : bool
+        The snapshot compared against the stored reference image.
+    measured : bool
+        Shows measured timings, so its pixels differ from run to run.
+    """
+
+    name: str
+    caption: str
+    formula: str
+    scene: Scene
+    probe: tuple[float, float]
+    panels: tuple[Panel, ...]
+    key: bool = False
+    measured: bool = False
+
+    @property
+    def text(self) -> str:
+        """Caption and formula as one plain string (for the app's on-screen caption)."""
+        f = self.formula.replace("$", "").replace("\\,", " ").replace("\\", "") if self.formula else ""
+        return f"{self.caption}\n{f}" if f else self.caption
+
+
+class Lesson:
+    """Base class of a lesson. Subclasses set the class attributes and write :meth:`story`.
+
+    Attributes
+    ----------
+    name : str
+        Command-line name (a slug), e.g. ``new-normal``.
+    title : str
+        One line, shown on every screenshot.
+    slide : str
+        The lecture slide(s) the lesson follows.
+    number : int
+        Its place in the lecture (set by the runner from the file name ``lNN_*.py``).
+    scene : Scene
+        The current state; change it with :meth:`set`.
+    probe : (u, v)
+        Where the glyphs and numeric panels look.
+    """
+
+    name: str = ""
+    title: str = ""
+    slide: str = ""
+    number: int = 0
+
+    def __init__(self):
+        self.scene = Scene()
+        self.probe = (0.30, 0.62)
+        self._steps: list[Step] = []
+
+    # ------------------------------------------------------------ the story API
+    def story(self) -> None:  # pragma: no cover - every lesson overrides it
+        raise NotImplementedError
+
+    def set(self, probe=None, **changes) -> Scene:
+        """Change the scene (Scene fields, or ``azimuth`` / ``elevation`` of the light) and/or the probe."""
+        if probe is not None:
+            u, v = (float(x) for x in probe)
+            self.probe = (u, v)
+        self.scene = apply_changes(self.scene, changes)
+        return self.scene
+
+    def snap(self, name: str, *panels: Panel, caption: str, formula: str = "", key: bool = False,
+             measured: bool = False) -> Step:
+        """Take a named snapshot made of ``panels`` (the current CPU image if none are given)."""
+        if not _SLUG.match(name):
+            raise ValueError(f"snapshot name {name!r} must be lower-case letters, digits and dashes")
+        if any(s.name == name for s in self._steps):
+            raise ValueError(f"lesson {self.name!r} has two snapshots named {name!r}")
+        panels = panels or (cpu(),)
+        bound = tuple(p.bind(self.scene, self.probe) for p in panels)
+        step = Step(name, caption, formula, self.scene, self.probe, bound, key, measured)
+        self._steps.append(step)
+        return step
+
+    # ------------------------------------------------------------ for the runner and the app
+    def steps(self) -> list[Step]:
+        """Run the story (once) and return its snapshots; exactly one is the key snapshot."""
+        if not self._steps:
+            self.story()
+            if not self._steps:
+                raise ValueError(f"lesson {self.name!r} takes no snapshot")
+            if not any(s.key for s in self._steps):
+                self._steps[0] = dataclasses.replace(self._steps[0], key=True)
+        return list(self._steps)
+
+    @property
+    def key_step(self) -> Step:
+        return next(s for s in self.steps() if s.key)
+
+    @classmethod
+    def slug(cls) -> str:
+        """``NN-name``: the folder of its screenshots."""
+        return f"{cls.number:02d}-{cls.name}"

@@ -1,0 +1,289 @@
+"""Drawing a snapshot: title bar, a row of labelled panels, the formula and the caption.
+
+Every screenshot of a run has the same size (W x H, 16:9 by default), so they drop
+straight onto slides::
+
+    +--------------------------------------------------------------+
+    | 5. The new normal            step 2/4        slide: New Normal |  title bar
+    |   label 1            label 2 (red: wrong)   label 3 (green)    |
+    |   [panel 1]          [panel 2]              [panel 3]          |  panels
+    |            N' = N + Bu (N x Ov) - Bv (N x Ou)                  |  formula (mathtext)
+    |  caption, wrapped, up to three lines                           |  caption
+    +--------------------------------------------------------------+
+
+Text uses the DejaVu fonts that ship with matplotlib (wide Unicode coverage: x, ',
+subscripts), falling back to Pillow's built-in font. Formulas are matplotlib
+mathtext on the Agg backend. No timestamps or other run-dependent pixels: the same
+step at the same size gives the same bytes.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+BG = (20, 22, 27)
+PANEL_BG = (28, 31, 38)
+TEXT = (236, 236, 236)
+DIM = (150, 156, 168)
+WRONG = (240, 96, 86)
+RIGHT = (110, 205, 120)
+ACCENT = (250, 200, 90)
+
+
+# ------------------------------------------------------------------ fonts and text
+
+
+@lru_cache(maxsize=None)
+def _font_path(mono: bool, bold: bool) -> str | None:
+    try:
+        import matplotlib
+
+        name = "DejaVuSans" + ("Mono" if mono else "") + ("-Bold" if bold else "") + ".ttf"
+        p = Path(matplotlib.get_data_path()) / "fonts" / "ttf" / name
+        return str(p) if p.is_file() else None
+    except ImportError:  # pragma: no cover - matplotlib comes with pyvista
+        return None
+
+
+@lru_cache(maxsize=None)
+def font(size: int, mono: bool = False, bold: bool = False):
+    from PIL import ImageFont
+
+    size = max(6, int(size))
+    path = _font_path(mono, bold)
+    if path:
+        return ImageFont.truetype(path, size)
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:  # pragma: no cover - Pillow < 10.1
+        return ImageFont.load_default()
+
+
+def wrap(text: str, f, width: int) -> list[str]:
+    """Greedy word wrap of ``text`` (explicit newlines kept) to ``width`` pixels in font ``f``."""
+    lines: list[str] = []
+    for para in text.split("\n"):
+        line = ""
+        for word in para.split(" "):
+            trial = f"{line} {word}" if line else word
+            if f.getlength(trial) <= width or not line:
+                line = trial
+            else:
+                lines.append(line)
+                line = word
+        lines.append(line)
+    return lines
+
+
+def fit_lines(text: str, width: int, height: int, size: int, mono: bool = False, min_size: int = 6):
+    """The largest font size <= ``size`` at which ``text`` wraps into ``height`` pixels; (font, lines, line height)."""
+    s = size
+    while True:
+        f = font(s, mono)
+        lines = wrap(text, f, width)
+        lh = int(round(s * 1.3))
+        if len(lines) * lh <= height or s <= min_size:
+            return f, lines, lh
+        s -= 1
+
+
+# ------------------------------------------------------------------ formulas
+
+
+def formula_image(tex: str, width: int, height: int, colour=TEXT, bg=BG) -> np.ndarray:
+    """Render a mathtext formula centred in a (height, width, 3) uint8 strip, shrunk to fit."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    dpi = 100
+    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi, facecolor=np.array(bg) / 255)
+    canvas = FigureCanvasAgg(fig)
+    size_pt = height * 0.55 * 72 / dpi
+    t = fig.text(0.5, 0.5, tex, ha="center", va="center", fontsize=size_pt, color=np.array(colour) / 255,
+                 math_fontfamily="dejavusans")
+    renderer = canvas.get_renderer()
+    for _ in range(12):
+        bb = t.get_window_extent(renderer)
+        if bb.width <= 0.96 * width and bb.height <= 0.95 * height:
+            break
+        size_pt *= min(0.96 * width / max(bb.width, 1), 0.95 * height / max(bb.height, 1), 0.97)
+        t.set_fontsize(size_pt)
+    canvas.draw()
+    return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+
+
+# ------------------------------------------------------------------ images
+
+
+def to_uint8(image) -> np.ndarray:
+    """An (H, W, 3) uint8 image from float [0, 1] or uint8, gray or RGB(A)."""
+    a = np.asarray(image)
+    if a.dtype != np.uint8:
+        a = np.rint(np.clip(np.nan_to_num(a.astype(np.float64)), 0, 1) * 255).astype(np.uint8)
+    if a.ndim == 2:
+        a = np.repeat(a[..., None], 3, axis=2)
+    return np.ascontiguousarray(a[..., :3])
+
+
+def fit(image: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Scale ``image`` down (never up by more than an integer factor) to fit width x height, keeping its aspect."""
+    from PIL import Image
+
+    h, w = image.shape[:2]
+    scale = min(width / w, height / h)
+    if scale >= 1:
+        k = int(scale)
+        return np.repeat(np.repeat(image, k, axis=0), k, axis=1) if k > 1 else image
+    size = (max(1, int(round(w * scale))), max(1, int(round(h * scale))))
+    return np.asarray(Image.fromarray(image).resize(size, Image.LANCZOS))
+
+
+def text_panel(rows, width: int, height: int, size: int) -> np.ndarray:
+    """Monospace rows of text on the panel background, shrunk to fit."""
+    from PIL import Image, ImageDraw
+
+    text = "\n".join(rows)
+    img = Image.new("RGB", (width, height), PANEL_BG)
+    d = ImageDraw.Draw(img)
+    pad = max(4, size // 2)
+    s = size
+    while s > 6:
+        f = font(s, mono=True)
+        lh = int(round(s * 1.3))
+        widest = max((f.getlength(r) for r in rows), default=0)
+        if widest <= width - 2 * pad and lh * len(rows) <= height - 2 * pad:
+            break
+        s -= 1
+    f = font(s, mono=True)
+    lh = int(round(s * 1.3))
+    y = max(pad, (height - lh * len(rows)) // 2)
+    for r in text.split("\n"):
+        d.text((pad, y), r, fill=TEXT, font=f)
+        y += lh
+    return np.asarray(img)
+
+
+# ------------------------------------------------------------------ the whole snapshot
+
+
+class Layout:
+    """Pixel geometry of a W x H snapshot with ``n`` panels."""
+
+    def __init__(self, width: int, height: int, n: int):
+        self.width, self.height, self.n = width, height, n
+        self.unit = max(6, width // 64)  # base text size
+        self.title_h = int(self.unit * 1.9)
+        self.label_h = int(self.unit * 1.5)
+        self.formula_h = int(self.unit * 2.9)
+        self.caption_h = int(self.unit * 1.3 * 3 + self.unit * 0.6)
+        self.gap = max(2, width // 160)
+        self.panels_top = self.title_h + self.label_h
+        self.panels_h = height - self.panels_top - self.formula_h - self.caption_h - self.gap
+        self.slot_w = (width - self.gap * (n + 1)) // n
+
+    @property
+    def slot(self) -> tuple[int, int]:
+        return max(8, self.slot_w), max(8, self.panels_h)
+
+
+def compose(width: int, height: int, images, labels, verdicts, title: str, right_title: str,
+            formula: str, caption: str) -> np.ndarray:
+    """Assemble rendered panel images (uint8) and text into one (height, width, 3) uint8 snapshot."""
+    from PIL import Image, ImageDraw
+
+    lay = Layout(width, height, len(images))
+    canvas = Image.new("RGB", (width, height), BG)
+    d = ImageDraw.Draw(canvas)
+    u = lay.unit
+
+    # Title bar: lesson title on the left, step and slide on the right.
+    d.rectangle((0, 0, width, lay.title_h - 1), fill=(32, 35, 44))
+    ft = font(int(u * 1.05), bold=True)
+    fr = font(int(u * 0.9))
+    rw = int(fr.getlength(right_title))
+    d.text((u // 2, (lay.title_h - u * 1.05) / 2 - u * 0.1), _clip(title, ft, width - rw - 2 * u), fill=TEXT, font=ft)
+    d.text((width - rw - u // 2, (lay.title_h - u * 0.9) / 2 - u * 0.1), right_title, fill=DIM, font=fr)
+
+    # Panels, centred in their slots, labels above.
+    sw, sh = lay.slot
+    fl = font(int(u * 0.95), bold=True)
+    for i, (img, label, verdict) in enumerate(zip(images, labels, verdicts)):
+        img = fit(to_uint8(img), sw, sh)
+        x0 = lay.gap + i * (sw + lay.gap)
+        ih, iw = img.shape[:2]
+        px = x0 + (sw - iw) // 2
+        py = lay.panels_top + (sh - ih) // 2
+        canvas.paste(Image.fromarray(img), (px, py))
+        if verdict:
+            colour = WRONG if verdict == "wrong" else RIGHT
+            d.rectangle((px - 2, py - 2, px + iw + 1, py + ih + 1), outline=colour, width=max(1, u // 8))
+            label = ("\u2717 WRONG: " if verdict == "wrong" else "\u2713 RIGHT: ") + label
+        else:
+            colour = TEXT
+        if label:
+            label = _clip(label, fl, sw)
+            lw = fl.getlength(label)
+            d.text((x0 + (sw - lw) / 2, py - lay.label_h + (lay.label_h - u) / 2), label, fill=colour, font=fl)
+
+    # Formula strip and caption.
+    y = lay.panels_top + sh + lay.gap
+    if formula:
+        strip = formula_image(formula, width - 2 * u, lay.formula_h, colour=ACCENT)
+        canvas.paste(Image.fromarray(strip), (u, y))
+    y += lay.formula_h
+    f, lines, lh = fit_lines(caption, width - 2 * u, lay.caption_h - u // 3, u)
+    for k, line in enumerate(lines):
+        d.text((u, y + k * lh), line, fill=TEXT, font=f)
+    return np.asarray(canvas)
+
+
+def _clip(text: str, f, width: int) -> str:
+    if f.getlength(text) <= width:
+        return text
+    while text and f.getlength(text + "\u2026") > width:
+        text = text[:-1]
+    return text + "\u2026"
+
+
+# ------------------------------------------------------------------ plots
+
+
+def plot_image(draw, width: int, height: int, unit: int, figure: bool = False) -> np.ndarray:
+    """Run ``draw(ax)`` (or ``draw(fig)``) on a dark-themed Agg figure of width x height pixels."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    dpi = 100
+    fs = max(5.0, unit * 0.72 * 72 / dpi)
+    rc = {
+        "font.family": "DejaVu Sans", "font.size": fs, "axes.titlesize": fs * 1.05, "axes.labelsize": fs,
+        "xtick.labelsize": fs * 0.9, "ytick.labelsize": fs * 0.9, "legend.fontsize": fs * 0.85,
+        "text.color": "#ececec", "axes.labelcolor": "#ececec", "xtick.color": "#c8c8c8", "ytick.color": "#c8c8c8",
+        "axes.edgecolor": "#8a8f9a", "axes.facecolor": "#1c1f26", "figure.facecolor": "#1c1f26",
+        "grid.color": "#3a3f4a", "legend.facecolor": "#262a33", "legend.edgecolor": "#555b66",
+        "mathtext.fontset": "dejavusans", "svg.hashsalt": "bump-explorer", "lines.linewidth": max(1.0, unit / 12),
+    }
+    with matplotlib.rc_context(rc):
+        fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+        canvas = FigureCanvasAgg(fig)
+        if figure:
+            draw(fig)
+        else:
+            ax = fig.add_subplot(1, 1, 1)
+            ax.grid(True, linewidth=0.5)
+            draw(ax)
+        try:
+            fig.tight_layout(pad=0.4)
+        except Exception:  # noqa: BLE001 - a too-small figure cannot be laid out; draw it as it is
+            pass
+        canvas.draw()
+        return np.asarray(canvas.buffer_rgba())[..., :3].copy()

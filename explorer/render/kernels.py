@@ -1,0 +1,153 @@
+"""Fused per-pixel shading loops compiled with numba: the fast path of the re-shade.
+
+The numpy functions of :mod:`explorer.lighting` and :mod:`explorer.render.techniques`
+*define* the shading; these kernels compute the same numbers in one pass over the
+pixels, with no temporaries, which is what makes moving a slider interactive
+(numpy's chain of whole-array operations costs ~40x a plain copy of the inputs at
+512^2; the fused loop is within a small factor of it). Tests assert the two paths
+agree to 1e-6 for every technique they cover.
+
+Compiled code is cached on disk by numba (``cache=True``), so only the first run on
+a machine pays the compile time; ``bump-explorer bench render`` reports it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+_TINY = 1e-150
+
+
+@njit(cache=True, inline="always")
+def _pow(x, s):
+    """x ** s, by repeated squaring for small whole exponents (the lecture's 8 costs 3 multiplies)."""
+    if s == 8.0:
+        x2 = x * x
+        x4 = x2 * x2
+        return x4 * x4
+    n = int(s)
+    if n == s and 0 < n <= 64:
+        r = 1.0
+        b = x
+        while n:
+            if n & 1:
+                r *= b
+            b *= b
+            n >>= 1
+        return r
+    return x ** s
+
+
+@njit(cache=True, inline="always")
+def _lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, k):
+    """Blinn-Phong of one pixel into out[k]: see explorer.lighting.combine."""
+    ndl = nx * lx + ny * ly + nz * lz
+    diff = ndl if ndl > 0.0 else 0.0
+    spec = 0.0
+    if ndl > 0.0:
+        ndh = nx * hx + ny * hy + nz * hz
+        if ndh > 0.0:
+            spec = _pow(ndh, shin)
+        elif shin == 0.0:
+            spec = 1.0  # 0 ** 0, as numpy computes it
+    for c in range(3):
+        v = (ka + kd * diff) * albedo[c] * lc[c] + ks * spec * lc[c]
+        out[k, c] = 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
+
+
+@njit(cache=True, inline="always")
+def _unit(x, y, z, fx, fy, fz):
+    m = max(abs(x), abs(y), abs(z))
+    if m <= _TINY:
+        return fx, fy, fz
+    inv = 1.0 / m  # scale first: no overflow or underflow for huge or tiny vectors
+    x *= inv
+    y *= inv
+    z *= inv
+    inv = 1.0 / math.sqrt(x * x + y * y + z * z)
+    return x * inv, y * inv, z * inv
+
+
+@njit(cache=True)
+def shade_world(base, bump, amplitude, fallback, points, light, point_light, view, ka, kd, ks, shin, albedo, lc, index,
+                out):
+    """Colours of N = normalize(base + a bump) under a directional or point light.
+
+    Parameters
+    ----------
+    base, bump, fallback, points, view : (P, 3)
+        Ou x Ov (or n), G = Bu (n x Ov) - Bv (n x Ou), the unit normal used where N has
+        no direction, the surface points and unit view vectors.
+    light : (3,)
+        Direction towards the light, or its position when ``point_light``.
+    index, out : (P,) int, (H W, 3) float32
+        Pixel k is written to out[index[k]] (the flat image), in place.
+    """
+    lx0, ly0, lz0 = _unit(light[0], light[1], light[2], 0.0, 0.0, 1.0)
+    for k in range(base.shape[0]):
+        nx, ny, nz = _unit(base[k, 0] + amplitude * bump[k, 0], base[k, 1] + amplitude * bump[k, 1],
+                           base[k, 2] + amplitude * bump[k, 2], fallback[k, 0], fallback[k, 1], fallback[k, 2])
+        if point_light:
+            lx, ly, lz = _unit(light[0] - points[k, 0], light[1] - points[k, 1], light[2] - points[k, 2], 0.0, 0.0, 1.0)
+        else:
+            lx, ly, lz = lx0, ly0, lz0
+        hx, hy, hz = _unit(lx + view[k, 0], ly + view[k, 1], lz + view[k, 2], lx, ly, lz)
+        _lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, index[k])
+
+
+@njit(cache=True, inline="always")
+def _snap(c, m, size):
+    """A minor cube-map coordinate c/m in [-1, 1] snapped to its texel centre."""
+    i = math.floor((c / m + 1.0) * 0.5 * size)
+    i = min(max(i, 0), size - 1)
+    return (i + 0.5) / size * 2.0 - 1.0
+
+
+@njit(cache=True, inline="always")
+def _cube(x, y, z, size):
+    """Nearest texel of a size^3 normalization cube map; see explorer.render.dot3.cube_map_normalize."""
+    ax, ay, az = abs(x), abs(y), abs(z)
+    if ax >= ay and ax >= az:
+        if ax <= 0.0:
+            return 0.0, 0.0, 1.0
+        return _unit(math.copysign(1.0, x), _snap(y, ax, size), _snap(z, ax, size), 0.0, 0.0, 1.0)
+    if ay >= az:
+        return _unit(_snap(x, ay, size), math.copysign(1.0, y), _snap(z, ay, size), 0.0, 0.0, 1.0)
+    return _unit(_snap(x, az, size), _snap(y, az, size), math.copysign(1.0, z), 0.0, 0.0, 1.0)
+
+
+@njit(cache=True)
+def shade_dot3(n_ts, tri, bary, faces, l_v, h_v, mode, cube_size, ka, kd, ks, shin, albedo, lc, index, out):
+    """Dot3 colours: per-vertex tangent-space L and H, interpolated, renormalized by ``mode``.
+
+    ``mode`` 0 = none, 1 = normalize, 2 = cube map of ``cube_size``; see
+    explorer.render.techniques.shade_normal_map. Pixel k is written to out[index[k]].
+    """
+    for k in range(n_ts.shape[0]):
+        i0, i1, i2 = faces[tri[k], 0], faces[tri[k], 1], faces[tri[k], 2]
+        b0, b1, b2 = bary[k, 0], bary[k, 1], bary[k, 2]
+        lx = b0 * l_v[i0, 0] + b1 * l_v[i1, 0] + b2 * l_v[i2, 0]
+        ly = b0 * l_v[i0, 1] + b1 * l_v[i1, 1] + b2 * l_v[i2, 1]
+        lz = b0 * l_v[i0, 2] + b1 * l_v[i1, 2] + b2 * l_v[i2, 2]
+        hx = b0 * h_v[i0, 0] + b1 * h_v[i1, 0] + b2 * h_v[i2, 0]
+        hy = b0 * h_v[i0, 1] + b1 * h_v[i1, 1] + b2 * h_v[i2, 1]
+        hz = b0 * h_v[i0, 2] + b1 * h_v[i1, 2] + b2 * h_v[i2, 2]
+        if mode == 1:
+            lx, ly, lz = _unit(lx, ly, lz, 0.0, 0.0, 1.0)
+            hx, hy, hz = _unit(hx, hy, hz, 0.0, 0.0, 1.0)
+        elif mode == 2:
+            lx, ly, lz = _cube(lx, ly, lz, cube_size)
+            hx, hy, hz = _cube(hx, hy, hz, cube_size)
+        _lit(n_ts[k, 0], n_ts[k, 1], n_ts[k, 2], lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, index[k])
+
+
+RENORM_CODES = {"none": 0, "normalize": 1, "cube": 2}
+
+
+def material_args(material, light):
+    """The scalar lighting arguments of the kernels, in their order."""
+    return (float(material.ambient), float(material.diffuse), float(material.specular), float(material.shininess),
+            np.asarray(material.albedo, dtype=np.float64), np.asarray(light.colour, dtype=np.float64))
