@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .bump import blinn_offset, sample_surface
+from .bump import SurfaceSample, blinn_offset, sample_surface
 from .frame import TangentFrame
 from .heights import HeightField, check_map, sample_bilinear, texel_centres
 from .surfaces import Surface
@@ -122,7 +122,11 @@ class TangentTerms:
 
 def tangent_terms(surface: Surface, height: HeightField, uv) -> TangentTerms:
     """M (Ou x Ov) and M G at ``uv``, M the frame (t, b, n) of each point."""
-    g = sample_surface(surface, uv)
+    return tangent_terms_at(sample_surface(surface, uv), height)
+
+
+def tangent_terms_at(g: SurfaceSample, height: HeightField) -> TangentTerms:
+    """:func:`tangent_terms` for geometry already sampled (a mesh's, for instance)."""
     bu, bv = height.gradient(g.uv)
     frame = TangentFrame.from_tangents(g.ou, g.ov, g.n)
     d_unit = blinn_offset(g.ou, g.ov, g.n, bu, bv, 1.0)

@@ -152,7 +152,7 @@ class Scene:
         if self.amplitude is not None:
             return float(self.amplitude)
         base = _DEFAULT_AMPLITUDE["image" if self.is_image_height else "procedural"]
-        return base * (1.0 if self.surface in ("plane", "mesh") else 3.0)
+        return base * (1.0 if self.surface == "plane" else 3.0)
 
     @property
     def effective_tessellation(self) -> tuple[int, int]:

@@ -56,7 +56,8 @@ def run(args: argparse.Namespace) -> int:
     frame = Renderer().render(scene)  # every input error surfaces here, before anything is written
     if args.error_map:
         if frame.error_deg is None:
-            raise UsageError(f"technique {scene.technique!r} has no normal, so it has no error map")
+            why = "a mesh has no exact displaced normal" if scene.surface == "mesh" else f"technique {scene.technique!r} has no normal"
+            raise UsageError(f"no error map: {why}")
         image = error_heatmap(frame.raster.scatter(frame.error_deg), frame.mask)
     else:
         image = frame.rgb

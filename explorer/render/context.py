@@ -20,12 +20,15 @@ from ..heights import HeightField, make_height, texel_centres
 from ..lighting import half_vector
 from ..memo import Memo
 from ..representations import (TextureMap, decode_rgb8, encode_rgb8, normal_map, normalize_quat, offset_map, quat_rotate,
-                               rotation_map, tangent_terms)
+                               TangentTerms, rotation_map, tangent_terms, tangent_terms_at)
 from .dot3 import range_compress_8bit
 from ..scene import Scene
 from ..surfaces import make_surface
 from ..vecmath import cross, normalize
 from .camera import Camera, preset_camera
+
+# Looks at the unit uv square from +z: pixel rows run from v = 1 down, as texel rows do.
+UV_CAMERA = Camera(eye=(0.5, 0.5, 2.0), target=(0.5, 0.5, 0.0), up=(0.0, 1.0, 0.0), orthographic=True, ortho_height=1.0)
 from .mesh import TriMesh, load_mesh, mesh_geometry, tessellate, tessellate_displaced
 from .raster import Raster, rasterize
 
@@ -61,6 +64,11 @@ class ShadeContext:
         self.dtype = np.float32 if scene.float32 else np.float64
 
     # ------------------------------------------------------------ keys
+    @property
+    def surface_key(self):
+        """What baked maps depend on: the surface (or mesh file), not its tessellation."""
+        return (self.scene.surface, self.scene.mesh_path)
+
     @property
     def shape_key(self):
         s = self.scene
@@ -230,14 +238,11 @@ class ShadeContext:
     def normal_map(self) -> TextureMap:
         """The baked tangent-space normal map as the shader sees it (8-bit quantized if asked, decoded by ``green``)."""
         s = self.scene
-        if self.surface is None:
-            raise ValueError("normal maps are baked on parametric surfaces only")
         w, h = self.map_resolution
-        key = (s.surface, *self.map_key, self.amplitude, s.normal_bits, s.green)
+        key = (*self.surface_key, *self.map_key, self.amplitude, s.normal_bits, s.green)
 
         def compute():
-            terms = self.memo.get("tangent_terms", (s.surface, *self.map_key),
-                                  lambda: tangent_terms(self.surface, self.height, texel_centres(w, h)))
+            terms = self.memo.get("tangent_terms", (*self.surface_key, *self.map_key), lambda: self._texel_terms(w, h))
             texels = normal_map(self.surface, self.height, self.amplitude, w, h, terms=terms).texels
             if s.normal_bits == 8 or s.green != "opengl":
                 rgb = encode_rgb8(texels, "opengl")
@@ -246,10 +251,25 @@ class ShadeContext:
 
         return self.memo.get("normal_map", key, compute)
 
+    def _texel_terms(self, w: int, h: int):
+        """Tangent terms at the W x H texel centres: analytic on a surface; on a mesh, by
+        rasterizing the mesh in uv space (texels no triangle covers stay flat, +z)."""
+        if self.surface is not None:
+            return tangent_terms(self.surface, self.height, texel_centres(w, h))
+        m = self.mesh
+        flat = np.zeros((h * w, 3))
+        flat[:, 2] = 1.0
+        uv_mesh = TriMesh(np.column_stack((m.uv, np.zeros(len(m.uv)))), m.uv, m.faces, m.ou, m.ov, m.normals, "uv")
+        r = rasterize(uv_mesh, UV_CAMERA, w, h)
+        terms = tangent_terms_at(mesh_geometry(m, r.tri, r.bary), self.height)
+        normal, bump = flat.copy(), np.zeros_like(flat)
+        normal[r.index], bump[r.index] = terms.normal, terms.bump
+        return TangentTerms(normal.reshape(h, w, 3), bump.reshape(h, w, 3))
+
     @property
     def map_normal_key(self):
         s = self.scene
-        return (*self.view_key, s.surface, *self.map_key, self.amplitude, s.normal_bits, s.green)
+        return (*self.view_key, *self.map_key, self.amplitude, s.normal_bits, s.green)
 
     @cached_property
     def map_normal_tangent(self) -> np.ndarray:
@@ -284,7 +304,7 @@ class ShadeContext:
     @cached_property
     def rotation_map(self) -> TextureMap:
         s = self.scene
-        key = (s.surface, *self.map_key, self.amplitude, s.normal_bits, s.green)
+        key = (*self.surface_key, *self.map_key, self.amplitude, s.normal_bits, s.green)
         return self.memo.get("rotation_map", key, lambda: rotation_map(self.normal_map.texels))
 
     # ------------------------------------------------------------ displacement reference

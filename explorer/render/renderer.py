@@ -60,11 +60,12 @@ class Frame:
     def error_deg(self) -> np.ndarray | None:
         """Angle (degrees) between the technique's N' and the exact displaced normal, per covered pixel.
 
-        None for emboss (it has no normal). For ``displacement`` the reference is the
+        None for emboss (it has no normal) and for meshes (no exact displaced normal
+        without the surface's curvature). For ``displacement`` the reference is the
         exact normal at each pixel's (u, v) on the displaced raster.
         """
         n = self.shading.normal
-        if n is None:
+        if n is None or self.context.surface is None:  # emboss has no normal; a mesh has no exact reference
             return None
         ctx = self.context
         if self.raster is ctx.raster:

@@ -1,0 +1,224 @@
+"""The app's one state: a :class:`~explorer.scene.Scene`, the probe and the view toggles (pure; no VTK).
+
+Every widget, key and pick builds a new :class:`AppState` with :meth:`AppState.replace`
+or one of the small ``with_*`` helpers below, and hands it to
+:meth:`explorer.app.window.Explorer.apply`. The explorer compares, per layer, the
+:func:`layer_keys` of the new state with those of the old one and updates a layer
+only when its key changed. A key names exactly the fields the layer reads, and is
+``None`` when the layer is hidden (a hidden layer computes nothing): there are no
+dirty flags to forget.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..heights import HEIGHT_NAMES
+from ..lighting import Light
+from ..scene import RENORM_MODES, TECHNIQUE_NAMES, Scene
+from ..surfaces import SURFACES
+
+TEXTURES = ("none", "height", "normal")
+SURFACE_NAMES = tuple(SURFACES)
+HEIGHT_CHOICES = tuple(HEIGHT_NAMES)
+
+# A probe (u, v) that the default camera of each surface sees, near the middle of the picture.
+DEFAULT_PROBE = {"plane": (0.5, 0.5), "sphere": (0.86, 0.62), "torus": (0.86, 0.12), "cylinder": (0.86, 0.55)}
+
+ELEVATION_RANGE = (-10.0, 90.0)
+AMPLITUDE_SPAN = 4.0  # the amplitude slider runs from 0 to this many times the height's default amplitude
+
+
+@dataclass(frozen=True)
+class AppState:
+    """Everything the window shows.
+
+    Attributes
+    ----------
+    scene : Scene
+        What both views picture (the CPU image renders exactly this scene).
+    probe : (float, float)
+        The (u, v) where the glyphs stand and the readout is evaluated.
+    glyphs : bool
+        Show Ou, Ov, N, D, N' and L at the probe.
+    field : bool
+        Show a sparse field of N' glyphs over the surface.
+    displaced : bool
+        Show the surface truly displaced, O' = O + a B n, in the 3D view.
+    texture : str
+        ``none``, ``height`` (B as grey) or ``normal`` (the baked normal map as RGB) on the 3D surface.
+    error_map : bool
+        Show the angle error against the exact displaced normal instead of the shaded image.
+    help : bool
+        Show the overlay listing the keyboard shortcuts.
+    caption : str or None
+        A caption (lessons) shown above the legend.
+    """
+
+    scene: Scene = field(default_factory=Scene)
+    probe: tuple[float, float] | None = None
+    glyphs: bool = True
+    field: bool = False
+    displaced: bool = False
+    texture: str = "none"
+    error_map: bool = False
+    help: bool = False
+    caption: str | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.scene, Scene):
+            raise ValueError(f"app state needs a Scene, got {type(self.scene).__name__}")
+        if self.scene.surface not in SURFACES:
+            raise ValueError("the explorer needs a parametric surface (plane, sphere, torus, cylinder); "
+                             "render meshes with `bump-explorer render --mesh`")
+        probe = DEFAULT_PROBE[self.scene.surface] if self.probe is None else self.probe
+        try:
+            u, v = (float(x) for x in probe)
+        except (TypeError, ValueError):
+            raise ValueError(f"probe must be two numbers (u, v), got {probe!r}") from None
+        if not (math.isfinite(u) and math.isfinite(v)):
+            raise ValueError(f"probe must be finite, got {probe!r}")
+        object.__setattr__(self, "probe", (min(max(u, 0.0), 1.0), min(max(v, 0.0), 1.0)))
+        if self.texture not in TEXTURES:
+            raise ValueError(f"unknown texture {self.texture!r}; choose one of {', '.join(TEXTURES)}")
+        for name in ("glyphs", "field", "displaced", "error_map", "help"):
+            object.__setattr__(self, name, bool(getattr(self, name)))
+
+    def replace(self, **changes) -> "AppState":
+        """A new state with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def with_scene(self, **changes) -> "AppState":
+        """A new state whose scene has some fields changed."""
+        return self.replace(scene=self.scene.replace(**changes))
+
+    # ------------------------------------------------------------ light as the sliders see it
+    @property
+    def light_angles(self) -> tuple[float, float]:
+        """(azimuth, elevation) in degrees of the direction towards the light, seen from the surface centre."""
+        return light_angles(self.scene.light, surface_centre(self.scene.surface))
+
+    def with_light_angles(self, azimuth: float | None = None, elevation: float | None = None) -> "AppState":
+        """A directional light at the given angles (the one not given is kept)."""
+        az, el = self.light_angles
+        az = az if azimuth is None else float(azimuth)
+        el = el if elevation is None else float(elevation)
+        if not (math.isfinite(az) and math.isfinite(el)):
+            raise ValueError("light angles must be finite")
+        az = (az + 180.0) % 360.0 - 180.0
+        el = min(max(el, -90.0), 90.0)
+        return self.with_scene(light=Light.from_angles(az, el, colour=self.scene.light.colour))
+
+    def with_light_direction(self, direction) -> "AppState":
+        """A directional light towards ``direction`` (any non-zero length)."""
+        d = np.asarray(direction, dtype=np.float64)
+        if d.shape != (3,) or not np.all(np.isfinite(d)) or not np.any(d != 0):
+            raise ValueError(f"light direction must be 3 finite numbers, not all zero, got {direction!r}")
+        return self.with_scene(light=Light("directional", tuple(d / np.linalg.norm(d)), self.scene.light.colour))
+
+    # ------------------------------------------------------------ choices that reset related fields
+    def with_surface(self, name: str) -> "AppState":
+        """Another surface: its default camera, tessellation, amplitude and probe."""
+        if name not in SURFACES:
+            raise ValueError(f"unknown surface {name!r}; choose one of {', '.join(SURFACES)}")
+        s = self.scene.replace(surface=name, look_at=None, tessellation=None, displace_tessellation=None, amplitude=None)
+        return self.replace(scene=s, probe=DEFAULT_PROBE[name])
+
+    def with_height(self, name: str) -> "AppState":
+        """Another height field, at its default amplitude and frequency."""
+        return self.with_scene(height=name, amplitude=None, k=None)
+
+    @property
+    def amplitude_range(self) -> tuple[float, float]:
+        """The amplitude slider's range for this surface and height."""
+        return (0.0, AMPLITUDE_SPAN * self.scene.replace(amplitude=None).effective_amplitude)
+
+
+def surface_centre(surface: str) -> tuple[float, float, float]:
+    """The point the light angles are measured from (and the light handle circles)."""
+    return (0.5, 0.5, 0.0) if surface == "plane" else (0.0, 0.0, 0.0)
+
+
+def surface_scale(surface: str) -> float:
+    from ..surfaces import make_surface
+
+    return 1.0 if surface == "plane" else make_surface(surface).scale
+
+
+def light_angles(light: Light, centre=(0.0, 0.0, 0.0)) -> tuple[float, float]:
+    """Azimuth (from +x towards +y) and elevation of the direction towards ``light``, degrees."""
+    v = np.asarray(light.vector, dtype=np.float64)
+    if light.kind == "point":
+        v = v - np.asarray(centre)
+    n = float(np.linalg.norm(v))
+    if n == 0:
+        return (0.0, 90.0)
+    az = math.degrees(math.atan2(v[1], v[0])) if abs(v[0]) + abs(v[1]) > 1e-15 * n else 0.0
+    el = math.degrees(math.asin(max(-1.0, min(1.0, v[2] / n))))
+    return (az, el)
+
+
+# ---------------------------------------------------------------- what each layer reads
+
+
+def _shape(s: Scene) -> tuple:
+    return (s.surface, s.effective_tessellation)
+
+
+def _bump(s: Scene) -> tuple:
+    return (s.surface, s.height, s.k, s.effective_amplitude)
+
+
+def layer_keys(state: AppState, panes: str = "both") -> dict[str, tuple | None]:
+    """The inputs each view layer reads; ``None`` for a hidden layer.
+
+    Layers: ``camera`` (both views' camera), ``surface`` (the 3D mesh, displaced or
+    not), ``texture``, ``probe`` (Ou, Ov, N, D, N' at the probe, for glyphs and
+    readout), ``glyphs``, ``light`` (light arrow, handle and the 3D view's lamp),
+    ``field``, ``image`` (the CPU picture), ``marker`` (the probe on the image),
+    ``readout``, ``legend``, ``help``, ``caption``.
+    """
+    s = state.scene
+    scene_on = panes in ("both", "scene")
+    image_on = panes in ("both", "image")
+    displaced = (s.effective_displace_tessellation, *_bump(s)) if state.displaced else None
+    probe = (*_bump(s), state.probe, s.mistake)
+    return {
+        "camera": (s.surface, s.camera, s.look_at, s.size),
+        "surface": (*_shape(s), displaced) if scene_on else None,
+        "texture": ((state.texture, s.surface, s.height, s.k,
+                     *((s.effective_amplitude, s.map_size, s.normal_bits, s.green) if state.texture == "normal" else ()))
+                    if scene_on and state.texture != "none" else None),
+        "probe": probe,
+        "glyphs": (probe, state.displaced) if scene_on and state.glyphs else None,
+        "light": (s.light, s.surface, state.probe if state.glyphs else None, state.displaced) if scene_on else None,
+        "field": (*_bump(s), s.mistake, state.displaced) if scene_on and state.field else None,
+        "image": (s, state.error_map) if image_on else None,
+        "marker": (state.probe, s, state.error_map) if image_on else None,
+        "readout": (probe, s.light, s),
+        "legend": (s.mistake, state.displaced, state.glyphs, state.field) if scene_on else None,
+        "help": state.help or None,
+        "caption": state.caption or None,
+    }
+
+
+def is_finite_state(state: AppState) -> bool:
+    """No NaN or inf anywhere in the state's numbers (the random-event test checks this)."""
+    s = state.scene
+    nums = [*state.probe, *s.light.vector, s.effective_amplitude, *state.light_angles]
+    if s.look_at is not None:
+        nums += [x for triple in s.look_at for x in triple]
+    return all(math.isfinite(x) for x in nums)
+
+
+CHOICES = {
+    "technique": TECHNIQUE_NAMES,
+    "surface": SURFACE_NAMES,
+    "height": HEIGHT_CHOICES,
+    "texture": TEXTURES,
+    "renorm": RENORM_MODES,
+}
