@@ -24,8 +24,15 @@ COMMANDS = {
 }
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr (and exit status 2), without the usage dump."""
+
+    def error(self, message):
+        self.exit(2, f"bump-explorer: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="bump-explorer",
         description="An interactive, classroom-grade explorer of bump mapping. "
         "With no command it opens the explorer window (or explains how to render headless).",

@@ -86,7 +86,7 @@ class Surface:
 
     @property
     def scale(self) -> float:
-        """A typical length of the surface (used to scale amplitudes and cameras)."""
+        """The radius of a sphere around the origin that holds the surface (frames the cameras)."""
         return 1.0
 
 
@@ -230,7 +230,7 @@ class Cylinder(Surface):
 
     @property
     def scale(self):
-        return float(max(self.radius, self.height / 2))
+        return float(np.hypot(self.radius, self.height / 2))  # bounding-sphere radius
 
     def point(self, uv):
         u, v, dt = _split(uv)

@@ -17,6 +17,8 @@ taken::
     plot(draw)                   # a matplotlib figure drawn by draw(ax) (numbers from the core)
     table(rows)                  # a numeric panel (monospace text)
     picture(array_or_function)   # any image: a height map, a normal map...
+    pixels(fn, title="|N|")      # a per-pixel quantity of the CPU frame, as a heat map
+    equations([...])             # lines of mathtext (a derivation)
 
 and :func:`wrong` / :func:`right` label a panel as the mistake or the right picture.
 """
@@ -60,7 +62,7 @@ class Panel:
     Attributes
     ----------
     kind : str
-        ``cpu``, ``error``, ``vtk``, ``plot``, ``table`` or ``picture``.
+        ``cpu``, ``error``, ``pixels``, ``vtk``, ``plot``, ``equations``, ``table`` or ``picture``.
     changes : dict
         Scene changes relative to the lesson's scene at snapshot time.
     label : str
@@ -87,7 +89,7 @@ class Panel:
 
     def bind(self, scene: Scene, probe) -> "Panel":
         """The panel with its scene resolved against the lesson's current scene."""
-        if self.kind in ("cpu", "error", "vtk"):
+        if self.kind in ("cpu", "error", "pixels", "vtk"):
             return dataclasses.replace(self, scene=apply_changes(scene, self.changes), probe=probe)
         return dataclasses.replace(self, probe=probe)
 
@@ -103,6 +105,22 @@ def error(label: str = "", vmax: float | None = None, **changes) -> Panel:
     ``vmax`` fixes the top of the colour scale (give the same one to panels that are compared).
     """
     return Panel("error", changes, label, options={"vmax": vmax})
+
+
+def pixels(fn: Callable, label: str = "", title: str = "", vmax: float | None = None, vmin: float = 0.0,
+           **changes) -> Panel:
+    """A per-pixel quantity of the CPU frame of the scene with ``changes``.
+
+    ``fn(frame)`` returns values over the covered pixels: (P,) scalars, drawn as a heat
+    map from ``vmin`` to ``vmax`` (default: the 99th percentile) with a colour bar
+    titled ``title``, or (P, 3) colours in [0, 1].
+    """
+    return Panel("pixels", changes, label, options={"title": title, "vmax": vmax, "vmin": vmin}, payload=fn)
+
+
+def equations(lines, label: str = "", **options) -> Panel:
+    """Lines of mathtext (``$...$``) or text, one under the other: a derivation."""
+    return Panel("equations", {}, label, options=options, payload=[str(x) for x in lines])
 
 
 def vtk(label: str = "", panes: str = "scene", **changes) -> Panel:
@@ -158,6 +176,8 @@ class Step:
         The snapshot compared against the stored reference image.
     measured : bool
         Shows measured timings, so its pixels differ from run to run.
+    columns : int or None
+        Panels per row (None: all in one row).
     """
 
     name: str
@@ -168,6 +188,7 @@ class Step:
     panels: tuple[Panel, ...]
     key: bool = False
     measured: bool = False
+    columns: int | None = None
 
     @property
     def text(self) -> str:
@@ -218,7 +239,7 @@ class Lesson:
         return self.scene
 
     def snap(self, name: str, *panels: Panel, caption: str, formula: str = "", key: bool = False,
-             measured: bool = False) -> Step:
+             measured: bool = False, columns: int | None = None) -> Step:
         """Take a named snapshot made of ``panels`` (the current CPU image if none are given)."""
         if not _SLUG.match(name):
             raise ValueError(f"snapshot name {name!r} must be lower-case letters, digits and dashes")
@@ -226,7 +247,7 @@ class Lesson:
             raise ValueError(f"lesson {self.name!r} has two snapshots named {name!r}")
         panels = panels or (cpu(),)
         bound = tuple(p.bind(self.scene, self.probe) for p in panels)
-        step = Step(name, caption, formula, self.scene, self.probe, bound, key, measured)
+        step = Step(name, caption, formula, self.scene, self.probe, bound, key, measured, columns)
         self._steps.append(step)
         return step
 

@@ -173,31 +173,43 @@ def text_panel(rows, width: int, height: int, size: int) -> np.ndarray:
 
 
 class Layout:
-    """Pixel geometry of a W x H snapshot with ``n`` panels."""
+    """Pixel geometry of a W x H snapshot with ``n`` panels in rows of ``columns``."""
 
-    def __init__(self, width: int, height: int, n: int):
+    def __init__(self, width: int, height: int, n: int, columns: int | None = None):
         self.width, self.height, self.n = width, height, n
+        self.cols = max(1, min(n, columns or n))
+        self.rows = -(-n // self.cols)
         self.unit = max(6, width // 64)  # base text size
         self.title_h = int(self.unit * 1.9)
         self.label_h = int(self.unit * 1.5)
         self.formula_h = int(self.unit * 2.9)
         self.caption_h = int(self.unit * 1.3 * 3 + self.unit * 0.6)
         self.gap = max(2, width // 160)
-        self.panels_top = self.title_h + self.label_h
-        self.panels_h = height - self.panels_top - self.formula_h - self.caption_h - self.gap
-        self.slot_w = (width - self.gap * (n + 1)) // n
+        area = height - self.title_h - self.formula_h - self.caption_h - self.gap
+        self.slot_h = area // self.rows - self.label_h
+        self.slot_w = (width - self.gap * (self.cols + 1)) // self.cols
 
     @property
     def slot(self) -> tuple[int, int]:
-        return max(8, self.slot_w), max(8, self.panels_h)
+        return max(8, self.slot_w), max(8, self.slot_h)
+
+    def origin(self, i: int) -> tuple[int, int]:
+        """Top-left corner of slot ``i`` (below its label)."""
+        r, c = divmod(i, self.cols)
+        sw, sh = self.slot
+        return self.gap + c * (sw + self.gap), self.title_h + r * (sh + self.label_h) + self.label_h
+
+    @property
+    def panels_bottom(self) -> int:
+        return self.title_h + self.rows * (self.slot[1] + self.label_h)
 
 
 def compose(width: int, height: int, images, labels, verdicts, title: str, right_title: str,
-            formula: str, caption: str) -> np.ndarray:
+            formula: str, caption: str, columns: int | None = None) -> np.ndarray:
     """Assemble rendered panel images (uint8) and text into one (height, width, 3) uint8 snapshot."""
     from PIL import Image, ImageDraw
 
-    lay = Layout(width, height, len(images))
+    lay = Layout(width, height, len(images), columns)
     canvas = Image.new("RGB", (width, height), BG)
     d = ImageDraw.Draw(canvas)
     u = lay.unit
@@ -215,10 +227,10 @@ def compose(width: int, height: int, images, labels, verdicts, title: str, right
     fl = font(int(u * 0.95), bold=True)
     for i, (img, label, verdict) in enumerate(zip(images, labels, verdicts)):
         img = fit(to_uint8(img), sw, sh)
-        x0 = lay.gap + i * (sw + lay.gap)
+        x0, y0 = lay.origin(i)
         ih, iw = img.shape[:2]
         px = x0 + (sw - iw) // 2
-        py = lay.panels_top + (sh - ih) // 2
+        py = y0 + (sh - ih) // 2
         canvas.paste(Image.fromarray(img), (px, py))
         if verdict:
             colour = WRONG if verdict == "wrong" else RIGHT
@@ -232,7 +244,7 @@ def compose(width: int, height: int, images, labels, verdicts, title: str, right
             d.text((x0 + (sw - lw) / 2, py - lay.label_h + (lay.label_h - u) / 2), label, fill=colour, font=fl)
 
     # Formula strip and caption.
-    y = lay.panels_top + sh + lay.gap
+    y = lay.panels_bottom + lay.gap
     if formula:
         strip = formula_image(formula, width - 2 * u, lay.formula_h, colour=ACCENT)
         canvas.paste(Image.fromarray(strip), (u, y))
@@ -287,3 +299,50 @@ def plot_image(draw, width: int, height: int, unit: int, figure: bool = False) -
             pass
         canvas.draw()
         return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+
+
+# ------------------------------------------------------------------ heat maps and equations
+
+
+def heat_map(values_image, mask, vmin: float, vmax: float, title: str, unit: int, background=(0.11, 0.12, 0.15)):
+    """(H, W + bar, 3) uint8: a scalar image through :func:`explorer.render.image.colormap`, with a titled bar."""
+    from PIL import Image, ImageDraw
+
+    from ..render.image import colormap
+
+    h, w = values_image.shape
+    span = max(vmax - vmin, 1e-12)
+    img = colormap((np.nan_to_num(values_image) - vmin) / span)
+    img[~mask] = background
+    bar_w = max(48, w // 5)
+    canvas = np.empty((h, w + bar_w, 3))
+    canvas[:, :w] = img
+    canvas[:, w:] = background
+    y0, y1 = int(0.12 * h), int(0.92 * h)
+    x0 = w + max(4, bar_w // 10)
+    bw = max(5, bar_w // 7)
+    canvas[y0:y1, x0:x0 + bw] = colormap(np.linspace(1, 0, max(y1 - y0, 1)))[:, None, :]
+    pil = Image.fromarray(np.rint(canvas * 255).astype(np.uint8))
+    d = ImageDraw.Draw(pil)
+    f = font(max(7, int(unit * 0.75)))
+    for frac in (0.0, 0.5, 1.0):
+        y = y1 - frac * (y1 - y0)
+        d.text((x0 + bw + 3, y - unit * 0.4), f"{vmin + frac * span:.3g}", fill=TEXT, font=f)
+    d.text((w + 3, max(1, y0 - unit * 1.3)), _clip(title, f, bar_w - 4), fill=TEXT, font=f)
+    return np.asarray(pil)
+
+
+def equations_image(lines, width: int, height: int, unit: int) -> np.ndarray:
+    """Lines of mathtext, left-aligned one under the other on the panel background, shrunk to fit."""
+    def draw(fig):
+        n = max(len(lines), 1)
+        size = min(unit * 1.05, height / n / 1.9) * 72 / 100
+        texts = [fig.text(0.04, 1 - (k + 0.75) / n * 0.96, line, ha="left", va="center", fontsize=size,
+                          color="#ececec") for k, line in enumerate(lines)]
+        renderer = fig.canvas.get_renderer()
+        widest = max(t.get_window_extent(renderer).width for t in texts)
+        if widest > 0.94 * width:
+            for t in texts:
+                t.set_fontsize(size * 0.94 * width / widest)
+
+    return plot_image(draw, width, height, unit, figure=True)

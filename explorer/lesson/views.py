@@ -34,13 +34,13 @@ class Views:
     # ------------------------------------------------------------ a whole step
     def render_step(self, lesson, step: Step, index: int, count: int, width: int, height: int) -> np.ndarray:
         """The finished snapshot of ``step`` as (height, width, 3) uint8."""
-        lay = draw.Layout(width, height, len(step.panels))
+        lay = draw.Layout(width, height, len(step.panels), step.columns)
         sw, sh = lay.slot
         images = [self.render_panel(p, sw, sh, lay.unit) for p in step.panels]
         title = f"{lesson.number}. {lesson.title}"
         right = f"{index}/{count} {step.name}" + (f"  \u00b7  slide: {lesson.slide}" if lesson.slide else "")
         return draw.compose(width, height, images, [p.label for p in step.panels], [p.verdict for p in step.panels],
-                            title, right, step.formula, step.caption)
+                            title, right, step.formula, step.caption, step.columns)
 
     # ------------------------------------------------------------ one panel
     def render_panel(self, panel: Panel, w: int, h: int, unit: int) -> np.ndarray:
@@ -49,18 +49,18 @@ class Views:
             return self.cpu_image(panel.scene, square(w, h), panel.probe if panel.options.get("mark_probe") else None)
         if kind == "error":
             return self.error_image(panel.scene, w, h, panel.options.get("vmax"), unit)
+        if kind == "pixels":
+            return self.pixels_image(panel, w, h, unit)
+        if kind == "equations":
+            return draw.equations_image(panel.payload, w, h, unit)
         if kind == "vtk":
             return self.vtk_image(panel.scene, panel.probe, w, h, panel.options.get("panes", "scene"))
         if kind == "plot":
             return draw.plot_image(panel.payload, w, h, unit, figure=bool(panel.options.get("figure")))
         if kind == "table":
             return draw.text_panel(panel.payload, w, h, int(unit * panel.options.get("scale", 1.0)))
-        if kind == "picture":
-            img = panel.payload(w, h) if callable(panel.payload) else panel.payload
-            img = draw.to_uint8(img)
-            if panel.options.get("pixelated", True):
-                return img  # draw.fit scales up by whole factors only: texels stay sharp
-            return img
+        if kind == "picture":  # draw.fit scales up by whole factors only: texels stay sharp
+            return draw.to_uint8(panel.payload(w, h) if callable(panel.payload) else panel.payload)
         raise ValueError(f"unknown panel kind {kind!r}")
 
     def frame(self, scene: Scene, s: int):
@@ -79,6 +79,21 @@ class Views:
         if f.error_deg is None:
             return draw.text_panel([f"{scene.technique}:", "no normal,", "no error map"], s, s, unit)
         return draw.to_uint8(error_heatmap(f.raster.scatter(f.error_deg), f.mask, vmax=vmax))
+
+    def pixels_image(self, panel: Panel, w: int, h: int, unit: int) -> np.ndarray:
+        o = panel.options
+        bar = max(48, w // 6)
+        s = max(16, min(h, w - bar))
+        f = self.frame(panel.scene, s)
+        values = np.asarray(panel.payload(f), dtype=np.float64)
+        if values.ndim == 2 and values.shape[1] == 3:
+            img = f.raster.scatter(values, 0.0)
+            img[~f.mask] = (0.11, 0.12, 0.15)
+            return draw.to_uint8(img)
+        vmax = o.get("vmax")
+        if vmax is None:
+            vmax = float(np.percentile(values, 99)) if values.size else 1.0
+        return draw.heat_map(f.raster.scatter(values, np.nan), f.mask, o.get("vmin", 0.0), vmax, o.get("title", ""), unit)
 
     def vtk_image(self, scene: Scene, probe, w: int, h: int, panes: str) -> np.ndarray:
         if panes == "image":

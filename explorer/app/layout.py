@@ -1,0 +1,122 @@
+"""Where everything goes in the window, from its size alone (pure; no VTK).
+
+The window is split into rectangles that never overlap, so no text or widget ever
+covers the surface::
+
+    +-------------+-------------+-----------+
+    |  3D scene   |  CPU image  |  caption  |
+    |  (square    |  (same      |  legend   |
+    |   like the  |   camera)   |  readout  |
+    |   image)    |             |           |
+    +-------------+-------------+-----------+
+    |  sliders, selectors and toggles       |
+    +---------------------------------------+
+
+Both views have the aspect of the CPU image (``scene.size``), so with the same camera
+they frame exactly the same picture. The base font size follows the window (about
+2.6% of its height), so the same layout reads on a laptop and on a projector.
+Rectangles are in pixels, origin at the bottom-left corner (VTK's display coordinates).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+Rect = tuple[float, float, float, float]  # x0, y0, x1, y1 in pixels
+
+SLIDERS = (("azimuth", "elevation", "amplitude", "technique"), ("surface", "height", "texture", "renorm"))
+TOGGLES = ("glyphs", "field", "displaced", "error_map", "mistake", "directx", "normal8")
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Pixel rectangles of every part of the window.
+
+    Attributes
+    ----------
+    size : (int, int)
+        Window width and height.
+    font : int
+        Base font size in pixels.
+    views : dict
+        ``scene`` and/or ``image`` -> Rect.
+    side : Rect or None
+        The text column (caption, legend, readout).
+    controls : Rect or None
+        The widget strip.
+    sliders : dict
+        Slider name -> (title position (x, y), slider end points ((x0, y), (x1, y))).
+    toggles : dict
+        Toggle name -> (button Rect, label position (x, y)).
+    """
+
+    size: tuple[int, int]
+    font: int
+    views: dict = field(default_factory=dict)
+    side: Rect | None = None
+    controls: Rect | None = None
+    sliders: dict = field(default_factory=dict)
+    toggles: dict = field(default_factory=dict)
+
+    def normalized(self, rect: Rect) -> tuple[float, float, float, float]:
+        """A pixel rectangle as a VTK viewport (fractions of the window)."""
+        w, h = self.size
+        return (rect[0] / w, rect[1] / h, rect[2] / w, rect[3] / h)
+
+
+def base_font(width: int, height: int) -> int:
+    """Base font size in pixels: legible on a projector, proportional to the window."""
+    return int(max(10, min(42, round(min(0.026 * height, 0.0135 * width)))))
+
+
+def compute_layout(width: int, height: int, aspect: float = 1.0, panes: str = "both",
+                   controls: bool = True, side: bool = True) -> Layout:
+    """The layout of a ``width`` x ``height`` window.
+
+    Parameters
+    ----------
+    aspect : float
+        Width / height of the CPU image; both views get this aspect.
+    panes : {"both", "scene", "image"}
+    controls : bool
+        Reserve the bottom strip for the widgets.
+    side : bool
+        Reserve the right column for caption, legend and readout.
+    """
+    if panes not in ("both", "scene", "image"):
+        raise ValueError(f"panes must be both, scene or image, got {panes!r}")
+    if width < 64 or height < 64:
+        raise ValueError(f"window size must be at least 64x64, got {width}x{height}")
+    f = base_font(width, height)
+    strip = round(9.8 * f) if controls else 0
+    strip = min(strip, height // 2)
+    top = height - strip
+    side_w = max(round(18.5 * f), round(0.2 * width)) if side else 0
+    side_w = min(side_w, width // 2)
+    names = ("scene", "image") if panes == "both" else (panes,)
+    view_h = max(1.0, min(top, (width - side_w) / (len(names) * aspect)))
+    view_w = view_h * aspect
+    views = {}
+    for i, name in enumerate(names):
+        views[name] = (i * view_w, height - view_h, (i + 1) * view_w, height)
+    x_side = len(names) * view_w
+    side_rect = (x_side, strip, width, height) if side else None
+    lay_sliders, lay_toggles = {}, {}
+    if controls:
+        m = 0.6 * f
+        cw = (width - 2 * m) / 4
+        row_h = 3.0 * f
+        for r, row in enumerate(SLIDERS):
+            y_title = strip - m - r * row_h - 1.05 * f  # baseline of the title text
+            y_line = y_title - 0.95 * f
+            for c, name in enumerate(row):
+                x0 = m + c * cw
+                lay_sliders[name] = ((x0 + 0.35 * f, y_title), ((x0 + 0.6 * f, y_line), (x0 + cw - 0.9 * f, y_line)))
+        tw = (width - 2 * m) / len(TOGGLES)
+        box = 1.15 * f
+        y_box = m + 0.2 * f
+        for i, name in enumerate(TOGGLES):
+            x0 = m + i * tw + 0.3 * f
+            lay_toggles[name] = ((x0, y_box, x0 + box, y_box + box), (x0 + box + 0.4 * f, y_box + 0.12 * f))
+    return Layout((int(width), int(height)), f, views, side_rect, (0, 0, width, strip) if controls else None,
+                  lay_sliders, lay_toggles)

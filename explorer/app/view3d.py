@@ -1,0 +1,440 @@
+"""The left view: the surface in VTK, with the lecture's vectors as arrows at the probe.
+
+Every vector drawn comes from :func:`explorer.bump.bump_vectors` at the probe's
+(u, v), the function the CPU image's techniques are built from; the surface mesh
+is :func:`explorer.render.mesh.tessellate` (the very grid the CPU image rasterizes)
+or :func:`~explorer.render.mesh.tessellate_displaced`. Nothing here is a second
+implementation of the math.
+
+Arrows are drawn to scale within two groups: the tangents Ou, Ov share one scale;
+N, D and N' share another, and D starts at the tip of N, so N + D = N' closes
+the lecture's triangle on screen. Arrows are fixed VTK actors moved by a 4x4
+matrix: updating them re-adds nothing.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..bump import bump_vectors, perturb_mistake
+from ..memo import Memo
+from ..render.mesh import TriMesh, grid_uv, tessellate, tessellate_displaced
+from ..representations import encode_rgb8
+from ..heights import texel_centres
+from ..surfaces import make_surface
+from ..vecmath import normalize
+from .state import AppState, surface_centre, surface_scale
+from .text import ARROWS, font_file
+
+TEXTURE_SIZE = 512
+FIELD_GRID = {"plane": (12, 12), "sphere": (24, 12), "torus": (24, 10), "cylinder": (24, 8)}
+ALBEDO = (0.93, 0.72, 0.50)  # the CPU renderer's default material albedo
+
+
+def probe_vectors(state: AppState, height, memo: Memo) -> dict:
+    """The probe's vectors, cached on exactly (surface, height, k, amplitude, probe, mistake).
+
+    Returns a dict of (3,) arrays ``Ou``, ``Ov``, ``N`` (the base normal: Ou x Ov, or the
+    unit n in the mistake), ``n``, ``D``, ``N'``, ``exact``, ``point`` (O), ``displaced`` (O'),
+    and floats ``bu``, ``bv``, ``b``, ``angle`` (degrees between n and N').
+    """
+    s = state.scene
+    key = (s.surface, s.height, s.k, s.effective_amplitude, state.probe, s.mistake)
+
+    def compute():
+        surface = make_surface(s.surface)
+        bv = bump_vectors(surface, height, s.effective_amplitude, np.asarray(state.probe, dtype=np.float64))
+        g = bv.geometry
+        if s.mistake:
+            base = g.n
+            n_prime = perturb_mistake(g.ou, g.ov, g.n, bv.bu, bv.bv, bv.amplitude)
+        else:
+            base = g.normal
+            n_prime = bv.n_blinn
+        from ..bump import angle_between
+
+        return {
+            "Ou": np.array(g.ou), "Ov": np.array(g.ov), "N": np.array(base), "n": np.array(g.n), "D": np.array(bv.d),
+            "N'": np.array(n_prime), "exact": np.array(bv.n_exact), "point": np.array(g.point),
+            "displaced": np.array(bv.displaced), "bu": float(bv.bu), "bv": float(bv.bv), "b": float(bv.b),
+            "angle": float(angle_between(g.n, n_prime)),
+        }
+
+    return memo.get("probe", key, compute)
+
+
+def arrow_matrix(start, vector, width_cap: float) -> np.ndarray | None:
+    """4x4 matrix taking VTK's unit arrow along +x to ``start`` + ``vector``; None for a zero vector.
+
+    The cross-section scales with the length up to ``width_cap`` (so short arrows stay arrow-shaped).
+    """
+    v = np.asarray(vector, dtype=np.float64)
+    length = float(np.linalg.norm(v))
+    if not np.isfinite(length) or length < 1e-9:
+        return None
+    x = v / length
+    helper = np.array([0.0, 0.0, 1.0]) if abs(x[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    y = np.cross(x, helper)
+    y /= np.linalg.norm(y)
+    z = np.cross(x, y)
+    w = min(length, width_cap)
+    m = np.eye(4)
+    m[:3, 0] = x * length
+    m[:3, 1] = y * w
+    m[:3, 2] = z * w
+    m[:3, 3] = start
+    return m
+
+
+def polydata_from_mesh(mesh: TriMesh):
+    """A PyVista PolyData with the mesh's positions, faces, unit normals and (u, v) texture coordinates."""
+    import pyvista as pv
+
+    faces = np.hstack((np.full((len(mesh.faces), 1), 3, dtype=np.int64), mesh.faces)).ravel()
+    poly = pv.PolyData(np.array(mesh.positions), faces)
+    poly.point_data["Normals"] = np.array(mesh.normals)
+    poly.point_data.active_normals_name = "Normals"
+    poly.active_texture_coordinates = np.array(mesh.uv)
+    return poly
+
+
+class SceneView:
+    """The 3D view's actors and their updates, one method per layer.
+
+    Parameters
+    ----------
+    renderer : vtkRenderer
+        The left viewport.
+    memo : Memo
+        The explorer's cache for meshes, textures, probe vectors and the N' field.
+    heights : callable
+        scene -> the height field (shared with the CPU renderer's cache).
+    normal_map : callable
+        scene -> the baked normal map (shared with the CPU renderer's cache).
+    """
+
+    def __init__(self, renderer, memo: Memo, heights, normal_map):
+        import pyvista as pv
+        import vtk
+
+        self.renderer = renderer
+        self.memo = memo
+        self._heights = heights
+        self._normal_map = normal_map
+        self.mesh: TriMesh | None = None
+        self.glyph_vectors: dict[str, np.ndarray] = {}  # the core's vectors at the probe, as drawn
+        self.glyph_starts: dict[str, np.ndarray] = {}
+        self.field_vectors: np.ndarray | None = None
+
+        renderer.RemoveAllLights()
+        self.lamp = vtk.vtkLight()
+        self.lamp.SetLightTypeToSceneLight()
+        self.lamp.SetPositional(False)
+        self.lamp.SetIntensity(1.0)
+        renderer.AddLight(self.lamp)
+
+        self.surface_poly = pv.PolyData()
+        mapper = vtk.vtkPolyDataMapper()
+        mapper.SetInputData(self.surface_poly)
+        mapper.ScalarVisibilityOff()
+        self.surface_actor = vtk.vtkActor()
+        self.surface_actor.SetMapper(mapper)
+        prop = self.surface_actor.GetProperty()
+        prop.SetInterpolationToPhong()
+        prop.SetColor(*ALBEDO)
+        prop.SetAmbient(0.15)
+        prop.SetDiffuse(0.8)
+        prop.SetSpecular(0.25)
+        prop.SetSpecularPower(16)
+        renderer.AddActor(self.surface_actor)
+
+        source = vtk.vtkArrowSource()
+        source.SetTipLength(0.22)
+        source.SetTipRadius(0.09)
+        source.SetShaftRadius(0.035)
+        source.SetTipResolution(24)
+        source.SetShaftResolution(16)
+        source.Update()
+        self._arrow_source = source
+        self.arrows = {}
+        self.labels = {}
+        for name, (colour, _) in ARROWS.items():
+            m = vtk.vtkPolyDataMapper()
+            m.SetInputConnection(source.GetOutputPort())
+            a = vtk.vtkActor()
+            a.SetMapper(m)
+            a.GetProperty().SetColor(*colour)
+            a.GetProperty().SetAmbient(0.35)
+            a.GetProperty().SetDiffuse(0.75)
+            a.GetProperty().SetSpecular(0.2)
+            a.SetPickable(False)
+            a.VisibilityOff()
+            renderer.AddActor(a)
+            self.arrows[name] = a
+            label = vtk.vtkBillboardTextActor3D()
+            label.SetInput({"N'": "N\u2032", "exact": "exact"}.get(name, name) if font_file() else name)
+            tp = label.GetTextProperty()
+            _font(tp, 18, colour, bold=True)
+            tp.SetShadow(True)
+            label.SetPickable(False)
+            label.VisibilityOff()
+            renderer.AddActor(label)
+            self.labels[name] = label
+
+        ps = vtk.vtkSphereSource()
+        ps.SetThetaResolution(20)
+        ps.SetPhiResolution(12)
+        ps.SetRadius(1.0)
+        pm = vtk.vtkPolyDataMapper()
+        pm.SetInputConnection(ps.GetOutputPort())
+        self.probe_actor = vtk.vtkActor()
+        self.probe_actor.SetMapper(pm)
+        self.probe_actor.GetProperty().SetColor(0.2, 0.95, 0.95)
+        self.probe_actor.SetPickable(False)
+        renderer.AddActor(self.probe_actor)
+
+        self.field_poly = pv.PolyData()
+        fm = vtk.vtkPolyDataMapper()
+        fm.SetInputData(self.field_poly)
+        fm.ScalarVisibilityOff()
+        self.field_actor = vtk.vtkActor()
+        self.field_actor.SetMapper(fm)
+        self.field_actor.GetProperty().SetColor(*ARROWS["N'"][0])
+        self.field_actor.SetPickable(False)
+        self.field_actor.VisibilityOff()
+        renderer.AddActor(self.field_actor)
+
+        self.ray = vtk.vtkLineSource()
+        rm = vtk.vtkPolyDataMapper()
+        rm.SetInputConnection(self.ray.GetOutputPort())
+        self.ray_actor = vtk.vtkActor()
+        self.ray_actor.SetMapper(rm)
+        self.ray_actor.GetProperty().SetColor(*ARROWS["L"][0])
+        self.ray_actor.GetProperty().SetLineStipplePattern(0xF0F0)
+        self.ray_actor.GetProperty().SetLineWidth(1.5)
+        self.ray_actor.GetProperty().SetLighting(False)
+        self.ray_actor.SetPickable(False)
+        renderer.AddActor(self.ray_actor)
+
+        self.picker = vtk.vtkCellPicker()
+        self.picker.SetTolerance(0.0005)
+        self.picker.PickFromListOn()
+        self.picker.AddPickList(self.surface_actor)
+        self.light_handle = None  # a vtkSphereWidget, made by the window (it needs the interactor)
+        self.light_handle_centre = (0.0, 0.0, 0.0)
+
+    # ------------------------------------------------------------ sizes
+    @staticmethod
+    def reference_length(state: AppState) -> float:
+        """Display length of N (world units): a fraction of the surface's size."""
+        return 0.3 if state.scene.surface == "plane" else 0.5 * surface_scale(state.scene.surface)
+
+    @staticmethod
+    def handle_radius(state: AppState) -> float:
+        """Distance of the light handle from the surface centre."""
+        return 0.85 if state.scene.surface == "plane" else 1.55 * surface_scale(state.scene.surface)
+
+    # ------------------------------------------------------------ layers
+    def update_surface(self, state: AppState) -> None:
+        s = state.scene
+        surface = make_surface(s.surface)
+        if state.displaced:
+            tess = s.effective_displace_tessellation
+            key = (s.surface, tess, s.height, s.k, s.effective_amplitude)
+            mesh = self.memo.get("displaced_mesh", key, lambda: tessellate_displaced(
+                surface, self._heights(s), s.effective_amplitude, *tess))
+        else:
+            mesh = self.memo.get("mesh", (s.surface, s.effective_tessellation),
+                                 lambda: tessellate(surface, *s.effective_tessellation))
+        self.mesh = mesh
+        poly = self.memo.get("polydata", (mesh.key,), lambda: polydata_from_mesh(mesh))
+        self.surface_poly.ShallowCopy(poly)
+        self.surface_poly.Modified()
+
+    def update_texture(self, state: AppState) -> None:
+        import pyvista as pv
+
+        s = state.scene
+        if state.texture == "none":
+            self.surface_actor.SetTexture(None)
+            self.surface_actor.GetProperty().SetColor(*ALBEDO)
+            return
+        if state.texture == "height":
+            key = ("height", s.height, s.k)
+            image = self.memo.get("texture", key, lambda: height_texture(self._heights(s)))
+        else:
+            key = ("normal", s.surface, s.height, s.k, s.effective_amplitude, s.map_size, s.normal_bits, s.green)
+            image = self.memo.get("texture", key, lambda: encode_rgb8(self._normal_map(s).texels, "opengl"))
+        tex = self.memo.get("vtk_texture", key, lambda: pv.Texture(np.ascontiguousarray(image)))
+        tex.InterpolateOn()
+        self.surface_actor.SetTexture(tex)
+        self.surface_actor.GetProperty().SetColor(1.0, 1.0, 1.0)
+
+    def update_glyphs(self, state: AppState, vectors: dict | None) -> None:
+        """Arrows at the probe (``vectors`` from :func:`probe_vectors`); None hides them."""
+        if vectors is None:
+            for name in ARROWS:
+                if name != "L":
+                    self.arrows[name].VisibilityOff()
+                    self.labels[name].VisibilityOff()
+            self.probe_actor.VisibilityOff()
+            for k in ("Ou", "Ov", "N", "D", "N'", "exact"):
+                self.glyph_vectors.pop(k, None)
+            return
+        ref = self.reference_length(state)
+        origin = vectors["displaced"] if state.displaced else vectors["point"]
+        ou, ov, base, d, n_p = (vectors[k] for k in ("Ou", "Ov", "N", "D", "N'"))
+        t_scale = 0.8 * ref / max(np.linalg.norm(ou), np.linalg.norm(ov), 1e-12)
+        base_len = float(np.linalg.norm(base))
+        n_scale = ref / base_len if base_len > 1e-12 else ref
+        cap = 0.7 * ref
+        draws = {
+            "Ou": (origin, t_scale * ou),
+            "Ov": (origin, t_scale * ov),
+            "N": (origin, n_scale * base),
+            "D": (origin + n_scale * base, n_scale * d),
+            "N'": (origin, n_scale * n_p),
+        }
+        if state.displaced:
+            e = vectors["exact"]
+            draws["exact"] = (origin, normalize(e) * n_scale * float(np.linalg.norm(n_p)))
+        for name in ("Ou", "Ov", "N", "D", "N'", "exact"):
+            if name in draws:
+                self._place_arrow(name, *draws[name], cap)
+            else:
+                self.arrows[name].VisibilityOff()
+                self.labels[name].VisibilityOff()
+        for name, key in (("Ou", "Ou"), ("Ov", "Ov"), ("N", "N"), ("D", "D"), ("N'", "N'"), ("exact", "exact")):
+            if name in draws:
+                self.glyph_vectors[name] = vectors[key]
+                self.glyph_starts[name] = np.asarray(draws[name][0], dtype=np.float64)
+            else:
+                self.glyph_vectors.pop(name, None)
+        r = 0.035 * ref / 0.5
+        self.probe_actor.SetScale(r, r, r)
+        self.probe_actor.SetPosition(*origin)
+        self.probe_actor.VisibilityOn()
+
+    def update_light(self, state: AppState, vectors: dict | None) -> None:
+        """The lamp of the 3D view, the light handle and the light arrow at the probe."""
+        s = state.scene
+        centre = np.asarray(surface_centre(s.surface))
+        direction = np.asarray(s.light.direction_to(centre), dtype=np.float64)
+        self.lamp.SetFocalPoint(*centre)
+        self.lamp.SetPosition(*(centre + direction))
+        handle = centre + self.handle_radius(state) * direction
+        if s.light.kind == "point":
+            handle = np.asarray(s.light.vector)
+        self.light_handle_centre = tuple(handle)
+        if self.light_handle is not None:
+            self.light_handle.SetCenter(*handle)
+            self.light_handle.SetRadius(0.06 * surface_scale(s.surface) if s.surface != "plane" else 0.04)
+        self.ray.SetPoint1(*centre)
+        self.ray.SetPoint2(*handle)
+        if vectors is None:
+            self.arrows["L"].VisibilityOff()
+            self.labels["L"].VisibilityOff()
+            self.glyph_vectors.pop("L", None)
+            return
+        origin = vectors["displaced"] if state.displaced else vectors["point"]
+        l_dir = np.asarray(s.light.direction_to(origin), dtype=np.float64)
+        ref = self.reference_length(state)
+        self._place_arrow("L", origin, 0.9 * ref * l_dir, 0.7 * ref)
+        self.glyph_vectors["L"] = l_dir
+        self.glyph_starts["L"] = np.asarray(origin, dtype=np.float64)
+
+    def update_field(self, state: AppState) -> None:
+        """A sparse field of unit N' arrows (hidden: computes nothing)."""
+        if not state.field:
+            self.field_actor.VisibilityOff()
+            self.field_vectors = None
+            return
+        s = state.scene
+        key = (s.surface, s.height, s.k, s.effective_amplitude, s.mistake, state.displaced)
+        poly, vectors = self.memo.get("field", key, lambda: self._field(state))
+        self.field_poly.ShallowCopy(poly)
+        self.field_poly.Modified()
+        self.field_vectors = vectors
+        self.field_actor.VisibilityOn()
+
+    def _field(self, state: AppState):
+        import pyvista as pv
+
+        s = state.scene
+        surface = make_surface(s.surface)
+        nu, nv = FIELD_GRID[s.surface]
+        uv = grid_uv(nu, nv)[:, :-1].reshape(-1, 2) if surface.wrap_u else grid_uv(nu, nv).reshape(-1, 2)
+        uv = uv + 0.5 / np.array([nu, nv])  # cell centres: never on a pole or an edge
+        uv = uv[(uv[:, 0] < 1) & (uv[:, 1] < 1)]
+        bv = bump_vectors(surface, self._heights(s), s.effective_amplitude, uv)
+        g = bv.geometry
+        n_p = perturb_mistake(g.ou, g.ov, g.n, bv.bu, bv.bv, bv.amplitude) if s.mistake else bv.n_blinn
+        n_p = normalize(n_p, fallback=g.n)
+        points = bv.displaced if state.displaced else g.point
+        cloud = pv.PolyData(np.ascontiguousarray(points))
+        cloud["vectors"] = n_p
+        length = 0.09 * (1.0 if s.surface == "plane" else surface_scale(s.surface))
+        arrows = cloud.glyph(orient="vectors", scale=False, factor=length, geom=pv.Arrow(tip_length=0.3, tip_radius=0.12,
+                                                                                          shaft_radius=0.04))
+        return arrows, n_p
+
+    # ------------------------------------------------------------ helpers
+    def _place_arrow(self, name: str, start, vector, cap: float) -> None:
+        import vtk
+
+        m = arrow_matrix(np.asarray(start, dtype=np.float64), vector, cap)
+        actor, label = self.arrows[name], self.labels[name]
+        if m is None:
+            actor.VisibilityOff()
+            label.VisibilityOff()
+            return
+        vm = vtk.vtkMatrix4x4()
+        for i in range(4):
+            for j in range(4):
+                vm.SetElement(i, j, m[i, j])
+        actor.SetUserMatrix(vm)
+        actor.VisibilityOn()
+        tip = np.asarray(start) + np.asarray(vector) * 1.08
+        label.SetPosition(*tip)
+        label.VisibilityOn()
+
+    def pick_uv(self, x: float, y: float) -> tuple[float, float] | None:
+        """(u, v) of the surface under display position (x, y), or None."""
+        if self.mesh is None or not self.picker.Pick(x, y, 0, self.renderer):
+            return None
+        cell = self.picker.GetCellId()
+        if cell < 0 or cell >= len(self.mesh.faces):
+            return None
+        r, s_, _ = self.picker.GetPCoords()
+        w = np.array([1.0 - r - s_, r, s_])
+        uv = w @ self.mesh.uv[self.mesh.faces[cell]]
+        return (float(np.clip(uv[0], 0, 1)), float(np.clip(uv[1], 0, 1)))
+
+    def set_label_size(self, px: int) -> None:
+        for label in self.labels.values():
+            label.GetTextProperty().SetFontSize(int(px))
+
+
+def height_texture(height, size: int = TEXTURE_SIZE) -> np.ndarray:
+    """B as an 8-bit grey RGB image, row 0 at v = 1 (the texture convention of :mod:`explorer.heights`)."""
+    values = getattr(height, "values", None)
+    if values is None:
+        values = height.height(texel_centres(size, size))
+    b = np.asarray(values, dtype=np.float64)
+    lo, hi = float(b.min()), float(b.max())
+    t = (b - lo) / (hi - lo) if hi > lo else np.full_like(b, 0.5)
+    g = np.rint(40 + 200 * t).astype(np.uint8)
+    return np.repeat(g[..., None], 3, axis=-1)
+
+
+def _font(tp, size: int, colour, bold: bool = False) -> None:
+    """Set a VTK text property: DejaVu Sans if found, size in pixels, colour."""
+    path = font_file()
+    if path:
+        import vtk
+
+        tp.SetFontFamily(vtk.VTK_FONT_FILE)
+        tp.SetFontFile(path)
+    tp.SetFontSize(int(size))
+    tp.SetColor(*colour)
+    tp.SetBold(bold)

@@ -1,0 +1,63 @@
+"""Scripted lessons: one per idea of the lecture, rendered headless or stepped through live.
+
+A lesson is a small class in ``lessons/lNN_name.py`` whose ``story()`` sets the scene
+step by step and takes named snapshots (see :mod:`explorer.lesson.base`)::
+
+    class NewNormal(Lesson):
+        name, title, slide = "new-normal", "The new normal N' = N + D", "Bump Mapping"
+
+        def story(self):
+            self.set(surface="sphere", height="brick")
+            self.snap("mistake", wrong(cpu(mistake=True), "unit N + D"), right(cpu(), "(Ou x Ov) + D"),
+                      formula=r"$N' = O_u \\times O_v + D$", caption="...")
+
+Headless: :func:`run_lessons` (``bump-explorer lesson run NAME|all --out DIR``).
+Live (the app's n / b keys): :func:`load` a lesson and walk ``lesson.steps()``; each
+:class:`Step` carries the ``scene`` to show, the ``probe`` (u, v) and the ``text`` for
+the on-screen caption. :class:`Stepper` does the walking.
+
+This package imports no VTK: only the VTK panels do, lazily.
+"""
+
+from .base import Lesson, Panel, Step, cpu, error, picture, plot, right, table, vtk, wrong
+from .runner import discover, find, lessons_dir, render_lesson, run_lessons
+
+
+def load(name: str) -> Lesson:
+    """A fresh instance of the lesson called ``name`` (name, number or NN-name)."""
+    return find(name)()
+
+
+class Stepper:
+    """Walks a lesson's steps for a live view: ``next()`` / ``previous()`` return the new current step.
+
+    Parameters
+    ----------
+    lesson : Lesson or str
+    """
+
+    def __init__(self, lesson):
+        self.lesson = load(lesson) if isinstance(lesson, str) else lesson
+        self.steps = self.lesson.steps()
+        self.index = 0
+
+    @property
+    def current(self) -> Step:
+        return self.steps[self.index]
+
+    def next(self) -> Step:
+        self.index = min(self.index + 1, len(self.steps) - 1)
+        return self.current
+
+    def previous(self) -> Step:
+        self.index = max(self.index - 1, 0)
+        return self.current
+
+    def caption(self) -> str:
+        """On-screen caption of the current step: lesson title, position, caption and formula."""
+        s = self.current
+        return f"{self.lesson.number}. {self.lesson.title}  [{self.index + 1}/{len(self.steps)} {s.name}]\n{s.text}"
+
+
+__all__ = ["Lesson", "Panel", "Step", "Stepper", "cpu", "discover", "error", "find", "lessons_dir", "load",
+           "picture", "plot", "render_lesson", "right", "run_lessons", "table", "vtk", "wrong"]

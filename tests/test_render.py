@@ -1,0 +1,282 @@
+"""The CPU renderer: closed forms, cross-technique equalities, Dot3 renormalization, caching."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from explorer.bump import perturb_blinn
+from explorer.heights import Waves
+from explorer.lighting import Light, Material, combine
+from explorer.render import Renderer
+from explorer.render.camera import Camera
+from explorer.render.dot3 import cube_map_normalize
+from explorer.render.mesh import load_mesh, tessellate
+from explorer.render.raster import rasterize
+from explorer.scene import TECHNIQUE_NAMES, Scene
+from explorer.surfaces import Plane, Sphere
+from explorer.vecmath import dot, normalize
+
+LAMBERT = Material(ambient=0.0, diffuse=1.0, specular=0.0, albedo=(1.0, 1.0, 1.0))
+PLANE_TOP = Scene(surface="plane", camera="top", height="waves", k=4, amplitude=0.02, material=LAMBERT,
+                  size=(96, 96), light=Light.from_angles(30.0, 40.0))
+
+
+@pytest.fixture(scope="module")
+def renderer():
+    return Renderer()
+
+
+def test_plane_top_view_blinn_equals_closed_form(renderer):
+    """Plane from +z, orthographic, waves, Lambert only: the image is max(0, N'.L) in closed form."""
+    frame = renderer.render(PLANE_TOP.replace(technique="blinn"))
+    assert frame.mask.all(), "the top view must show exactly the unit square"
+    h, w = frame.mask.shape
+    # Pixel centres of the top view are texel centres of a W x H image of the square (row 0 at v = 1).
+    u = (np.arange(w) + 0.5) / w
+    v = 1.0 - (np.arange(h) + 0.5) / h
+    uu, vv = np.meshgrid(u, v)
+    uv = np.stack((uu, vv), -1)
+    bu, bv = Waves(4).gradient(uv)
+    a = PLANE_TOP.amplitude
+    n_prime = normalize(np.stack((-a * bu, -a * bv, np.ones_like(bu)), -1))  # exact on the plane
+    l = normalize(np.asarray(PLANE_TOP.light.vector))
+    expected = np.maximum(0.0, dot(n_prime, l))
+    assert np.abs(frame.rgb[..., 0] - expected).max() < 1e-6
+    assert np.abs(frame.rgb[..., 1] - expected).max() < 1e-6
+
+
+def _diff(f1, f2):
+    m = f1.mask & f2.mask
+    return np.abs(f1.rgb - f2.rgb)[m]
+
+
+def test_offset_map_equals_blinn_on_image_heights(renderer):
+    scene = PLANE_TOP.replace(height="brick", amplitude=0.004)
+    blinn = renderer.render(scene.replace(technique="blinn"))
+    offset = renderer.render(scene.replace(technique="offset-map"))
+    # Central differences of a bilinear map at +-1 texel are the bilinear map of central differences.
+    assert _diff(blinn, offset).max() < 1e-6
+
+
+def test_offset_map_equals_blinn_on_procedural_heights_up_to_interpolation(renderer):
+    blinn = renderer.render(PLANE_TOP.replace(technique="blinn"))
+    errs = [_diff(blinn, renderer.render(PLANE_TOP.replace(technique="offset-map", map_size=n))).max() for n in (64, 256)]
+    assert errs[1] < 2e-3 and errs[1] < errs[0] / 4, errs  # bilinear: error falls ~ 1/n^2
+
+
+@pytest.mark.parametrize("surface", ["plane", "sphere"])
+def test_normal_map_float_within_1e3_of_blinn(renderer, surface):
+    scene = PLANE_TOP if surface == "plane" else Scene(surface="sphere", height="waves", k=4, amplitude=0.01,
+                                                       material=LAMBERT, size=(96, 96))
+    blinn = renderer.render(scene.replace(technique="blinn"))
+    nm = renderer.render(scene.replace(technique="normal-map"))
+    tol = 1e-3 if surface == "plane" else 1e-2  # on the sphere the per-vertex light of Dot3 differs slightly
+    assert _diff(blinn, nm).max() < tol
+
+
+def test_normal_map_8bit_within_4_over_255_of_blinn(renderer):
+    blinn = renderer.render(PLANE_TOP.replace(technique="blinn"))
+    nm8 = renderer.render(PLANE_TOP.replace(technique="normal-map", normal_bits=8))
+    assert _diff(blinn, nm8).max() < 4 / 255
+    assert _diff(blinn, nm8).max() > 1e-4  # quantization is visible in the numbers
+
+
+def test_rotation_map_equals_normal_map(renderer):
+    rot = renderer.render(PLANE_TOP.replace(technique="rotation"))
+    nm = renderer.render(PLANE_TOP.replace(technique="normal-map"))
+    assert _diff(rot, nm).max() < 1e-3
+
+
+def test_wrong_green_channel_flips_the_v_slopes(renderer):
+    good = renderer.render(PLANE_TOP.replace(technique="normal-map"))
+    bad = renderer.render(PLANE_TOP.replace(technique="normal-map", green="directx"))
+    assert _diff(good, bad).max() > 0.1
+    # Decoding with the wrong green equals the right decode with the light mirrored in y... and Bv negated:
+    n_good, n_bad = good.shading.normal, bad.shading.normal
+    assert np.allclose(n_good[:, 1], -n_bad[:, 1], atol=1e-9) and np.allclose(n_good[:, [0, 2]], n_bad[:, [0, 2]], atol=1e-9)
+
+
+def test_emboss_is_first_order_blinn_at_small_amplitude(renderer):
+    """(emboss - none) ~ (blinn - none) = (N+D).L - N.L, to first order in a, up to the forward difference."""
+    rel = []
+    for a in (4e-3, 1e-3, 2.5e-4):
+        s = PLANE_TOP.replace(amplitude=a)
+        none = renderer.render(s.replace(technique="none"))
+        d_blinn = renderer.render(s.replace(technique="blinn")).rgb - none.rgb
+        d_emboss = renderer.render(s.replace(technique="emboss")).rgb - none.rgb
+        rel.append(np.abs(d_emboss - d_blinn).max() / np.abs(d_blinn).max())
+    assert rel[-1] < 0.06, rel  # the 1-texel forward difference of a 512 map: ~ pi k / 512 = 2.5%
+    assert rel[-1] <= rel[0], rel
+
+
+def test_emboss_with_light_along_n_is_defined_and_flat(renderer):
+    s = PLANE_TOP.replace(technique="emboss", light=Light("directional", (0.0, 0.0, 1.0)))
+    f = renderer.render(s)
+    assert np.all(np.isfinite(f.rgb))
+    none = renderer.render(s.replace(technique="none"))
+    assert np.abs(f.rgb - none.rgb).max() < 1e-12  # no shift: the bumps vanish
+
+
+@pytest.mark.parametrize("technique", TECHNIQUE_NAMES)
+@pytest.mark.parametrize("where", ["plane-top", "sphere"])
+def test_zero_amplitude_makes_every_technique_equal_none(renderer, technique, where):
+    s = PLANE_TOP.replace(height="brick", material=Material()) if where == "plane-top" else Scene(size=(64, 64))
+    s = s.replace(amplitude=0.0)
+    none = renderer.render(s.replace(technique="none"))
+    f = renderer.render(s.replace(technique=technique))
+    tol = 1e-6
+    if technique == "displacement":
+        tol = 2e-2  # interpolated vertex normals of the tessellation
+    elif technique == "normal-map" and where == "sphere":
+        tol = 2e-3  # Dot3 interpolates L and H from the vertices; exact where they are constant (plane, top)
+    d = _diff(none, f)
+    assert d.size > 0.9 * 3 * none.mask.sum()
+    assert np.percentile(d, 99) < tol
+
+
+@pytest.mark.parametrize("technique", ["none", "blinn", "offset-map", "normal-map", "rotation"])
+@pytest.mark.parametrize("variant", ["default", "point+cube+mistake+8bit", "float32+renorm-none"])
+def test_fused_kernels_equal_the_numpy_reference(renderer, technique, variant):
+    s = Scene(technique=technique, size=(72, 64))
+    if variant == "point+cube+mistake+8bit":
+        s = s.replace(light=Light("point", (2.0, -2.0, 2.0)), renorm="cube", mistake=True, vertex_8bit=True)
+    elif variant == "float32+renorm-none":
+        s = s.replace(float32=True, renorm="none")
+    f = renderer.render(s)
+    sh = f.shading  # numpy path, computed on demand
+    ref = combine(sh.diffuse, sh.specular, s.material, s.light, sh.extra)
+    assert np.abs(f.rgb[f.mask] - ref).max() < 2e-6
+
+
+def _big_triangle_dot3(renorm, cube_size=16):
+    # Two triangles over the whole plane, a light close to it: the interpolated L' is far from unit length.
+    scene = PLANE_TOP.replace(height="constant", technique="normal-map", tessellation=(1, 1), renorm=renorm,
+                              cube_size=cube_size, light=Light("point", (0.5, 0.5, 0.25)))
+    return Renderer().render(scene)
+
+
+def test_dot3_without_renormalization_darkens_the_middle_of_large_triangles():
+    exact = _big_triangle_dot3("normalize")
+    raw = _big_triangle_dot3("none")
+    # Exact N.L with a point light at height 0.25 over the centre: 1 there.
+    c = exact.rgb.shape[0] // 2
+    assert exact.rgb[c, c, 0] > 0.99
+    assert raw.rgb[c, c, 0] < 0.9 * exact.rgb[c, c, 0]
+    assert np.all(raw.rgb[..., 0] <= exact.rgb[..., 0] + 1e-6)  # |lerp of unit vectors| <= 1
+
+
+def test_cube_map_error_falls_with_its_size():
+    exact = _big_triangle_dot3("normalize")
+    errs = [np.abs(_big_triangle_dot3("cube", c).rgb - exact.rgb).mean() for c in (4, 16, 64)]
+    assert errs[0] > errs[1] > errs[2], errs
+    assert errs[2] < 0.01
+
+
+def test_cube_map_normalize_directly():
+    rng = np.random.default_rng(1)
+    v = rng.normal(size=(2000, 3))
+    for size, bound in ((8, 0.2), (64, 0.025)):
+        c = cube_map_normalize(v, size)
+        assert np.allclose(np.linalg.norm(c, axis=1), 1.0)
+        ang = np.arccos(np.clip(dot(c, normalize(v)), -1, 1))
+        assert ang.max() < bound  # about half a texel's angle
+    assert np.allclose(cube_map_normalize(np.zeros(3), 8), (0, 0, 1))
+
+
+def test_rasterizer_covers_the_unit_square_exactly():
+    mesh = tessellate(Plane(), 3, 5)
+    cam = Camera(eye=(0.5, 0.5, 3.0), target=(0.5, 0.5, 0.0), up=(0, 1, 0), orthographic=True, ortho_height=1.0)
+    r = rasterize(mesh, cam, 40, 40)
+    assert r.mask.all()
+    # Interpolated uv of each pixel centre is the pixel's own position: affine on the plane.
+    u = (np.arange(40) + 0.5) / 40
+    assert np.allclose(r.scatter(r.uv[:, 0])[0], u, atol=1e-12)
+    assert np.allclose(r.scatter(r.uv[:, 1])[:, 0], 1 - u, atol=1e-12)
+
+
+def test_perspective_barycentrics_are_perspective_correct():
+    """uv interpolated on a perspective view of the sphere lands on the surface point the pixel sees."""
+    s = Scene(surface="sphere", size=(64, 64), tessellation=(192, 96))
+    ctx = Renderer().context(s)
+    r = ctx.raster
+    p_interp = r.mesh.interpolate(r.mesh.positions, r.tri, r.bary)
+    p_uv = Sphere().point(r.uv)
+    assert np.abs(p_interp - p_uv).max() < 2e-3  # chord error of the tessellation only
+
+
+def test_moving_the_light_does_not_rerasterize_or_recompute_geometry():
+    r = Renderer()
+    s = Scene(size=(64, 64))
+    r.render(s)
+    before = dict(r.memo.computed)
+    for az in (0, 40, 80):
+        r.render(s.replace(light=Light.from_angles(az, 20)))
+    r.render(s.replace(amplitude=0.02))
+    r.render(s.replace(material=Material(shininess=20)))
+    after = dict(r.memo.computed)
+    for name in ("raster", "geometry", "gradient", "bump_direction", "mesh", "height"):
+        assert after.get(name) == before.get(name), name
+
+
+def test_changing_the_camera_rerasterizes_but_keeps_the_height():
+    r = Renderer()
+    s = Scene(size=(64, 64))
+    r.render(s)
+    r.render(s.replace(camera="front"))
+    assert r.memo.computed["raster"] == 2 and r.memo.computed["height"] == 1 and r.memo.computed["mesh"] == 1
+
+
+def test_hidden_error_map_computes_no_reference():
+    r = Renderer()
+    r.render(Scene(size=(48, 48)))
+    assert r.memo.computed["exact_normal"] == 0
+
+
+def test_mesh_tangents_from_uv_differences_match_the_analytic_ones(tmp_path):
+    """Export a tessellated torus as OBJ, load it back: per-vertex Ou, Ov from edges and uv agree with the analytic ones."""
+    from explorer.render.mesh import export_mesh
+    from explorer.surfaces import Torus
+
+    errs = []
+    for n in (32, 64):
+        path = tmp_path / f"torus{n}.obj"
+        export_mesh(tessellate(Torus(), 2 * n, n), path)
+        mesh = load_mesh(path)
+        assert mesh.uv.shape == (len(mesh.positions), 2) and len(mesh.faces) == 4 * n * n
+        ou, ov = Torus().tangents(mesh.uv)
+        inner = (mesh.uv[:, 0] > 0) & (mesh.uv[:, 0] < 1) & (mesh.uv[:, 1] > 0) & (mesh.uv[:, 1] < 1)  # off the seams
+        rel = np.linalg.norm(mesh.ou - ou, axis=1) / np.linalg.norm(ou, axis=1)
+        errs.append(np.median(rel[inner]))
+        assert np.mean(dot(np.cross(mesh.ou, mesh.ov), mesh.normals) > 0) > 0.99  # consistent orientation
+    assert errs[1] < 0.01 and errs[1] < errs[0] / 2.5, errs  # second order, like a central difference
+
+
+def test_pebble_asset_loads():
+    from pathlib import Path
+
+    mesh = load_mesh(Path(__file__).parent.parent / "assets" / "pebble.obj")
+    assert len(mesh.faces) > 1000 and np.all(np.isfinite(mesh.ou)) and np.all(np.isfinite(mesh.ov))
+
+
+@pytest.mark.parametrize("technique", ["blinn", "normal-map", "rotation", "emboss"])
+def test_mesh_renders_every_bump_technique(technique):
+    from pathlib import Path
+
+    path = str(Path(__file__).parent.parent / "assets" / "pebble.obj")
+    s = Scene(surface="mesh", mesh_path=path, technique=technique, size=(64, 64), map_size=64)
+    f = Renderer().render(s)
+    assert np.all(np.isfinite(f.rgb)) and f.mask.sum() > 500
+    none = Renderer().render(s.replace(technique="none"))
+    assert _diff(f, none).max() > 0.02  # the bumps show
+
+
+def test_blinn_shading_normal_matches_core_formula_at_pixels():
+    r = Renderer()
+    s = Scene(surface="torus", height="ripples", size=(64, 64), amplitude=0.01)
+    f = r.render(s)
+    ctx = f.context
+    g = ctx.geometry.sample
+    bu, bv = ctx.gradient
+    expected = normalize(perturb_blinn(g.ou, g.ov, g.n, bu, bv, 0.01))
+    assert np.abs(f.shading.normal - expected).max() < 1e-12
