@@ -104,6 +104,9 @@ def write_png(path, image) -> Path:
     os.close(fd)
     try:
         Image.fromarray(a).save(tmp, format="PNG")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file ordinary permissions
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
