@@ -305,7 +305,15 @@ def central_tangents(surface: Surface, uv, h: float = 1e-4) -> tuple[np.ndarray,
 def unit_normal_from_tangents(ou, ov, fallback) -> np.ndarray:
     """n = (Ou x Ov)/|Ou x Ov|, or ``fallback`` where the tangents are degenerate.
 
-    Used for tangents obtained by central differences; at the sphere's poles the
-    difference Ou is zero as well, and ``fallback`` (the analytic limit) applies.
+    Degenerate means |Ou x Ov| <= 1e-9 (|Ou| + |Ov|)^2: relative to the tangents'
+    own size, so at the sphere's poles (where Ou is ~1e-16, not exactly zero, and the
+    cross product's direction is rounding noise) ``fallback``, the analytic limit, is
+    used instead, in float32 and float64 alike.
     """
-    return normalize(cross(ou, ov), fallback=fallback)
+    ou = np.asarray(ou)
+    ov = np.asarray(ov)
+    n = cross(ou, ov)
+    size = (np.sqrt(np.sum(ou * ou, axis=-1)) + np.sqrt(np.sum(ov * ov, axis=-1))) ** 2
+    degenerate = np.sqrt(np.sum(n * n, axis=-1)) <= 1e-9 * size
+    fb = np.broadcast_to(np.asarray(fallback, dtype=n.dtype), n.shape)
+    return np.where(degenerate[..., None], fb, normalize(n, fallback=fallback))

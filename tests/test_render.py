@@ -280,3 +280,12 @@ def test_blinn_shading_normal_matches_core_formula_at_pixels():
     bu, bv = ctx.gradient
     expected = normalize(perturb_blinn(g.ou, g.ov, g.n, bu, bv, 0.01))
     assert np.abs(f.shading.normal - expected).max() < 1e-12
+
+
+def test_dot3_8bit_vertex_colours_quantize_the_light_measurably():
+    """Passing L' as an 8-bit vertex colour (0.5 L + 0.5) costs at most ~1/255 per component in N.L."""
+    s = Scene(surface="sphere", height="waves", technique="normal-map", size=(80, 80), material=LAMBERT)
+    exact = Renderer().render(s)
+    q = Renderer().render(s.replace(vertex_8bit=True))
+    d = _diff(exact, q)
+    assert 1e-4 < d.max() < 4 / 255, d.max()
