@@ -23,6 +23,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from .memo import ContentKeyed, array_key
 from .vecmath import as_float
 
 TWO_PI = 2.0 * np.pi
@@ -223,7 +224,7 @@ def check_map(values, what="height map") -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
-class ImageHeight(HeightField):
+class ImageHeight(ContentKeyed, HeightField):
     """A height field stored as an image of texels (slide "Bump Mapping Representation").
 
     Heights are sampled bilinearly. The gradient is the lecture's central difference
@@ -260,13 +261,7 @@ class ImageHeight(HeightField):
         object.__setattr__(self, "values", vals)
         object.__setattr__(self, "wrap", (bool(self.wrap[0]), bool(self.wrap[1])))
         # Content key: equal images give equal keys, so caches can key on it cheaply.
-        object.__setattr__(self, "key", (self.label, vals.shape, self.wrap, hash(vals.tobytes())))
-
-    def __hash__(self):
-        return hash(self.key)
-
-    def __eq__(self, other):
-        return isinstance(other, ImageHeight) and self.key == other.key
+        object.__setattr__(self, "key", (self.label, self.wrap, array_key(vals)))
 
     @property
     def resolution(self) -> tuple[int, int]:

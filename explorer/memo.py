@@ -59,3 +59,24 @@ class Memo:
 
     def clear(self) -> None:
         self._store.clear()
+
+
+class ContentKeyed:
+    """Mixin: equality and hashing by a content key ``self.key`` (set in ``__post_init__``).
+
+    Lets frozen dataclasses that hold large arrays (height images, texture maps,
+    meshes) serve as cache keys: equal contents give equal keys, computed once.
+    """
+
+    key: tuple
+
+    def __hash__(self):
+        return hash(self.key)
+
+    def __eq__(self, other):
+        return type(other) is type(self) and self.key == other.key
+
+
+def array_key(a: np.ndarray) -> tuple:
+    """A hashable digest of an array's shape, dtype and bytes."""
+    return (a.shape, a.dtype.str, hash(a.tobytes()))

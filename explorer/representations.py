@@ -34,6 +34,7 @@ import numpy as np
 from .bump import SurfaceSample, blinn_offset, sample_surface
 from .frame import TangentFrame
 from .heights import HeightField, check_map, sample_bilinear, texel_centres
+from .memo import ContentKeyed, array_key
 from .surfaces import Surface
 from .vecmath import any_perpendicular, cross, dot, normalize
 
@@ -53,7 +54,7 @@ def green_sign(convention: str) -> float:
 
 
 @dataclass(frozen=True, eq=False)
-class TextureMap:
+class TextureMap(ContentKeyed):
     """A multi-channel texture sampled bilinearly in (u, v) (row 0 is v = 1).
 
     Attributes
@@ -70,13 +71,7 @@ class TextureMap:
         t = np.array(check_map(self.texels, what="texture"))
         t.setflags(write=False)
         object.__setattr__(self, "texels", t)
-        object.__setattr__(self, "key", (t.shape, tuple(self.wrap), hash(t.tobytes())))
-
-    def __hash__(self):
-        return hash(self.key)
-
-    def __eq__(self, other):
-        return isinstance(other, TextureMap) and self.key == other.key
+        object.__setattr__(self, "key", (tuple(self.wrap), array_key(t)))
 
     @property
     def resolution(self) -> tuple[int, int]:

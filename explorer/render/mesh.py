@@ -19,6 +19,7 @@ import numpy as np
 
 from ..bump import SurfaceSample, displace, exact_displaced_normal
 from ..heights import HeightField
+from ..memo import ContentKeyed, array_key
 from ..surfaces import Surface
 from ..vecmath import cross, dot, normalize
 
@@ -26,7 +27,7 @@ MAX_TESSELLATION = 2048
 
 
 @dataclass(frozen=True, eq=False)
-class TriMesh:
+class TriMesh(ContentKeyed):
     """Per-vertex arrays (V, 3) / (V, 2) and faces (F, 3), all read-only."""
 
     positions: np.ndarray
@@ -43,14 +44,7 @@ class TriMesh:
             a = np.ascontiguousarray(getattr(self, name))
             a.setflags(write=False)
             object.__setattr__(self, name, a)
-        object.__setattr__(self, "key", (self.label, self.positions.shape, self.faces.shape,
-                                         hash(self.positions.tobytes()), hash(self.faces.tobytes())))
-
-    def __hash__(self):
-        return hash(self.key)
-
-    def __eq__(self, other):
-        return isinstance(other, TriMesh) and self.key == other.key
+        object.__setattr__(self, "key", (self.label, array_key(self.positions), array_key(self.faces)))
 
     def interpolate(self, values, tri, bary) -> np.ndarray:
         """Barycentric blend of a per-vertex array at pixels: values (V, ...) -> (P, ...)."""
