@@ -38,23 +38,25 @@ class Bumps(Lesson):
 
     def story(self):
         self.set(surface="sphere", height="brick", technique="none")
+        nu, nv = self.scene.effective_tessellation
+        du, dv = self.scene.effective_displace_tessellation
         self.snap("profile", plot(profile), cpu(label="the smooth base surface"),
                   formula=r"$X' = X + B(u,v)\,N$",
                   caption="A bumpy surface is a smooth base surface plus a small height B(u,v) "
                           "measured along the normal N.")
         self.snap("height", picture(height_map, label="B(u,v): a height map"),
                   cpu(technique="displacement", label="X' = X + B N, real triangles"),
-                  formula=r"$B(u,v)\ \mathrm{is\ a\ 2D\ function\ over\ the\ surface}$",
+                  formula=r"$B(u,v): [0,1]^2 \to \mathbb{R}, \quad X' = X + B\,N$",
                   caption="B(u,v) is an image over the texture coordinates (white = high). Displacing "
-                          "every vertex by B N needs a dense mesh: 393,216 triangles here.")
+                          f"every vertex by B N needs a dense mesh: {2 * du * dv:,} triangles here.")
         self.snap("illusion", cpu(label="smooth: no bumps"), cpu(technique="displacement", label="real displacement"),
                   cpu(technique="blinn", label="bump mapping"), key=True,
-                  formula=r"$\mathrm{bump\ mapping:\ change\ } N \mathrm{,\ keep\ } X$",
+                  formula=r"$\mathrm{bump\ mapping:\ keep\ } X \mathrm{,\ shade\ with\ } N' \approx N + D$",
                   caption="Bump mapping alters only the lighting, per fragment: the same look as the real "
-                          "displacement, with the 9,216 triangles of the smooth sphere.")
+                          f"displacement, with the {2 * nu * nv:,} triangles of the smooth sphere.")
         self.set(amplitude=0.06, azimuth=-20, elevation=20)
         self.snap("silhouette", cpu(technique="displacement", label="real displacement"),
                   cpu(technique="blinn", label="bump mapping"),
                   formula=r"$X' = X + B\,N \quad \mathrm{vs} \quad N' \approx N + D$",
-                  caption="The illusion has limits: with tall bumps the displaced sphere has a bumpy outline "
-                          "and casts its bumps on itself; the bump-mapped sphere stays perfectly round.")
+                  caption="The illusion has limits: with tall bumps (a = 0.06) the displaced sphere has a ragged "
+                          "outline and its relief hides parts of itself; the bump-mapped sphere stays perfectly round.")

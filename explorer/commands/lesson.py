@@ -5,6 +5,8 @@ Examples::
     bump-explorer lesson list
     bump-explorer lesson run all --out slides/            # 1280x720 PNGs and slides/index.md
     bump-explorer lesson run new-normal emboss --out /tmp/l --size 640 --index html
+    bump-explorer lesson show emboss                      # live in the app: n next step, b back
+    bump-explorer lesson show emboss --step 3 --screenshot emboss3.png   # headless
 
 Each lesson writes ``DIR/NN-name/KK-step.png``; the index lists every screenshot with
 its caption and formula. The same lessons can be stepped through live in the app
@@ -27,9 +29,15 @@ def configure(p: argparse.ArgumentParser) -> None:
     r = sub.add_parser("run", help="render lessons headless to PNG screenshots with an index")
     r.add_argument("names", nargs="+", metavar="NAME|all", help="lesson names or numbers, or all")
     r.add_argument("--out", required=True, metavar="DIR", help="output folder (must exist and be writable)")
-    r.add_argument("--size", type=_size, metavar="W|WxH", help="screenshot size (default 1280, i.e. 1280x720; W alone gives 16:9)")
+    r.add_argument("--size", type=_size, metavar="W|WxH",
+                   help="screenshot size (default 1280, i.e. 1280x720; W alone gives 16:9)")
     r.add_argument("--index", choices=("md", "html"), default="md", help="index format: Markdown (default) or HTML")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    s = sub.add_parser("show", help="step through a lesson live in the app (n: next, b: back)")
+    s.add_argument("name", metavar="NAME", help="lesson name or number")
+    s.add_argument("--step", type=int, default=1, help="start at this step (1-based)")
+    s.add_argument("--screenshot", metavar="FILE.png", help="render that step off screen to a PNG and exit")
+    s.add_argument("--window", type=_size, default=(1400, 860), metavar="WxH", help="window size (default 1400x860)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -41,10 +49,46 @@ def run(args: argparse.Namespace) -> int:
             n = len(c().steps())
             print(f"{c.number:2d}  {c.name:<16} {c.title}  ({n} snapshots; slide: {c.slide})")
         return 0
+    if args.action == "show":
+        return show(args)
     classes = select(args.names)
     shots = run_lessons(classes, args.out, size=args.size, index=args.index, progress=not args.quiet)
     if not shots:
         raise UsageError("no snapshots were rendered")
     print(f"wrote {len(shots)} screenshots of {len(classes)} lesson(s) and {args.out.rstrip('/')}/index.{args.index}",
           file=sys.stdout)
+    return 0
+
+
+def show(args: argparse.Namespace) -> int:
+    import os
+    from pathlib import Path
+
+    from ..lesson import find
+    from ..lesson.live import open_lesson
+
+    cls = find(args.name)  # an unknown name fails here, before any window opens
+    n = len(cls().steps())
+    if not 1 <= args.step <= n:
+        raise UsageError(f"lesson {cls.name!r} has steps 1..{n}, got --step {args.step}")
+    if args.screenshot:
+        out = Path(args.screenshot)
+        parent = out.parent if str(out.parent) else Path(".")
+        if out.suffix.lower() != ".png":
+            raise UsageError(f"screenshot {args.screenshot!r} must end in .png")
+        if not parent.is_dir() or not os.access(parent, os.W_OK):
+            raise UsageError(f"output folder {str(parent)!r} does not exist or is not writable")
+    elif not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+        raise UsageError("no display to open a window on; use --screenshot FILE.png to render headless")
+    ex, stepper = open_lesson(cls.name, window_size=args.window, off_screen=bool(args.screenshot), step=args.step)
+    try:
+        if args.screenshot:
+            ex.screenshot(args.screenshot)
+            print(f"wrote {args.screenshot} ({cls.name}, step {stepper.index + 1}/{len(stepper.steps)}: "
+                  f"{stepper.current.name})")
+        else:
+            print(f"{cls.number}. {cls.title}: n next step, b previous step ({n} steps)")
+            ex.show()
+    finally:
+        ex.close()
     return 0

@@ -19,7 +19,7 @@ the on-screen caption. :class:`Stepper` does the walking.
 This package imports no VTK: only the VTK panels do, lazily.
 """
 
-from .base import Lesson, Panel, Step, cpu, error, picture, plot, right, table, vtk, wrong
+from .base import Lesson, Panel, Step, cpu, equations, error, picture, pixels, plot, right, table, vtk, wrong
 from .runner import discover, find, lessons_dir, render_lesson, run_lessons
 
 
@@ -59,5 +59,5 @@ class Stepper:
         return f"{self.lesson.number}. {self.lesson.title}  [{self.index + 1}/{len(self.steps)} {s.name}]\n{s.text}"
 
 
-__all__ = ["Lesson", "Panel", "Step", "Stepper", "cpu", "discover", "error", "find", "lessons_dir", "load",
-           "picture", "plot", "render_lesson", "right", "run_lessons", "table", "vtk", "wrong"]
+__all__ = ["Lesson", "Panel", "Step", "Stepper", "cpu", "discover", "equations", "error", "find", "lessons_dir", "load",
+           "picture", "pixels", "plot", "render_lesson", "right", "run_lessons", "table", "vtk", "wrong"]

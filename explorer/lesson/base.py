@@ -31,7 +31,6 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-import numpy as np
 
 from ..lighting import Light
 from ..scene import Scene
@@ -123,11 +122,24 @@ def equations(lines, label: str = "", **options) -> Panel:
     return Panel("equations", {}, label, options=options, payload=[str(x) for x in lines])
 
 
-def vtk(label: str = "", panes: str = "scene", **changes) -> Panel:
-    """The VTK scene: the surface with the Ou, Ov, N, D, N' glyphs at the probe (``panes``: scene, image, both)."""
+APP_TOGGLES = ("glyphs", "field", "displaced", "texture", "error_map", "side")
+
+
+def vtk(label: str = "", panes: str = "scene", marks: Callable | None = None, **changes) -> Panel:
+    """The app's VTK view: the surface with the Ou, Ov, N, D, N' and L glyphs at the probe.
+
+    ``panes``: ``scene`` (the 3D view), ``both`` (3D view and CPU image) or ``image``.
+    Besides scene changes, the app's toggles are accepted: ``side=True`` adds its text
+    column (legend and probe readout), ``texture="height"`` or ``"normal"`` paints the
+    surface, ``displaced=True`` shows the true displacement, ``field=True`` a field of N'.
+    ``marks(scene, probe)`` may return extra world-space segments to draw, dashed, over
+    the 3D view: (label or None, origin, vector, (r, g, b)) tuples, projected with the
+    scene's camera (the app's 3D view uses the same one).
+    """
     if panes not in ("scene", "image", "both"):
         raise ValueError(f"vtk panes must be scene, image or both, got {panes!r}")
-    return Panel("vtk", changes, label, options={"panes": panes})
+    toggles = {k: changes.pop(k) for k in APP_TOGGLES if k in changes}
+    return Panel("vtk", changes, label, options={"panes": panes, "toggles": toggles, "marks": marks})
 
 
 def plot(draw: Callable, label: str = "", **options) -> Panel:
@@ -136,8 +148,8 @@ def plot(draw: Callable, label: str = "", **options) -> Panel:
 
 
 def table(rows, label: str = "", **options) -> Panel:
-    """A numeric panel: rows of text (strings), drawn in a monospace font."""
-    return Panel("table", {}, label, options=options, payload=[str(r) for r in rows])
+    """A numeric panel: rows of text drawn in a monospace font; ``rows`` may be a function called at render time."""
+    return Panel("table", {}, label, options=options, payload=rows if callable(rows) else [str(r) for r in rows])
 
 
 def picture(image, label: str = "", **options) -> Panel:
@@ -191,10 +203,49 @@ class Step:
     columns: int | None = None
 
     @property
+    def plain_formula(self) -> str:
+        """The formula as plain Unicode text (for the app's caption and the index)."""
+        return plain_formula(self.formula)
+
+    @property
     def text(self) -> str:
         """Caption and formula as one plain string (for the app's on-screen caption)."""
-        f = self.formula.replace("$", "").replace("\\,", " ").replace("\\", "") if self.formula else ""
+        f = self.plain_formula
         return f"{self.caption}\n{f}" if f else self.caption
+
+
+_TEX = {
+    r"\times": "\u00d7", r"\cdot": "\u00b7", r"\Rightarrow": "\u21d2", r"\to": "\u2192", r"\approx": "\u2248",
+    r"\neq": "\u2260", r"\propto": "\u221d", r"\partial": "\u2202", r"\nabla": "\u2207", r"\Vert": "\u2016",
+    r"\Delta": "\u0394", r"\theta": "\u03b8", r"\pi": "\u03c0", r"\in": "\u2208", r"\angle": "\u2220",
+    r"\quad": "   ", r"\qquad": "    ", r"\,": " ", r"\ ": " ", r"\max": "max", r"\sin": "sin", r"\cos": "cos",
+    r"\mathrm": "", r"\mathbb": "", r"\lambda": "\u03bb", r"\infty": "\u221e",
+}
+
+
+def plain_formula(tex: str) -> str:
+    """Turn a mathtext formula into readable plain text: Greek and operators as Unicode, no $, braces or _."""
+    if not tex:
+        return ""
+    t = tex.replace("$", "")
+    def frac(m):
+        a, b = (x if re.fullmatch(r"[\w'\\]+", x) else f"({x})" for x in (m.group(1).strip(), m.group(2).strip()))
+        return f"{a}/{b}"
+
+    t = re.sub(r"\\frac\{([^{}]*)\}\{([^{}]*)\}", frac, t)
+    for k in sorted(_TEX, key=len, reverse=True):
+        tail = r"(?![A-Za-z])" if k[-1].isalpha() else ""
+        t = re.sub(re.escape(k) + tail, lambda m, v=_TEX[k]: v, t)
+    parts = t.split("\u2016")  # norms come in pairs: no space inside the bars
+    for i in range(1, len(parts)):
+        if i % 2:
+            parts[i] = parts[i].lstrip()
+        else:
+            parts[i - 1] = parts[i - 1].rstrip()
+    t = "\u2016".join(parts)
+    t = t.replace("^{*}", "*").replace("^2", "\u00b2").replace("_{", "").replace("^{", "^")
+    t = t.replace("{", "").replace("}", "").replace("_", "").replace("\\", "")
+    return re.sub(r" {2,}", "  ", t).strip()
 
 
 class Lesson:

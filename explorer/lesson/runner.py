@@ -51,7 +51,8 @@ def _load_file(path: Path) -> type[Lesson]:
         spec.loader.exec_module(module)
     except Exception as exc:
         sys.modules.pop(mod_name, None)
-        raise UsageError(f"lesson file {path.name} does not load: {type(exc).__name__}: {exc}".splitlines()[0]) from None
+        msg = f"lesson file {path.name} does not load: {type(exc).__name__}: {exc}"
+        raise UsageError(msg.splitlines()[0]) from None
     found = [v for v in vars(module).values()
              if isinstance(v, type) and issubclass(v, Lesson) and v is not Lesson and v.__module__ == mod_name]
     if len(found) != 1:
@@ -182,6 +183,8 @@ def render_lesson(cls: type[Lesson], size=None, views=None, only_key: bool = Fal
 
 def check_out_dir(out) -> Path:
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"output folder {str(out)!r} is a file, not a folder")
     if not out.is_dir():
         raise UsageError(f"output folder {str(out)!r} does not exist")
     if not os.access(out, os.W_OK | os.X_OK):
@@ -220,7 +223,8 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
                 write_png(tmp / rel, image)
                 shots.append(Shot(type(lesson), step, i, len(steps), rel))
                 bar.update(lesson.name, step.name)
-        text = index_html(shots, (w, h), views.vtk_source) if index == "html" else index_markdown(shots, (w, h), views.vtk_source)
+        write_index = index_html if index == "html" else index_markdown
+        text = write_index(shots, (w, h), views.vtk_source)
         (tmp / f"index.{index}").write_text(text, encoding="utf-8")
         # Commit: move every file into place, the index last.
         for lesson, _ in plans:
@@ -237,10 +241,6 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
 # ------------------------------------------------------------------ index
 
 
-def _plain_formula(f: str) -> str:
-    return f.strip()
-
-
 def index_markdown(shots: list[Shot], size, vtk_source=None) -> str:
     w, h = size
     lines = ["# bump-explorer lessons", "",
@@ -253,7 +253,7 @@ def index_markdown(shots: list[Shot], size, vtk_source=None) -> str:
             lines += [f"## {current.number}. {current.title}", "", f"*Slide: {current.slide}*", ""]
         lines += [f"### {s.index}. {s.step.name}", "", f"![{s.step.name}]({s.relpath})", "", s.step.caption, ""]
         if s.step.formula:
-            lines += [f"Formula: {_plain_formula(s.step.formula)}", ""]
+            lines += [f"Formula: {s.step.plain_formula}", ""]
         if s.step.measured:
             lines += ["(Measured timings: this picture changes from run to run.)", ""]
     return "\n".join(lines)
@@ -275,7 +275,7 @@ def index_html(shots: list[Shot], size, vtk_source=None) -> str:
             parts += [f"<h2>{current.number}. {e(current.title)}</h2>", f"<p><em>Slide: {e(current.slide)}</em></p>"]
         cap = e(s.step.caption)
         if s.step.formula:
-            cap += f"<br><code>{e(_plain_formula(s.step.formula))}</code>"
+            cap += f"<br><code>{e(s.step.plain_formula)}</code>"
         if s.step.measured:
             cap += "<br>(Measured timings: this picture changes from run to run.)"
         parts.append(f"<figure><img src='{e(s.relpath)}' alt='{e(s.step.name)}' width='{w}'>"

@@ -2,8 +2,8 @@
 
 One :class:`Views` object serves a whole run: it keeps one CPU
 :class:`~explorer.render.Renderer` (so the lessons share its caches) and finds the VTK
-snapshot function once: the app's ``explorer.app.snapshot`` when it exists, the small
-PyVista helper of :mod:`explorer.lesson.vtkview` otherwise.
+snapshot function once: the desktop app's ``explorer.app.snapshot`` (VTK, off screen),
+imported only when a lesson shows a VTK panel.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ class Views:
     def __init__(self):
         self.renderer = Renderer(Memo(capacity=8))
         self._vtk = None
-        self.vtk_source = None  # "app" or "lesson helper", once a VTK panel was drawn
+        self.vtk_source = None  # "app", once a VTK panel was drawn (named in the index)
 
     # ------------------------------------------------------------ a whole step
     def render_step(self, lesson, step: Step, index: int, count: int, width: int, height: int) -> np.ndarray:
@@ -38,7 +38,7 @@ class Views:
         sw, sh = lay.slot
         images = [self.render_panel(p, sw, sh, lay.unit) for p in step.panels]
         title = f"{lesson.number}. {lesson.title}"
-        right = f"{index}/{count} {step.name}" + (f"  \u00b7  slide: {lesson.slide}" if lesson.slide else "")
+        right = f"{index}/{count}" + (f"  \u00b7  slide: {lesson.slide}" if lesson.slide else "")
         return draw.compose(width, height, images, [p.label for p in step.panels], [p.verdict for p in step.panels],
                             title, right, step.formula, step.caption, step.columns)
 
@@ -54,11 +54,17 @@ class Views:
         if kind == "equations":
             return draw.equations_image(panel.payload, w, h, unit)
         if kind == "vtk":
-            return self.vtk_image(panel.scene, panel.probe, w, h, panel.options.get("panes", "scene"))
+            img = self.vtk_image(panel.scene, panel.probe, w, h, panel.options.get("panes", "scene"),
+                                 panel.options.get("toggles", {}))
+            marks = panel.options.get("marks")
+            if marks is not None and panel.options.get("panes") != "image":
+                img = overlay_marks(img, panel.scene, marks(panel.scene, panel.probe), unit)
+            return img
         if kind == "plot":
             return draw.plot_image(panel.payload, w, h, unit, figure=bool(panel.options.get("figure")))
         if kind == "table":
-            return draw.text_panel(panel.payload, w, h, int(unit * panel.options.get("scale", 1.0)))
+            rows = panel.payload() if callable(panel.payload) else panel.payload
+            return draw.text_panel([str(r) for r in rows], w, h, int(unit * panel.options.get("scale", 1.0)))
         if kind == "picture":  # draw.fit scales up by whole factors only: texels stay sharp
             return draw.to_uint8(panel.payload(w, h) if callable(panel.payload) else panel.payload)
         raise ValueError(f"unknown panel kind {kind!r}")
@@ -93,31 +99,67 @@ class Views:
         vmax = o.get("vmax")
         if vmax is None:
             vmax = float(np.percentile(values, 99)) if values.size else 1.0
-        return draw.heat_map(f.raster.scatter(values, np.nan), f.mask, o.get("vmin", 0.0), vmax, o.get("title", ""), unit)
+        return draw.heat_map(f.raster.scatter(values, np.nan), f.mask, o.get("vmin", 0.0), vmax, o.get("title", ""),
+                             unit)
 
-    def vtk_image(self, scene: Scene, probe, w: int, h: int, panes: str) -> np.ndarray:
-        if panes == "image":
-            return self.cpu_image(scene, square(w, h), probe)
+    def vtk_image(self, scene: Scene, probe, w: int, h: int, panes: str, toggles: dict) -> np.ndarray:
+        """The app's off-screen snapshot, its window sized so that the views fill it."""
         if self._vtk is None:
             self._vtk, self.vtk_source = find_vtk_snapshot()
-        if panes == "both":
-            w = min(w, 2 * h)
-            h = min(h, w // 2)
-        else:
-            w = h = square(w, h)
-        return draw.to_uint8(self._vtk(scene, probe_uv=probe, window_size=(w, h), panes=panes, caption=None))
+        toggles = dict(toggles)
+        side = bool(toggles.pop("side", False))
+        ww, wh = app_window(w, h, panes, side)
+        view = min(wh, ww) if not side and panes != "both" else wh
+        scene = scene.replace(size=(view, view))  # square views, the CPU pane rendered at its own pixel size
+        return draw.to_uint8(self._vtk(scene, probe_uv=probe, window_size=(ww, wh), panes=panes, caption=None,
+                                       side=side, **toggles))
+
+
+def app_window(w: int, h: int, panes: str, side: bool) -> tuple[int, int]:
+    """The largest window fitting a w x h slot whose views (square) fill its height, so no empty band is left."""
+    n = 2 if panes == "both" else 1
+    if not side:
+        s = max(64, min(h, w // n))
+        return n * s, s
+    from ..app.layout import compute_layout
+
+    for hh in range(max(64, h), 63, -2):
+        lay = compute_layout(w, hh, 1.0, panes, controls=False, side=True)
+        x0, y0, x1, y1 = next(iter(lay.views.values()))
+        if y1 - y0 >= hh - 1:
+            return max(64, w), hh
+    return max(64, w), 64
+
+
+def overlay_marks(img: np.ndarray, scene: Scene, marks, unit: int) -> np.ndarray:
+    """Draw world-space arrows (label, origin, vector, rgb) over the 3D view (the left, square part of ``img``)."""
+    from PIL import Image, ImageDraw
+
+    s = img.shape[0]  # the 3D view is the top-left s x s square
+    cam = scene_camera(scene)
+    out = Image.fromarray(np.ascontiguousarray(img))
+    d = ImageDraw.Draw(out)
+    f = draw.font(max(9, int(unit * 0.9)), bold=True)
+    width = max(2, s // 150)
+    for label, origin, vector, rgb in marks:
+        a, b = np.asarray(origin, dtype=np.float64), np.asarray(origin, dtype=np.float64) + np.asarray(vector)
+        x, y, _ = cam.project(np.stack((a, b)), s, s)
+        n = 14  # dashed: the mark is drawn over the scene, not part of it
+        for k in range(0, n, 2):
+            t0, t1 = k / n, (k + 1) / n
+            d.line([(x[0] + (x[1] - x[0]) * t0, y[0] + (y[1] - y[0]) * t0),
+                    (x[0] + (x[1] - x[0]) * t1, y[0] + (y[1] - y[0]) * t1)], fill=tuple(rgb), width=width)
+        if label:
+            d.text((float(x[1]) + unit * 0.3, float(y[1])), label, fill=tuple(rgb), font=f, anchor="lm",
+                   stroke_width=max(1, width // 2), stroke_fill=(10, 10, 14))
+    return np.asarray(out)
 
 
 def find_vtk_snapshot():
-    """The app's snapshot function if the app provides one, else the lesson helper's. Returns (function, source)."""
-    try:
-        from ..app import snapshot  # the desktop app's off-screen snapshot (issue 4)
+    """The desktop app's snapshot function (issue 4) and where it comes from."""
+    from ..app import snapshot
 
-        return snapshot, "app"
-    except ImportError:
-        from .vtkview import snapshot
-
-        return snapshot, "lesson helper"
+    return snapshot, "app"
 
 
 def mark(img: np.ndarray, scene: Scene, probe) -> np.ndarray:

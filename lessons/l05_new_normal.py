@@ -1,0 +1,84 @@
+"""Lesson 5: the new normal N' = N + D; the glyph of D, and what dropping the B dN terms costs.
+
+Slides "The New Normal" and "Bump Mapping".
+"""
+
+import numpy as np
+
+from explorer.bump import angle_between, bump_vectors, perturb_mistake
+from explorer.heights import make_height
+from explorer.lesson import Lesson, cpu, equations, error, plot, right, vtk, wrong
+from explorer.surfaces import make_surface
+from explorer.vecmath import norm
+
+DERIVATION = [
+    r"$O'(u,v) = O + B\,n, \qquad n = N / \Vert N \Vert$",
+    r"$O'_u = O_u + B_u\,n + B\,n_u \ \approx\ O_u + B_u\,n$",
+    r"$O'_v = O_v + B_v\,n + B\,n_v \ \approx\ O_v + B_v\,n$",
+    r"$N' = O'_u \times O'_v = O_u \times O_v + B_u\,(n \times O_v) - B_v\,(n \times O_u) + B_u B_v\,(n \times n)$",
+    r"$\quad\ = N + D, \qquad D = B_u\,(n \times O_v) - B_v\,(n \times O_u)$",
+]
+
+
+def sphere_errors(amplitude, mistake=False, n=257):
+    """Angle between the approximate and the exact displaced normal over the sphere, weighted by area: (mean, max)."""
+    s, hgt = make_surface("sphere"), make_height("brick")
+    t = (np.arange(n) + 0.5) / n
+    uv = np.stack(np.meshgrid(t, t), axis=-1)
+    bv = bump_vectors(s, hgt, amplitude, uv)
+    g = bv.geometry
+    approx = perturb_mistake(g.ou, g.ov, g.n, bv.bu, bv.bv, amplitude) if mistake else bv.n_blinn
+    err = angle_between(approx, bv.n_exact)
+    w = norm(g.normal)
+    return float(np.sum(err * w) / np.sum(w)), float(err.max())
+
+
+def error_vs_amplitude(ax):
+    amps = np.geomspace(0.002, 0.2, 9)
+    errs = np.array([sphere_errors(a, n=129) for a in amps])
+    ax.loglog(amps, errs[:, 0], "o-", color="#f0b060", label="mean over the sphere")
+    ax.loglog(amps, errs[:, 1], "s-", color="#eb5550", label="max")
+    ax.loglog(amps, errs[0, 0] * amps / amps[0], ":", color="#9aa0aa", label="proportional to a")
+    ax.loglog(amps, errs[0, 0] * (amps / amps[0]) ** 2, "--", color="#e0e0e0", label="proportional to a^2")
+    ax.set_xlabel("amplitude a (sphere of radius 1)")
+    ax.set_ylabel("angle to the exact normal (deg)")
+    ax.set_title("cost of dropping a B n_u, a B n_v")
+    ax.legend(loc="upper left")
+
+
+class NewNormal(Lesson):
+    name = "new-normal"
+    title = "The new normal N' = N + D"
+    slide = "The New Normal; Bump Mapping"
+
+    def story(self):
+        self.set(surface="sphere", height="brick", technique="blinn", amplitude=0.03, probe=(0.71, 0.704))
+        self.snap("glyphs", vtk(panes="both", side=True),
+                  formula=r"$N' = N + B_u\,(N \times O_v) - B_v\,(N \times O_u) = N + D$",
+                  caption="At the probe on a brick's edge: D (yellow) lies in the tangent plane, drawn from the tip of "
+                          "N; N' = N + D (magenta) leans away from the rising height. N, D, N' share one scale.")
+        self.snap("derivation", equations(DERIVATION), vtk(panes="scene"),
+                  formula=r"$\mathrm{if\ } B \mathrm{\ is\ small:\ drop\ } B\,n_u,\ B\,n_v$",
+                  caption="Differentiate the displaced surface, drop the two terms that carry B itself (the bending "
+                          "of n), and the cross product leaves N plus the offset D; the n x n term is zero.")
+        a = 0.012
+        self.set(amplitude=a)
+        self.snap("dropped-terms", error(label=f"a = {a:g}", vmax=2.0), error(label=f"a = {4 * a:g}", amplitude=4 * a,
+                  vmax=2.0), plot(error_vs_amplitude),
+                  formula=r"$N'_{\mathrm{exact}} = (O_u + B_u n + B n_u) \times (O_v + B_v n + B n_v)$",
+                  caption="What the approximation costs: the angle between Blinn's N' and the exact normal. On the "
+                          "sphere n_u = Ou / r, so the dropped a B n_u only stretch the tangents by (1 + a B / r): the "
+                          "error grows as a^2, and it is zero on the plane, where n_u = n_v = 0.")
+        m_mean, m_max = sphere_errors(a, mistake=True)
+        b_mean, b_max = sphere_errors(a)
+        self.snap("mistake", wrong(cpu(mistake=True), "unit n + D"), right(cpu(), "N + D, N = Ou x Ov"), key=True,
+                  formula=r"$N' = (O_u \times O_v) + D \quad \mathrm{not} \quad \frac{N}{\Vert N \Vert} + D$",
+                  caption=f"The classic mistake: adding D to the unit normal. D carries the length of the tangents, so "
+                          f"the bumps come out up to 20x too strong: {m_mean:.1f} deg of error on average, against "
+                          f"{b_mean:.3f} deg for Blinn's N'.")
+        self.snap("mistake-error", wrong(error(mistake=True, vmax=30.0), "unit n + D"),
+                  right(error(vmax=30.0), "N + D"),
+                  formula=r"$\Vert O_u \times O_v \Vert = 2\pi^2 r^2 \cos(\mathrm{lat}) \neq 1$",
+                  caption=f"Angle to the exact normal on one scale (0 to 30 deg): mean {m_mean:.1f}, max {m_max:.0f} "
+                          f"deg for unit n + D; mean {b_mean:.3f}, max {b_max:.2f} deg for N + D. On the unit plane "
+                          "|Ou x Ov| = 1 and the two agree.")
