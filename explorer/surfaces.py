@@ -284,6 +284,10 @@ def central_tangents(surface: Surface, uv, h: float = 1e-4) -> tuple[np.ndarray,
     Approximation: the truncation error is O(h^2) (h^2/6 times the third derivative)
     until round-off, about eps*|O|/h, takes over for small h.
 
+    A step the working precision cannot take (h rounds to 0, as 1e-300 does in
+    float32, or h, u + h or O(u + h) overflow) gives a zero tangent there instead of
+    0/0 or inf/inf: the degenerate case that callers already handle.
+
     Parameters
     ----------
     surface : Surface
@@ -294,12 +298,14 @@ def central_tangents(surface: Surface, uv, h: float = 1e-4) -> tuple[np.ndarray,
     if not h > 0:
         raise ValueError(f"central-difference step must be positive, got {h}")
     uv = as_float(uv)
-    du = np.zeros(2, dtype=uv.dtype)
-    du[0] = h
-    dv = du[::-1].copy()
-    ou = (surface.point(uv + du) - surface.point(uv - du)) / (2 * h)
-    ov = (surface.point(uv + dv) - surface.point(uv - dv)) / (2 * h)
-    return ou.astype(uv.dtype, copy=False), ov.astype(uv.dtype, copy=False)
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        du = np.zeros(2, dtype=uv.dtype)
+        du[0] = h
+        dv = du[::-1].copy()
+        ou = (surface.point(uv + du) - surface.point(uv - du)) / (2 * h)
+        ov = (surface.point(uv + dv) - surface.point(uv - dv)) / (2 * h)
+    ou, ov = (np.where(np.all(np.isfinite(t), axis=-1, keepdims=True), t, 0).astype(uv.dtype, copy=False) for t in (ou, ov))
+    return ou, ov
 
 
 def unit_normal_from_tangents(ou, ov, fallback) -> np.ndarray:

@@ -115,20 +115,24 @@ def fit_exponent(work, cost) -> tuple[float, float]:
     return float(p), float(c)
 
 
-def pareto_front(times, errors) -> np.ndarray:
-    """Boolean mask of the points no other point beats on both time and error (both lower is better).
+def pareto_front(times, errors, time_tolerance: float = 0.10, error_tolerance: float = 0.02) -> np.ndarray:
+    """Boolean mask of the points no other point beats on both time and error (lower is better).
 
-    A point is dominated when another one is at least as good on both axes and
-    strictly better on one.
+    Point i is dominated when some j is no slower and no less accurate, and clearly
+    better on one of the two. Times within ``time_tolerance`` (10%: the run-to-run
+    noise of a median on a shared machine; techniques that run the same kernel differ
+    by no more) and errors within ``error_tolerance`` (2%: float32 against float64,
+    noise) count as equal. So a point is not on the front for being a hair faster or a
+    hair more accurate, and one equally fast but clearly more accurate beats it.
     """
     t = np.asarray(times, dtype=np.float64)
     e = np.asarray(errors, dtype=np.float64)
     ok = np.isfinite(t) & np.isfinite(e)
     front = np.zeros(len(t), dtype=bool)
     for i in np.flatnonzero(ok):
-        better_eq = ok & (t <= t[i]) & (e <= e[i])
-        strictly = (t < t[i]) | (e < e[i])
-        front[i] = not np.any(better_eq & strictly)
+        no_worse = ok & (t <= t[i] * (1 + time_tolerance)) & (e <= e[i] * (1 + error_tolerance))
+        better = (t < t[i] * (1 - time_tolerance)) | (e < e[i] * (1 - error_tolerance))
+        front[i] = not np.any(no_worse & better)
     return front
 
 
@@ -181,6 +185,28 @@ def frame_errors(frame, reference: HeightField | None = None) -> Errors:
     ref = reference_colours(frame, n_ref)
     image = stats(255.0 * np.max(np.abs(rgb - ref), axis=-1))
     return Errors(angle, image, len(r.index))
+
+
+# ----------------------------------------------------------------------------- height files
+
+
+def write_height_file(path, values) -> str:
+    """Write a height image that ``Scene.height`` can name; returns the path as a string.
+
+    ``.tif``: float64 TIFF, exact (negative heights kept), any shape down to 1x1, through
+    tifffile (a dependency of scikit-image). ``.png``: 8- or 16-bit integers as given.
+    """
+    path = str(path)
+    a = np.asarray(values)
+    if path.lower().endswith((".tif", ".tiff")):
+        import tifffile
+
+        tifffile.imwrite(path, np.asarray(a, dtype=np.float64), photometric="minisblack")
+    else:
+        from skimage import io
+
+        io.imsave(path, a, check_contrast=False)
+    return path
 
 
 # ----------------------------------------------------------------------------- timing

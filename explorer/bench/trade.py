@@ -13,7 +13,7 @@ The configurations
   curvature (sphere: 1; torus: its tube radius 0.4).
 * **options**, on the *option scene* (sphere, waves, a = 0.01):
 
-  - Blinn with central-difference tangents at h = 1e-1 ... 1e-13 (float64), and a few
+  - Blinn with central-difference tangents at h = 1e-1 ... 1e-14 (float64), and a few
     in float32; Blinn's classic mistake (unit n + D);
   - the height given as an image of the analytic waves at 8^2 ... 1024^2 texels (Blinn;
     the error is measured against the *analytic* field, so it shows what the image
@@ -31,8 +31,10 @@ The configurations
   tessellation 24 x 12 ... 768 x 384 (Blinn, Dot3) and the displacement tessellation,
   with the exponent p of cost = c work^p fitted by least squares on log-log.
 
-``--quick`` runs the same machinery on tiny images, fewer options and a 64^2 version
-of the brick image, for CI.
+Sizes: the full run renders the trade scenes at 256^2 and takes medians of 5 full
+renders and 21 re-shades (scaling points: 3 and 11); it takes about 9 minutes on two
+cores. ``--quick`` runs the same machinery at 40^2, with 1 full render and 2 re-shades, fewer options
+and a 64^2 version of the brick image, in about 10 s, for CI.
 """
 
 from __future__ import annotations
@@ -75,20 +77,21 @@ class Plan:
     scale_tess: tuple
     scale_displace_tess: tuple
     scale_tess_size: int
+    scale_repeats: tuple  # (full renders, re-shades) per scaling point
     brick_texels: int | None  # None: the bundled 512^2 brick itself
 
 
 FULL = Plan(
-    size=256, repeats_full=3, repeats_reshade=9,
+    size=256, repeats_full=5, repeats_reshade=21,
     amplitudes=(1e-3, 1e-2, 0.1, 0.3), option_amplitude=1e-2, map_size=512,
-    steps=(1e-1, 3e-2, 1e-2, 1e-3, 1e-5, 1e-8, 1e-11, 1e-13), steps32=(1e-2, 1e-4, 1e-6),
+    steps=(1e-1, 3e-2, 1e-2, 1e-3, 1e-5, 1e-8, 1e-11, 1e-13, 1e-14), steps32=(1e-2, 1e-4, 1e-6),
     image_res=(8, 16, 32, 64, 128, 256, 512, 1024), map_sizes=(32, 128, 512, 1024),
     cube_sizes=(4, 8, 16, 32, 64, 256), coarse=(24, 12), emboss_shifts=(0.25, 0.5, 1.0, 2.0, 4.0, 8.0),
     displace_tess=((48, 24), (96, 48), (192, 96), (384, 192), (768, 384), (1536, 768)),
     scale_sizes=(128, 256, 512, 1024, 2048), scale_techniques=("blinn", "normal-map", "emboss", "displacement"),
     scale_tess=((24, 12), (48, 24), (96, 48), (192, 96), (384, 192), (768, 384)),
     scale_displace_tess=((96, 48), (192, 96), (384, 192), (768, 384), (1536, 768)), scale_tess_size=512,
-    brick_texels=None,
+    scale_repeats=(3, 11), brick_texels=None,
 )
 
 QUICK = Plan(
@@ -99,7 +102,7 @@ QUICK = Plan(
     displace_tess=((24, 12), (96, 48), (384, 192)),
     scale_sizes=(32, 64, 128), scale_techniques=("blinn", "normal-map"),
     scale_tess=((12, 6), (48, 24), (192, 96)), scale_displace_tess=((48, 24), (192, 96)), scale_tess_size=64,
-    brick_texels=64,
+    scale_repeats=(1, 2), brick_texels=64,
 )
 
 
@@ -122,14 +125,6 @@ class Config:
     options: str = ""
 
 
-def _write_height(path: Path, values: np.ndarray) -> str:
-    """Write heights as a float64 TIFF (exact, negative values kept) and return the path."""
-    from skimage import io
-
-    io.imsave(str(path), np.asarray(values, dtype=np.float64), check_contrast=False)
-    return str(path)
-
-
 def _downsample(values: np.ndarray, texels: int) -> np.ndarray:
     h, w = values.shape
     fy, fx = h // texels, w // texels
@@ -140,6 +135,7 @@ def build_configs(plan: Plan, workdir: Path) -> list[Config]:
     """The fixed set of configurations of ``plan`` (image files for custom heights go to ``workdir``)."""
     from ..heights import Waves, bundled_height, rasterize_height
     from ..scene import Scene
+    from .measure import write_height_file as _write_height
 
     if plan.brick_texels is None:
         brick, brick_label = "brick", "brick"
@@ -271,7 +267,7 @@ def run_trade(plan: Plan, workdir: Path, progress_label: str = "trade") -> tuple
         bar.update(f"{c.group}: {c.label}")
     srows = []
     for sc in scaling:
-        m = measure(sc.scene, None, plan.repeats_full, plan.repeats_reshade, errors=False)
+        m = measure(sc.scene, None, *plan.scale_repeats, errors=False)
         w, h = sc.scene.size
         srows.append({"kind": sc.kind, "technique": sc.technique, "size": w, "pixels": w * h, "covered": m.errors.pixels,
                       "tessellation": "x".join(map(str, sc.scene.effective_tessellation)),
@@ -310,9 +306,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="trade-out", metavar="DIR",
                    help="folder for trade.csv, scaling.csv, trade.md and trade.png (created; default ./trade-out)")
     p.add_argument("--quick", action="store_true", help="tiny sizes and fewer options: checks the machinery (CI)")
-    p.add_argument("--size", type=int, help="image size of the trade scenes (default 256, quick 40)")
-    p.add_argument("--repeats", type=int, help="full renders per configuration, median taken (default 3, quick 1); "
-                                               "re-shades: 3x as many")
+    p.add_argument("--size", type=int, help="image size of the trade scenes (default 256, quick 40; scaling has its own)")
+    p.add_argument("--repeats", type=int, help="full renders per configuration, median taken (default 5, quick 1); "
+                                               "re-shades: 4N + 1 (scaling points: 3 and 11)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -327,7 +323,7 @@ def run(args: argparse.Namespace) -> int:
     if args.repeats is not None:
         if args.repeats < 1:
             raise UsageError("--repeats must be at least 1")
-        plan = replace(plan, repeats_full=args.repeats, repeats_reshade=3 * args.repeats)
+        plan = replace(plan, repeats_full=args.repeats, repeats_reshade=4 * args.repeats + 1)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {str(out)!r} exists and is not a folder")
@@ -342,7 +338,7 @@ def run(args: argparse.Namespace) -> int:
         "repeats_reshade": plan.repeats_reshade, "seconds": time.perf_counter() - t0,
         "machine": f"{platform.machine()}, {__import__('os').cpu_count()} cores, Python {platform.python_version()}, "
                    f"numpy {np.__version__}",
-        "option_amplitude": plan.option_amplitude,
+        "option_amplitude": plan.option_amplitude, "scale_repeats": plan.scale_repeats,
     }
     paths = write_outputs(out, rows, srows, fits, meta)
     _print_summary(rows, fits, meta, paths)
