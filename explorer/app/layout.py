@@ -26,6 +26,17 @@ Rect = tuple[float, float, float, float]  # x0, y0, x1, y1 in pixels
 
 SLIDERS = (("azimuth", "elevation", "amplitude", "technique"), ("surface", "height", "texture", "renorm"))
 TOGGLES = ("glyphs", "field", "displaced", "error_map", "mistake", "directx", "normal8")
+TOGGLE_LABELS = {
+    "glyphs": "arrows",
+    "field": "N\u2032 field",
+    "displaced": "true displacement",
+    "error_map": "error map",
+    "mistake": "mistake n + D",
+    "directx": "DirectX green",
+    "normal8": "8-bit normal map",
+}
+EM = 0.62  # average advance of DejaVu Sans (with spaces), in font sizes
+TITLE_CHARS = 24  # longest slider title, characters
 
 
 @dataclass(frozen=True)
@@ -43,11 +54,14 @@ class Layout:
     side : Rect or None
         The text column (caption, legend, readout).
     controls : Rect or None
-        The widget strip.
+        The widget strip; without widgets, the filler under the views (or None).
     sliders : dict
-        Slider name -> (title position (x, y), slider end points ((x0, y), (x1, y))).
+        Slider name -> (title position (x, top y), slider end points ((x0, y), (x1, y))).
     toggles : dict
-        Toggle name -> (button Rect, label position (x, y)).
+        Toggle name -> (button Rect, label position (x, middle y)).
+    control_font : int
+        Font size of slider titles and toggle labels (the base font, or smaller where
+        the strip is too narrow for it).
     """
 
     size: tuple[int, int]
@@ -57,6 +71,7 @@ class Layout:
     controls: Rect | None = None
     sliders: dict = field(default_factory=dict)
     toggles: dict = field(default_factory=dict)
+    control_font: int = 12
 
     def normalized(self, rect: Rect) -> tuple[float, float, float, float]:
         """A pixel rectangle as a VTK viewport (fractions of the window)."""
@@ -88,35 +103,42 @@ def compute_layout(width: int, height: int, aspect: float = 1.0, panes: str = "b
     if width < 64 or height < 64:
         raise ValueError(f"window size must be at least 64x64, got {width}x{height}")
     f = base_font(width, height)
-    strip = round(9.8 * f) if controls else 0
-    strip = min(strip, height // 2)
-    top = height - strip
-    side_w = max(round(18.5 * f), round(0.2 * width)) if side else 0
-    side_w = min(side_w, width // 2)
+    strip = min(round(9.2 * f), height // 2) if controls else 0
+    side_w = min(max(round(18.5 * f), round(0.2 * width)), width // 2) if side else 0
     names = ("scene", "image") if panes == "both" else (panes,)
-    view_h = max(1.0, min(top, (width - side_w) / (len(names) * aspect)))
+    view_h = max(1.0, min(height - strip, (width - side_w) / (len(names) * aspect)))
     view_w = view_h * aspect
-    views = {}
-    for i, name in enumerate(names):
-        views[name] = (i * view_w, height - view_h, (i + 1) * view_w, height)
+    views = {name: (i * view_w, height - view_h, (i + 1) * view_w, height) for i, name in enumerate(names)}
     x_side = len(names) * view_w
-    side_rect = (x_side, strip, width, height) if side else None
-    lay_sliders, lay_toggles = {}, {}
     if controls:
-        m = 0.6 * f
-        cw = (width - 2 * m) / 4
+        strip = height - view_h  # the strip takes any height the views leave: no uncovered gap
+        side_rect = (x_side, strip, width, height) if side else None
+        bottom = (0, 0, width, strip)
+    else:
+        side_rect = (x_side, 0, width, height) if side else None
+        bottom = (0, 0, x_side if side else width, height - view_h) if height - view_h > 1e-6 else None
+    lay_sliders, lay_toggles = {}, {}
+    cf = f
+    if controls:
+        block = 0.6 * f + len(SLIDERS) * 3.0 * f + 0.5 * f + 1.15 * f + 0.6 * f  # sliders, toggles, margins
+        m = 0.6 * f + max(0.0, strip - block) / 2  # centre the widgets in a strip taller than they need
+        cw = (width - 1.2 * f) / 4
+        chars = sum(len(TOGGLE_LABELS[n]) for n in TOGGLES)
+        fit = (width - 1.2 * f) / (len(TOGGLES) * 2.2 + EM * chars)  # boxes and gaps ~2.2 em each
+        cf = int(max(8, min(f, (cw - 0.7 * f) / (EM * TITLE_CHARS), fit)))
         row_h = 3.0 * f
         for r, row in enumerate(SLIDERS):
-            y_title = strip - m - r * row_h - 1.05 * f  # baseline of the title text
-            y_line = y_title - 0.95 * f
+            y_title = strip - m - r * row_h  # top of the title text
+            y_line = y_title - 1.95 * f
             for c, name in enumerate(row):
-                x0 = m + c * cw
+                x0 = 0.6 * f + c * cw
                 lay_sliders[name] = ((x0 + 0.35 * f, y_title), ((x0 + 0.6 * f, y_line), (x0 + cw - 0.9 * f, y_line)))
-        tw = (width - 2 * m) / len(TOGGLES)
-        box = 1.15 * f
-        y_box = m + 0.2 * f
-        for i, name in enumerate(TOGGLES):
-            x0 = m + i * tw + 0.3 * f
-            lay_toggles[name] = ((x0, y_box, x0 + box, y_box + box), (x0 + box + 0.4 * f, y_box + 0.12 * f))
-    return Layout((int(width), int(height)), f, views, side_rect, (0, 0, width, strip) if controls else None,
-                  lay_sliders, lay_toggles)
+        box = 1.15 * cf
+        y_box = strip - m - len(SLIDERS) * row_h - 0.5 * f - box
+        widths = [box + 0.4 * cf + EM * cf * len(TOGGLE_LABELS[n]) for n in TOGGLES]
+        gap = max(0.0, (width - 1.2 * f - sum(widths)) / len(TOGGLES))
+        x0 = 0.6 * f + gap / 2
+        for name, tw in zip(TOGGLES, widths):
+            lay_toggles[name] = ((x0, y_box, x0 + box, y_box + box), (x0 + box + 0.4 * cf, y_box + box / 2))
+            x0 += tw + gap
+    return Layout((int(width), int(height)), f, views, side_rect, bottom, lay_sliders, lay_toggles, cf)

@@ -26,11 +26,12 @@ TEXTURES = ("none", "height", "normal")
 SURFACE_NAMES = tuple(SURFACES)
 HEIGHT_CHOICES = tuple(HEIGHT_NAMES)
 
-# A probe (u, v) that the default camera of each surface sees, near the middle of the picture.
-DEFAULT_PROBE = {"plane": (0.5, 0.5), "sphere": (0.86, 0.62), "torus": (0.86, 0.12), "cylinder": (0.86, 0.55)}
+# A probe (u, v) that the default camera of each surface sees, right of the middle of the picture.
+# Each sits on a mortar line of the default brick height, seen from the side, so D is visible.
+DEFAULT_PROBE = {"plane": (0.7, 0.6471), "sphere": (0.9425, 0.7822), "torus": (0.91, 0.2274), "cylinder": (0.01, 0.377)}
 
 ELEVATION_RANGE = (-10.0, 90.0)
-AMPLITUDE_SPAN = 4.0  # the amplitude slider runs from 0 to this many times the height's default amplitude
+AMPLITUDE_SPAN = 6.0  # the amplitude slider runs from 0 to this many times the height's default amplitude
 
 
 @dataclass(frozen=True)
@@ -122,10 +123,10 @@ class AppState:
 
     # ------------------------------------------------------------ choices that reset related fields
     def with_surface(self, name: str) -> "AppState":
-        """Another surface: its default camera, tessellation, amplitude and probe."""
+        """Another surface: its preset camera, default amplitude and default probe."""
         if name not in SURFACES:
             raise ValueError(f"unknown surface {name!r}; choose one of {', '.join(SURFACES)}")
-        s = self.scene.replace(surface=name, look_at=None, tessellation=None, displace_tessellation=None, amplitude=None)
+        s = self.scene.replace(surface=name, look_at=None, amplitude=None)
         return self.replace(scene=s, probe=DEFAULT_PROBE[name])
 
     def with_height(self, name: str) -> "AppState":

@@ -26,17 +26,17 @@ ARROWS = {
     "L": ((1.00, 1.00, 0.80), "L  towards the light"),
     "exact": ((0.72, 0.72, 0.72), "exact normal of O + aBn"),
 }
-MISTAKE_LEGEND = {"N": "n = N/|N|  (the mistake)", "N'": "N\u2032 = n + D  (the mistake)"}
+MISTAKE_LEGEND = {"N": "n = N/\u2016N\u2016  (the mistake)", "N'": "N\u2032 = n + D  (the mistake)"}
 
 # Technique -> the formula its picture shades with.
 FORMULAS = {
     "none": "N\u2032 = n  (no bump)",
-    "blinn": "N\u2032 = Ou\u00d7Ov + D  (Blinn, per pixel)",
-    "offset-map": "N\u2032 = Ou\u00d7Ov + D, (Bu, Bv) from a map",
-    "normal-map": "N\u2032\u00b7L in tangent space (Dot3)",
-    "rotation": "N\u2032 = R(q) n  (stored rotation)",
-    "emboss": "N\u00b7L + k[B(u,v) \u2212 B(u+\u0394u, v+\u0394v)]",
-    "displacement": "O\u2032 = O + aBn, its own normal",
+    "blinn": "N\u2032 = Ou\u00d7Ov + D per pixel",
+    "offset-map": "N\u2032 = Ou\u00d7Ov + D, (Bu,Bv) stored",
+    "normal-map": "N\u2032\u00b7L in tangent space",
+    "rotation": "N\u2032 = R(q) n, q stored",
+    "emboss": "N\u00b7L + k[B(u,v) \u2212 B(u+\u0394)]",
+    "displacement": "O\u2032 = O + aBn, own normal",
 }
 MISTAKE_FORMULA = "N\u2032 = n + D  (the mistake)"
 
@@ -89,7 +89,7 @@ def legend_lines(mistake: bool, displaced: bool, glyphs: bool, field: bool) -> l
             text = MISTAKE_LEGEND[name]
         out.append((text, colour))
     if field:
-        out.append(("field: N\u2032/|N\u2032| over the surface", ARROWS["N'"][0]))
+        out.append(("field: unit N\u2032 over the surface", ARROWS["N'"][0]))
     return out
 
 
@@ -102,21 +102,21 @@ def _fmt(x: float, digits: int = 3) -> str:
     return f"{x:.{digits}f}"
 
 
-def readout_lines(probe, vectors: dict, light_dir, scene, image_ndl: float | None,
-                  error_deg: float | None) -> list[str]:
+def readout_lines(probe, vectors: dict, light_dir, scene, seen: bool | None, error_deg: float | None) -> list[str]:
     """The live numbers at the probe.
 
     Parameters
     ----------
     probe : (u, v)
     vectors : dict
-        The probe's ``bu``, ``bv``, ``D``, ``N``, ``N'`` and ``angle`` (degrees between n and N').
+        The probe's ``bu``, ``bv``, ``D``, ``N``, ``N'``, ``angle`` (degrees between n and N') and
+        ``error`` (degrees between N' and the exact displaced normal).
     light_dir : (3,)
         Unit L at the probe.
-    image_ndl : float or None
-        N'.L of the CPU image at the probe's pixel (None where the probe is hidden).
+    seen : bool or None
+        Whether the CPU image sees the probe (None: no image shown).
     error_deg : float or None
-        The technique's angle error at that pixel.
+        The technique's angle error at the probe's pixel (shown with the error map).
     """
     u, v = probe
     n_p = np.asarray(vectors["N'"], dtype=np.float64)
@@ -125,17 +125,18 @@ def readout_lines(probe, vectors: dict, light_dir, scene, image_ndl: float | Non
     lines = [
         f"u = {u:.3f}   v = {v:.3f}",
         f"Bu = {_fmt(vectors['bu'], 2)}   Bv = {_fmt(vectors['bv'], 2)}",
-        f"a = {_fmt(scene.effective_amplitude, 4)}   |D| = {_fmt(np.linalg.norm(vectors['D']))}",
+        f"a = {_fmt(scene.effective_amplitude, 4)}   \u2016D\u2016 = {_fmt(np.linalg.norm(vectors['D']))}",
         f"\u2220(N, N\u2032) = {vectors['angle']:.2f}\u00b0",
+        f"\u2220(N\u2032, exact) = {vectors['error']:.2f}\u00b0",
         f"N\u2032\u00b7L = {ndl:.3f}",
     ]
-    if image_ndl is not None:
-        tail = "" if error_deg is None else f", err {error_deg:.2f}\u00b0"
-        lines.append(f"image pixel: N\u00b7L {image_ndl:.3f}{tail}")
-    else:
-        lines.append("image pixel: probe hidden")
+    if seen is False:
+        lines.append("(the probe is hidden in the image)")
+    elif error_deg is not None:
+        lines.append(f"image error here: {error_deg:.2f}\u00b0")
     formula = MISTAKE_FORMULA if scene.mistake and scene.technique in ("blinn", "offset-map") else FORMULAS[scene.technique]
-    lines.append(f"{scene.technique}: {formula}")
+    lines.append(f"technique: {scene.technique}")
+    lines.append(f"  {formula}")
     return lines
 
 

@@ -29,6 +29,7 @@ from .text import ARROWS, font_file
 TEXTURE_SIZE = 512
 FIELD_GRID = {"plane": (12, 12), "sphere": (24, 12), "torus": (24, 10), "cylinder": (24, 8)}
 ALBEDO = (0.93, 0.72, 0.50)  # the CPU renderer's default material albedo
+CLOSED_SURFACES = ("sphere", "torus")
 
 
 def probe_vectors(state: AppState, height, memo: Memo) -> dict:
@@ -57,7 +58,7 @@ def probe_vectors(state: AppState, height, memo: Memo) -> dict:
             "Ou": np.array(g.ou), "Ov": np.array(g.ov), "N": np.array(base), "n": np.array(g.n), "D": np.array(bv.d),
             "N'": np.array(n_prime), "exact": np.array(bv.n_exact), "point": np.array(g.point),
             "displaced": np.array(bv.displaced), "bu": float(bv.bu), "bv": float(bv.bv), "b": float(bv.b),
-            "angle": float(angle_between(g.n, n_prime)),
+            "angle": float(angle_between(g.n, n_prime)), "error": float(angle_between(n_prime, bv.n_exact)),
         }
 
     return memo.get("probe", key, compute)
@@ -171,14 +172,24 @@ class SceneView:
             a.VisibilityOff()
             renderer.AddActor(a)
             self.arrows[name] = a
-            label = vtk.vtkBillboardTextActor3D()
+            # A 2D text anchored at a world point: much cheaper under llvmpipe than a billboard
+            # text actor (about 0.7 ms each per frame here), and never hidden behind the surface.
+            label = vtk.vtkTextActor()
             label.SetInput({"N'": "N\u2032", "exact": "exact"}.get(name, name) if font_file() else name)
+            label.GetPositionCoordinate().SetCoordinateSystemToWorld()
             tp = label.GetTextProperty()
             _font(tp, 18, colour, bold=True)
             tp.SetShadow(True)
+            if name == "N":
+                tp.SetJustificationToRight()
+            elif name in ("N'", "D"):
+                tp.SetJustificationToLeft()
+            else:
+                tp.SetJustificationToCentered()
+            tp.SetVerticalJustificationToCentered()
             label.SetPickable(False)
             label.VisibilityOff()
-            renderer.AddActor(label)
+            renderer.AddViewProp(label)
             self.labels[name] = label
 
         ps = vtk.vtkSphereSource()
@@ -227,7 +238,7 @@ class SceneView:
     @staticmethod
     def reference_length(state: AppState) -> float:
         """Display length of N (world units): a fraction of the surface's size."""
-        return 0.3 if state.scene.surface == "plane" else 0.5 * surface_scale(state.scene.surface)
+        return 0.3 if state.scene.surface == "plane" else 0.6 * surface_scale(state.scene.surface)
 
     @staticmethod
     def handle_radius(state: AppState) -> float:
@@ -247,6 +258,9 @@ class SceneView:
             mesh = self.memo.get("mesh", (s.surface, s.effective_tessellation),
                                  lambda: tessellate(surface, *s.effective_tessellation))
         self.mesh = mesh
+        # Closed surfaces never show their inside: culling the back faces halves llvmpipe's
+        # fragment work (~4 ms a frame at 1200x600). The plane and the open cylinder keep both sides.
+        self.surface_actor.GetProperty().SetBackfaceCulling(s.surface in CLOSED_SURFACES)
         poly = self.memo.get("polydata", (mesh.key,), lambda: polydata_from_mesh(mesh))
         self.surface_poly.ShallowCopy(poly)
         self.surface_poly.Modified()
@@ -300,10 +314,18 @@ class SceneView:
             draws["exact"] = (origin, normalize(e) * n_scale * float(np.linalg.norm(n_p)))
         for name in ("Ou", "Ov", "N", "D", "N'", "exact"):
             if name in draws:
-                self._place_arrow(name, *draws[name], cap)
+                self._place_arrow(name, *draws[name], cap, normal=vectors["n"])
             else:
                 self.arrows[name].VisibilityOff()
                 self.labels[name].VisibilityOff()
+        # N and N' end close together when D is short: one label "N, N'" then; D's label only when D is long
+        ratio = np.linalg.norm(d) / base_len if base_len > 1e-12 else 0.0
+        prime = "N\u2032" if font_file() else "N'"
+        self.labels["N'"].SetInput(f"N, {prime}" if ratio < 0.15 else prime)
+        if ratio < 0.15:
+            self.labels["N"].VisibilityOff()
+        if ratio < 0.3:
+            self.labels["D"].VisibilityOff()
         for name, key in (("Ou", "Ou"), ("Ov", "Ov"), ("N", "N"), ("D", "D"), ("N'", "N'"), ("exact", "exact")):
             if name in draws:
                 self.glyph_vectors[name] = vectors[key]
@@ -315,7 +337,7 @@ class SceneView:
         self.probe_actor.SetPosition(*origin)
         self.probe_actor.VisibilityOn()
 
-    def update_light(self, state: AppState, vectors: dict | None) -> None:
+    def update_light(self, state: AppState, vectors: dict | None, place_handle: bool = True) -> None:
         """The lamp of the 3D view, the light handle and the light arrow at the probe."""
         s = state.scene
         centre = np.asarray(surface_centre(s.surface))
@@ -326,7 +348,7 @@ class SceneView:
         if s.light.kind == "point":
             handle = np.asarray(s.light.vector)
         self.light_handle_centre = tuple(handle)
-        if self.light_handle is not None:
+        if self.light_handle is not None and place_handle:
             self.light_handle.SetCenter(*handle)
             self.light_handle.SetRadius(0.06 * surface_scale(s.surface) if s.surface != "plane" else 0.04)
         self.ray.SetPoint1(*centre)
@@ -339,7 +361,7 @@ class SceneView:
         origin = vectors["displaced"] if state.displaced else vectors["point"]
         l_dir = np.asarray(s.light.direction_to(origin), dtype=np.float64)
         ref = self.reference_length(state)
-        self._place_arrow("L", origin, 0.9 * ref * l_dir, 0.7 * ref)
+        self._place_arrow("L", origin, 0.9 * ref * l_dir, 0.7 * ref, normal=vectors["n"])
         self.glyph_vectors["L"] = l_dir
         self.glyph_starts["L"] = np.asarray(origin, dtype=np.float64)
 
@@ -379,7 +401,9 @@ class SceneView:
         return arrows, n_p
 
     # ------------------------------------------------------------ helpers
-    def _place_arrow(self, name: str, start, vector, cap: float) -> None:
+    def _place_arrow(self, name: str, start, vector, cap: float, normal=None) -> None:
+        """Move arrow ``name`` to ``start`` + ``vector``; its label goes by the tip unless the arrow dives
+        into the surface (the label is 2D text and would float over the surface in front of it)."""
         import vtk
 
         m = arrow_matrix(np.asarray(start, dtype=np.float64), vector, cap)
@@ -394,9 +418,14 @@ class SceneView:
                 vm.SetElement(i, j, m[i, j])
         actor.SetUserMatrix(vm)
         actor.VisibilityOn()
-        tip = np.asarray(start) + np.asarray(vector) * 1.08
-        label.SetPosition(*tip)
-        label.VisibilityOn()
+        v = np.asarray(vector, dtype=np.float64)
+        if name == "D":
+            anchor = np.asarray(start) + 0.5 * v
+        else:
+            anchor = np.asarray(start) + v * 1.12
+        label.GetPositionCoordinate().SetValue(*anchor)
+        inward = normal is not None and float(np.dot(v, normal)) < -0.05 * float(np.linalg.norm(v))
+        label.SetVisibility(not inward)
 
     def pick_uv(self, x: float, y: float) -> tuple[float, float] | None:
         """(u, v) of the surface under display position (x, y), or None."""

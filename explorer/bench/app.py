@@ -1,9 +1,152 @@
-"""Placeholder: this benchmark is being written."""
+"""``bump-explorer bench app``: time from a widget change to both viewports redrawn.
+
+Builds the explorer window off screen (default 1200x600, a 512x512 CPU image),
+then for each kind of change drives the widget the way a user's release does
+(set the slider's value, fire ``EndInteractionEvent``) and times until the
+window has been redrawn and the GPU has finished (``WaitForCompletion``). Beside
+it: the time VTK alone takes to redraw the same window with nothing changed, and
+where the update's time went (the CPU renderer's shading, the copy into the image
+buffer, the rest: VTK's redraw and the 3D layers). Medians of ``--repeats`` runs
+after one warm-up change each. A benchmark prints figures; it asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import re
+import time
+
+import numpy as np
+
+GOAL_MS = 33.0
 
 
-def configure(p):
-    pass
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--window-size", default="1200x600", metavar="WxH", help="window size (default 1200x600)")
+    p.add_argument("--size", type=int, default=512, metavar="N", help="CPU image size N x N (default 512)")
+    p.add_argument("--repeats", type=int, default=15, metavar="N", help="timed changes per kind (default 15)")
+    p.add_argument("--msaa", type=int, default=0, metavar="N", help="multisamples (default 0: anti-aliasing off)")
+    p.add_argument("--technique", default="blinn", help="technique shown while timing (default blinn)")
+    p.add_argument("--surface", default="sphere", help="surface (default sphere)")
 
 
-def run(args):
-    raise ValueError("this benchmark is not available yet")
+def _window_size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise ValueError(f"window size must be WxH, got {text!r}") from None
+    if w < 64 or h < 64 or w > 8192 or h > 8192:
+        raise ValueError(f"window size must be between 64 and 8192 per side, got {text!r}")
+    return w, h
+
+
+def _gl_renderer(render_window) -> str:
+    try:
+        caps = render_window.ReportCapabilities() or ""
+    except Exception:  # noqa: BLE001 - only for the report line
+        return "unknown OpenGL renderer"
+    m = re.search(r"OpenGL renderer string:\s*(.+)", caps)
+    return m.group(1).strip() if m else "unknown OpenGL renderer"
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..app.window import prepare_offscreen
+
+    prepare_offscreen()
+    from ..app import driver
+    from ..app.state import AppState
+    from ..app.window import Explorer
+    from ..scene import TECHNIQUE_NAMES, Scene
+
+    w, h = _window_size(args.window_size)
+    if not (16 <= args.size <= 4096):
+        raise ValueError(f"--size must be in 16..4096, got {args.size}")
+    if args.repeats < 1:
+        raise ValueError("--repeats must be at least 1")
+    if args.technique not in TECHNIQUE_NAMES:
+        raise ValueError(f"unknown technique {args.technique!r}; choose one of {', '.join(TECHNIQUE_NAMES)}")
+    state = AppState(scene=Scene(surface=args.surface, technique=args.technique, size=(args.size, args.size)))
+    ex = Explorer(state, window_size=(w, h), off_screen=True, msaa=args.msaa)
+    rw = ex.render_window
+
+    # where the time goes: wrap the CPU renderer and the buffer copy of this one explorer
+    spent = {"shade": 0.0, "upload": 0.0}
+
+    def timed(fn, key):
+        def inner(*a, **k):
+            t = time.perf_counter()
+            try:
+                return fn(*a, **k)
+            finally:
+                spent[key] += time.perf_counter() - t
+
+        return inner
+
+    ex.renderer.render = timed(ex.renderer.render, "shade")
+    ex.image_view.show = timed(ex.image_view.show, "upload")
+
+    def finish():
+        rw.WaitForCompletion()
+
+    def measure(change, n):
+        change(0)  # warm-up (first use of a value, caches)
+        finish()
+        total, parts = [], []
+        for i in range(1, n + 1):
+            spent["shade"] = spent["upload"] = 0.0
+            t = time.perf_counter()
+            change(i)
+            finish()
+            total.append(time.perf_counter() - t)
+            parts.append((spent["shade"], spent["upload"]))
+        return np.median(total) * 1e3, np.median([p[0] for p in parts]) * 1e3, np.median([p[1] for p in parts]) * 1e3
+
+    bare = []
+    for _ in range(3):
+        rw.Render()
+    finish()
+    for _ in range(max(args.repeats, 10)):
+        t = time.perf_counter()
+        rw.Render()
+        finish()
+        bare.append(time.perf_counter() - t)
+    bare_ms = float(np.median(bare) * 1e3)
+
+    lo, hi = ex.state.amplitude_range
+    rasters_before = ex.renderer.memo.computed["raster"]
+    kinds = [
+        ("light azimuth slider", lambda i: driver.set_slider(ex, "azimuth", -170.0 + (i * 37) % 340)),
+        ("light elevation slider", lambda i: driver.set_slider(ex, "elevation", 10.0 + (i * 13) % 70)),
+        ("amplitude slider", lambda i: driver.set_slider(ex, "amplitude", lo + (hi - lo) * (0.1 + 0.8 * ((i * 7) % 10) / 10))),
+        ("probe moved (image click)", lambda i: driver.click_image_pixel(
+            ex, args.size * (0.35 + 0.3 * ((i * 3) % 7) / 7), args.size * (0.35 + 0.3 * ((i * 5) % 7) / 7))),
+    ]
+    rows = [(name, *measure(change, args.repeats)) for name, change in kinds]
+    rasters = ex.renderer.memo.computed["raster"] - rasters_before
+    errors = list(ex.errors)
+    gl = _gl_renderer(rw)
+    ex.close()
+
+    aa = "anti-aliasing off (multi_samples=0)" if args.msaa == 0 else f"multisampling on (multi_samples={args.msaa})"
+    cores = os.cpu_count() or 0
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"bench app: window {w}x{h}, CPU image {args.size}x{args.size} ({args.surface}, {state.scene.height}, {args.technique}), {aa}")
+    print(f"  OpenGL: {gl}; {cores} cores, load average {load:.1f} at the end; Python {platform.python_version()}")
+    print(f"  {'change':<30} {'median':>9}  {'vs bare':>7}  {'CPU shading':>11}  {'image copy':>10}  {'VTK and 3D':>10}")
+    print(f"  {'VTK redraw, nothing changed':<30} {bare_ms:7.1f} ms  {1.0:6.2f}x  {'':>11}  {'':>10}  {bare_ms:7.1f} ms")
+    for name, total, shade, upload in rows:
+        rest = max(0.0, total - shade - upload)
+        print(f"  {name:<30} {total:7.1f} ms  {total / bare_ms:6.2f}x  {shade:8.1f} ms  {upload:7.1f} ms  {rest:7.1f} ms")
+    worst = max(r[1] for r in rows[:3])
+    verdict = "met" if worst <= GOAL_MS else "NOT met"
+    print(f"  goal <= {GOAL_MS:.0f} ms per slider update: {verdict} (slowest slider {worst:.1f} ms, of which "
+          f"{rows[[r[1] for r in rows].index(worst)][2]:.1f} ms is the CPU renderer)")
+    print(f"  rasterizations during the light and amplitude changes: {rasters} (the light never re-rasterizes)")
+    if load > 0.75 * cores:
+        print(f"  note: other processes were busy (load {load:.1f} on {cores} cores); the times are inflated, the ratios less so")
+    if errors:
+        print(f"  errors in callbacks: {len(errors)}; first: {errors[0]}")
+        return 1
+    return 0

@@ -1,12 +1,117 @@
-"""Open the interactive explorer window (placeholder being written)."""
+"""Open the interactive explorer: the VTK scene with its vectors beside the live CPU image.
+
+Examples::
+
+    bump-explorer                                        # the window, default scene
+    bump-explorer explore --surface torus --height waves --technique normal-map
+    bump-explorer explore --screenshot out.png           # the same window, off screen, as a PNG
+    bump-explorer explore --screenshot err.png --error-map --window-size 1600x900
+
+Without a display (no DISPLAY or WAYLAND_DISPLAY on Linux) the window cannot open:
+the command says so in one line, points to ``--screenshot``, and exits with status 1
+(the request was well formed; the machine cannot do it). ``--force-window`` tries anyway.
+VTK and PyVista are imported only inside :func:`run`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..options import UsageError, add_scene_options, scene_from_args
+
+NO_DISPLAY = ("bump-explorer: no display to open a window on; "
+              "render it off screen instead: bump-explorer explore --screenshot out.png")
 
 
-def configure(p):
-    from ..options import add_scene_options
+def _window_size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"window size must be WxH, got {text!r}") from None
+    if not (200 <= w <= 8192 and 150 <= h <= 8192):
+        raise argparse.ArgumentTypeError(f"window size must be between 200x150 and 8192x8192, got {text!r}")
+    return w, h
 
+
+def _probe(text: str) -> tuple[float, float]:
+    try:
+        u, v = (float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"probe must be U,V, got {text!r}") from None
+    if not (0 <= u <= 1 and 0 <= v <= 1):
+        raise argparse.ArgumentTypeError(f"probe u and v must be in [0, 1], got {text!r}")
+    return u, v
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+    p.description = __doc__
     add_scene_options(p)
-    p.add_argument("--screenshot", metavar="FILE.png")
+    g = p.add_argument_group("window")
+    g.add_argument("--screenshot", metavar="FILE.png", help="render the window off screen to this PNG and exit")
+    g.add_argument("--window-size", type=_window_size, metavar="WxH", help="window size in pixels (default 1280x680)")
+    g.add_argument("--force-window", action="store_true", help="open the window even where no display is detected")
+    g = p.add_argument_group("view")
+    g.add_argument("--probe", type=_probe, metavar="U,V", help="where the arrows stand (default: a point on a mortar line)")
+    g.add_argument("--no-glyphs", action="store_true", help="hide the arrows at the probe")
+    g.add_argument("--field", action="store_true", help="show a field of N' arrows over the surface")
+    g.add_argument("--displaced", action="store_true", help="show the surface truly displaced in the 3D view")
+    g.add_argument("--texture", choices=("none", "height", "normal"), help="texture on the 3D surface")
+    g.add_argument("--error-map", action="store_true", help="show the angle error map instead of the shaded image")
+    g.add_argument("--help-overlay", action="store_true", help="show the keyboard help overlay")
 
 
-def run(args):
-    raise ValueError("the explorer app is not available yet")
+def _state(args):
+    from ..app.state import AppState
+
+    scene = scene_from_args(args)
+    kw = dict(glyphs=not args.no_glyphs, field=args.field, displaced=args.displaced, error_map=args.error_map,
+              help=args.help_overlay)
+    if args.texture:
+        kw["texture"] = args.texture
+    if args.probe:
+        kw["probe"] = args.probe
+    try:
+        return AppState(scene=scene, **kw)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..app.window import DEFAULT_WINDOW, has_display
+
+    state = _state(args)
+    size = args.window_size or DEFAULT_WINDOW
+    if args.screenshot:
+        out = Path(args.screenshot)
+        if out.suffix.lower() != ".png":
+            raise UsageError(f"screenshot {args.screenshot!r} must end in .png")
+        parent = out.parent if str(out.parent) else Path(".")
+        if not parent.is_dir():
+            raise UsageError(f"output folder {str(parent)!r} does not exist")
+        from ..app.window import Explorer
+
+        ex = Explorer(state, window_size=size, off_screen=True)
+        try:
+            if ex.errors:
+                raise UsageError(ex.errors[0])
+            ex.screenshot(out)
+        finally:
+            ex.close()
+        s = state.scene
+        print(f"wrote {out} ({size[0]}x{size[1]} window, {s.surface}, {s.height}, {s.technique}, "
+              f"probe u={state.probe[0]:.3f} v={state.probe[1]:.3f})")
+        return 0
+    if not has_display() and not args.force_window:
+        print(NO_DISPLAY, file=sys.stderr)
+        return 1
+    from ..app.window import Explorer
+
+    ex = Explorer(state, window_size=size, off_screen=False)
+    try:
+        ex.show()
+    finally:
+        ex.close()
+    return 0

@@ -1,0 +1,202 @@
+"""The right view: the CPU image on a numpy buffer, updated in place, with the probe marked.
+
+A ``vtkImageActor`` shows a ``vtkImageData`` whose scalars *are* a numpy uint8 buffer
+(no copy). An update writes the new picture into the buffer, rows flipped (VTK's
+image row 0 is the bottom, the renderer's is the top), and marks the data modified;
+no actor or mesh is re-added per frame. The buffer is re-allocated only when the
+picture's size changes (the error map is wider: it carries its colour bar).
+
+Image pixel (column i, row j from the top) sits at world (i, H - 1 - j); the
+camera is orthographic and frames the whole picture in the viewport.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..render.camera import Camera
+
+MARKER_ON = (0.2, 0.95, 0.95)
+MARKER_HIDDEN = (0.55, 0.55, 0.6)
+
+
+class ImageView:
+    """The image actor, its buffer and the probe marker."""
+
+    def __init__(self, renderer):
+        import vtk
+
+        self.renderer = renderer
+        self.actor = vtk.vtkImageActor()
+        self.actor.InterpolateOn()
+        self.actor.SetPickable(False)
+        renderer.AddActor(self.actor)
+        self.buffer: np.ndarray | None = None
+        self._image = None
+        self._scratch = None
+        self.image_size = (0, 0)  # (W, H) of the picture content (without the colour bar)
+        self.uploads = 0
+
+        pts = vtk.vtkPoints()
+        lines = vtk.vtkCellArray()
+        ring = 24
+        for k in range(ring):
+            a = 2 * np.pi * k / ring
+            pts.InsertNextPoint(np.cos(a), np.sin(a), 0.0)
+        poly_ring = vtk.vtkPolyLine()
+        poly_ring.GetPointIds().SetNumberOfIds(ring + 1)
+        for k in range(ring + 1):
+            poly_ring.GetPointIds().SetId(k, k % ring)
+        lines.InsertNextCell(poly_ring)
+        for (x0, y0), (x1, y1) in (((-2.2, 0), (-1.2, 0)), ((1.2, 0), (2.2, 0)), ((0, -2.2), (0, -1.2)), ((0, 1.2), (0, 2.2))):
+            i0 = pts.InsertNextPoint(x0, y0, 0.0)
+            i1 = pts.InsertNextPoint(x1, y1, 0.0)
+            lines.InsertNextCell(2, [i0, i1])
+        marker = vtk.vtkPolyData()
+        marker.SetPoints(pts)
+        marker.SetLines(lines)
+        m = vtk.vtkPolyDataMapper()
+        m.SetInputData(marker)
+        self.marker = vtk.vtkActor()
+        self.marker.SetMapper(m)
+        self.marker.GetProperty().SetLineWidth(2.0)
+        self.marker.GetProperty().SetLighting(False)
+        self.marker.GetProperty().SetColor(*MARKER_ON)
+        self.marker.SetPickable(False)
+        self.marker.VisibilityOff()
+        renderer.AddActor(self.marker)
+        self.marker_pixel: tuple[float, float] | None = None
+        self.marker_visible = False
+
+    def _ensure_buffer(self, height: int, width: int) -> None:
+        import vtk
+        from vtkmodules.util.numpy_support import numpy_to_vtk
+
+        if self.buffer is not None and self.buffer.shape[:2] == (height, width):
+            return
+        self.buffer = np.zeros((height, width, 3), dtype=np.uint8)
+        self._scratch = np.empty((height, width, 3), dtype=np.float32)
+        image = vtk.vtkImageData()
+        image.SetDimensions(width, height, 1)
+        scalars = numpy_to_vtk(self.buffer.reshape(-1, 3), deep=False)
+        scalars.SetName("rgb")
+        image.GetPointData().SetScalars(scalars)
+        self._image = image
+        self._scalars = scalars
+        self.actor.GetMapper().SetInputData(image)
+        self.fit_camera()
+
+    def show(self, rgb, content_size: tuple[int, int]) -> None:
+        """Write an (H, W, 3) picture, float in [0, 1] or uint8, into the buffer (rows flipped)."""
+        a = np.asarray(rgb)
+        h, w = a.shape[:2]
+        self._ensure_buffer(h, w)
+        if a.dtype == np.uint8:
+            self.buffer[...] = a[::-1, :, :3]
+        else:
+            np.multiply(a[::-1, :, :3], 255.0, out=self._scratch, casting="unsafe")
+            np.add(self._scratch, 0.5, out=self._scratch)
+            np.clip(self._scratch, 0, 255, out=self._scratch)
+            self.buffer[...] = self._scratch  # truncation after +0.5: rounding
+        self.image_size = content_size
+        self._scalars.Modified()
+        self._image.Modified()
+        self.uploads += 1
+
+    def fit_camera(self) -> None:
+        """An orthographic camera framing the whole buffer in the viewport."""
+        if self.buffer is None:
+            return
+        h, w = self.buffer.shape[:2]
+        cam = self.renderer.GetActiveCamera()
+        cam.ParallelProjectionOn()
+        cx, cy = (w - 1) / 2, (h - 1) / 2
+        cam.SetFocalPoint(cx, cy, 0.0)
+        cam.SetPosition(cx, cy, 1000.0)
+        cam.SetViewUp(0, 1, 0)
+        vp = self.renderer.GetViewport()
+        win = self.renderer.GetRenderWindow().GetSize() if self.renderer.GetRenderWindow() else (1, 1)
+        vw = max(1e-9, (vp[2] - vp[0]) * win[0])
+        vh = max(1e-9, (vp[3] - vp[1]) * win[1])
+        cam.SetParallelScale(max(h / 2, (w / 2) * vh / vw))
+        self.renderer.ResetCameraClippingRange()
+
+    def update_marker(self, camera: Camera, point, size: tuple[int, int], raster, probe) -> None:
+        """Put the probe marker at ``point`` projected by ``camera`` into a ``size`` picture.
+
+        The marker is bright where the pixel under it sees the probe's (u, v), grey where
+        something else covers it (or it falls off the picture).
+        """
+        w, h = size
+        x, y, depth = camera.project(np.asarray(point, dtype=np.float64), w, h)
+        x, y = float(x), float(y)
+        inside = 0 <= x < w and 0 <= y < h and float(depth) > 0
+        self.marker_pixel = (x, y) if inside else None
+        if not inside:
+            self.marker.VisibilityOff()
+            self.marker_visible = False
+            return
+        seen = False
+        uv = pixel_uv(raster, int(x), int(y))
+        if uv is not None:
+            du = abs(uv[0] - probe[0])
+            du = min(du, 1 - du)
+            seen = du < 0.02 and abs(uv[1] - probe[1]) < 0.02
+        self.marker_visible = seen
+        r = max(4.0, 0.018 * h)
+        self.marker.SetScale(r, r, 1.0)
+        self.marker.SetPosition(x - 0.5, h - y - 0.5, 1.0)
+        self.marker.GetProperty().SetColor(*(MARKER_ON if seen else MARKER_HIDDEN))
+        self.marker.VisibilityOn()
+
+    def hide_marker(self) -> None:
+        self.marker.VisibilityOff()
+
+    def display_to_pixel(self, x: float, y: float) -> tuple[int, int] | None:
+        """Display coordinates -> (column, row from the top) of the picture content, or None outside it."""
+        if self.buffer is None:
+            return None
+        r = self.renderer
+        r.SetDisplayPoint(x, y, 0.0)
+        r.DisplayToWorld()
+        wx, wy, _, wh = r.GetWorldPoint()
+        if wh:
+            wx, wy = wx / wh, wy / wh
+        h = self.buffer.shape[0]
+        col, row = int(round(wx)), int(round(h - 1 - wy))
+        cw, ch = self.image_size
+        if 0 <= col < cw and 0 <= row < ch:
+            return col, row
+        return None
+
+    def pixel_to_display(self, col: float, row: float) -> tuple[float, float]:
+        """(column, row from the top) of the picture -> display coordinates (for tests and drivers)."""
+        r = self.renderer
+        h = self.buffer.shape[0]
+        r.SetWorldPoint(col, h - 1 - row, 0.0, 1.0)
+        r.WorldToDisplay()
+        x, y, _ = r.GetDisplayPoint()
+        return x, y
+
+
+def pixel_uv(raster, col: int, row: int) -> tuple[float, float] | None:
+    """(u, v) the raster sees at pixel (col, row), or None where it sees nothing."""
+    if not (0 <= col < raster.width and 0 <= row < raster.height):
+        return None
+    flat = row * raster.width + col
+    k = int(np.searchsorted(raster.index, flat))
+    if k >= len(raster.index) or raster.index[k] != flat:
+        return None
+    uv = raster.mesh.interpolate(raster.mesh.uv, raster.tri[k:k + 1], raster.bary[k:k + 1])[0]
+    return float(uv[0]), float(uv[1])
+
+
+def pixel_value(raster, values, col: int, row: int):
+    """values[k] for the covered pixel (col, row), or None."""
+    if values is None or not (0 <= col < raster.width and 0 <= row < raster.height):
+        return None
+    flat = row * raster.width + col
+    k = int(np.searchsorted(raster.index, flat))
+    if k >= len(raster.index) or raster.index[k] != flat:
+        return None
+    return np.asarray(values)[k]

@@ -1,0 +1,72 @@
+"""``bump-explorer`` / ``bump-explorer explore`` / ``bump-explorer bench app`` from the command line."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from explorer.cli import main
+
+
+def _run(args, env_drop=("DISPLAY", "WAYLAND_DISPLAY")):
+    env = {k: v for k, v in os.environ.items() if k not in env_drop}
+    return subprocess.run([sys.executable, "-m", "explorer.cli", *args], capture_output=True, text=True, env=env,
+                          timeout=300)
+
+
+def test_no_display_says_so_in_one_line_and_points_to_screenshot():
+    code = ("import os, sys\n"
+            "for k in ('DISPLAY', 'WAYLAND_DISPLAY'): os.environ.pop(k, None)\n"
+            "from explorer.cli import main\n"
+            "rc = main([])\n"
+            "assert not any(m.startswith(('vtk', 'pyvista')) for m in sys.modules), 'imported VTK'\n"
+            "sys.exit(rc)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 1, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "bump-explorer explore --screenshot out.png" in lines[0] and "no display" in lines[0]
+    assert r.stdout == ""
+
+
+def test_explore_without_display_also_refuses_politely():
+    r = _run(["explore", "--surface", "torus"])
+    assert r.returncode == 1 and "--screenshot" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_explore_screenshot_renders_the_window_at_the_chosen_size(tmp_path, capsys):
+    from PIL import Image
+
+    out = tmp_path / "win.png"
+    rc = main(["explore", "--screenshot", str(out), "--window-size", "480x260", "--size", "64",
+               "--surface", "plane", "--error-map", "--field", "--texture", "height"])
+    assert rc == 0
+    img = np.asarray(Image.open(out))
+    assert img.shape == (260, 480, 3) and img.std() > 10
+    assert "wrote" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--window-size", "12x5"], "window size"),
+    (["--screenshot", "out.jpg"], ".png"),
+    (["--screenshot", "/no/such/dir/out.png"], "does not exist"),
+    (["--probe", "2,0"], "probe"),
+    (["--mesh", "x.obj", "--screenshot", "x.png"], ""),
+])
+def test_explore_bad_input_is_one_line_and_status_2(args, message, capsys):
+    try:
+        rc = main(["explore", *args])
+    except SystemExit as e:  # argparse's own errors
+        rc = e.code
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err and message in err[-1]
+
+
+def test_bench_app_prints_both_figures():
+    r = _run(["bench", "app", "--window-size", "480x260", "--size", "64", "--repeats", "2"])
+    assert r.returncode == 0, r.stderr
+    out = r.stdout
+    assert "VTK redraw, nothing changed" in out and "light azimuth slider" in out
+    assert "anti-aliasing off (multi_samples=0)" in out and "never re-rasterizes" in out

@@ -1,0 +1,418 @@
+"""The explorer window driven off screen as a user would: sliders, selectors, toggles, picks, keys.
+
+Assertions are on data: the state after each event, the glyph vectors against the core's
+:func:`explorer.bump.bump_vectors` at the probe, the image buffer, and the caches' counters
+(nothing recomputed that does not read the changed input).
+"""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("vtk")
+pytest.importorskip("pyvista")
+
+from explorer.app import driver  # noqa: E402
+from explorer.app.keys import KEYMAP  # noqa: E402
+from explorer.app.state import AppState, DEFAULT_PROBE  # noqa: E402
+from explorer.app.window import Explorer  # noqa: E402
+from explorer.bump import bump_vectors, perturb_mistake  # noqa: E402
+from explorer.heights import make_height  # noqa: E402
+from explorer.render import Renderer  # noqa: E402
+from explorer.render.context import scene_camera  # noqa: E402
+from explorer.render.mesh import tessellate  # noqa: E402
+from explorer.scene import TECHNIQUE_NAMES, Scene  # noqa: E402
+from explorer.surfaces import SURFACES, make_surface  # noqa: E402
+
+SIZE = (96, 96)
+WINDOW = (600, 300)
+
+
+def base_state(**scene) -> AppState:
+    return AppState(scene=Scene(size=SIZE, map_size=64, **scene))
+
+
+@pytest.fixture(scope="module")
+def ex():
+    e = Explorer(base_state(), window_size=WINDOW, off_screen=True)
+    yield e
+    e.close()
+
+
+@pytest.fixture
+def fresh(ex):
+    """The shared window, back at the default state with no recorded errors."""
+    ex.apply(base_state())
+    ex.errors.clear()
+    yield ex
+    assert ex.errors == []
+    assert ex.check_finite() == []
+
+
+def image(ex) -> np.ndarray:
+    return ex.image_view.buffer.copy()
+
+
+def core_vectors(state: AppState):
+    s = state.scene
+    return bump_vectors(make_surface(s.surface), make_height(s.height, s.k), s.effective_amplitude, np.asarray(state.probe))
+
+
+# ---------------------------------------------------------------- sliders
+
+
+def test_light_sliders_move_the_light_and_never_rerasterize(fresh):
+    ex = fresh
+    before = image(ex)
+    raster, mesh = ex.renderer.memo.computed["raster"], dict(ex.memo.computed)
+    driver.set_slider(ex, "azimuth", 30.0)
+    assert ex.state.light_angles[0] == pytest.approx(30.0)
+    driver.set_slider(ex, "elevation", 60.0, event="InteractionEvent")  # streaming while dragging
+    assert ex.state.light_angles == pytest.approx((30.0, 60.0))
+    assert not np.array_equal(image(ex), before)
+    assert ex.renderer.memo.computed["raster"] == raster  # the light never re-rasterizes
+    assert dict(ex.memo.computed) == mesh  # nor rebuilds the mesh, the probe vectors or anything else in 3D
+    np.testing.assert_allclose(ex.scene_view.glyph_vectors["L"], ex.state.scene.light.direction_to(np.zeros(3)))
+
+
+def test_amplitude_slider_scales_d_and_keeps_the_raster(fresh):
+    ex = fresh
+    d0 = ex.scene_view.glyph_vectors["D"].copy()
+    a0 = ex.state.scene.effective_amplitude
+    raster = ex.renderer.memo.computed["raster"]
+    before = image(ex)
+    driver.set_slider(ex, "amplitude", 2 * a0)
+    assert ex.state.scene.amplitude == pytest.approx(2 * a0)
+    np.testing.assert_allclose(ex.scene_view.glyph_vectors["D"], 2 * d0, rtol=1e-9, atol=1e-12)
+    assert ex.renderer.memo.computed["raster"] == raster
+    assert not np.array_equal(image(ex), before)
+
+
+def test_slider_dragged_with_the_mouse(fresh):
+    ex = fresh
+    s = ex.sliders["elevation"]
+    driver.drag(ex, s.display_position(s.value), s.display_position(70.0))
+    assert ex.state.light_angles[1] == pytest.approx(70.0, abs=2.0)  # within a pixel of the track
+
+
+@pytest.mark.parametrize("technique", TECHNIQUE_NAMES)
+def test_technique_selector_shows_every_technique(fresh, technique):
+    ex = fresh
+    driver.set_slider(ex, "technique", "none")
+    plain = image(ex)
+    driver.set_slider(ex, "technique", technique)
+    assert ex.state.scene.technique == technique
+    assert ex.sliders["technique"].value == technique
+    expected = Renderer().render(ex.state.scene).to_uint8()
+    np.testing.assert_array_equal(image(ex)[::-1], expected)  # the very CPU picture, rows flipped
+    if technique != "none":
+        assert not np.array_equal(image(ex), plain)
+
+
+@pytest.mark.parametrize("surface", sorted(SURFACES))
+def test_surface_selector_sets_camera_mesh_and_probe(fresh, surface):
+    ex = fresh
+    driver.set_slider(ex, "surface", surface)
+    s = ex.state.scene
+    assert s.surface == surface and ex.state.probe == DEFAULT_PROBE[surface]
+    cam, c = scene_camera(s), ex.scene_ren.GetActiveCamera()
+    np.testing.assert_allclose(c.GetPosition(), cam.eye)
+    np.testing.assert_allclose(c.GetFocalPoint(), cam.target)
+    assert c.GetViewAngle() == pytest.approx(cam.fov_deg) and bool(c.GetParallelProjection()) == cam.orthographic
+    expected = tessellate(make_surface(surface), *s.effective_tessellation)
+    np.testing.assert_allclose(ex.scene_view.surface_poly.points, expected.positions)
+
+
+def test_height_selector_and_texture_selector(fresh):
+    ex = fresh
+    for name in ("waves", "ripples", "gravel"):
+        driver.set_slider(ex, "height", name)
+        assert ex.state.scene.height == name and ex.state.scene.amplitude is None
+        np.testing.assert_allclose(ex.scene_view.glyph_vectors["D"], core_vectors(ex.state).d)
+    assert ex.scene_view.surface_actor.GetTexture() is None
+    for tex in ("height", "normal"):
+        driver.set_slider(ex, "texture", tex)
+        assert ex.state.texture == tex and ex.scene_view.surface_actor.GetTexture() is not None
+    driver.set_slider(ex, "texture", "none")
+    assert ex.scene_view.surface_actor.GetTexture() is None
+
+
+def test_renorm_selector_changes_the_dot3_picture(fresh):
+    ex = fresh
+    ex.apply(ex.state.with_scene(technique="normal-map", tessellation=(8, 4)))
+    driver.set_slider(ex, "renorm", "normalize")
+    good = image(ex)
+    driver.set_slider(ex, "renorm", "none")
+    assert ex.state.scene.renorm == "none"
+    assert not np.array_equal(image(ex), good)  # unnormalized L' darkens the middle of big triangles
+
+
+# ---------------------------------------------------------------- toggles
+
+
+def test_toggles(fresh):
+    ex = fresh
+    driver.set_toggle(ex, "glyphs", False)
+    assert not ex.state.glyphs and not ex.scene_view.arrows["N"].GetVisibility()
+    driver.set_toggle(ex, "glyphs", True)
+    assert ex.scene_view.arrows["N"].GetVisibility()
+
+    assert ex.memo.computed["field"] == 0
+    driver.set_toggle(ex, "field", True)
+    assert ex.state.field and ex.scene_view.field_actor.GetVisibility() and ex.memo.computed["field"] == 1
+    assert np.allclose(np.linalg.norm(ex.scene_view.field_vectors, axis=1), 1.0)
+    driver.set_toggle(ex, "field", False)
+
+    flat = np.array(ex.scene_view.surface_poly.points)
+    driver.set_toggle(ex, "displaced", True)
+    assert ex.state.displaced and len(ex.scene_view.surface_poly.points) != len(flat)
+    np.testing.assert_allclose(ex.scene_view.glyph_starts["N"], core_vectors(ex.state).displaced)
+    driver.set_toggle(ex, "displaced", False)
+
+    driver.set_toggle(ex, "error_map", True)
+    assert ex.state.error_map and ex.image_view.buffer.shape[1] > SIZE[0]  # the heat map carries its colour bar
+    driver.set_toggle(ex, "error_map", False)
+    assert ex.image_view.buffer.shape[:2] == SIZE[::-1]
+
+    driver.set_toggle(ex, "mistake", True)
+    assert ex.state.scene.mistake
+    driver.set_toggle(ex, "directx", True)
+    assert ex.state.scene.green == "directx"
+    driver.set_toggle(ex, "normal8", True)
+    assert ex.state.scene.normal_bits == 8
+
+
+# ---------------------------------------------------------------- glyphs = the core at the probe
+
+
+@pytest.mark.parametrize("surface, probe, mistake", [
+    ("sphere", None, False), ("sphere", (0.3, 0.55), True), ("plane", (0.3, 0.7), False),
+    ("torus", None, False), ("cylinder", (0.1, 0.5), True),
+])
+def test_glyph_vectors_equal_the_core(fresh, surface, probe, mistake):
+    ex = fresh
+    state = base_state(surface=surface, mistake=mistake)
+    if probe is not None:
+        state = state.replace(probe=probe)
+    ex.apply(state)
+    bv = core_vectors(state)
+    g = bv.geometry
+    got = ex.scene_view.glyph_vectors
+    np.testing.assert_allclose(got["Ou"], g.ou, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(got["Ov"], g.ov, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(got["D"], bv.d, rtol=1e-12, atol=1e-12)
+    if mistake:
+        np.testing.assert_allclose(got["N"], g.n, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(got["N'"], perturb_mistake(g.ou, g.ov, g.n, bv.bu, bv.bv, bv.amplitude), rtol=1e-12)
+    else:
+        np.testing.assert_allclose(got["N"], g.normal, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(got["N'"], bv.n_blinn, rtol=1e-12, atol=1e-12)
+    # the arrows drawn: each along its vector, D starting at the tip of N so that N + D = N'
+    sv = ex.scene_view
+    for name in ("Ou", "Ov", "N", "D", "N'"):
+        m = sv.arrows[name].GetUserMatrix()
+        axis = np.array([m.GetElement(i, 0) for i in range(3)])
+        start = np.array([m.GetElement(i, 3) for i in range(3)])
+        np.testing.assert_allclose(axis / np.linalg.norm(axis), got[name] / np.linalg.norm(got[name]), atol=1e-9)
+        np.testing.assert_allclose(start, sv.glyph_starts[name], atol=1e-12)
+    n_len = np.linalg.norm(np.array([sv.arrows["N"].GetUserMatrix().GetElement(i, 0) for i in range(3)]))
+    k = n_len / np.linalg.norm(got["N"])
+    np.testing.assert_allclose(sv.glyph_starts["D"], sv.glyph_starts["N"] + k * got["N"], atol=1e-9)
+
+
+def test_readout_shows_the_core_numbers(fresh):
+    ex = fresh
+    bv = core_vectors(ex.state)
+    text = "\n".join(ex.readout_lines)
+    assert f"Bu = {float(bv.bu):.2f}" in text and f"{float(bv.angle_deg):.2f}" in text
+    ndl = float(np.dot(bv.n_blinn / np.linalg.norm(bv.n_blinn), ex.state.scene.light.direction_to(np.zeros(3))))
+    assert f"N\u2032\u00b7L = {ndl:.3f}" in text and "technique: blinn" in text
+
+
+# ---------------------------------------------------------------- picking
+
+
+def test_click_on_the_image_moves_the_probe_to_that_pixel(fresh):
+    ex = fresh
+    col, row = 30, 62
+    driver.click_image_pixel(ex, col, row)
+    r = ex.frame.raster
+    k = int(np.searchsorted(r.index, row * r.width + col))
+    expected = r.mesh.interpolate(r.mesh.uv, r.tri[k:k + 1], r.bary[k:k + 1])[0]
+    assert ex.state.probe == pytest.approx(tuple(expected), abs=1e-12)
+    x, y = ex.image_view.marker_pixel
+    assert abs(x - (col + 0.5)) < 0.75 and abs(y - (row + 0.5)) < 0.75 and ex.image_view.marker_visible
+    np.testing.assert_allclose(ex.scene_view.glyph_vectors["Ou"], core_vectors(ex.state).geometry.ou)
+
+
+def test_drag_on_the_image_moves_the_probe_and_not_the_image_camera(fresh):
+    ex = fresh
+    cam = ex.image_ren.GetActiveCamera()
+    before = (cam.GetPosition(), cam.GetParallelScale())
+    a, b = ex.image_view.pixel_to_display(30, 40), ex.image_view.pixel_to_display(60, 50)
+    driver.drag(ex, a, b)
+    assert ex.state.probe != DEFAULT_PROBE["sphere"]
+    x, y = ex.image_view.marker_pixel
+    assert abs(x - 60.5) < 1 and abs(y - 50.5) < 1
+    assert (cam.GetPosition(), cam.GetParallelScale()) == before
+    driver.wheel(ex, *b)
+    assert (cam.GetPosition(), cam.GetParallelScale()) == before
+
+
+def test_click_on_the_surface_moves_the_probe(fresh):
+    ex = fresh
+    uv = np.array([0.80, 0.55])
+    point = make_surface("sphere").point(uv)
+    images = ex.updates["image"]
+    driver.click_surface_point(ex, point)
+    assert np.allclose(ex.state.probe, uv, atol=0.01)
+    assert ex.updates["image"] == images  # the probe is not an input of the picture
+
+
+@pytest.mark.parametrize("surface, camera", [("sphere", "default"), ("plane", "top"), ("torus", "front")])
+def test_the_two_views_share_one_camera(fresh, surface, camera):
+    """The probe projects to the same place in the 3D view and in the CPU image (perspective and orthographic)."""
+    ex = fresh
+    ex.apply(base_state(surface=surface, camera=camera))
+    p = core_vectors(ex.state).geometry.point
+    x, y = driver.world_to_display(ex.scene_ren, p)
+    vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
+    u = (x - vx0) / (vx1 - vx0) * SIZE[0]
+    v = (vy1 - y) / (vy1 - vy0) * SIZE[1]
+    px, py, _ = scene_camera(ex.state.scene).project(p, *SIZE)
+    assert abs(u - px) < 0.6 and abs(v - py) < 0.6
+
+
+def test_camera_drag_in_3d_becomes_the_scene_camera(fresh):
+    ex = fresh
+    raster = ex.renderer.memo.computed["raster"]
+    vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
+    driver.drag(ex, (vx0 + 20, (vy0 + vy1) / 2), (vx0 + 90, (vy0 + vy1) / 2 + 10))
+    look = ex.state.scene.look_at
+    assert look is not None
+    c = ex.scene_ren.GetActiveCamera()
+    np.testing.assert_allclose(c.GetPosition(), look[0], atol=1e-9)
+    assert ex.renderer.memo.computed["raster"] == raster + 1  # the CPU image followed the new camera
+    driver.press_key(ex, "Home")
+    assert ex.state.scene.look_at is None
+
+
+def test_light_handle_drag_moves_the_light(fresh):
+    ex = fresh
+    h = ex.light_handle
+    h.SetCenter(0.0, 1.5, 1.5)
+    driver.fire(h, "InteractionEvent")
+    driver.fire(h, "EndInteractionEvent")
+    az, el = ex.state.light_angles
+    assert az == pytest.approx(90.0) and el == pytest.approx(45.0)
+    np.testing.assert_allclose(h.GetCenter(), ex.scene_view.light_handle_centre)
+
+
+# ---------------------------------------------------------------- keys
+
+
+def test_shortcuts(fresh):
+    ex = fresh
+    s0 = ex.state
+    driver.press_key(ex, "Right")
+    assert ex.state.light_angles[0] == pytest.approx(s0.light_angles[0] + 10)
+    driver.press_key(ex, "Up")
+    assert ex.state.light_angles[1] == pytest.approx(s0.light_angles[1] + 5)
+    driver.press_key(ex, "period")
+    assert ex.state.scene.technique == "offset-map"
+    driver.press_key(ex, "comma")
+    assert ex.state.scene.technique == "blinn"
+    driver.press_key(ex, "bracketright")
+    assert ex.state.scene.effective_amplitude == pytest.approx(1.25 * s0.scene.effective_amplitude)
+    for key, field in (("g", "glyphs"), ("y", "field"), ("d", "displaced"), ("x", "error_map"), ("h", "help")):
+        was = getattr(ex.state, field)
+        driver.press_key(ex, key)
+        assert getattr(ex.state, field) != was, key
+        driver.press_key(ex, key)
+    driver.press_key(ex, "k")
+    assert ex.state.scene.mistake
+    driver.press_key(ex, "o")
+    assert ex.state.scene.surface == "torus"
+    driver.press_key(ex, "i")
+    assert ex.state.scene.height == "gravel"
+    driver.press_key(ex, "l")
+    assert ex.state.texture == "height"
+    driver.press_key(ex, "z")
+    assert ex.state.scene.renorm == "cube"
+    driver.press_key(ex, "G")
+    assert ex.state.scene.green == "directx"
+    # the widgets follow the keys
+    assert ex.sliders["surface"].value == "torus" and ex.toggles["mistake"].value
+
+
+def test_vtk_default_keys_do_nothing(fresh):
+    ex = fresh
+    state, cam = ex.state, ex.scene_ren.GetActiveCamera()
+    pos = cam.GetPosition()
+    for key in ("3", "w", "s", "e", "r", "f", "p", "j", "t", "c", "a", "u", "m", "v", "C", "plus", "minus"):
+        driver.press_key(ex, key)
+    assert ex.state == state
+    assert not ex.render_window.GetStereoRender()
+    assert ex.scene_view.surface_actor.GetProperty().GetRepresentation() == 2  # still surface, not wireframe
+    assert cam.GetPosition() == pos
+
+
+def test_help_overlay_lists_every_shortcut(fresh):
+    ex = fresh
+    driver.press_key(ex, "question")
+    assert ex.state.help and ex.overlay_ren.GetDraw() and ex._help_text.GetVisibility()
+    keys_text = ex._help_keys.GetInput()
+    for label, text, _ in KEYMAP.values():
+        if label:
+            assert label in keys_text and text in ex._help_text.GetInput()
+    driver.press_key(ex, "h")
+    assert not ex.state.help and not ex.overlay_ren.GetDraw()
+
+
+def test_lesson_hooks_next_back_and_caption(fresh):
+    ex = fresh
+    steps = []
+    ex.on_step(steps.append)
+    driver.press_key(ex, "n")
+    driver.press_key(ex, "b")
+    assert steps == [1, -1]
+    ex._step_callbacks.clear()
+    ex.set_caption("Blinn tilts the normal by D.")
+    assert ex.state.caption and ex._caption.GetVisibility() and "Blinn" in ex._caption.GetInput()
+    ex.set_caption(None)
+    assert not ex._caption.GetVisibility()
+
+
+# ---------------------------------------------------------------- computing only what is needed
+
+
+def test_unrelated_changes_recompute_nothing(fresh):
+    ex = fresh
+    ex.apply(ex.state.replace(field=True))
+    counts3d, counts_cpu = dict(ex.memo.computed), dict(ex.renderer.memo.computed)
+    ex.apply(ex.state.with_scene(technique="emboss"))  # the 3D view reads no technique
+    ex.apply(ex.state.with_light_angles(10, 20))  # no mesh, no probe vectors, no field
+    assert dict(ex.memo.computed) == counts3d
+    images = ex.updates["image"]
+    ex.apply(ex.state.replace(probe=(0.8, 0.5)))  # the picture reads no probe
+    ex.apply(ex.state.replace(glyphs=False))
+    assert ex.updates["image"] == images
+    assert ex.renderer.memo.computed["raster"] == counts_cpu["raster"]
+
+
+def test_hidden_panes_compute_nothing():
+    scene_only = Explorer(base_state(), window_size=(400, 300), off_screen=True, panes="scene", controls=False)
+    try:
+        assert ex_computed(scene_only.renderer) == {"height"}  # only the shared height field: no raster, no shading
+        assert scene_only.frame is None
+    finally:
+        scene_only.close()
+    image_only = Explorer(base_state(), window_size=(400, 300), off_screen=True, panes="image", controls=False)
+    try:
+        assert image_only.memo.computed["mesh"] == 0 and image_only.memo.computed["field"] == 0
+        assert image_only.renderer.memo.computed["raster"] == 1
+    finally:
+        image_only.close()
+
+
+def ex_computed(renderer) -> set:
+    return {k for k, v in renderer.memo.computed.items() if v}
