@@ -350,13 +350,22 @@ def load_image_height(path, wrap=(True, True)) -> ImageHeight:
 BUNDLED_IMAGES = ("brick", "gravel", "grass")
 
 
+# Bundled photographs whose luminance reads the wrong way round as height: the brick
+# photo's mortar is light, so its luminance is inverted to set the bricks proud of it.
+_INVERTED = ("brick",)
+
+
 def bundled_height(name: str, wrap=(True, True)) -> ImageHeight:
-    """One of scikit-image's bundled textures (brick, gravel, grass) as heights in [0, 1]."""
+    """One of scikit-image's bundled textures (brick, gravel, grass) as heights in [0, 1].
+
+    Heights are the photo's luminance, inverted for brick (see ``_INVERTED``).
+    """
     if name not in BUNDLED_IMAGES:
         raise ValueError(f"unknown bundled image {name!r}; choose one of {', '.join(BUNDLED_IMAGES)}")
     from skimage import data
 
-    return ImageHeight(to_gray(getattr(data, name)()), wrap=wrap, label=name)
+    gray = to_gray(getattr(data, name)())
+    return ImageHeight(1.0 - gray if name in _INVERTED else gray, wrap=wrap, label=name)
 
 
 PROCEDURAL: dict[str, type[HeightField]] = {c.name: c for c in (Waves, Ripples, Dimples, Constant)}

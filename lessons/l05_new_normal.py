@@ -52,7 +52,7 @@ class NewNormal(Lesson):
     slide = "The New Normal; Bump Mapping"
 
     def story(self):
-        self.set(surface="sphere", height="brick", technique="blinn", amplitude=0.03, probe=(0.71, 0.704))
+        self.set(surface="sphere", height="brick", technique="blinn", amplitude=0.03, probe=(0.769, 0.63))
         self.snap("glyphs", vtk(panes="both", side=True),
                   formula=r"$N' = N + B_u\,(N \times O_v) - B_v\,(N \times O_u) = N + D$",
                   caption="At the probe on a brick's edge: D (yellow) lies in the tangent plane, drawn from the tip of "

@@ -85,7 +85,7 @@ class Rotation(Lesson):
     slide = "Bump Mapping Representation"
 
     def story(self):
-        self.set(surface="sphere", height="brick", technique="rotation", amplitude=0.03, probe=(0.686, 0.8))
+        self.set(surface="sphere", height="brick", technique="rotation", amplitude=0.03, probe=(0.769, 0.63))
         self.snap("axis", vtk(panes="both", marks=axis_mark),
                   formula=r"$\mathrm{axis} = N \times N', \quad "
                           r"\theta = \mathrm{atan2}(\Vert N \times N' \Vert,\ N \cdot N')$",

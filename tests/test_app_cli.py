@@ -10,29 +10,38 @@ import pytest
 from explorer.cli import main
 
 
-def _run(args, env_drop=("DISPLAY", "WAYLAND_DISPLAY")):
+def _run(args, cwd=None, env_drop=("DISPLAY", "WAYLAND_DISPLAY")):
     env = {k: v for k, v in os.environ.items() if k not in env_drop}
     return subprocess.run([sys.executable, "-m", "explorer.cli", *args], capture_output=True, text=True, env=env,
-                          timeout=300)
+                          timeout=300, cwd=cwd)
 
 
-def test_no_display_says_so_in_one_line_and_points_to_screenshot():
-    code = ("import os, sys\n"
-            "for k in ('DISPLAY', 'WAYLAND_DISPLAY'): os.environ.pop(k, None)\n"
-            "from explorer.cli import main\n"
-            "rc = main([])\n"
-            "assert not any(m.startswith(('vtk', 'pyvista')) for m in sys.modules), 'imported VTK'\n"
-            "sys.exit(rc)\n")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 1, r.stderr
+def test_no_display_renders_headless_and_says_so_in_one_line(tmp_path):
+    """The main job without a display: the window off screen to bump-explorer.png, one line pointing to --screenshot."""
+    from PIL import Image
+
+    r = _run([], cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "bump-explorer explore --screenshot out.png" in lines[0] and "no display" in lines[0]
     assert r.stdout == ""
+    img = np.asarray(Image.open(tmp_path / "bump-explorer.png"))
+    assert img.ndim == 3 and img.shape[1] > img.shape[0] and img.std() > 10
 
 
-def test_explore_without_display_also_refuses_politely():
-    r = _run(["explore", "--surface", "torus"])
-    assert r.returncode == 1 and "--screenshot" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+def test_explore_without_display_also_renders_headless(tmp_path):
+    r = _run(["explore", "--surface", "torus", "--size", "64"], cwd=tmp_path)
+    assert r.returncode == 0 and "--screenshot" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert (tmp_path / "bump-explorer.png").stat().st_size > 1000
+
+
+def test_help_imports_no_vtk():
+    code = ("import sys\n"
+            "from explorer.cli import build_parser\n"
+            "build_parser().format_help()\n"
+            "assert not any(m.startswith(('vtk', 'pyvista')) for m in sys.modules), 'imported VTK'\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
 
 
 def test_explore_screenshot_renders_the_window_at_the_chosen_size(tmp_path, capsys):

@@ -8,8 +8,9 @@ Examples::
     bump-explorer explore --screenshot err.png --error-map --window-size 1600x900
 
 Without a display (no DISPLAY or WAYLAND_DISPLAY on Linux) the window cannot open:
-the command says so in one line, points to ``--screenshot``, and exits with status 1
-(the request was well formed; the machine cannot do it). ``--force-window`` tries anyway.
+the command renders the same window off screen to ``bump-explorer.png`` in the current
+folder instead (the headless main job) and says so in one line that points to
+``--screenshot`` for another file or scene. ``--force-window`` tries the window anyway.
 VTK and PyVista are imported only inside :func:`run`.
 """
 
@@ -21,8 +22,9 @@ from pathlib import Path
 
 from ..options import UsageError, add_scene_options, scene_from_args
 
-NO_DISPLAY = ("bump-explorer: no display to open a window on; "
-              "render it off screen instead: bump-explorer explore --screenshot out.png")
+HEADLESS_FILE = "bump-explorer.png"
+NO_DISPLAY = (f"bump-explorer: no display to open a window on, so it was rendered off screen to {HEADLESS_FILE}; "
+              "for another file or scene: bump-explorer explore --screenshot out.png [options]")
 
 
 def _window_size(text: str) -> tuple[int, int]:
@@ -84,6 +86,9 @@ def run(args: argparse.Namespace) -> int:
 
     state = _state(args)
     size = args.window_size or DEFAULT_WINDOW
+    headless = not args.screenshot and not has_display() and not args.force_window
+    if headless:
+        args.screenshot = HEADLESS_FILE
     if args.screenshot:
         out = Path(args.screenshot)
         if out.suffix.lower() != ".png":
@@ -101,12 +106,12 @@ def run(args: argparse.Namespace) -> int:
         finally:
             ex.close()
         s = state.scene
-        print(f"wrote {out} ({size[0]}x{size[1]} window, {s.surface}, {s.height}, {s.technique}, "
-              f"probe u={state.probe[0]:.3f} v={state.probe[1]:.3f})")
+        if headless:
+            print(NO_DISPLAY, file=sys.stderr)
+        else:
+            print(f"wrote {out} ({size[0]}x{size[1]} window, {s.surface}, {s.height}, {s.technique}, "
+                  f"probe u={state.probe[0]:.3f} v={state.probe[1]:.3f})")
         return 0
-    if not has_display() and not args.force_window:
-        print(NO_DISPLAY, file=sys.stderr)
-        return 1
     from ..app.window import Explorer
 
     ex = Explorer(state, window_size=size, off_screen=False)
