@@ -16,3 +16,35 @@ def pytest_addoption(parser):
 def update_references(request) -> bool:
     """True only when the run was started with --update-references."""
     return bool(request.config.getoption("--update-references"))
+
+
+@pytest.fixture
+def match_reference(update_references):
+    """Compare an RGB uint8 image with a stored PNG, or rewrite it under --update-references.
+
+    ``check(image, path, mean_tol, outlier_level=255, outlier_share=0.0)`` asserts that
+    the mean absolute difference is at most ``mean_tol`` levels (of 255) and that at most
+    ``outlier_share`` of the pixels differ by more than ``outlier_level`` in some channel.
+    A missing reference fails.
+    """
+
+    def check(image, path, mean_tol, outlier_level=255, outlier_share=0.0):
+        import numpy as np
+        from PIL import Image
+
+        from explorer.render.image import write_png
+
+        image = np.asarray(image)
+        if update_references:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_png(path, image)
+            pytest.skip(f"rewrote {path}")
+        assert path.is_file(), f"missing reference {path}: create it with pytest --update-references"
+        ref = np.asarray(Image.open(path).convert("RGB"))
+        assert ref.shape == image.shape, (ref.shape, image.shape)
+        diff = np.abs(ref.astype(np.int16) - image.astype(np.int16))
+        assert diff.mean() <= mean_tol, f"{path.name}: mean difference {diff.mean():.2f} > {mean_tol} levels"
+        share = (diff.max(axis=-1) > outlier_level).mean()
+        assert share <= outlier_share, f"{path.name}: {share:.2%} of pixels differ by more than {outlier_level}"
+
+    return check

@@ -22,13 +22,7 @@ REFERENCE = Path(__file__).parent / "reference" / "app" / "app_default.png"
 WINDOW = (600, 300)
 
 
-def _read(path):
-    from PIL import Image
-
-    return np.asarray(Image.open(path).convert("RGB"))
-
-
-def test_default_window_matches_the_reference(update_references):
+def test_default_window_matches_the_reference(match_reference):
     ex = Explorer(AppState(scene=Scene(size=(128, 128))), window_size=WINDOW, off_screen=True)
     try:
         shot = ex.screenshot()
@@ -37,15 +31,4 @@ def test_default_window_matches_the_reference(update_references):
         ex.close()
     assert shot.shape == (WINDOW[1], WINDOW[0], 3)
     np.testing.assert_array_equal(shot, again)  # deterministic within a run
-    if update_references:
-        from explorer.render.image import write_png
-
-        REFERENCE.parent.mkdir(parents=True, exist_ok=True)
-        write_png(REFERENCE, shot)
-        pytest.skip(f"reference rewritten: {REFERENCE}")
-    assert REFERENCE.is_file(), f"missing reference {REFERENCE}; create it with pytest --update-references"
-    ref = _read(REFERENCE)
-    assert ref.shape == shot.shape
-    diff = np.abs(ref.astype(np.int16) - shot.astype(np.int16))
-    assert diff.mean() < 1.5, f"mean difference {diff.mean():.2f} levels"
-    assert (diff.max(axis=-1) > 40).mean() < 0.01, f"{(diff.max(axis=-1) > 40).mean():.2%} of pixels differ strongly"
+    match_reference(shot, REFERENCE, mean_tol=1.5, outlier_level=40, outlier_share=0.01)

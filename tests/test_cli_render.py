@@ -26,18 +26,9 @@ REFERENCE_SCENES = {
 
 
 @pytest.mark.parametrize("name", sorted(REFERENCE_SCENES))
-def test_reference_images(name, update_references):
+def test_reference_images(name, match_reference):
     img = Renderer().render(REFERENCE_SCENES[name]).to_uint8()
-    path = REFERENCES / f"{name}.png"
-    if update_references:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        Image.fromarray(img).save(path)
-        pytest.skip(f"rewrote {path}")
-    assert path.exists(), f"missing reference {path}: run pytest --update-references to create it"
-    ref = np.asarray(Image.open(path).convert("RGB")).astype(int)
-    assert ref.shape == img.shape
-    diff = np.abs(ref - img.astype(int))
-    assert diff.mean() < 0.5 and diff.max() < 24, (diff.mean(), diff.max())
+    match_reference(img, REFERENCES / f"{name}.png", mean_tol=0.5, outlier_level=23)
 
 
 def test_default_render_writes_a_png(tmp_path, capsys):

@@ -189,22 +189,11 @@ def test_a_second_run_in_another_process_gives_identical_bytes(rendered, cli_run
 
 
 @pytest.mark.parametrize("name", LESSON_NAMES)
-def test_key_snapshot_matches_its_reference(rendered, name, update_references):
+def test_key_snapshot_matches_its_reference(rendered, name, match_reference):
     step, image = next((s, im) for s, im in rendered[name] if s.key)
     assert not step.measured
-    ref = REFERENCES / f"{name}.png"
-    if update_references:
-        from explorer.render.image import write_png
-
-        REFERENCES.mkdir(parents=True, exist_ok=True)
-        write_png(ref, image)
-        pytest.skip(f"rewrote {ref}")
-    assert ref.is_file(), f"missing reference {ref}; create it with pytest --update-references"
-    expected = read_png(ref)
-    assert expected.shape == image.shape
-    diff = np.abs(expected.astype(np.int16) - image.astype(np.int16))
-    assert diff.mean() <= MEAN_TOL, f"{name}: mean difference {diff.mean():.2f} > {MEAN_TOL}"
-    assert (diff > OUTLIER_LEVEL).mean() <= OUTLIER_SHARE, f"{name}: {(diff > OUTLIER_LEVEL).mean():.2%} outliers"
+    match_reference(image, REFERENCES / f"{name}.png", mean_tol=MEAN_TOL, outlier_level=OUTLIER_LEVEL,
+                    outlier_share=OUTLIER_SHARE)
 
 
 # ------------------------------------------------------------------ the command

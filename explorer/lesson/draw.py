@@ -305,31 +305,15 @@ def plot_image(draw, width: int, height: int, unit: int, figure: bool = False) -
 
 
 def heat_map(values_image, mask, vmin: float, vmax: float, title: str, unit: int, background=(0.11, 0.12, 0.15)):
-    """(H, W + bar, 3) uint8: a scalar image through :func:`explorer.render.image.colormap`, with a titled bar."""
-    from PIL import Image, ImageDraw
+    """(H, W + bar, 3) uint8: a scalar image with a titled colour bar (:func:`explorer.render.image.heatmap`)."""
+    from ..render.image import heatmap
 
-    from ..render.image import colormap
-
-    h, w = values_image.shape
-    span = max(vmax - vmin, 1e-12)
-    img = colormap((np.nan_to_num(values_image) - vmin) / span)
-    img[~mask] = background
+    w = values_image.shape[1]
     bar_w = max(48, w // 5)
-    canvas = np.empty((h, w + bar_w, 3))
-    canvas[:, :w] = img
-    canvas[:, w:] = background
-    y0, y1 = int(0.12 * h), int(0.92 * h)
-    x0 = w + max(4, bar_w // 10)
-    bw = max(5, bar_w // 7)
-    canvas[y0:y1, x0:x0 + bw] = colormap(np.linspace(1, 0, max(y1 - y0, 1)))[:, None, :]
-    pil = Image.fromarray(np.rint(canvas * 255).astype(np.uint8))
-    d = ImageDraw.Draw(pil)
-    f = font(max(7, int(unit * 0.75)))
-    for frac in (0.0, 0.5, 1.0):
-        y = y1 - frac * (y1 - y0)
-        d.text((x0 + bw + 3, y - unit * 0.4), f"{vmin + frac * span:.3g}", fill=TEXT, font=f)
-    d.text((w + 3, max(1, y0 - unit * 1.3)), _clip(title, f, bar_w - 4), fill=TEXT, font=f)
-    return np.asarray(pil)
+    font_px = max(7, int(unit * 0.75))
+    f = font(font_px)
+    return heatmap(values_image, mask, vmin, vmax, _clip(title, f, bar_w - 4), font_px, bar_w,
+                   bar_top=0.12, text=TEXT, background=background, typeface=f)
 
 
 def equations_image(lines, width: int, height: int, unit: int) -> np.ndarray:

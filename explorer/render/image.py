@@ -36,38 +36,52 @@ def font(size: int):
         return ImageFont.load_default()
 
 
+def heatmap(values_image, mask, vmin: float, vmax: float, title: str, font_px: int, bar_width: int,
+            bar_top: float = 0.08, text=(235, 235, 235), background=(0.11, 0.12, 0.15), typeface=None) -> np.ndarray:
+    """An (H, W + bar_width, 3) uint8 image: scalars through :func:`colormap`, with a labelled colour bar.
+
+    Values outside [vmin, vmax] saturate; pixels outside ``mask`` get ``background``.
+    The bar is labelled at vmin, the middle and vmax, with ``title`` above it, in
+    ``typeface`` (a PIL font; Pillow's own at ``font_px`` by default).
+    """
+    from PIL import Image, ImageDraw
+
+    h, w = values_image.shape
+    span = max(vmax - vmin, 1e-12)
+    img = colormap((np.nan_to_num(values_image) - vmin) / span)
+    img[~mask] = background
+    canvas = np.empty((h, w + bar_width, 3))
+    canvas[:, :w] = img
+    canvas[:, w:] = background
+    y0 = min(max(int(bar_top * h), int(2.2 * font_px) + 1), h // 2)  # room for the title above the bar
+    y1 = max(int(0.92 * h), y0 + 1)
+    x0 = w + max(4, bar_width // 9)
+    bw = max(5, bar_width // 7)
+    if y1 <= h:
+        canvas[y0:y1, x0 : x0 + bw] = colormap(np.linspace(1, 0, y1 - y0))[:, None, :]
+    pil = Image.fromarray(np.rint(canvas * 255).astype(np.uint8))
+    d = ImageDraw.Draw(pil)
+    f = typeface or font(font_px)
+    for frac in (0.0, 0.5, 1.0):
+        y = y1 - frac * (y1 - y0)
+        d.text((x0 + bw + 3, y - font_px * 0.55), f"{vmin + frac * span:.3g}", fill=text, font=f)
+    d.text((w + 3, max(1, y0 - font_px * 2.1)), title, fill=text, font=f)
+    return np.asarray(pil)
+
+
 def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=(0.11, 0.12, 0.15)) -> np.ndarray:
     """An (H, W + bar, 3) float image: the angle error as colours, with a labelled colour bar in degrees.
 
     ``vmax`` defaults to the 99th percentile of the error (at least 0.01 degree), so a
     few outliers do not wash out the picture; values above it saturate.
     """
-    from PIL import Image, ImageDraw
-
     err = np.where(mask, np.nan_to_num(error_deg_image), 0.0)
     if vmax is None:
         vmax = float(np.percentile(err[mask], 99)) if mask.any() else 1.0
         vmax = max(vmax, 0.01)
     h, w = err.shape
-    img = colormap(err / vmax)
-    img[~mask] = background
-    bar_w = max(60, w // 6)
-    canvas = np.empty((h, w + bar_w, 3))
-    canvas[:, :w] = img
-    canvas[:, w:] = background
-    y0, y1 = int(0.08 * h), int(0.92 * h)
-    ramp = colormap(np.linspace(1, 0, max(y1 - y0, 1)))[:, None, :]
-    x0 = w + max(6, bar_w // 8)
-    canvas[y0:y1, x0 : x0 + max(6, bar_w // 6)] = ramp
-    pil = Image.fromarray(np.rint(canvas * 255).astype(np.uint8))
-    d = ImageDraw.Draw(pil)
-    f = font(max(9, h // 28))
-    tx = x0 + max(6, bar_w // 6) + 3
-    for frac in (0.0, 0.5, 1.0):
-        y = y1 - frac * (y1 - y0)
-        d.text((tx, y - h // 56), f"{frac * vmax:.3g}", fill=(235, 235, 235), font=f)
-    d.text((w + 4, max(1, y0 - h // 18)), "error, deg", fill=(235, 235, 235), font=f)
-    return np.asarray(pil, dtype=np.float64) / 255.0
+    img = heatmap(err, mask, 0.0, vmax, "error, deg", max(9, h // 28), max(60, w // 6), background=background)
+    return img.astype(np.float64) / 255.0
 
 
 def caption(image, lines, scale: float = 1.0) -> np.ndarray:
