@@ -10,6 +10,7 @@ at half-integers; image x grows to the right, y downwards.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -83,6 +84,7 @@ class Camera:
         return normalize(np.asarray(self.eye) - points)
 
 
+@lru_cache(maxsize=64)
 def preset_camera(name: str, surface_name: str, scale: float = 1.0) -> Camera:
     """Named cameras: ``default`` (a three-quarter view), ``top`` (orthographic from +z), ``front``.
 

@@ -211,7 +211,9 @@ class ShadeContext:
         """Per-vertex L and H moved into each vertex's tangent space with M (slide "Dot3")."""
         m = self.mesh
         l_world = self.scene.light.direction_to(m.positions)
-        h_world = half_vector(l_world, self.camera.view_vectors(m.positions))
+        v_world = self.memo.get("vertex_view_dirs", (*self.shape_key, self.scene.camera, self.scene.look_at),
+                                lambda: self.camera.view_vectors(m.positions))
+        h_world = half_vector(l_world, v_world)
         f = self.vertex_frame
         l_ts, h_ts = f.tangent_from_world(l_world), f.tangent_from_world(h_world)
         if self.scene.vertex_8bit:  # passed as an 8-bit vertex colour, 0.5 L + 0.5

@@ -7,8 +7,10 @@ pixels, with no temporaries, which is what makes moving a slider interactive
 512^2; the fused loop is within a small factor of it). Tests assert the two paths
 agree to 1e-6 for every technique they cover.
 
-Compiled code is cached on disk by numba (``cache=True``), so only the first run on
-a machine pays the compile time; ``bump-explorer bench render`` reports it.
+The pixel loops run in parallel over the cores (``prange``; each pixel is written by
+one iteration only, so the result does not depend on the thread count). Compiled
+code is cached on disk by numba (``cache=True``), so only the first run on a machine
+pays the compile time; ``bump-explorer bench render`` reports it.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 _TINY = 1e-150
 
@@ -71,7 +73,7 @@ def _unit(x, y, z, fx, fy, fz):
     return x * inv, y * inv, z * inv
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def shade_world(base, bump, amplitude, fallback, points, light, point_light, view, ka, kd, ks, shin, albedo, lc, index,
                 out):
     """Colours of N = normalize(base + a bump) under a directional or point light.
@@ -87,7 +89,7 @@ def shade_world(base, bump, amplitude, fallback, points, light, point_light, vie
         Pixel k is written to out[index[k]] (the flat image), in place.
     """
     lx0, ly0, lz0 = _unit(light[0], light[1], light[2], 0.0, 0.0, 1.0)
-    for k in range(base.shape[0]):
+    for k in prange(base.shape[0]):
         nx, ny, nz = _unit(base[k, 0] + amplitude * bump[k, 0], base[k, 1] + amplitude * bump[k, 1],
                            base[k, 2] + amplitude * bump[k, 2], fallback[k, 0], fallback[k, 1], fallback[k, 2])
         if point_light:
@@ -119,14 +121,14 @@ def _cube(x, y, z, size):
     return _unit(_snap(x, az, size), _snap(y, az, size), math.copysign(1.0, z), 0.0, 0.0, 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def shade_dot3(n_ts, tri, bary, faces, l_v, h_v, mode, cube_size, ka, kd, ks, shin, albedo, lc, index, out):
     """Dot3 colours: per-vertex tangent-space L and H, interpolated, renormalized by ``mode``.
 
     ``mode`` 0 = none, 1 = normalize, 2 = cube map of ``cube_size``; see
     explorer.render.techniques.shade_normal_map. Pixel k is written to out[index[k]].
     """
-    for k in range(n_ts.shape[0]):
+    for k in prange(n_ts.shape[0]):
         i0, i1, i2 = faces[tri[k], 0], faces[tri[k], 1], faces[tri[k], 2]
         b0, b1, b2 = bary[k, 0], bary[k, 1], bary[k, 2]
         lx = b0 * l_v[i0, 0] + b1 * l_v[i1, 0] + b2 * l_v[i2, 0]
