@@ -77,14 +77,28 @@ def normalize(a, fallback=(0.0, 0.0, 1.0)) -> np.ndarray:
         Same floating dtype as ``a``.
     """
     a = as_float(a)
-    # Scale first so that huge or tiny (float32) inputs neither overflow nor underflow.
+    t = tiny_for(a.dtype)
+    with np.errstate(over="ignore"):
+        sq = dot(a, a)
+    # Fast path: the squared length neither underflows nor overflows (then max |a_i| > t).
+    fast = (sq > 3 * t * t) & (sq < np.finfo(a.dtype).max)
+    out = a / np.sqrt(np.where(fast, sq, 1.0))[..., None]
+    if not np.all(fast):
+        slow = ~fast
+        out[slow] = _normalize_scaled(a[slow], np.broadcast_to(np.asarray(fallback, dtype=a.dtype), a.shape)[slow], t)
+    return out
+
+
+def _normalize_scaled(a, fallback, t) -> np.ndarray:
+    """Normalize by scaling with the largest component first: exact for huge and tiny vectors.
+
+    Vectors whose largest component is at most ``t`` have no direction: ``fallback``.
+    """
     scale = np.max(np.abs(a), axis=-1, keepdims=True)
-    ok = scale > tiny_for(a.dtype)
-    safe_scale = np.where(ok, scale, 1.0).astype(a.dtype, copy=False)
-    s = a / safe_scale
+    ok = scale > t
+    s = a / np.where(ok, scale, 1.0).astype(a.dtype, copy=False)
     length = np.sqrt(dot(s, s))[..., None]
-    fb = np.broadcast_to(np.asarray(fallback, dtype=a.dtype), a.shape)
-    return np.where(ok, s / np.where(ok, length, 1.0), fb)
+    return np.where(ok, s / np.where(ok, length, 1.0), fallback)
 
 
 def clamp01(a) -> np.ndarray:
