@@ -17,7 +17,7 @@ appears upright on the plane seen from +z with +y up (as ``pv.Texture`` does).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
@@ -166,6 +166,62 @@ def _index(i, n, wrap):
     return np.mod(i, n) if wrap else np.clip(i, 0, n - 1)
 
 
+@dataclass(frozen=True)
+class Stencil:
+    """Where bilinear lookups at a set of (u, v) read a W x H image.
+
+    Attributes
+    ----------
+    index : (4, ...) intp
+        Flat texel indices (row * W + column) of the four neighbours of each point.
+    weight : (4, ...) float
+        Their bilinear weights, summing to 1.
+    width, height : int
+    wrap : (bool, bool)
+    """
+
+    index: np.ndarray
+    weight: np.ndarray
+    width: int
+    height: int
+    wrap: tuple[bool, bool] = (True, True)
+
+
+def bilinear_stencil(uv, width: int, height: int, wrap=(True, True)) -> Stencil:
+    """The four texels and weights a bilinear lookup at ``uv`` reads (wrap or clamp per direction).
+
+    Computing it once and applying it to many images of the same size (a normal map
+    re-baked for each amplitude) skips the index arithmetic.
+    """
+    uv = as_float(uv)
+    x, y = texel_coords(uv, width, height)
+    x0 = np.floor(x)
+    y0 = np.floor(y)
+    fx = x - x0
+    fy = y - y0
+    x0 = x0.astype(np.intp)
+    y0 = y0.astype(np.intp)
+    xa, xb = _index(x0, width, wrap[0]), _index(x0 + 1, width, wrap[0])
+    ya, yb = _index(y0, height, wrap[1]), _index(y0 + 1, height, wrap[1])
+    index = np.stack((ya * width + xa, ya * width + xb, yb * width + xa, yb * width + xb))
+    weight = np.stack(((1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy))
+    return Stencil(index, weight, width, height, (bool(wrap[0]), bool(wrap[1])))
+
+
+def apply_stencil(stencil: Stencil, image) -> np.ndarray:
+    """Bilinear samples of ``image`` (H, W) or (H, W, C) at the stencil's points: (...) or (..., C)."""
+    img = np.asarray(image)
+    h, w = img.shape[:2]
+    if (w, h) != (stencil.width, stencil.height):
+        raise ValueError(f"stencil for {stencil.width}x{stencil.height} applied to a {w}x{h} image")
+    flat = img.reshape((h * w,) + img.shape[2:])
+    wt = stencil.weight if img.ndim == 2 else stencil.weight[..., None]
+    out = wt[0] * flat[stencil.index[0]]
+    for k in range(1, 4):
+        out += wt[k] * flat[stencil.index[k]]
+    return out.astype(img.dtype, copy=False) if img.dtype.kind == "f" else out
+
+
 def sample_bilinear(image, uv, wrap=(True, True)) -> np.ndarray:
     """Bilinear lookup of an image at (u, v), with wrap or clamp at the borders.
 
@@ -182,22 +238,7 @@ def sample_bilinear(image, uv, wrap=(True, True)) -> np.ndarray:
     ndarray, shape (...) or (..., C)
     """
     img = np.asarray(image)
-    h, w = img.shape[:2]
-    x, y = texel_coords(uv, w, h)
-    x0 = np.floor(x)
-    y0 = np.floor(y)
-    fx = (x - x0).astype(img.dtype if img.dtype.kind == "f" else np.float64, copy=False)
-    fy = (y - y0).astype(fx.dtype, copy=False)
-    x0 = x0.astype(np.intp)
-    y0 = y0.astype(np.intp)
-    xa, xb = _index(x0, w, wrap[0]), _index(x0 + 1, w, wrap[0])
-    ya, yb = _index(y0, h, wrap[1]), _index(y0 + 1, h, wrap[1])
-    if img.ndim == 3:
-        fx = fx[..., None]
-        fy = fy[..., None]
-    top = img[ya, xa] * (1 - fx) + img[ya, xb] * fx
-    bottom = img[yb, xa] * (1 - fx) + img[yb, xb] * fx
-    return top * (1 - fy) + bottom * fy
+    return apply_stencil(bilinear_stencil(uv, img.shape[1], img.shape[0], wrap), img)
 
 
 def check_map(values, what="height map") -> np.ndarray:
@@ -250,7 +291,6 @@ class ImageHeight(ContentKeyed, HeightField):
     wrap: tuple[bool, bool] = (True, True)
     label: str = "image"
     name: ClassVar[str] = "image"
-    key: tuple = field(init=False, repr=False)
 
     def __post_init__(self):
         raw = check_map(self.values)
@@ -260,8 +300,9 @@ class ImageHeight(ContentKeyed, HeightField):
         vals.setflags(write=False)
         object.__setattr__(self, "values", vals)
         object.__setattr__(self, "wrap", (bool(self.wrap[0]), bool(self.wrap[1])))
-        # Content key: equal images give equal keys, so caches can key on it cheaply.
-        object.__setattr__(self, "key", (self.label, self.wrap, array_key(vals)))
+
+    def _content(self) -> tuple:
+        return (self.label, self.wrap, array_key(self.values))
 
     @property
     def resolution(self) -> tuple[int, int]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections import Counter, OrderedDict
 from dataclasses import fields, is_dataclass
+from functools import cached_property
 from typing import Any, Callable
 
 import numpy as np
@@ -62,13 +63,20 @@ class Memo:
 
 
 class ContentKeyed:
-    """Mixin: equality and hashing by a content key ``self.key`` (set in ``__post_init__``).
+    """Mixin: equality and hashing by a content key, computed on first use.
 
     Lets frozen dataclasses that hold large arrays (height images, texture maps,
-    meshes) serve as cache keys: equal contents give equal keys, computed once.
+    meshes) serve as cache keys: equal contents give equal keys. Subclasses say what
+    the key is made of in ``_content()``; it is hashed only when first needed, so a
+    map baked and used once (a normal map re-baked per amplitude) never pays for it.
     """
 
-    key: tuple
+    def _content(self) -> tuple:
+        raise NotImplementedError
+
+    @cached_property
+    def key(self) -> tuple:
+        return self._content()
 
     def __hash__(self):
         return hash(self.key)

@@ -27,13 +27,13 @@ Conventions
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from .bump import SurfaceSample, blinn_offset, sample_surface
 from .frame import TangentFrame
-from .heights import HeightField, check_map, sample_bilinear, texel_centres
+from .heights import HeightField, Stencil, apply_stencil, check_map, sample_bilinear, texel_centres
 from .memo import ContentKeyed, array_key
 from .surfaces import Surface
 from .vecmath import any_perpendicular, cross, dot, normalize
@@ -65,21 +65,26 @@ class TextureMap(ContentKeyed):
 
     texels: np.ndarray
     wrap: tuple[bool, bool] = (True, True)
-    key: tuple = field(init=False, repr=False)
 
     def __post_init__(self):
         t = np.array(check_map(self.texels, what="texture"))
         t.setflags(write=False)
         object.__setattr__(self, "texels", t)
-        object.__setattr__(self, "key", (tuple(self.wrap), array_key(t)))
+
+    def _content(self) -> tuple:
+        return (tuple(self.wrap), array_key(self.texels))
 
     @property
     def resolution(self) -> tuple[int, int]:
         return self.texels.shape[1], self.texels.shape[0]
 
-    def sample(self, uv) -> np.ndarray:
-        """Bilinear lookup, shape (..., C)."""
-        return sample_bilinear(self.texels, uv, self.wrap)
+    def sample(self, uv, stencil: Stencil | None = None) -> np.ndarray:
+        """Bilinear lookup, shape (..., C); ``stencil`` (for these ``uv``) skips the index arithmetic."""
+        if stencil is None:
+            return sample_bilinear(self.texels, uv, self.wrap)
+        if stencil.wrap != tuple(self.wrap):
+            raise ValueError(f"stencil made for wrap={stencil.wrap} used on a map with wrap={tuple(self.wrap)}")
+        return apply_stencil(stencil, self.texels)
 
 
 def offset_map(height: HeightField, width: int, height_px: int | None = None, wrap=(True, True)) -> TextureMap:
@@ -187,7 +192,7 @@ def rotation_between(a, b) -> np.ndarray:
         xyz = np.where(anti[..., None], any_perpendicular(a), xyz)
         w = np.where(anti, 0.0, w)
     q = np.concatenate((w[..., None], xyz), axis=-1)
-    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))  # |q|^2 = 2 (1 + a.b) >= 2e-12 here: no 0/0
 
 
 def quat_rotate(q, v) -> np.ndarray:

@@ -289,3 +289,25 @@ def test_dot3_8bit_vertex_colours_quantize_the_light_measurably():
     q = Renderer().render(s.replace(vertex_8bit=True))
     d = _diff(exact, q)
     assert 1e-4 < d.max() < 4 / 255, d.max()
+
+
+def test_amplitude_change_rebakes_maps_but_reuses_the_lookup_stencil():
+    r = Renderer()
+    s = Scene(technique="normal-map", size=(48, 48), map_size=64)
+    r.render(s)
+    r.render(s.replace(amplitude=0.02))
+    assert r.memo.computed["normal_map"] == 2 and r.memo.computed["map_stencil"] == 1
+    assert r.memo.computed["raster"] == 1 and r.memo.computed["tangent_terms"] == 1
+
+
+def test_stencil_lookup_equals_direct_bilinear_lookup():
+    from explorer.heights import bilinear_stencil
+    from explorer.representations import TextureMap
+
+    rng = np.random.default_rng(3)
+    tex = TextureMap(rng.normal(size=(5, 7, 3)))
+    uv = rng.uniform(-0.2, 1.2, size=(200, 2))
+    st = bilinear_stencil(uv, 7, 5, (True, True))
+    assert np.allclose(tex.sample(uv), tex.sample(None, st), atol=1e-14)
+    with pytest.raises(ValueError, match="wrap"):
+        TextureMap(tex.texels, wrap=(False, True)).sample(None, st)

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..bump import SurfaceSample, exact_displaced_normal, sample_surface
 from ..frame import TangentFrame
-from ..heights import HeightField, make_height, texel_centres
+from ..heights import HeightField, Stencil, bilinear_stencil, make_height, texel_centres
 from ..lighting import half_vector
 from ..memo import Memo
 from ..representations import (TextureMap, decode_rgb8, encode_rgb8, normal_map, normalize_quat, offset_map, quat_rotate,
@@ -268,6 +268,13 @@ class ShadeContext:
         normal[r.index], bump[r.index] = terms.normal, terms.bump
         return TangentTerms(normal.reshape(h, w, 3), bump.reshape(h, w, 3))
 
+    @cached_property
+    def map_stencil(self) -> Stencil:
+        """Where bilinear lookups in the baked maps read, per covered pixel (amplitude-free, cached)."""
+        w, h = self.map_resolution
+        return self.memo.get("map_stencil", (*self.view_key, w, h),
+                             lambda: bilinear_stencil(self.geometry.sample.uv, w, h, (True, True)))
+
     @property
     def map_normal_key(self):
         s = self.scene
@@ -277,14 +284,14 @@ class ShadeContext:
     def map_normal_tangent(self) -> np.ndarray:
         """Tangent-space N' fetched bilinearly from the normal map at each pixel, renormalized."""
         return self.memo.get("map_normal", self.map_normal_key,
-                             lambda: normalize(self.normal_map.sample(self.geometry.sample.uv)).astype(self.dtype))
+                             lambda: normalize(self.normal_map.sample(None, self.map_stencil)).astype(self.dtype))
 
     @cached_property
     def rotated_normal(self) -> np.ndarray:
         """World N' = frame(q z q*) with q the nlerp-blended quaternion map at each pixel."""
 
         def compute():
-            q = normalize_quat(self.rotation_map.sample(self.geometry.sample.uv))
+            q = normalize_quat(self.rotation_map.sample(None, self.map_stencil))
             z = np.zeros((len(q), 3))
             z[:, 2] = 1.0
             return self.frame.world_from_tangent(quat_rotate(q, z)).astype(self.dtype)
@@ -298,7 +305,7 @@ class ShadeContext:
         key = (*self.view_key, *self.map_key, self.scene.tangent_step, self.scene.float32)
 
         def compute():
-            buv = self.offset_map.sample(g.sample.uv).astype(self.dtype)
+            buv = self.offset_map.sample(None, self.map_stencil).astype(self.dtype)
             return buv[:, 0:1] * g.cu - buv[:, 1:2] * g.cv
 
         return self.memo.get("offset_direction", key, compute)

@@ -12,7 +12,7 @@ unnormalized edge vectors), the usual construction for normal mapping.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -37,14 +37,15 @@ class TriMesh(ContentKeyed):
     ov: np.ndarray
     normals: np.ndarray
     label: str = "mesh"
-    key: tuple = field(init=False, repr=False)
 
     def __post_init__(self):
         for name in ("positions", "uv", "faces", "ou", "ov", "normals"):
             a = np.ascontiguousarray(getattr(self, name))
             a.setflags(write=False)
             object.__setattr__(self, name, a)
-        object.__setattr__(self, "key", (self.label, array_key(self.positions), array_key(self.faces)))
+
+    def _content(self) -> tuple:
+        return (self.label, array_key(self.positions), array_key(self.faces))
 
     def interpolate(self, values, tri, bary) -> np.ndarray:
         """Barycentric blend of a per-vertex array at pixels: values (V, ...) -> (P, ...)."""
