@@ -259,7 +259,7 @@ def test_pebble_asset_loads():
     assert len(mesh.faces) > 1000 and np.all(np.isfinite(mesh.ou)) and np.all(np.isfinite(mesh.ov))
 
 
-@pytest.mark.parametrize("technique", ["blinn", "normal-map", "rotation", "emboss"])
+@pytest.mark.parametrize("technique", ["blinn", "normal-map", "rotation", "emboss", "displacement"])
 def test_mesh_renders_every_bump_technique(technique):
     from pathlib import Path
 

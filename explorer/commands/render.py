@@ -67,13 +67,9 @@ def run(args: argparse.Namespace) -> int:
     if args.save_buffers:
         np.savez_compressed(args.save_buffers, **frame.buffers())
     if args.export_mesh:
-        from ..render.mesh import export_mesh, tessellate_displaced
+        from ..render.mesh import export_mesh
 
-        ctx = frame.context
-        if ctx.surface is None:
-            raise UsageError("--export-mesh needs a parametric surface")
-        export_mesh(tessellate_displaced(ctx.surface, ctx.height, ctx.amplitude, *scene.effective_displace_tessellation),
-                    args.export_mesh)
+        export_mesh(frame.context.displaced_mesh, args.export_mesh)
     if args.export_normal_map:
         from ..representations import encode_rgb8
 

@@ -21,16 +21,16 @@ from ..lighting import half_vector
 from ..memo import Memo
 from ..representations import (TextureMap, decode_rgb8, encode_rgb8, normal_map, normalize_quat, offset_map, quat_rotate,
                                TangentTerms, rotation_map, tangent_terms, tangent_terms_at)
-from .dot3 import range_compress_8bit
 from ..scene import Scene
 from ..surfaces import make_surface
 from ..vecmath import cross, normalize
 from .camera import Camera, preset_camera
+from .dot3 import range_compress_8bit
+from .mesh import TriMesh, displace_mesh, load_mesh, mesh_geometry, tessellate, tessellate_displaced
+from .raster import Raster, rasterize
 
 # Looks at the unit uv square from +z: pixel rows run from v = 1 down, as texel rows do.
 UV_CAMERA = Camera(eye=(0.5, 0.5, 2.0), target=(0.5, 0.5, 0.0), up=(0.0, 1.0, 0.0), orthographic=True, ortho_height=1.0)
-from .mesh import TriMesh, load_mesh, mesh_geometry, tessellate, tessellate_displaced
-from .raster import Raster, rasterize
 
 
 def scene_camera(scene: Scene) -> Camera:
@@ -318,17 +318,25 @@ class ShadeContext:
 
     # ------------------------------------------------------------ displacement reference
     @cached_property
-    def displaced_raster(self) -> Raster:
+    def displaced_mesh(self) -> TriMesh:
+        """The truly displaced surface: a fine grid with exact normals, or a loaded mesh at its own vertices."""
         s = self.scene
         if self.surface is None:
-            raise ValueError("true displacement is available on parametric surfaces only")
+            return self.memo.get("displaced_mesh", (*self.shape_key, *self.height_key, self.amplitude),
+                                 lambda: displace_mesh(self.mesh, self.height, self.amplitude))
         tess = s.effective_displace_tessellation
-        key = (s.surface, tess, *self.height_key, self.amplitude, s.camera, s.look_at, s.size)
+        return self.memo.get("displaced_mesh", (s.surface, tess, *self.height_key, self.amplitude),
+                             lambda: tessellate_displaced(self.surface, self.height, self.amplitude, *tess))
+
+    @cached_property
+    def displaced_raster(self) -> Raster:
+        s = self.scene
+        tess = None if self.surface is None else s.effective_displace_tessellation
+        key = (s.surface, s.mesh_path, tess, *self.height_key, self.amplitude, s.camera, s.look_at, s.size)
         w, h = s.size
 
         def compute():
-            mesh = tessellate_displaced(self.surface, self.height, self.amplitude, *tess)
-            return rasterize(mesh, self.camera, w, h)
+            return rasterize(self.displaced_mesh, self.camera, w, h)
 
         return self.memo.get("displaced_raster", key, compute)
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bump import SurfaceSample, displace, exact_displaced_normal
+from ..bump import SurfaceSample, displace, exact_displaced_normal, perturb_blinn
 from ..heights import HeightField
 from ..memo import ContentKeyed, array_key
 from ..surfaces import Surface
@@ -96,6 +96,20 @@ def tessellate_displaced(surface: Surface, height: HeightField, amplitude: float
     exact = normalize(exact_displaced_normal(ou, ov, n, dn_du, dn_dv, b, bu, bv, amplitude), fallback=n)
     return TriMesh(displace(surface.point(uv), n, b, amplitude), uv, grid_faces(nu, nv), ou, ov, exact,
                    label=f"{surface.name}+{amplitude:g}@{nu}x{nv}")
+
+
+def displace_mesh(mesh: TriMesh, height: HeightField, amplitude: float) -> TriMesh:
+    """A loaded mesh truly displaced at its own vertices, O' = O + a B n.
+
+    A mesh carries no curvature, so the vertex normals are Blinn's N' from the vertex
+    tangents (the a B dn terms are unknown and dropped). The mesh is not subdivided:
+    bumps finer than its triangles cannot show (the point of lesson 4).
+    """
+    b = height.height(mesh.uv)
+    bu, bv = height.gradient(mesh.uv)
+    n_prime = normalize(perturb_blinn(mesh.ou, mesh.ov, mesh.normals, bu, bv, amplitude), fallback=mesh.normals)
+    return TriMesh(displace(mesh.positions, mesh.normals, b, amplitude), mesh.uv, mesh.faces, mesh.ou, mesh.ov,
+                   n_prime, label=f"{mesh.label}+{amplitude:g}")
 
 
 def uv_tangents(positions, uv, faces) -> tuple[np.ndarray, np.ndarray]:
