@@ -49,9 +49,13 @@ class TriMesh(ContentKeyed):
 
     def interpolate(self, values, tri, bary) -> np.ndarray:
         """Barycentric blend of a per-vertex array at pixels: values (V, ...) -> (P, ...)."""
-        corners = values[self.faces[tri]]  # (P, 3, ...)
-        w = bary.reshape(bary.shape + (1,) * (corners.ndim - 2))
-        return np.sum(corners * w, axis=1)
+        values = np.asarray(values)
+        f = self.faces[tri]
+        shape = (-1,) + (1,) * (values.ndim - 1)
+        out = values[f[:, 0]] * bary[:, 0].reshape(shape)
+        out += values[f[:, 1]] * bary[:, 1].reshape(shape)
+        out += values[f[:, 2]] * bary[:, 2].reshape(shape)
+        return out
 
 
 def grid_uv(nu: int, nv: int) -> np.ndarray:
