@@ -64,3 +64,15 @@ def vec3(draw_unit=True):
         .filter(lambda t: sum(x * x for x in t) > 1e-6)
         .map(lambda t: tuple(np.asarray(t) / np.linalg.norm(t)))
     )
+
+
+def assert_no_vtk_after(code: str, timeout: float = 300) -> None:
+    """Run ``code`` in a fresh interpreter and assert that it imported no VTK or PyVista module."""
+    import subprocess
+    import sys
+
+    check = ("\nimport sys as _sys\n"
+             "_bad = sorted(m for m in _sys.modules if m.split('.')[0] in ('vtk', 'vtkmodules', 'pyvista'))\n"
+             "assert not _bad, _bad\n")
+    r = subprocess.run([sys.executable, "-c", code + check], capture_output=True, text=True, timeout=timeout)
+    assert r.returncode == 0, r.stderr

@@ -35,15 +35,6 @@ def test_explore_without_display_also_renders_headless(tmp_path):
     assert (tmp_path / "bump-explorer.png").stat().st_size > 1000
 
 
-def test_help_imports_no_vtk():
-    code = ("import sys\n"
-            "from explorer.cli import build_parser\n"
-            "build_parser().format_help()\n"
-            "assert not any(m.startswith(('vtk', 'pyvista')) for m in sys.modules), 'imported VTK'\n")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, r.stderr
-
-
 def test_explore_screenshot_renders_the_window_at_the_chosen_size(tmp_path, capsys):
     from PIL import Image
 

@@ -1,12 +1,11 @@
 """The app's pure parts: its one state, what each layer reads, the key map and the layout (no VTK)."""
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
+from _core_util import assert_no_vtk_after
 from explorer.app.keys import KEYMAP, RESERVED, VTK_DEFAULT_KEYS, apply_key, help_lines
 from explorer.app.layout import TOGGLES, compute_layout
 from explorer.app.state import DEFAULT_PROBE, AppState, is_finite_state, layer_keys
@@ -19,14 +18,9 @@ def _changed(a: AppState, b: AppState, panes="both") -> set:
 
 
 def test_app_package_and_explore_command_import_without_vtk():
-    code = ("import sys, explorer.app, explorer.app.state, explorer.app.layout, explorer.app.keys, explorer.app.text, "
-            "explorer.app.window, explorer.commands.explore, explorer.bench.app, explorer.cli\n"
-            "explorer.cli.build_parser()\n"
-            "bad = sorted(m for m in sys.modules if m.startswith(('vtk', 'pyvista')))\n"
-            "assert not bad, bad\nprint('ok')\n")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, r.stderr
-    assert r.stdout.strip() == "ok"
+    assert_no_vtk_after("import explorer.app, explorer.app.state, explorer.app.layout, explorer.app.keys, "
+                        "explorer.app.text, explorer.app.window, explorer.commands.explore, explorer.bench.app, "
+                        "explorer.cli\nexplorer.cli.build_parser().format_help()\n")
 
 
 def test_moving_the_light_touches_only_light_dependent_layers():

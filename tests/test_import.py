@@ -3,6 +3,8 @@
 import subprocess
 import sys
 
+from _core_util import assert_no_vtk_after
+
 CORE = "explorer, explorer.surfaces, explorer.heights, explorer.bump, explorer.frame, explorer.representations, explorer.lighting, explorer.vecmath"
 
 
@@ -11,16 +13,7 @@ def _run(code):
 
 
 def test_core_import_does_not_load_vtk_or_pyvista():
-    code = (
-        f"import {CORE}, sys\n"
-        "bad = sorted(m for m in sys.modules if m == 'vtk' or m.startswith(('vtk', 'pyvista')))\n"
-        "assert 'vtk' not in sys.modules and 'pyvista' not in sys.modules, bad\n"
-        "assert not bad, bad\n"
-        "print('ok')\n"
-    )
-    r = _run(code)
-    assert r.returncode == 0, r.stderr
-    assert r.stdout.strip() == "ok"
+    assert_no_vtk_after(f"import {CORE}\n")
 
 
 def test_brief_one_liner():

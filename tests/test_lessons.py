@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from _core_util import assert_no_vtk_after
 from explorer.cli import main
 from explorer.lesson import Lesson, Stepper, cpu, discover, render_lesson
 from explorer.lesson.base import plain_formula
@@ -130,12 +131,7 @@ def test_lesson_api_rejects_bad_snapshots():
 
 
 def test_the_lesson_framework_and_stories_import_no_vtk():
-    code = ("import sys; from explorer.lesson import discover\n"
-            "[c().steps() for c in discover()]\n"
-            "bad = [m for m in sys.modules if m.split('.')[0] in ('vtk', 'vtkmodules', 'pyvista')]\n"
-            "assert not bad, bad")
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
+    assert_no_vtk_after("from explorer.lesson import discover\n[c().steps() for c in discover()]\n")
 
 
 def test_choosing_reads_the_benchmark_table(tmp_path):
