@@ -9,6 +9,7 @@ command line prints as one line with exit status 2.
 from __future__ import annotations
 
 import argparse
+import os
 import tomllib
 from pathlib import Path
 
@@ -21,6 +22,25 @@ from .surfaces import SURFACES
 
 class UsageError(Exception):
     """Bad input from the user: reported as one line, exit status 2."""
+
+
+def check_output(path, suffixes: tuple[str, ...], what: str) -> Path:
+    """An output file path checked before any work is done: its suffix, and a writable folder.
+
+    Raises
+    ------
+    UsageError
+        One line naming the problem.
+    """
+    p = Path(path)
+    if p.suffix.lower() not in suffixes:
+        raise UsageError(f"{what} {str(path)!r} must end in {' or '.join(suffixes)}")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise UsageError(f"output folder {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise UsageError(f"output folder {str(parent)!r} is not writable")
+    return p
 
 
 def _size(text: str) -> tuple[int, int]:

@@ -2,14 +2,13 @@
 
 import math
 
-import numpy as np
 import pytest
 
 from _core_util import assert_no_vtk_after
 from explorer.app.keys import KEYMAP, RESERVED, VTK_DEFAULT_KEYS, apply_key, help_lines
 from explorer.app.layout import TOGGLES, compute_layout
 from explorer.app.state import DEFAULT_PROBE, AppState, is_finite_state, layer_keys
-from explorer.scene import TECHNIQUE_NAMES, Scene
+from explorer.scene import Scene
 
 
 def _changed(a: AppState, b: AppState, panes="both") -> set:

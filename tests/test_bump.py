@@ -11,7 +11,6 @@ from explorer.bump import (
     blinn_offset,
     bump_vectors,
     displace,
-    exact_displaced_normal,
     perturb_blinn,
     perturb_mistake,
     sample_surface,

@@ -3,12 +3,11 @@
 import numpy as np
 import pytest
 from hypothesis import given
-from hypothesis import strategies as st
 
 from _core_util import ALL_SURFACES, FAST, SURFACE_IDS, angle_deg, random_unit, random_uv, unit, vec3
 from explorer.bump import perturb_blinn, sample_surface
 from explorer.frame import TangentFrame
-from explorer.heights import ImageHeight, Ripples, Waves, rasterize_height, texel_centres
+from explorer.heights import Ripples, Waves, rasterize_height, texel_centres
 from explorer.representations import (
     TextureMap,
     decode_rgb8,
@@ -26,7 +25,7 @@ from explorer.representations import (
     rotation_map,
     tangent_normals,
 )
-from explorer.surfaces import Plane, Sphere
+from explorer.surfaces import Plane
 
 Z = np.array([0.0, 0.0, 1.0])
 

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 from hypothesis import given
-from hypothesis import strategies as st
 
 from _core_util import ALL_SURFACES, CURVED, FAST, SURFACE_IDS, fit_slope, interior, random_uv, unit, unit_interval
 from explorer.bump import sample_surface

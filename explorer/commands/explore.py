@@ -18,9 +18,8 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
-from ..options import UsageError, add_scene_options, scene_from_args
+from ..options import UsageError, add_scene_options, check_output, scene_from_args
 
 HEADLESS_FILE = "bump-explorer.png"
 NO_DISPLAY = (f"bump-explorer: no display to open a window on, so it was rendered off screen to {HEADLESS_FILE}; "
@@ -90,12 +89,7 @@ def run(args: argparse.Namespace) -> int:
     if headless:
         args.screenshot = HEADLESS_FILE
     if args.screenshot:
-        out = Path(args.screenshot)
-        if out.suffix.lower() != ".png":
-            raise UsageError(f"screenshot {args.screenshot!r} must end in .png")
-        parent = out.parent if str(out.parent) else Path(".")
-        if not parent.is_dir():
-            raise UsageError(f"output folder {str(parent)!r} does not exist")
+        out = check_output(args.screenshot, (".png",), "screenshot")
         from ..app.window import Explorer
 
         ex = Explorer(state, window_size=size, off_screen=True)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..options import UsageError, _size
+from ..options import UsageError, _size, check_output
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -61,9 +61,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def show(args: argparse.Namespace) -> int:
-    import os
-    from pathlib import Path
-
+    from ..app.window import has_display
     from ..lesson import find
     from ..lesson.live import open_lesson
 
@@ -72,13 +70,8 @@ def show(args: argparse.Namespace) -> int:
     if not 1 <= args.step <= n:
         raise UsageError(f"lesson {cls.name!r} has steps 1..{n}, got --step {args.step}")
     if args.screenshot:
-        out = Path(args.screenshot)
-        parent = out.parent if str(out.parent) else Path(".")
-        if out.suffix.lower() != ".png":
-            raise UsageError(f"screenshot {args.screenshot!r} must end in .png")
-        if not parent.is_dir() or not os.access(parent, os.W_OK):
-            raise UsageError(f"output folder {str(parent)!r} does not exist or is not writable")
-    elif not os.environ.get("DISPLAY") and not os.environ.get("WAYLAND_DISPLAY"):
+        check_output(args.screenshot, (".png",), "screenshot")
+    elif not has_display():
         raise UsageError("no display to open a window on; use --screenshot FILE.png to render headless")
     ex, stepper = open_lesson(cls.name, window_size=args.window, off_screen=bool(args.screenshot), step=args.step)
     try:

@@ -10,11 +10,9 @@ Examples::
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-
 import numpy as np
 
-from ..options import UsageError, add_scene_options, scene_from_args
+from ..options import UsageError, add_scene_options, check_output, scene_from_args
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -29,29 +27,19 @@ def configure(p: argparse.ArgumentParser) -> None:
     g.add_argument("--export-normal-map", metavar="FILE.png", help="also export the baked tangent-space normal map (OpenGL, +Y green)")
 
 
-def _check_output(path: str, suffixes: tuple[str, ...], what: str) -> Path:
-    p = Path(path)
-    if p.suffix.lower() not in suffixes:
-        raise UsageError(f"{what} {path!r} must end in {' or '.join(suffixes)}")
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise UsageError(f"output folder {str(parent)!r} does not exist")
-    return p
-
-
 def run(args: argparse.Namespace) -> int:
     from ..render import Renderer
     from ..render.image import error_heatmap, write_png
 
     scene = scene_from_args(args)
-    out = _check_output(args.output, (".png",), "output")
+    out = check_output(args.output, (".png",), "output")
     extras = []
     if args.save_buffers:
-        extras.append(_check_output(args.save_buffers, (".npz",), "buffer file"))
+        extras.append(check_output(args.save_buffers, (".npz",), "buffer file"))
     if args.export_mesh:
-        extras.append(_check_output(args.export_mesh, (".obj", ".ply"), "mesh file"))
+        extras.append(check_output(args.export_mesh, (".obj", ".ply"), "mesh file"))
     if args.export_normal_map:
-        extras.append(_check_output(args.export_normal_map, (".png",), "normal map"))
+        extras.append(check_output(args.export_normal_map, (".png",), "normal map"))
 
     frame = Renderer().render(scene)  # every input error surfaces here, before anything is written
     if args.error_map:

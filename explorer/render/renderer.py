@@ -15,7 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ..bump import angle_between
+from ..bump import angle_between, bump_vectors
 from ..lighting import combine
 from ..memo import Memo
 from ..scene import Scene
@@ -93,8 +93,6 @@ class Frame:
 
 
 def _displaced_exact_error(ctx: ShadeContext, raster: Raster, normal) -> np.ndarray:
-    from ..bump import bump_vectors
-
     uv = raster.uv
     bv = bump_vectors(ctx.surface, ctx.height, ctx.amplitude, uv)
     return angle_between(normal, bv.n_exact)
