@@ -13,8 +13,11 @@ Slide "Bump Mapping": if B is small the B nu, B nv terms are dropped, and
 The first term is the *unnormalized* Ou x Ov; the n inside the crosses is the unit
 normal (the lecture writes both as N). An amplitude a scales B, so D carries a
 factor a. Writing unit-n + D instead is the classic mistake: it equals Blinn's
-normal only where |Ou x Ov| = 1 (the unit plane) and is kept here as a named
-variant, :func:`perturb_mistake`, for the lessons.
+normal only where |Ou x Ov| = 1 (the unit plane) and is kept here as the
+``mistake`` argument of :meth:`BlinnTerms.normal`, for the lessons and the toggle.
+
+:func:`blinn_terms` is the one place D is written; the renderer's techniques, the
+baked tangent-space maps, the glyphs and the readout all build N' from it.
 
 All functions work on arrays of any leading shape; vectors are (..., 3) and the
 scalars B, Bu, Bv are (...).
@@ -23,9 +26,11 @@ scalars B, Bu, Bv are (...).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
+from .frame import TangentFrame
 from .heights import HeightField
 from .surfaces import Surface, central_tangents, unit_normal_from_tangents
 from .vecmath import cross, normalize
@@ -36,35 +41,91 @@ def _s(x):
     return np.asarray(x)[..., None]
 
 
-def blinn_offset(ou, ov, n, bu, bv, amplitude=1.0) -> np.ndarray:
-    """D = a Bu (n x Ov) - a Bv (n x Ou) (slide "Bump Mapping").
+@dataclass(frozen=True)
+class BlinnTerms:
+    """The amplitude-free pieces of Blinn's N' at a set of points (slide "Bump Mapping").
 
-    D is perpendicular to n by construction (both terms are crosses with n).
+    N'(a) = base + a G, with base = Ou x Ov (unnormalized) and
+    G = Bu (n x Ov) - Bv (n x Ou), so that D = a G. Keeping a out of the stored
+    terms makes an amplitude change one multiply-add. The classic mistake swaps
+    base for the unit n: that choice is the ``mistake`` argument of
+    :meth:`normal`, and nowhere else.
+
+    The same terms in a tangent frame (:meth:`in_frame`) are what a normal map
+    bakes; there n is the frame's own z axis, (0, 0, 1).
+
+    Attributes
+    ----------
+    base : (..., 3)
+        Ou x Ov (in world space, or in each point's tangent frame).
+    n : (..., 3) or (3,)
+        The unit normal, in the same space.
+    g : (..., 3)
+        G = Bu (n x Ov) - Bv (n x Ou), perpendicular to n.
+    """
+
+    base: np.ndarray
+    n: np.ndarray
+    g: np.ndarray
+
+    def offset(self, amplitude) -> np.ndarray:
+        """D = a G = a Bu (n x Ov) - a Bv (n x Ou)."""
+        return amplitude * self.g
+
+    def origin(self, mistake: bool = False) -> np.ndarray:
+        """The vector D is added to: Ou x Ov, or the unit n in the classic mistake."""
+        return self.n if mistake else self.base
+
+    def normal(self, amplitude, mistake: bool = False) -> np.ndarray:
+        """N' = Ou x Ov + a G, unnormalized; with ``mistake`` the classic unit-n + a G.
+
+        Approximation: drops the a B dn/du and a B dn/dv terms of the displaced tangents,
+        so it is exact on the plane. Elsewhere the dropped terms lie in the tangent plane
+        and only tilt the normal together with D: the angle to the exact normal is of
+        order a^2 (measured: ~118 a^2 degrees on the unit sphere with waves k = 4). It
+        depends on the derivatives of B only, so a constant height changes nothing.
+        The mistake equals Blinn's normal up to scale only where |Ou x Ov| = 1.
+        """
+        return self.origin(mistake) + amplitude * self.g
+
+    def unit_normal(self, amplitude, mistake: bool = False) -> np.ndarray:
+        """:meth:`normal` made unit; n where N' has no direction (a pole with no bump)."""
+        return normalize(self.normal(amplitude, mistake), fallback=self.n)
+
+    def in_frame(self, frame: TangentFrame) -> "BlinnTerms":
+        """The same terms in each point's tangent frame (t, b, n): M base, M G and n = +z."""
+        z = np.zeros(3, dtype=self.base.dtype)
+        z[2] = 1.0
+        return BlinnTerms(frame.tangent_from_world(self.base), z, frame.tangent_from_world(self.g))
+
+
+def blinn_terms(g: "SurfaceSample", bu, bv) -> BlinnTerms:
+    """Blinn's perturbation at sampled geometry: base = Ou x Ov, G = Bu (n x Ov) - Bv (n x Ou).
+
+    The one place the lecture's D is written (slide "Bump Mapping"); every technique,
+    glyph, readout and baked map builds its N' from these terms.
 
     Parameters
     ----------
-    ou, ov : ndarray, (..., 3)
-        Surface tangents, not necessarily unit or orthogonal.
-    n : ndarray, (..., 3)
-        The unit normal.
+    g : SurfaceSample
+        Tangents Ou, Ov (not necessarily unit or orthogonal) and the unit normal n.
     bu, bv : ndarray, (...)
         Height derivatives in (u, v) units.
-    amplitude : float
-        a, scales the height.
     """
-    return amplitude * (_s(bu) * cross(n, ov) - _s(bv) * cross(n, ou))
+    return BlinnTerms(g.normal, g.n, _s(bu) * g.n_cross_ov - _s(bv) * g.n_cross_ou)
+
+
+def blinn_offset(ou, ov, n, bu, bv, amplitude=1.0) -> np.ndarray:
+    """D = a Bu (n x Ov) - a Bv (n x Ou) for bare vectors (see :func:`blinn_terms`).
+
+    D is perpendicular to n by construction (both terms are crosses with n).
+    """
+    return blinn_terms(SurfaceSample.of(ou, ov, n), bu, bv).offset(amplitude)
 
 
 def perturb_blinn(ou, ov, n, bu, bv, amplitude=1.0) -> np.ndarray:
-    """Blinn's perturbed normal N' = (Ou x Ov) + D, unnormalized (slide "Bump Mapping").
-
-    Approximation: drops the a B dn/du and a B dn/dv terms of the displaced tangents,
-    so it is exact on the plane. Elsewhere the dropped terms lie in the tangent plane
-    and only tilt the normal together with D: the angle to the exact normal is of
-    order a^2 (measured: ~118 a^2 degrees on the unit sphere with waves k = 4). It
-    depends on the derivatives of B only, so a constant height changes nothing.
-    """
-    return cross(ou, ov) + blinn_offset(ou, ov, n, bu, bv, amplitude)
+    """Blinn's perturbed normal N' = (Ou x Ov) + D, unnormalized (see :meth:`BlinnTerms.normal`)."""
+    return blinn_terms(SurfaceSample.of(ou, ov, n), bu, bv).normal(amplitude)
 
 
 def perturb_mistake(ou, ov, n, bu, bv, amplitude=1.0) -> np.ndarray:
@@ -74,7 +135,7 @@ def perturb_mistake(ou, ov, n, bu, bv, amplitude=1.0) -> np.ndarray:
     |Ou x Ov| = 2 pi^2 r^2 cos(lat), so the bumps come out far too strong away from
     the poles and vanish nowhere they should.
     """
-    return n + blinn_offset(ou, ov, n, bu, bv, amplitude)
+    return blinn_terms(SurfaceSample.of(ou, ov, n), bu, bv).normal(amplitude, mistake=True)
 
 
 def displace(point, n, b, amplitude=1.0) -> np.ndarray:
@@ -105,16 +166,36 @@ class SurfaceSample:
         O, Ou, Ov and the unit normal n.
     """
 
-    uv: np.ndarray
-    point: np.ndarray
+    uv: np.ndarray | None
+    point: np.ndarray | None
     ou: np.ndarray
     ov: np.ndarray
     n: np.ndarray
 
-    @property
+    @classmethod
+    def of(cls, ou, ov, n) -> "SurfaceSample":
+        """Bare tangents and unit normal (no points), for the lecture's formulas on vectors."""
+        return cls(None, None, np.asarray(ou), np.asarray(ov), np.asarray(n))
+
+    @cached_property
     def normal(self) -> np.ndarray:
-        """N = Ou x Ov, unnormalized."""
-        return cross(self.ou, self.ov)
+        """N = Ou x Ov, unnormalized (read-only)."""
+        return _readonly(cross(self.ou, self.ov))
+
+    @cached_property
+    def n_cross_ov(self) -> np.ndarray:
+        """n x Ov, Bu's direction in D (read-only)."""
+        return _readonly(cross(self.n, self.ov))
+
+    @cached_property
+    def n_cross_ou(self) -> np.ndarray:
+        """n x Ou, minus Bv's direction in D (read-only)."""
+        return _readonly(cross(self.n, self.ou))
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
 
 
 def sample_surface(surface: Surface, uv, step: float | None = None) -> SurfaceSample:
@@ -147,10 +228,16 @@ class BumpVectors:
     b, bu, bv : (...)
         Height and its derivatives (before the amplitude).
     amplitude : float
+    mistake : bool
+        Whether ``n_prime`` is the classic unit-n + D.
     d : (..., 3)
         Blinn's D (amplitude included).
+    base : (..., 3)
+        The vector D is added to: Ou x Ov, or n in the mistake.
     n_blinn : (..., 3)
-        N' = Ou x Ov + D, unnormalized.
+        Blinn's N' = Ou x Ov + D, unnormalized.
+    n_prime : (..., 3)
+        base + D: the N' in use (Blinn's, or the mistake).
     n_exact : (..., 3)
         The exact displaced normal, unnormalized.
     displaced : (..., 3)
@@ -162,41 +249,49 @@ class BumpVectors:
     bu: np.ndarray
     bv: np.ndarray
     amplitude: float
+    mistake: bool
     d: np.ndarray
+    base: np.ndarray
     n_blinn: np.ndarray
+    n_prime: np.ndarray
     n_exact: np.ndarray
     displaced: np.ndarray
 
     @property
     def angle_deg(self) -> np.ndarray:
-        """Angle between n and N' in degrees (how far the bump tilts the normal)."""
-        return angle_between(self.geometry.n, self.n_blinn)
+        """Angle between n and the N' in use, in degrees (how far the bump tilts the normal)."""
+        return angle_between(self.geometry.n, self.n_prime)
 
     @property
     def error_deg(self) -> np.ndarray:
-        """Angle between Blinn's N' and the exact displaced normal, in degrees."""
-        return angle_between(self.n_blinn, self.n_exact)
+        """Angle between the N' in use and the exact displaced normal, in degrees."""
+        return angle_between(self.n_prime, self.n_exact)
 
 
-def bump_vectors(surface: Surface, height: HeightField, amplitude: float, uv) -> BumpVectors:
+def bump_vectors(surface: Surface, height: HeightField, amplitude: float, uv, mistake: bool = False) -> BumpVectors:
     """Evaluate Ou, Ov, n, B, Bu, Bv, D, N', the exact normal and O' at ``uv``.
 
-    The one function the glyphs, the readout and the lessons call, so the VTK scene
-    shows exactly what the CPU image shades.
+    The one function the glyphs, the readout and the lessons call; N' comes from
+    :func:`blinn_terms`, as in every technique of the CPU image, so the VTK scene
+    shows exactly what the image shades.
     """
     g = sample_surface(surface, uv)
     b = height.height(g.uv)
     bu, bv = height.gradient(g.uv)
     dn_du, dn_dv = surface.normal_derivatives(g.uv)
-    d = blinn_offset(g.ou, g.ov, g.n, bu, bv, amplitude)
+    terms = blinn_terms(g, bu, bv)
+    n_blinn = terms.normal(amplitude)
     return BumpVectors(
         geometry=g,
         b=b,
         bu=bu,
         bv=bv,
         amplitude=float(amplitude),
-        d=d,
-        n_blinn=g.normal + d,
+        mistake=bool(mistake),
+        d=terms.offset(amplitude),
+        base=terms.origin(mistake),
+        n_blinn=n_blinn,
+        n_prime=terms.normal(amplitude, mistake) if mistake else n_blinn,
         n_exact=exact_displaced_normal(g.ou, g.ov, g.n, dn_du, dn_dv, b, bu, bv, amplitude),
         displaced=displace(g.point, g.n, b, amplitude),
     )

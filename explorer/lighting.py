@@ -19,6 +19,8 @@ import numpy as np
 from .vecmath import clamp01, dot, normalize
 
 LIGHT_KINDS = ("directional", "point")
+ALBEDO = (0.93, 0.72, 0.50)  # the default diffuse colour of every surface, CPU image and VTK scene alike
+BACKGROUND = (0.11, 0.12, 0.15)  # the colour behind the surface in every picture
 
 
 @dataclass(frozen=True)
@@ -89,7 +91,7 @@ class Material:
     diffuse: float = 0.8
     specular: float = 0.35
     shininess: float = 8.0
-    albedo: tuple[float, float, float] = (0.93, 0.72, 0.50)
+    albedo: tuple[float, float, float] = ALBEDO
 
     def __post_init__(self):
         for name in ("ambient", "diffuse", "specular", "shininess"):

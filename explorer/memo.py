@@ -18,16 +18,18 @@ import numpy as np
 
 
 def _freeze(value):
+    """Make every array in ``value`` read-only, all the way down (tuples, lists, dicts, dataclasses)."""
     if isinstance(value, np.ndarray):
         value.setflags(write=False)
-    elif isinstance(value, tuple):
+    elif isinstance(value, (tuple, list)):
         for v in value:
+            _freeze(v)
+    elif isinstance(value, dict):
+        for v in value.values():
             _freeze(v)
     elif is_dataclass(value) and not isinstance(value, type):
         for f in fields(value):
-            v = getattr(value, f.name)
-            if isinstance(v, np.ndarray):
-                v.setflags(write=False)
+            _freeze(getattr(value, f.name))
     return value
 
 

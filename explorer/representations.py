@@ -27,15 +27,13 @@ Conventions
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from .bump import SurfaceSample, blinn_offset, sample_surface
+from .bump import BlinnTerms, SurfaceSample, blinn_terms, sample_surface
 from .frame import TangentFrame
-from .heights import HeightField, Stencil, apply_stencil, check_map, sample_bilinear, texel_centres
-from .memo import ContentKeyed, array_key
+from .heights import HeightField
 from .surfaces import Surface
+from .texture import TextureMap, texel_centres
 from .vecmath import any_perpendicular, cross, dot, normalize
 
 NORMAL_CONVENTIONS = ("opengl", "directx")
@@ -51,40 +49,6 @@ def green_sign(convention: str) -> float:
 
 
 # ---------------------------------------------------------------- offset-vector map
-
-
-@dataclass(frozen=True, eq=False)
-class TextureMap(ContentKeyed):
-    """A multi-channel texture sampled bilinearly in (u, v) (row 0 is v = 1).
-
-    Attributes
-    ----------
-    texels : ndarray, (H, W, C), read-only
-    wrap : (bool, bool)
-    """
-
-    texels: np.ndarray
-    wrap: tuple[bool, bool] = (True, True)
-
-    def __post_init__(self):
-        t = np.array(check_map(self.texels, what="texture"))
-        t.setflags(write=False)
-        object.__setattr__(self, "texels", t)
-
-    def _content(self) -> tuple:
-        return (tuple(self.wrap), array_key(self.texels))
-
-    @property
-    def resolution(self) -> tuple[int, int]:
-        return self.texels.shape[1], self.texels.shape[0]
-
-    def sample(self, uv, stencil: Stencil | None = None) -> np.ndarray:
-        """Bilinear lookup, shape (..., C); ``stencil`` (for these ``uv``) skips the index arithmetic."""
-        if stencil is None:
-            return sample_bilinear(self.texels, uv, self.wrap)
-        if stencil.wrap != tuple(self.wrap):
-            raise ValueError(f"stencil made for wrap={stencil.wrap} used on a map with wrap={tuple(self.wrap)}")
-        return apply_stencil(stencil, self.texels)
 
 
 def offset_map(height: HeightField, width: int, height_px: int | None = None, wrap=(True, True)) -> TextureMap:
@@ -104,56 +68,44 @@ def offset_map(height: HeightField, width: int, height_px: int | None = None, wr
 # ---------------------------------------------------------------- tangent-space normals
 
 
-@dataclass(frozen=True)
-class TangentTerms:
-    """Amplitude-free pieces of Blinn's normal at a set of points, in their tangent frames.
+def tangent_terms(surface: Surface, height: HeightField, uv) -> BlinnTerms:
+    """Blinn's terms at ``uv`` in each point's tangent frame (t, b, n): M (Ou x Ov) and M G.
 
-    N'(a) = normalize(M (Ou x Ov + a G)) with G = Bu (n x Ov) - Bv (n x Ou); storing the
-    two tangent-space vectors makes re-baking a normal map for a new amplitude cheap.
+    Amplitude-free, so re-baking a normal map for a new amplitude is one multiply-add
+    and a normalization (:meth:`~explorer.bump.BlinnTerms.unit_normal`).
     """
-
-    normal: np.ndarray
-    bump: np.ndarray
-
-    def normals(self, amplitude: float) -> np.ndarray:
-        """Unit tangent-space N' for amplitude a, (..., 3)."""
-        return normalize(self.normal + amplitude * self.bump)
-
-
-def tangent_terms(surface: Surface, height: HeightField, uv) -> TangentTerms:
-    """M (Ou x Ov) and M G at ``uv``, M the frame (t, b, n) of each point."""
     return tangent_terms_at(sample_surface(surface, uv), height)
 
 
-def tangent_terms_at(g: SurfaceSample, height: HeightField) -> TangentTerms:
+def tangent_terms_at(g: SurfaceSample, height: HeightField) -> BlinnTerms:
     """:func:`tangent_terms` for geometry already sampled (a mesh's, for instance)."""
     bu, bv = height.gradient(g.uv)
-    frame = TangentFrame.from_tangents(g.ou, g.ov, g.n)
-    d_unit = blinn_offset(g.ou, g.ov, g.n, bu, bv, 1.0)
-    return TangentTerms(frame.tangent_from_world(g.normal), frame.tangent_from_world(d_unit))
+    return blinn_terms(g, bu, bv).in_frame(TangentFrame.from_tangents(g.ou, g.ov, g.n))
 
 
-def tangent_normals(surface: Surface, height: HeightField, amplitude: float, uv) -> np.ndarray:
+def tangent_normals(surface: Surface, height: HeightField, amplitude: float, uv, mistake: bool = False) -> np.ndarray:
     """Blinn's N' at ``uv`` expressed in the local frame (t, b, n), unit, (..., 3).
 
     Where N' has no direction (a pole of the sphere with no bump) the result is +z.
     """
-    return tangent_terms(surface, height, uv).normals(amplitude)
+    return tangent_terms(surface, height, uv).unit_normal(amplitude, mistake)
 
 
 def normal_map(surface: Surface, height: HeightField, amplitude: float, width: int,
-               height_px: int | None = None, wrap=(True, True), terms: TangentTerms | None = None) -> TextureMap:
+               height_px: int | None = None, wrap=(True, True), terms: BlinnTerms | None = None,
+               mistake: bool = False) -> TextureMap:
     """Bake the tangent-space normal map (float, unit vectors) at texel centres.
 
     On the plane (orthonormal unit tangents) this is the familiar
     normalize(-a Bu, -a Bv, 1); on curved surfaces it includes the stretch of Ou and Ov,
     so decoding it in the same frame gives back Blinn's N' exactly at texel centres.
-    ``terms`` (from :func:`tangent_terms` at the texel centres) skips the geometry.
+    ``terms`` (from :func:`tangent_terms` at the texel centres) skips the geometry;
+    ``mistake`` bakes the classic unit-n + D instead.
     """
     height_px = width if height_px is None else height_px
     if terms is None:
         terms = tangent_terms(surface, height, texel_centres(width, height_px))
-    return TextureMap(terms.normals(amplitude), wrap=wrap)
+    return TextureMap(terms.unit_normal(amplitude, mistake), wrap=wrap)
 
 
 def encode_rgb8(normals, convention: str = "opengl") -> np.ndarray:
@@ -161,6 +113,23 @@ def encode_rgb8(normals, convention: str = "opengl") -> np.ndarray:
     v = np.array(normals, dtype=np.float64)
     v[..., 1] *= green_sign(convention)
     return np.clip(np.rint((v * 0.5 + 0.5) * 255.0), 0, 255).astype(np.uint8)
+
+
+def range_compress_8bit(v) -> np.ndarray:
+    """What an 8-bit colour carries of a vector in [-1, 1]: c = round(255 (v/2 + 1/2)), read back as 2c/255 - 1.
+
+    Dot3 passes its per-vertex light vectors this way (slide "Dot3 Bump Mapping":
+    "pass the light vector as the vertex color"); no renormalization.
+    """
+    c = np.clip(np.rint((np.asarray(v) * 0.5 + 0.5) * 255.0), 0, 255)
+    return c * (2.0 / 255.0) - 1.0
+
+
+def decode_float(normals, convention: str = "opengl") -> np.ndarray:
+    """Float tangent-space normals stored OpenGL, read back as ``convention`` says (green times its sign)."""
+    v = np.array(normals)
+    v[..., 1] *= green_sign(convention)
+    return v
 
 
 def decode_rgb8(rgb, convention: str = "opengl") -> np.ndarray:

@@ -86,8 +86,13 @@ class Surface:
 
     @property
     def scale(self) -> float:
-        """The radius of a sphere around the origin that holds the surface (frames the cameras)."""
+        """The radius of a sphere around :attr:`centre` that holds the surface (frames the cameras)."""
         return 1.0
+
+    @property
+    def centre(self) -> tuple[float, float, float]:
+        """The surface's middle: where the light angles are measured from."""
+        return (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -95,6 +100,10 @@ class Plane(Surface):
     """The unit square O(u, v) = (u, v, 0) with normal +z."""
 
     name: ClassVar[str] = "plane"
+
+    @property
+    def centre(self):
+        return (0.5, 0.5, 0.0)
 
     def point(self, uv):
         u, v, dt = _split(uv)

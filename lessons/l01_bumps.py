@@ -2,8 +2,9 @@
 
 import numpy as np
 
-from explorer.heights import make_height, texel_centres
+from explorer.heights import make_height
 from explorer.lesson import Lesson, cpu, picture, plot
+from explorer.texture import texel_centres
 
 
 def profile(ax):

@@ -11,19 +11,19 @@ from explorer.vecmath import cross, norm
 
 def normal_length(frame):
     """|N| = |Ou x Ov| at each pixel (not normalized)."""
-    g = frame.context.geometry.sample
+    g = frame.context.geometry
     return norm(cross(g.ou, g.ov))
 
 
 def tilt(frame):
     """Angle in degrees between the unbumped n and Blinn's N' at each pixel."""
-    return angle_between(frame.context.geometry.sample.n, frame.shading.normal)
+    return angle_between(frame.context.geometry.n, frame.shading.normal)
 
 
 def unnormalized_shade(frame):
     """The mistake: Lambert shading with the raw N = Ou x Ov instead of the unit normal."""
     ctx = frame.context
-    g = ctx.geometry.sample
+    g = ctx.geometry
     big_n = cross(g.ou, g.ov)
     diffuse = np.maximum(np.sum(big_n * ctx.light_dirs, axis=-1), 0.0)
     return combine(diffuse, 0.0, ctx.scene.material, ctx.scene.light)

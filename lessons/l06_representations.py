@@ -5,10 +5,11 @@ Slides "Bump Mapping Representation" and "Bump Mapping in Graphics Hardware".
 
 import numpy as np
 
-from explorer.heights import make_height, texel_centres
+from explorer.heights import make_height
 from explorer.lesson import Lesson, cpu, error, picture, right, wrong
 from explorer.representations import encode_rgb8, normal_map, offset_map
 from explorer.surfaces import make_surface
+from explorer.texture import texel_centres
 
 SIZE = 512  # texels of each map (the brick image's own resolution)
 

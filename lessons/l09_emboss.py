@@ -5,8 +5,9 @@ Slides "Emboss Bump Mapping" and "Shifting (u,v) in the light direction?" (I and
 
 import numpy as np
 
-from explorer.heights import make_height, texel_centres
+from explorer.heights import make_height
 from explorer.lesson import Lesson, cpu, picture, right, wrong
+from explorer.texture import texel_centres
 
 CROP = 48  # texels of the brick map shown in the close-ups (of 512)
 AZIMUTH = -60.0

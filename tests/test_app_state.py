@@ -7,7 +7,8 @@ import pytest
 from _core_util import assert_no_vtk_after
 from explorer.app.keys import KEYMAP, RESERVED, VTK_DEFAULT_KEYS, apply_key, help_lines
 from explorer.app.layout import TOGGLES, compute_layout
-from explorer.app.state import DEFAULT_PROBE, AppState, is_finite_state, layer_keys
+from explorer.app.layers import layer_keys
+from explorer.app.state import DEFAULT_PROBE, AppState, is_finite_state
 from explorer.scene import Scene
 
 

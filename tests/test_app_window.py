@@ -156,9 +156,9 @@ def test_toggles(fresh):
     driver.set_toggle(ex, "glyphs", True)
     assert ex.scene_view.arrows["N"].GetVisibility()
 
-    assert ex.memo.computed["field"] == 0
+    assert ex.memo.computed["normal_field"] == 0
     driver.set_toggle(ex, "field", True)
-    assert ex.state.field and ex.scene_view.field_actor.GetVisibility() and ex.memo.computed["field"] == 1
+    assert ex.state.field and ex.scene_view.field_actor.GetVisibility() and ex.memo.computed["normal_field"] == 1
     assert np.allclose(np.linalg.norm(ex.scene_view.field_vectors, axis=1), 1.0)
     driver.set_toggle(ex, "field", False)
 
@@ -402,13 +402,16 @@ def test_unrelated_changes_recompute_nothing(fresh):
 def test_hidden_panes_compute_nothing():
     scene_only = Explorer(base_state(), window_size=(400, 300), off_screen=True, panes="scene", controls=False)
     try:
-        assert ex_computed(scene_only.renderer) == {"height"}  # only the shared height field: no raster, no shading
+        # only what the 3D view shares with the CPU image (height field, surface mesh): no raster, no shading
+        assert ex_computed(scene_only.renderer) == {"height", "mesh"}
         assert scene_only.frame is None
     finally:
         scene_only.close()
     image_only = Explorer(base_state(), window_size=(400, 300), off_screen=True, panes="image", controls=False)
     try:
-        assert image_only.memo.computed["mesh"] == 0 and image_only.memo.computed["field"] == 0
+        # the probe's vectors (marker and readout), and nothing of the 3D view: no poly data, texture or field
+        assert ex_computed(image_only) == {"probe_vectors"}
+        assert "mesh" in ex_computed(image_only.renderer)  # the CPU image's own mesh
         assert image_only.renderer.memo.computed["raster"] == 1
     finally:
         image_only.close()

@@ -10,7 +10,7 @@ from explorer.heights import Waves
 from explorer.lighting import Light, Material, combine
 from explorer.render import Renderer
 from explorer.render.camera import Camera
-from explorer.render.dot3 import cube_map_normalize
+from explorer.render.techniques.normal_map import cube_map_normalize
 from explorer.render.mesh import load_mesh, tessellate
 from explorer.render.raster import rasterize
 from explorer.scene import TECHNIQUE_NAMES, Scene
@@ -215,7 +215,7 @@ def test_moving_the_light_does_not_rerasterize_or_recompute_geometry():
     r.render(s.replace(amplitude=0.02))
     r.render(s.replace(material=Material(shininess=20)))
     after = dict(r.memo.computed)
-    for name in ("raster", "geometry", "gradient", "bump_direction", "mesh", "height"):
+    for name in ("raster", "geometry", "gradient", "blinn", "mesh", "height"):
         assert after.get(name) == before.get(name), name
 
 
@@ -276,7 +276,7 @@ def test_blinn_shading_normal_matches_core_formula_at_pixels():
     s = Scene(surface="torus", height="ripples", size=(64, 64), amplitude=0.01)
     f = r.render(s)
     ctx = f.context
-    g = ctx.geometry.sample
+    g = ctx.geometry
     bu, bv = ctx.gradient
     expected = normalize(perturb_blinn(g.ou, g.ov, g.n, bu, bv, 0.01))
     assert np.abs(f.shading.normal - expected).max() < 1e-12
@@ -297,12 +297,11 @@ def test_amplitude_change_rebakes_maps_but_reuses_the_lookup_stencil():
     r.render(s)
     r.render(s.replace(amplitude=0.02))
     assert r.memo.computed["normal_map"] == 2 and r.memo.computed["map_stencil"] == 1
-    assert r.memo.computed["raster"] == 1 and r.memo.computed["tangent_terms"] == 1
+    assert r.memo.computed["raster"] == 1 and r.memo.computed["texel_terms"] == 1
 
 
 def test_stencil_lookup_equals_direct_bilinear_lookup():
-    from explorer.heights import bilinear_stencil
-    from explorer.representations import TextureMap
+    from explorer.texture import TextureMap, bilinear_stencil
 
     rng = np.random.default_rng(3)
     tex = TextureMap(rng.normal(size=(5, 7, 3)))

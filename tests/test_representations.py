@@ -7,9 +7,8 @@ from hypothesis import given
 from _core_util import ALL_SURFACES, FAST, SURFACE_IDS, angle_deg, random_unit, random_uv, unit, vec3
 from explorer.bump import perturb_blinn, sample_surface
 from explorer.frame import TangentFrame
-from explorer.heights import Ripples, Waves, rasterize_height, texel_centres
+from explorer.heights import Ripples, Waves, rasterize_height
 from explorer.representations import (
-    TextureMap,
     decode_rgb8,
     encode_rgb8,
     euler_to_matrix,
@@ -26,6 +25,7 @@ from explorer.representations import (
     tangent_normals,
 )
 from explorer.surfaces import Plane
+from explorer.texture import TextureMap, texel_centres
 
 Z = np.array([0.0, 0.0, 1.0])
 

@@ -3,10 +3,10 @@
 Every widget, key and pick builds a new :class:`AppState` with :meth:`AppState.replace`
 or one of the small ``with_*`` helpers below, and hands it to
 :meth:`explorer.app.window.Explorer.apply`. The explorer compares, per layer, the
-:func:`layer_keys` of the new state with those of the old one and updates a layer
-only when its key changed. A key names exactly the fields the layer reads, and is
-``None`` when the layer is hidden (a hidden layer computes nothing): there are no
-dirty flags to forget.
+:func:`~explorer.app.layers.layer_keys` of the new state with those of the old one
+and updates a layer only when its key changed. A key is generated from what the
+layer declares it reads (:meth:`AppState.key`), and is ``None`` when the layer is
+hidden (a hidden layer computes nothing): there are no dirty flags to forget.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import numpy as np
 from ..heights import HEIGHT_NAMES
 from ..lighting import Light
 from ..scene import RENORM_MODES, TECHNIQUE_NAMES, Scene
-from ..surfaces import SURFACES
+from ..surfaces import SURFACES, make_surface
 
 TEXTURES = ("none", "height", "normal")
 SURFACE_NAMES = tuple(SURFACES)
@@ -30,6 +30,7 @@ HEIGHT_CHOICES = tuple(HEIGHT_NAMES)
 # Each sits on a mortar line of the default brick height, seen from the side, so D is visible.
 DEFAULT_PROBE = {"plane": (0.7, 0.6471), "sphere": (0.9425, 0.7822), "torus": (0.91, 0.2274), "cylinder": (0.01, 0.377)}
 
+APP_FIELDS = ("probe", "glyphs", "field", "displaced", "texture", "error_map", "help", "caption")
 ELEVATION_RANGE = (-10.0, 90.0)
 AMPLITUDE_SPAN = 6.0  # the amplitude slider runs from 0 to this many times the height's default amplitude
 
@@ -93,6 +94,16 @@ class AppState:
         """A new state with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
 
+    def read(self, name: str):
+        """An app field (``probe``, ``glyphs``...) or a scene part / ``part.field`` (see :meth:`Scene.read`)."""
+        if name in APP_FIELDS:
+            return getattr(self, name)
+        return self.scene.read(name)
+
+    def key(self, reads) -> tuple:
+        """The values of everything named in ``reads``: the key of a layer or quantity that reads them."""
+        return tuple(self.read(name) for name in reads)
+
     def with_scene(self, **changes) -> "AppState":
         """A new state whose scene has some fields changed."""
         return self.replace(scene=self.scene.replace(**changes))
@@ -141,13 +152,12 @@ class AppState:
 
 def surface_centre(surface: str) -> tuple[float, float, float]:
     """The point the light angles are measured from (and the light handle circles)."""
-    return (0.5, 0.5, 0.0) if surface == "plane" else (0.0, 0.0, 0.0)
+    return make_surface(surface).centre
 
 
 def surface_scale(surface: str) -> float:
-    from ..surfaces import make_surface
-
-    return 1.0 if surface == "plane" else make_surface(surface).scale
+    """The radius of a sphere around the centre that holds the surface."""
+    return make_surface(surface).scale
 
 
 def light_angles(light: Light, centre=(0.0, 0.0, 0.0)) -> tuple[float, float]:
@@ -161,50 +171,6 @@ def light_angles(light: Light, centre=(0.0, 0.0, 0.0)) -> tuple[float, float]:
     az = math.degrees(math.atan2(v[1], v[0])) if abs(v[0]) + abs(v[1]) > 1e-15 * n else 0.0
     el = math.degrees(math.asin(max(-1.0, min(1.0, v[2] / n))))
     return (az, el)
-
-
-# ---------------------------------------------------------------- what each layer reads
-
-
-def _shape(s: Scene) -> tuple:
-    return (s.surface, s.effective_tessellation)
-
-
-def _bump(s: Scene) -> tuple:
-    return (s.surface, s.height, s.k, s.effective_amplitude)
-
-
-def layer_keys(state: AppState, panes: str = "both") -> dict[str, tuple | None]:
-    """The inputs each view layer reads; ``None`` for a hidden layer.
-
-    Layers: ``camera`` (both views' camera), ``surface`` (the 3D mesh, displaced or
-    not), ``texture``, ``probe`` (Ou, Ov, N, D, N' at the probe, for glyphs and
-    readout), ``glyphs``, ``light`` (light arrow, handle and the 3D view's lamp),
-    ``field``, ``image`` (the CPU picture), ``marker`` (the probe on the image),
-    ``readout``, ``legend``, ``help``, ``caption``.
-    """
-    s = state.scene
-    scene_on = panes in ("both", "scene")
-    image_on = panes in ("both", "image")
-    displaced = (s.effective_displace_tessellation, *_bump(s)) if state.displaced else None
-    probe = (*_bump(s), state.probe, s.mistake)
-    return {
-        "camera": (s.surface, s.camera, s.look_at, s.size),
-        "surface": (*_shape(s), displaced) if scene_on else None,
-        "texture": ((state.texture, s.surface, s.height, s.k,
-                     *((s.effective_amplitude, s.map_size, s.normal_bits, s.green) if state.texture == "normal" else ()))
-                    if scene_on and state.texture != "none" else None),
-        "probe": probe,
-        "glyphs": (probe, state.displaced) if scene_on and state.glyphs else None,
-        "light": (s.light, s.surface, state.probe if state.glyphs else None, state.displaced) if scene_on else None,
-        "field": (*_bump(s), s.mistake, state.displaced) if scene_on and state.field else None,
-        "image": (s, state.error_map) if image_on else None,
-        "marker": (state.probe, s, state.error_map) if image_on else None,
-        "readout": (probe, s.light, s),
-        "legend": (s.mistake, state.displaced, state.glyphs, state.field) if scene_on else None,
-        "help": state.help or None,
-        "caption": state.caption or None,
-    }
 
 
 def is_finite_state(state: AppState) -> bool:

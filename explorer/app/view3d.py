@@ -1,10 +1,10 @@
 """The left view: the surface in VTK, with the lecture's vectors as arrows at the probe.
 
 Every vector drawn comes from :func:`explorer.bump.bump_vectors` at the probe's
-(u, v), the function the CPU image's techniques are built from; the surface mesh
-is :func:`explorer.render.mesh.tessellate` (the very grid the CPU image rasterizes)
-or :func:`~explorer.render.mesh.tessellate_displaced`. Nothing here is a second
-implementation of the math.
+(u, v), whose N' is :func:`explorer.bump.blinn_terms`, as in every technique of the
+CPU image; the surface mesh, the displaced mesh, the height field and the normal
+map are the CPU renderer's own quantities, from its cache (see
+:mod:`explorer.app.layers`). Nothing here is a second implementation of the math.
 
 Arrows are drawn to scale within two groups: the tangents Ou, Ov share one scale;
 N, D and N' share another, and D starts at the tip of N, so N + D = N' closes
@@ -16,52 +16,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bump import bump_vectors, perturb_mistake
+from ..lighting import ALBEDO
 from ..memo import Memo
-from ..render.mesh import TriMesh, grid_uv, tessellate, tessellate_displaced
-from ..representations import encode_rgb8
-from ..heights import texel_centres
-from ..surfaces import make_surface
+from ..render.mesh import TriMesh
 from ..vecmath import normalize
+from .layers import AppContext
 from .state import AppState, surface_centre, surface_scale
 from .text import ARROWS, font_file
 
-TEXTURE_SIZE = 512
-FIELD_GRID = {"plane": (12, 12), "sphere": (24, 12), "torus": (24, 10), "cylinder": (24, 8)}
-ALBEDO = (0.93, 0.72, 0.50)  # the CPU renderer's default material albedo
 CLOSED_SURFACES = ("sphere", "torus")
-
-
-def probe_vectors(state: AppState, height, memo: Memo) -> dict:
-    """The probe's vectors, cached on exactly (surface, height, k, amplitude, probe, mistake).
-
-    Returns a dict of (3,) arrays ``Ou``, ``Ov``, ``N`` (the base normal: Ou x Ov, or the
-    unit n in the mistake), ``n``, ``D``, ``N'``, ``exact``, ``point`` (O), ``displaced`` (O'),
-    and floats ``bu``, ``bv``, ``b``, ``angle`` (degrees between n and N').
-    """
-    s = state.scene
-    key = (s.surface, s.height, s.k, s.effective_amplitude, state.probe, s.mistake)
-
-    def compute():
-        surface = make_surface(s.surface)
-        bv = bump_vectors(surface, height, s.effective_amplitude, np.asarray(state.probe, dtype=np.float64))
-        g = bv.geometry
-        if s.mistake:
-            base = g.n
-            n_prime = perturb_mistake(g.ou, g.ov, g.n, bv.bu, bv.bv, bv.amplitude)
-        else:
-            base = g.normal
-            n_prime = bv.n_blinn
-        from ..bump import angle_between
-
-        return {
-            "Ou": np.array(g.ou), "Ov": np.array(g.ov), "N": np.array(base), "n": np.array(g.n), "D": np.array(bv.d),
-            "N'": np.array(n_prime), "exact": np.array(bv.n_exact), "point": np.array(g.point),
-            "displaced": np.array(bv.displaced), "bu": float(bv.bu), "bv": float(bv.bv), "b": float(bv.b),
-            "angle": float(angle_between(g.n, n_prime)), "error": float(angle_between(n_prime, bv.n_exact)),
-        }
-
-    return memo.get("probe", key, compute)
 
 
 def arrow_matrix(start, vector, width_cap: float) -> np.ndarray | None:
@@ -107,21 +70,19 @@ class SceneView:
     renderer : vtkRenderer
         The left viewport.
     memo : Memo
-        The explorer's cache for meshes, textures, probe vectors and the N' field.
-    heights : callable
-        scene -> the height field (shared with the CPU renderer's cache).
-    normal_map : callable
-        scene -> the baked normal map (shared with the CPU renderer's cache).
+        The explorer's cache for VTK objects (poly data, textures, glyphs).
+    derive : callable
+        state -> its :class:`~explorer.app.layers.AppContext` (meshes, maps, probe
+        vectors and the N' field, shared with the CPU renderer's cache).
     """
 
-    def __init__(self, renderer, memo: Memo, heights, normal_map):
+    def __init__(self, renderer, memo: Memo, derive):
         import pyvista as pv
         import vtk
 
         self.renderer = renderer
         self.memo = memo
-        self._heights = heights
-        self._normal_map = normal_map
+        self._derive = derive
         self.mesh: TriMesh | None = None
         self.glyph_vectors: dict[str, np.ndarray] = {}  # the core's vectors at the probe, as drawn
         self.glyph_starts: dict[str, np.ndarray] = {}
@@ -247,20 +208,12 @@ class SceneView:
 
     # ------------------------------------------------------------ layers
     def update_surface(self, state: AppState) -> None:
-        s = state.scene
-        surface = make_surface(s.surface)
-        if state.displaced:
-            tess = s.effective_displace_tessellation
-            key = (s.surface, tess, s.height, s.k, s.effective_amplitude)
-            mesh = self.memo.get("displaced_mesh", key, lambda: tessellate_displaced(
-                surface, self._heights(s), s.effective_amplitude, *tess))
-        else:
-            mesh = self.memo.get("mesh", (s.surface, s.effective_tessellation),
-                                 lambda: tessellate(surface, *s.effective_tessellation))
+        ctx: AppContext = self._derive(state)
+        mesh = ctx.displaced_mesh if state.displaced else ctx.mesh
         self.mesh = mesh
         # Closed surfaces never show their inside: culling the back faces halves llvmpipe's
         # fragment work (~4 ms a frame at 1200x600). The plane and the open cylinder keep both sides.
-        self.surface_actor.GetProperty().SetBackfaceCulling(s.surface in CLOSED_SURFACES)
+        self.surface_actor.GetProperty().SetBackfaceCulling(state.scene.surface in CLOSED_SURFACES)
         poly = self.memo.get("polydata", (mesh.key,), lambda: polydata_from_mesh(mesh))
         self.surface_poly.ShallowCopy(poly)
         self.surface_poly.Modified()
@@ -268,18 +221,14 @@ class SceneView:
     def update_texture(self, state: AppState) -> None:
         import pyvista as pv
 
-        s = state.scene
         if state.texture == "none":
             self.surface_actor.SetTexture(None)
             self.surface_actor.GetProperty().SetColor(*ALBEDO)
             return
-        if state.texture == "height":
-            key = ("height", s.height, s.k)
-            image = self.memo.get("texture", key, lambda: height_texture(self._heights(s)))
-        else:
-            key = ("normal", s.surface, s.height, s.k, s.effective_amplitude, s.map_size, s.normal_bits, s.green)
-            image = self.memo.get("texture", key, lambda: encode_rgb8(self._normal_map(s).texels, "opengl"))
-        tex = self.memo.get("vtk_texture", key, lambda: pv.Texture(np.ascontiguousarray(image)))
+        ctx: AppContext = self._derive(state)
+        name = f"{state.texture}_texture"  # height_texture or normal_texture
+        image = getattr(ctx, name)
+        tex = self.memo.get("vtk_texture", (name, ctx.key_of(name)), lambda: pv.Texture(np.ascontiguousarray(image)))
         tex.InterpolateOn()
         self.surface_actor.SetTexture(tex)
         self.surface_actor.GetProperty().SetColor(1.0, 1.0, 1.0)
@@ -371,34 +320,23 @@ class SceneView:
             self.field_actor.VisibilityOff()
             self.field_vectors = None
             return
-        s = state.scene
-        key = (s.surface, s.height, s.k, s.effective_amplitude, s.mistake, state.displaced)
-        poly, vectors = self.memo.get("field", key, lambda: self._field(state))
+        ctx: AppContext = self._derive(state)
+        points, vectors = ctx.normal_field
+        poly = self.memo.get("field_glyphs", ctx.key_of("normal_field"), lambda: self._field_glyphs(state, points, vectors))
         self.field_poly.ShallowCopy(poly)
         self.field_poly.Modified()
         self.field_vectors = vectors
         self.field_actor.VisibilityOn()
 
-    def _field(self, state: AppState):
+    @staticmethod
+    def _field_glyphs(state: AppState, points, vectors):
         import pyvista as pv
 
-        s = state.scene
-        surface = make_surface(s.surface)
-        nu, nv = FIELD_GRID[s.surface]
-        uv = grid_uv(nu, nv)[:, :-1].reshape(-1, 2) if surface.wrap_u else grid_uv(nu, nv).reshape(-1, 2)
-        uv = uv + 0.5 / np.array([nu, nv])  # cell centres: never on a pole or an edge
-        uv = uv[(uv[:, 0] < 1) & (uv[:, 1] < 1)]
-        bv = bump_vectors(surface, self._heights(s), s.effective_amplitude, uv)
-        g = bv.geometry
-        n_p = perturb_mistake(g.ou, g.ov, g.n, bv.bu, bv.bv, bv.amplitude) if s.mistake else bv.n_blinn
-        n_p = normalize(n_p, fallback=g.n)
-        points = bv.displaced if state.displaced else g.point
-        cloud = pv.PolyData(np.ascontiguousarray(points))
-        cloud["vectors"] = n_p
-        length = 0.09 * (1.0 if s.surface == "plane" else surface_scale(s.surface))
-        arrows = cloud.glyph(orient="vectors", scale=False, factor=length, geom=pv.Arrow(tip_length=0.3, tip_radius=0.12,
-                                                                                          shaft_radius=0.04))
-        return arrows, n_p
+        cloud = pv.PolyData(points)
+        cloud["vectors"] = vectors
+        length = 0.09 * surface_scale(state.scene.surface)
+        return cloud.glyph(orient="vectors", scale=False, factor=length,
+                           geom=pv.Arrow(tip_length=0.3, tip_radius=0.12, shaft_radius=0.04))
 
     # ------------------------------------------------------------ helpers
     def _place_arrow(self, name: str, start, vector, cap: float, normal=None) -> None:
@@ -442,18 +380,6 @@ class SceneView:
     def set_label_size(self, px: int) -> None:
         for label in self.labels.values():
             label.GetTextProperty().SetFontSize(int(px))
-
-
-def height_texture(height, size: int = TEXTURE_SIZE) -> np.ndarray:
-    """B as an 8-bit grey RGB image, row 0 at v = 1 (the texture convention of :mod:`explorer.heights`)."""
-    values = getattr(height, "values", None)
-    if values is None:
-        values = height.height(texel_centres(size, size))
-    b = np.asarray(values, dtype=np.float64)
-    lo, hi = float(b.min()), float(b.max())
-    t = (b - lo) / (hi - lo) if hi > lo else np.full_like(b, 0.5)
-    g = np.rint(40 + 200 * t).astype(np.uint8)
-    return np.repeat(g[..., None], 3, axis=-1)
 
 
 def _font(tp, size: int, colour, bold: bool = False) -> None:

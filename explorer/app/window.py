@@ -4,7 +4,7 @@
 (see :mod:`explorer.app.layout`): the 3D scene, the CPU image, a text column and
 the control strip, plus an overlay for the key help. Every input (slider, selector,
 toggle, key, pick, light handle, camera drag) builds a new state and calls
-:meth:`Explorer.apply`, which compares :func:`~explorer.app.state.layer_keys` of the
+:meth:`Explorer.apply`, which compares :func:`~explorer.app.layers.layer_keys` of the
 old and new states and updates only the layers whose inputs changed. The CPU image
 comes from one :class:`~explorer.render.Renderer`, whose cache keeps the raster:
 moving the light re-shades, it never re-rasterizes.
@@ -33,14 +33,15 @@ import numpy as np
 
 from ..memo import Memo
 from ..render.context import scene_camera
-from ..render.renderer import BACKGROUND
+from ..lighting import BACKGROUND
 from ..scene import TECHNIQUE_NAMES, Scene
 from .keys import apply_key, help_lines, RESERVED
 from .layout import TOGGLE_LABELS, TOGGLES, compute_layout
-from .state import CHOICES, ELEVATION_RANGE, AppState, is_finite_state, layer_keys, surface_centre
+from .layers import AppContext, layer_keys
+from .state import CHOICES, ELEVATION_RANGE, AppState, is_finite_state, surface_centre
 from .text import font_file, legend_lines, plain, readout_lines, wrap
 from .view2d import ImageView, pixel_value
-from .view3d import SceneView, probe_vectors
+from .view3d import SceneView
 
 DEFAULT_WINDOW = (1280, 680)
 PANEL = (0.075, 0.08, 0.10)
@@ -164,7 +165,7 @@ class Explorer:
         self.overlay_ren.SetDraw(False)
         self.render_window.AddRenderer(self.overlay_ren)
 
-        self.scene_view = SceneView(self.scene_ren, self.memo, self._height_field, self._normal_map) \
+        self.scene_view = SceneView(self.scene_ren, self.memo, self.derived) \
             if panes in ("both", "scene") else None
         self.image_view = ImageView(self.image_ren) if panes in ("both", "image") else None
         if self.scene_view is None:
@@ -200,7 +201,7 @@ class Explorer:
         def probe():
             nonlocal vectors
             if vectors is None:
-                vectors = probe_vectors(new, self._height_field(new.scene), self.memo)
+                vectors = self.derived(new).probe_vectors
             return vectors
 
         if "camera" in changed:
@@ -246,11 +247,9 @@ class Explorer:
         self._step_callbacks.append(callback)
 
     # ================================================================ derived quantities
-    def _height_field(self, scene: Scene):
-        return self.renderer.context(scene).height  # shared with the CPU image's cache
-
-    def _normal_map(self, scene: Scene):
-        return self.renderer.context(scene).normal_map
+    def derived(self, state: AppState) -> AppContext:
+        """The 3D view's derived data for ``state`` (probe vectors, N' field; meshes and maps from the CPU renderer's cache)."""
+        return AppContext(state, self.memo, self.renderer)
 
     # ================================================================ layers
     def _apply_camera(self, scene: Scene) -> None:

@@ -152,7 +152,7 @@ def check_frame(frame) -> list[str]:
     arrays = [("rgb", frame.rgb), ("diffuse", s.diffuse), ("specular", s.specular), ("N.L", s.n_dot_l),
               ("extra", s.extra), ("shading normal", s.normal), ("error map", frame.error_deg)]
     if frame.raster is ctx.raster:
-        g = ctx.geometry.sample
+        g = ctx.geometry
         arrays += [("point", g.point), ("Ou", g.ou), ("Ov", g.ov), ("n", g.n), ("exact normal", ctx.exact_normal)]
     problems = [p for p in (_bad(k, a) for k, a in arrays) if p]
     rgb = np.asarray(frame.rgb)

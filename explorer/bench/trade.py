@@ -133,7 +133,8 @@ def _downsample(values: np.ndarray, texels: int) -> np.ndarray:
 
 def build_configs(plan: Plan, workdir: Path) -> list[Config]:
     """The fixed set of configurations of ``plan`` (image files for custom heights go to ``workdir``)."""
-    from ..heights import Waves, bundled_height, rasterize_height
+    from ..heights import Waves, rasterize_height
+    from ..images import bundled_height
     from ..scene import Scene
     from .measure import write_height_file as _write_height
 

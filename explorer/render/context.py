@@ -1,348 +1,254 @@
-"""Shading inputs of one scene over the covered pixels, computed lazily and cached.
+"""Shading inputs of one scene over the covered pixels, declared once and computed lazily.
 
 A :class:`ShadeContext` is what a technique reads: the per-pixel geometry, the
-height samples, the light and view vectors, baked maps. Each quantity is fetched
-from the renderer's :class:`~explorer.memo.Memo` under a key naming exactly the
-scene fields it depends on; a technique that does not ask for a quantity never
-causes it to be computed.
+height samples, the light and view vectors, the per-vertex tangent-space light.
+Each is a quantity of :data:`QUANTITIES` (see :mod:`explorer.derive`), declared
+with the scene parts it reads; its cache key is generated from that declaration,
+and a technique that does not ask for a quantity never causes it to be computed.
+Quantities that belong to one technique (its baked maps) are declared in that
+technique's module under :mod:`explorer.render.techniques`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import cached_property
-
 import numpy as np
 
-from ..bump import SurfaceSample, exact_displaced_normal, sample_surface
+from ..bump import angle_between, blinn_terms, bump_vectors, exact_displaced_normal, sample_surface
+from ..derive import Derived, Registry
 from ..frame import TangentFrame
-from ..heights import HeightField, Stencil, bilinear_stencil, make_height, texel_centres
-from ..lighting import half_vector
-from ..memo import Memo
-from ..representations import (TextureMap, decode_rgb8, encode_rgb8, normal_map, normalize_quat, offset_map, quat_rotate,
-                               TangentTerms, rotation_map, tangent_terms, tangent_terms_at)
-from ..scene import Scene
+from ..heights import make_height
+from ..lighting import BACKGROUND, half_vector
+from ..representations import range_compress_8bit
+from ..scene import Scene, ScopedScene
 from ..surfaces import make_surface
-from ..vecmath import cross, normalize
+from ..texture import bilinear_stencil
+from ..vecmath import normalize
 from .camera import Camera, preset_camera
-from .dot3 import range_compress_8bit
-from .mesh import TriMesh, displace_mesh, load_mesh, mesh_geometry, tessellate, tessellate_displaced
+from .mesh import load_mesh, mesh_geometry, tessellate
 from .raster import Raster, rasterize
 
-# Looks at the unit uv square from +z: pixel rows run from v = 1 down, as texel rows do.
-UV_CAMERA = Camera(eye=(0.5, 0.5, 2.0), target=(0.5, 0.5, 0.0), up=(0.0, 1.0, 0.0), orthographic=True, ortho_height=1.0)
+QUANTITIES = Registry("render")
+derived = QUANTITIES.derived
 
 
-def scene_camera(scene: Scene) -> Camera:
-    """The camera of a scene: its look-at triple, or its preset."""
+def scene_camera(scene) -> Camera:
+    """The camera of a scene: its look-at triple, or its preset framed on the surface's size."""
     if scene.look_at is not None:
         eye, target, up = scene.look_at
         return Camera(eye=tuple(eye), target=tuple(target), up=tuple(up))
-    scale = 1.0 if scene.surface in ("plane", "mesh") else make_surface(scene.surface).scale
+    scale = 1.0 if scene.surface == "mesh" else make_surface(scene.surface).scale
     return preset_camera(scene.camera, "plane" if scene.surface == "plane" else "solid", scale)
 
 
-@dataclass(frozen=True)
-class GeometryTerms:
-    """Amplitude-free pieces of Blinn's normal at the covered pixels (all (P, 3)).
+class ShadeContext(Derived):
+    """Lazy, cached access to everything a technique may read for ``scene``.
 
-    N' = normal + a (Bu cu - Bv cv) with normal = Ou x Ov, cu = n x Ov, cv = n x Ou.
+    ``ctx.raster``, ``ctx.geometry``, ``ctx.normal_map``... are the quantities of
+    :data:`QUANTITIES`; ``ctx.scene`` is the whole scene (techniques may read any
+    of it: they run on every render and are not cached).
     """
 
-    sample: SurfaceSample
-    normal: np.ndarray
-    cu: np.ndarray
-    cv: np.ndarray
+    registry = QUANTITIES
 
-
-class ShadeContext:
-    """Lazy, cached access to everything a technique may read for ``scene``."""
-
-    def __init__(self, scene: Scene, memo: Memo):
+    def __init__(self, scene: Scene, memo):
+        super().__init__(scene, memo)
         self.scene = scene
-        self.memo = memo
-        self.dtype = np.float32 if scene.float32 else np.float64
 
-    # ------------------------------------------------------------ keys
-    @property
-    def surface_key(self):
-        """What baked maps depend on: the surface (or mesh file), not its tessellation."""
-        return (self.scene.surface, self.scene.mesh_path)
+    def scoped_state(self, reads):
+        return ScopedScene(self.scene, reads)
 
-    @property
-    def shape_key(self):
-        s = self.scene
-        return (s.surface, s.mesh_path, s.effective_tessellation)
-
-    @property
-    def height_key(self):
-        return (self.scene.height, self.scene.k)
-
-    @property
-    def view_key(self):
-        s = self.scene
-        return (*self.shape_key, s.camera, s.look_at, s.size)
-
-    # ------------------------------------------------------------ scene objects
-    @cached_property
-    def camera(self) -> Camera:
-        return scene_camera(self.scene)
-
-    @cached_property
-    def surface(self):
-        return None if self.scene.surface == "mesh" else make_surface(self.scene.surface)
-
-    @cached_property
-    def height(self) -> HeightField:
-        return self.memo.get("height", self.height_key, lambda: make_height(self.scene.height, self.scene.k))
-
-    @cached_property
-    def mesh(self) -> TriMesh:
-        s = self.scene
-        if s.surface == "mesh":
-            return self.memo.get("mesh", self.shape_key, lambda: load_mesh(s.mesh_path))
-        return self.memo.get("mesh", self.shape_key, lambda: tessellate(self.surface, *s.effective_tessellation))
-
-    @cached_property
-    def raster(self) -> Raster:
-        w, h = self.scene.size
-        return self.memo.get("raster", self.view_key, lambda: rasterize(self.mesh, self.camera, w, h))
-
-    @property
-    def amplitude(self) -> float:
-        return self.scene.effective_amplitude
-
-    # ------------------------------------------------------------ per-pixel geometry
-    @cached_property
-    def geometry(self) -> GeometryTerms:
-        """Surface point, tangents and unit normal at each covered pixel's (u, v)."""
-
-        def compute():
-            r = self.raster
-            if self.surface is None:
-                g = mesh_geometry(self.mesh, r.tri, r.bary)
-            else:
-                g = sample_surface(self.surface, r.uv.astype(self.dtype), self.scene.tangent_step)
-            return GeometryTerms(g, cross(g.ou, g.ov), cross(g.n, g.ov), cross(g.n, g.ou))
-
-        return self.memo.get("geometry", (*self.view_key, self.scene.tangent_step, self.scene.float32), compute)
-
-    @cached_property
-    def frame(self) -> TangentFrame:
-        g = self.geometry.sample
-        return self.memo.get("frame", (*self.view_key, self.scene.tangent_step, self.scene.float32),
-                             lambda: TangentFrame.from_tangents(g.ou, g.ov, g.n))
-
-    @cached_property
-    def heights(self) -> np.ndarray:
-        """B at each covered pixel."""
-        key = (*self.view_key, *self.height_key, self.scene.float32)
-        return self.memo.get("heights", key, lambda: self.height.height(self.geometry.sample.uv).astype(self.dtype))
-
-    @cached_property
-    def gradient(self) -> tuple[np.ndarray, np.ndarray]:
-        """(Bu, Bv) at each covered pixel, from the height field itself."""
-        key = (*self.view_key, *self.height_key, self.scene.float32)
-
-        def compute():
-            bu, bv = self.height.gradient(self.geometry.sample.uv)
-            return bu.astype(self.dtype), bv.astype(self.dtype)
-
-        return self.memo.get("gradient", key, compute)
-
-    @cached_property
-    def bump_direction(self) -> np.ndarray:
-        """G = Bu (n x Ov) - Bv (n x Ou), so that D = a G: amplitude- and light-free, cached."""
-        key = (*self.view_key, *self.height_key, self.scene.tangent_step, self.scene.float32)
-
-        def compute():
-            bu, bv = self.gradient
-            t = self.geometry
-            return bu[:, None] * t.cu - bv[:, None] * t.cv
-
-        return self.memo.get("bump_direction", key, compute)
-
-    @cached_property
-    def exact_normal(self) -> np.ndarray:
-        """Unit exact displaced-surface normal at each covered pixel (the error reference).
-
-        Always from analytic tangents in float64, whatever ``tangent_step`` and ``float32``
-        say (those are approximations under test, so the key does not name them).
-        """
-        key = (*self.view_key, *self.height_key, self.amplitude)
-
-        def compute():
-            if self.surface is None:  # a mesh has no analytic dn: zero (flat-facet approximation)
-                g = mesh_geometry(self.mesh, self.raster.tri, self.raster.bary)
-                dn_du = dn_dv = np.zeros_like(g.n)
-            else:
-                g = sample_surface(self.surface, self.raster.uv)
-                dn_du, dn_dv = self.surface.normal_derivatives(g.uv)
-            b = self.height.height(g.uv)
-            bu, bv = self.height.gradient(g.uv)
-            return normalize(exact_displaced_normal(g.ou, g.ov, g.n, dn_du, dn_dv, b, bu, bv, self.amplitude),
-                             fallback=g.n)
-
-        return self.memo.get("exact_normal", key, compute)
-
-    # ------------------------------------------------------------ light and view
-    @cached_property
-    def light_dirs(self) -> np.ndarray:
-        """Unit L at each covered pixel, world space."""
-        return self.scene.light.direction_to(self.geometry.sample.point).astype(self.dtype)
-
-    @cached_property
-    def view_dirs(self) -> np.ndarray:
-        key = (*self.view_key, self.scene.float32)
-        return self.memo.get("view_dirs", key, lambda: self.camera.view_vectors(self.geometry.sample.point).astype(self.dtype))
-
-    @cached_property
-    def half_dirs(self) -> np.ndarray:
-        return half_vector(self.light_dirs, self.view_dirs)
-
-    # ------------------------------------------------------------ per-vertex (Dot3, emboss)
-    @cached_property
-    def vertex_frame(self) -> TangentFrame:
-        m = self.mesh
-        return self.memo.get("vertex_frame", self.shape_key, lambda: TangentFrame.from_tangents(m.ou, m.ov, m.normals))
-
-    @cached_property
-    def vertex_light_tangent(self) -> tuple[np.ndarray, np.ndarray]:
-        """Per-vertex L and H moved into each vertex's tangent space with M (slide "Dot3")."""
-        m = self.mesh
-        l_world = self.scene.light.direction_to(m.positions)
-        v_world = self.memo.get("vertex_view_dirs", (*self.shape_key, self.scene.camera, self.scene.look_at),
-                                lambda: self.camera.view_vectors(m.positions))
-        h_world = half_vector(l_world, v_world)
-        f = self.vertex_frame
-        l_ts, h_ts = f.tangent_from_world(l_world), f.tangent_from_world(h_world)
-        if self.scene.vertex_8bit:  # passed as an 8-bit vertex colour, 0.5 L + 0.5
-            return range_compress_8bit(l_ts), range_compress_8bit(h_ts)
-        return l_ts, h_ts
-
-    # ------------------------------------------------------------ baked maps
-    @property
-    def map_resolution(self) -> tuple[int, int]:
-        """Texels of baked maps: the image's own, or ``map_size`` squared for procedural heights."""
-        res = getattr(self.height, "resolution", None)
-        return tuple(res) if res is not None else (self.scene.map_size, self.scene.map_size)
-
-    @property
-    def map_key(self):
-        return (*self.height_key, self.map_resolution if not hasattr(self.height, "resolution") else None)
-
-    @cached_property
-    def offset_map(self) -> TextureMap:
-        w, h = self.map_resolution
-        return self.memo.get("offset_map", self.map_key, lambda: offset_map(self.height, w, h))
-
-    @cached_property
-    def normal_map(self) -> TextureMap:
-        """The baked tangent-space normal map as the shader sees it (8-bit quantized if asked, decoded by ``green``)."""
-        s = self.scene
-        w, h = self.map_resolution
-        key = (*self.surface_key, *self.map_key, self.amplitude, s.normal_bits, s.green)
-
-        def compute():
-            terms = self.memo.get("tangent_terms", (*self.surface_key, *self.map_key), lambda: self._texel_terms(w, h))
-            texels = normal_map(self.surface, self.height, self.amplitude, w, h, terms=terms).texels
-            if s.normal_bits == 8 or s.green != "opengl":
-                rgb = encode_rgb8(texels, "opengl")
-                texels = decode_rgb8(rgb, s.green) if s.normal_bits == 8 else _flip_green(texels, s.green)
-            return TextureMap(texels)
-
-        return self.memo.get("normal_map", key, compute)
-
-    def _texel_terms(self, w: int, h: int):
-        """Tangent terms at the W x H texel centres: analytic on a surface; on a mesh, by
-        rasterizing the mesh in uv space (texels no triangle covers stay flat, +z)."""
-        if self.surface is not None:
-            return tangent_terms(self.surface, self.height, texel_centres(w, h))
-        m = self.mesh
-        flat = np.zeros((h * w, 3))
-        flat[:, 2] = 1.0
-        uv_mesh = TriMesh(np.column_stack((m.uv, np.zeros(len(m.uv)))), m.uv, m.faces, m.ou, m.ov, m.normals, "uv")
-        r = rasterize(uv_mesh, UV_CAMERA, w, h)
-        terms = tangent_terms_at(mesh_geometry(m, r.tri, r.bary), self.height)
-        normal, bump = flat.copy(), np.zeros_like(flat)
-        normal[r.index], bump[r.index] = terms.normal, terms.bump
-        return TangentTerms(normal.reshape(h, w, 3), bump.reshape(h, w, 3))
-
-    @cached_property
-    def map_stencil(self) -> Stencil:
-        """Where bilinear lookups in the baked maps read, per covered pixel (amplitude-free, cached)."""
-        w, h = self.map_resolution
-        return self.memo.get("map_stencil", (*self.view_key, w, h),
-                             lambda: bilinear_stencil(self.geometry.sample.uv, w, h, (True, True)))
-
-    @property
-    def map_normal_key(self):
-        s = self.scene
-        return (*self.view_key, *self.map_key, self.amplitude, s.normal_bits, s.green)
-
-    @cached_property
-    def map_normal_tangent(self) -> np.ndarray:
-        """Tangent-space N' fetched bilinearly from the normal map at each pixel, renormalized."""
-        return self.memo.get("map_normal", self.map_normal_key,
-                             lambda: normalize(self.normal_map.sample(None, self.map_stencil)).astype(self.dtype))
-
-    @cached_property
-    def rotated_normal(self) -> np.ndarray:
-        """World N' = frame(q z q*) with q the nlerp-blended quaternion map at each pixel."""
-
-        def compute():
-            q = normalize_quat(self.rotation_map.sample(None, self.map_stencil))
-            z = np.zeros((len(q), 3))
-            z[:, 2] = 1.0
-            return self.frame.world_from_tangent(quat_rotate(q, z)).astype(self.dtype)
-
-        return self.memo.get("rotated_normal", self.map_normal_key, compute)
-
-    @cached_property
-    def offset_direction(self) -> np.ndarray:
-        """G from the offset-vector map: Bu, Bv sampled bilinearly from stored texels."""
-        g = self.geometry
-        key = (*self.view_key, *self.map_key, self.scene.tangent_step, self.scene.float32)
-
-        def compute():
-            buv = self.offset_map.sample(None, self.map_stencil).astype(self.dtype)
-            return buv[:, 0:1] * g.cu - buv[:, 1:2] * g.cv
-
-        return self.memo.get("offset_direction", key, compute)
-
-    @cached_property
-    def rotation_map(self) -> TextureMap:
-        s = self.scene
-        key = (*self.surface_key, *self.map_key, self.amplitude, s.normal_bits, s.green)
-        return self.memo.get("rotation_map", key, lambda: rotation_map(self.normal_map.texels))
-
-    # ------------------------------------------------------------ displacement reference
-    @cached_property
-    def displaced_mesh(self) -> TriMesh:
-        """The truly displaced surface: a fine grid with exact normals, or a loaded mesh at its own vertices."""
-        s = self.scene
-        if self.surface is None:
-            return self.memo.get("displaced_mesh", (*self.shape_key, *self.height_key, self.amplitude),
-                                 lambda: displace_mesh(self.mesh, self.height, self.amplitude))
-        tess = s.effective_displace_tessellation
-        return self.memo.get("displaced_mesh", (s.surface, tess, *self.height_key, self.amplitude),
-                             lambda: tessellate_displaced(self.surface, self.height, self.amplitude, *tess))
-
-    @cached_property
-    def displaced_raster(self) -> Raster:
-        s = self.scene
-        tess = None if self.surface is None else s.effective_displace_tessellation
-        key = (s.surface, s.mesh_path, tess, *self.height_key, self.amplitude, s.camera, s.look_at, s.size)
-        w, h = s.size
-
-        def compute():
-            return rasterize(self.displaced_mesh, self.camera, w, h)
-
-        return self.memo.get("displaced_raster", key, compute)
+    def exact_error(self, raster: Raster, normal) -> np.ndarray:
+        """Degrees between ``normal`` at ``raster``'s pixels and the exact displaced normal there."""
+        if raster is self.raster:
+            return angle_between(normal, self.exact_normal)
+        return angle_between(normal, bump_vectors(self.surface, self.height, self.amplitude, raster.uv).n_exact)
 
 
-def _flip_green(texels, green):
-    out = np.array(texels)
-    if green == "directx":
-        out[..., 1] *= -1
-    return out
+# ------------------------------------------------------------ scene objects
+
+
+@derived(reads=("shape.surface", "view"), cached=False)
+def camera(q) -> Camera:
+    return scene_camera(q.scene)
+
+
+@derived(reads=("shape.surface",), cached=False)
+def surface(q):
+    """The parametric surface, or None for a loaded mesh."""
+    return None if q.scene.surface == "mesh" else make_surface(q.scene.surface)
+
+
+@derived(reads=("bump.height", "bump.k"))
+def height(q):
+    return make_height(q.scene.height, q.scene.k)
+
+
+@derived(reads=("bump.amplitude", "bump.height", "shape.surface"), cached=False)
+def amplitude(q) -> float:
+    """a: the scene's amplitude or the visible default for its height and surface."""
+    return q.scene.effective_amplitude
+
+
+@derived(reads=("float32",), cached=False)
+def dtype(q):
+    """The working precision of the shading."""
+    return np.float32 if q.scene.float32 else np.float64
+
+
+@derived(reads=("shape.mesh_path",), uses=("surface",))
+def loaded_mesh(q):
+    """The mesh file's triangles (surface ``mesh``), or None on a parametric surface."""
+    return load_mesh(q.scene.mesh_path) if q.surface is None else None
+
+
+@derived(reads=("shape.surface", "shape.tessellation"), uses=("surface", "loaded_mesh"))
+def mesh(q):
+    """The triangles the image rasterizes: the tessellated surface, or the loaded mesh."""
+    if q.surface is None:
+        return q.loaded_mesh
+    return tessellate(q.surface, *q.scene.effective_tessellation)
+
+
+@derived(reads=("view.size",), uses=("mesh", "camera"))
+def raster(q) -> Raster:
+    w, h = q.scene.size
+    return rasterize(q.mesh, q.camera, w, h)
+
+
+@derived(reads=("view.size",))
+def background(q) -> np.ndarray:
+    """The (H W, 3) float32 background image the covered pixels are written into."""
+    w, h = q.scene.size
+    img = np.empty((h * w, 3), dtype=np.float32)
+    img[...] = BACKGROUND
+    return img
+
+
+# ------------------------------------------------------------ per-pixel geometry and heights
+
+
+@derived(uses=("raster", "surface", "dtype"))
+def uv(q) -> np.ndarray:
+    """(u, v) of each covered pixel, in the working precision on a surface (a mesh's as interpolated)."""
+    return q.raster.uv if q.surface is None else q.raster.uv.astype(q.dtype)
+
+
+@derived(reads=("shape.tangent_step",), uses=("raster", "surface", "uv"))
+def geometry(q):
+    """Surface point, tangents and unit normal at each covered pixel (a SurfaceSample)."""
+    r = q.raster
+    if q.surface is None:
+        return mesh_geometry(r.mesh, r.tri, r.bary)
+    return sample_surface(q.surface, q.uv, q.scene.tangent_step)
+
+
+@derived(uses=("geometry",))
+def frame(q) -> TangentFrame:
+    g = q.geometry
+    return TangentFrame.from_tangents(g.ou, g.ov, g.n)
+
+
+@derived(uses=("height", "uv", "dtype"))
+def heights(q) -> np.ndarray:
+    """B at each covered pixel."""
+    return q.height.height(q.uv).astype(q.dtype)
+
+
+@derived(uses=("height", "uv", "dtype"))
+def gradient(q) -> tuple[np.ndarray, np.ndarray]:
+    """(Bu, Bv) at each covered pixel, from the height field itself."""
+    bu, bv = q.height.gradient(q.uv)
+    return bu.astype(q.dtype), bv.astype(q.dtype)
+
+
+@derived(uses=("geometry", "gradient"))
+def blinn(q):
+    """Blinn's amplitude- and light-free terms Ou x Ov, n, G at each covered pixel (slide "Bump Mapping")."""
+    bu, bv = q.gradient
+    return blinn_terms(q.geometry, bu, bv)
+
+
+@derived(uses=("raster", "surface", "height", "amplitude"))
+def exact_normal(q) -> np.ndarray:
+    """Unit exact displaced-surface normal at each covered pixel (the error reference).
+
+    Always from analytic tangents in float64, whatever ``tangent_step`` and ``float32``
+    say (those are approximations under test, so it does not read them).
+    """
+    r = q.raster
+    if q.surface is None:  # a mesh has no analytic dn: zero (flat-facet approximation)
+        g = mesh_geometry(r.mesh, r.tri, r.bary)
+        dn_du = dn_dv = np.zeros_like(g.n)
+    else:
+        g = sample_surface(q.surface, r.uv)
+        dn_du, dn_dv = q.surface.normal_derivatives(g.uv)
+    b = q.height.height(g.uv)
+    bu, bv = q.height.gradient(g.uv)
+    return normalize(exact_displaced_normal(g.ou, g.ov, g.n, dn_du, dn_dv, b, bu, bv, q.amplitude), fallback=g.n)
+
+
+# ------------------------------------------------------------ light and view
+
+
+@derived(reads=("light",), uses=("geometry", "dtype"), cached=False)
+def light_dirs(q) -> np.ndarray:
+    """Unit L at each covered pixel, world space."""
+    return q.scene.light.direction_to(q.geometry.point).astype(q.dtype)
+
+
+@derived(uses=("camera", "geometry", "dtype"))
+def view_dirs(q) -> np.ndarray:
+    """Unit V (towards the eye) at each covered pixel, world space."""
+    return q.camera.view_vectors(q.geometry.point).astype(q.dtype)
+
+
+@derived(uses=("light_dirs", "view_dirs"), cached=False)
+def half_dirs(q) -> np.ndarray:
+    return half_vector(q.light_dirs, q.view_dirs)
+
+
+# ------------------------------------------------------------ per vertex: the light in tangent space
+
+
+@derived(uses=("mesh",))
+def vertex_frame(q) -> TangentFrame:
+    m = q.mesh
+    return TangentFrame.from_tangents(m.ou, m.ov, m.normals)
+
+
+@derived(uses=("mesh", "camera"))
+def vertex_view_dirs(q) -> np.ndarray:
+    return q.camera.view_vectors(q.mesh.positions)
+
+
+@derived(reads=("light", "dot3.vertex_8bit"), uses=("mesh", "vertex_view_dirs", "vertex_frame"), cached=False)
+def vertex_light_tangent(q) -> tuple[np.ndarray, np.ndarray]:
+    """Per-vertex L and H moved into each vertex's tangent space with M (slide "Light Vector in Tangent Space").
+
+    With ``vertex_8bit`` they are passed as 8-bit vertex colours, 0.5 v + 0.5
+    (slide "Dot3 Bump Mapping": "pass the light vector as the vertex color").
+    """
+    l_world = q.scene.light.direction_to(q.mesh.positions)
+    h_world = half_vector(l_world, q.vertex_view_dirs)
+    f = q.vertex_frame
+    l_ts, h_ts = f.tangent_from_world(l_world), f.tangent_from_world(h_world)
+    if q.scene.vertex_8bit:
+        return range_compress_8bit(l_ts), range_compress_8bit(h_ts)
+    return l_ts, h_ts
+
+
+# ------------------------------------------------------------ where baked maps are read
+
+
+@derived(reads=("maps.map_size",), uses=("height",), cached=False)
+def map_resolution(q) -> tuple[int, int]:
+    """Texels of baked maps: the image's own, or ``map_size`` squared for procedural heights."""
+    res = getattr(q.height, "resolution", None)
+    return tuple(res) if res is not None else (q.scene.map_size, q.scene.map_size)
+
+
+@derived(uses=("uv", "map_resolution"))
+def map_stencil(q):
+    """Where bilinear lookups in the baked maps read, per covered pixel (amplitude-free)."""
+    w, h = q.map_resolution
+    return bilinear_stencil(q.uv, w, h, (True, True))

@@ -1,11 +1,15 @@
 """Fused per-pixel shading loops compiled with numba: the fast path of the re-shade.
 
-The numpy functions of :mod:`explorer.lighting` and :mod:`explorer.render.techniques`
-*define* the shading; these kernels compute the same numbers in one pass over the
+The numpy functions of :mod:`explorer.lighting` and of each technique's module
+(:mod:`explorer.render.techniques`) *define* the shading; these kernels compute the
+same numbers in one pass over the
 pixels, with no temporaries, which is what makes moving a slider interactive
 (numpy's chain of whole-array operations costs ~40x a plain copy of the inputs at
 512^2; the fused loop is within a small factor of it). Tests assert the two paths
-agree to 1e-6 for every technique they cover.
+agree to 1e-6 for every technique they cover. Here are the pieces every technique's
+kernel shares (the unit vector, Blinn-Phong of one pixel) and the world-space kernel
+of ``none``, ``blinn``, ``offset-map`` and ``rotation``; Dot3's own kernel lives in
+:mod:`explorer.render.techniques.normal_map`.
 
 The pixel loops run in parallel over the cores (``prange``; each pixel is written by
 one iteration only, so the result does not depend on the thread count). Compiled
@@ -44,7 +48,7 @@ def _pow(x, s):
 
 
 @njit(cache=True, inline="always")
-def _lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, k):
+def lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, k):
     """Blinn-Phong of one pixel into out[k]: see explorer.lighting.combine."""
     ndl = nx * lx + ny * ly + nz * lz
     diff = ndl if ndl > 0.0 else 0.0
@@ -61,7 +65,7 @@ def _lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, 
 
 
 @njit(cache=True, inline="always")
-def _unit(x, y, z, fx, fy, fz):
+def unit(x, y, z, fx, fy, fz):
     m = max(abs(x), abs(y), abs(z))
     if m <= _TINY:
         return fx, fy, fz
@@ -88,65 +92,16 @@ def shade_world(base, bump, amplitude, fallback, points, light, point_light, vie
     index, out : (P,) int, (H W, 3) float32
         Pixel k is written to out[index[k]] (the flat image), in place.
     """
-    lx0, ly0, lz0 = _unit(light[0], light[1], light[2], 0.0, 0.0, 1.0)
+    lx0, ly0, lz0 = unit(light[0], light[1], light[2], 0.0, 0.0, 1.0)
     for k in prange(base.shape[0]):
-        nx, ny, nz = _unit(base[k, 0] + amplitude * bump[k, 0], base[k, 1] + amplitude * bump[k, 1],
+        nx, ny, nz = unit(base[k, 0] + amplitude * bump[k, 0], base[k, 1] + amplitude * bump[k, 1],
                            base[k, 2] + amplitude * bump[k, 2], fallback[k, 0], fallback[k, 1], fallback[k, 2])
         if point_light:
-            lx, ly, lz = _unit(light[0] - points[k, 0], light[1] - points[k, 1], light[2] - points[k, 2], 0.0, 0.0, 1.0)
+            lx, ly, lz = unit(light[0] - points[k, 0], light[1] - points[k, 1], light[2] - points[k, 2], 0.0, 0.0, 1.0)
         else:
             lx, ly, lz = lx0, ly0, lz0
-        hx, hy, hz = _unit(lx + view[k, 0], ly + view[k, 1], lz + view[k, 2], lx, ly, lz)
-        _lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, index[k])
-
-
-@njit(cache=True, inline="always")
-def _snap(c, m, size):
-    """A minor cube-map coordinate c/m in [-1, 1] snapped to its texel centre."""
-    i = math.floor((c / m + 1.0) * 0.5 * size)
-    i = min(max(i, 0), size - 1)
-    return (i + 0.5) / size * 2.0 - 1.0
-
-
-@njit(cache=True, inline="always")
-def _cube(x, y, z, size):
-    """Nearest texel of a size^3 normalization cube map; see explorer.render.dot3.cube_map_normalize."""
-    ax, ay, az = abs(x), abs(y), abs(z)
-    if ax >= ay and ax >= az:
-        if ax <= 0.0:
-            return 0.0, 0.0, 1.0
-        return _unit(math.copysign(1.0, x), _snap(y, ax, size), _snap(z, ax, size), 0.0, 0.0, 1.0)
-    if ay >= az:
-        return _unit(_snap(x, ay, size), math.copysign(1.0, y), _snap(z, ay, size), 0.0, 0.0, 1.0)
-    return _unit(_snap(x, az, size), _snap(y, az, size), math.copysign(1.0, z), 0.0, 0.0, 1.0)
-
-
-@njit(cache=True, parallel=True)
-def shade_dot3(n_ts, tri, bary, faces, l_v, h_v, mode, cube_size, ka, kd, ks, shin, albedo, lc, index, out):
-    """Dot3 colours: per-vertex tangent-space L and H, interpolated, renormalized by ``mode``.
-
-    ``mode`` 0 = none, 1 = normalize, 2 = cube map of ``cube_size``; see
-    explorer.render.techniques.shade_normal_map. Pixel k is written to out[index[k]].
-    """
-    for k in prange(n_ts.shape[0]):
-        i0, i1, i2 = faces[tri[k], 0], faces[tri[k], 1], faces[tri[k], 2]
-        b0, b1, b2 = bary[k, 0], bary[k, 1], bary[k, 2]
-        lx = b0 * l_v[i0, 0] + b1 * l_v[i1, 0] + b2 * l_v[i2, 0]
-        ly = b0 * l_v[i0, 1] + b1 * l_v[i1, 1] + b2 * l_v[i2, 1]
-        lz = b0 * l_v[i0, 2] + b1 * l_v[i1, 2] + b2 * l_v[i2, 2]
-        hx = b0 * h_v[i0, 0] + b1 * h_v[i1, 0] + b2 * h_v[i2, 0]
-        hy = b0 * h_v[i0, 1] + b1 * h_v[i1, 1] + b2 * h_v[i2, 1]
-        hz = b0 * h_v[i0, 2] + b1 * h_v[i1, 2] + b2 * h_v[i2, 2]
-        if mode == 1:
-            lx, ly, lz = _unit(lx, ly, lz, 0.0, 0.0, 1.0)
-            hx, hy, hz = _unit(hx, hy, hz, 0.0, 0.0, 1.0)
-        elif mode == 2:
-            lx, ly, lz = _cube(lx, ly, lz, cube_size)
-            hx, hy, hz = _cube(hx, hy, hz, cube_size)
-        _lit(n_ts[k, 0], n_ts[k, 1], n_ts[k, 2], lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, index[k])
-
-
-RENORM_CODES = {"none": 0, "normalize": 1, "cube": 2}
+        hx, hy, hz = unit(lx + view[k, 0], ly + view[k, 1], lz + view[k, 2], lx, ly, lz)
+        lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, index[k])
 
 
 def material_args(material, light):

@@ -1,0 +1,159 @@
+"""Derived quantities declared with what they read; cache keys generated from the declarations.
+
+A derived quantity (the raster, the per-pixel heights, a baked normal map, the
+probe's vectors...) is a function registered with the parts of the state it reads
+(``reads``: scene parts such as ``"light"`` or single fields such as
+``"shape.surface"``, see :mod:`explorer.scene`) and the other quantities it uses
+(``uses``). From that one declaration:
+
+* its cache key is the value of everything it reads, directly or through the
+  quantities it uses (:meth:`Registry.reads_of`, a transitive closure);
+* its computation sees a *scoped* view that lets it read nothing else: an
+  undeclared part or quantity raises, so a key can neither miss an input nor
+  name one the computation does not read;
+* the tests change every part a quantity does not read and assert that the
+  cached object comes back (``tests/test_derive.py``).
+
+Nothing here knows about rendering or VTK: the CPU renderer's
+:class:`~explorer.render.context.ShadeContext` and the app's 3D layers are two
+:class:`Derived` contexts over two registries.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any, Callable
+
+from .memo import Memo
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """One declared derived quantity.
+
+    Attributes
+    ----------
+    name : str
+    compute : callable
+        ``compute(scope) -> value``; ``scope`` exposes ``scope.scene`` (the declared
+        parts only) and the declared quantities as attributes.
+    reads : tuple of str
+        State parts or ``part.field`` names read directly.
+    uses : tuple of str
+        Other quantities read.
+    cached : bool
+        Kept in the shared :class:`~explorer.memo.Memo` across states (True), or only
+        for the lifetime of one context (False: cheap, or different every time).
+    """
+
+    name: str
+    compute: Callable[[Any], Any]
+    reads: tuple[str, ...] = ()
+    uses: tuple[str, ...] = ()
+    cached: bool = True
+
+
+class Registry:
+    """A set of declared quantities; :meth:`derived` is the decorator that declares one."""
+
+    def __init__(self, name: str):
+        self.name = name
+        self.quantities: dict[str, Quantity] = {}
+
+    def derived(self, reads=(), uses=(), cached: bool = True, name: str | None = None):
+        """Declare ``fn(scope)`` as a quantity (named after the function unless ``name`` says)."""
+
+        def register(fn):
+            q = Quantity(name or fn.__name__, fn, tuple(reads), tuple(uses), cached)
+            if q.name in self.quantities:
+                raise ValueError(f"{self.name}: quantity {q.name!r} declared twice")
+            self.quantities[q.name] = q
+            self.reads_of.cache_clear()
+            return fn
+
+        return register
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.quantities
+
+    def __getitem__(self, name: str) -> Quantity:
+        return self.quantities[name]
+
+    @lru_cache(maxsize=None)
+    def reads_of(self, name: str) -> tuple[str, ...]:
+        """Everything ``name`` reads, directly or through the quantities it uses, sorted."""
+        q = self.quantities[name]
+        out = set(q.reads)
+        for used in q.uses:
+            if used not in self.quantities:
+                raise KeyError(f"{self.name}: {name!r} uses undeclared quantity {used!r}")
+            out.update(self.reads_of(used))
+        return tuple(sorted(out))
+
+    def __hash__(self):  # lru_cache on a method hashes self: by identity
+        return id(self)
+
+    def __eq__(self, other):
+        return self is other
+
+
+class Scope:
+    """What one quantity's computation may read: its declared parts and quantities.
+
+    ``scope.scene`` (for the renderer's quantities) and ``scope.state`` (for the app's)
+    are the same scoped view of the state.
+    """
+
+    __slots__ = ("_context", "_quantity", "scene", "state")
+
+    def __init__(self, context: "Derived", quantity: Quantity):
+        self._context = context
+        self._quantity = quantity
+        self.scene = self.state = context.scoped_state(quantity.reads)
+
+    def __getattr__(self, name):
+        if name in self._quantity.uses:
+            return getattr(self._context, name)
+        raise AttributeError(f"{self._quantity.name!r} reads {name!r} without declaring it "
+                             f"(uses: {', '.join(self._quantity.uses) or 'nothing'})")
+
+
+class Derived:
+    """Lazy access to a registry's quantities for one state, through a shared memo.
+
+    ``context.raster`` computes (or fetches) the quantity ``raster``: from the memo
+    under the key of what it reads when it is ``cached``, else once per context.
+    Subclasses set ``registry`` and say how the state reads (:meth:`state_key`,
+    :meth:`scoped_state`).
+    """
+
+    registry: Registry
+
+    def __init__(self, state, memo: Memo):
+        self.state = state
+        self.memo = memo
+        self._values: dict[str, Any] = {}
+
+    def state_key(self, reads) -> tuple:
+        return self.state.key(reads)
+
+    def scoped_state(self, reads):
+        raise NotImplementedError
+
+    def key_of(self, name: str) -> tuple:
+        """The cache key of quantity ``name`` in this state."""
+        return self.state_key(self.registry.reads_of(name))
+
+    def __getattr__(self, name):
+        registry = type(self).registry
+        if name.startswith("_") or name not in registry:
+            raise AttributeError(f"{type(self).__name__} has no attribute or quantity {name!r}")
+        values = self.__dict__["_values"]
+        if name not in values:
+            q = registry[name]
+            if q.cached:
+                values[name] = self.memo.get(name, self.key_of(name), lambda: q.compute(Scope(self, q)))
+            else:
+                values[name] = q.compute(Scope(self, q))
+        return values[name]

@@ -1,0 +1,92 @@
+"""Height images from files and from scikit-image's bundled photographs.
+
+Slide "Bump Mapping Representation": "another way is to represent the bump as a
+height field", stored as an image. Reading one is this module's only job: decode
+the file (through scikit-image), turn colour into one height per texel, check it,
+and hand back an :class:`~explorer.heights.ImageHeight`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .heights import BUNDLED_IMAGES, ImageHeight
+from .texture import check_map
+
+
+def to_gray(img) -> np.ndarray:
+    """Heights in [0, 1] from an image: grayscale as is, RGB(A) by luminance.
+
+    8- and 16-bit integers are scaled by their maximum (255, 65535); floats are
+    taken as they are. The luminance weights are Rec. 709 (scikit-image's rgb2gray).
+    """
+    a = np.asarray(img)
+    if a.dtype == np.uint8:
+        a = a.astype(np.float64) / 255.0
+    elif a.dtype == np.uint16:
+        a = a.astype(np.float64) / 65535.0
+    elif a.dtype.kind in "iu":
+        a = a.astype(np.float64) / float(np.iinfo(a.dtype).max)
+    elif a.dtype.kind == "b":
+        a = a.astype(np.float64)
+    elif a.dtype.kind != "f":
+        raise ValueError(f"unsupported image dtype {a.dtype}")
+    if a.ndim == 3:
+        if a.shape[2] == 4:
+            a = a[..., :3]  # alpha is not height
+        if a.shape[2] == 3:
+            a = a[..., 0] * 0.2125 + a[..., 1] * 0.7154 + a[..., 2] * 0.0721
+        elif a.shape[2] == 1:
+            a = a[..., 0]
+        elif a.shape[2] == 2:  # gray + alpha
+            a = a[..., 0]
+        else:
+            raise ValueError(f"unsupported image shape {a.shape}")
+    if a.ndim != 2:
+        raise ValueError(f"an image must be 2D or 2D with channels, got shape {a.shape}")
+    return a
+
+
+def load_image_height(path, wrap=(True, True)) -> ImageHeight:
+    """Read a PNG or TIFF (through scikit-image) as a height field.
+
+    Raises
+    ------
+    ValueError
+        If the file is missing, unreadable, empty or holds NaN/inf.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"height image {str(p)!r} does not exist")
+    try:
+        from skimage import io
+
+        img = io.imread(str(p))
+    except Exception as exc:  # corrupt or unknown format: one clear line, not a traceback
+        raise ValueError(f"cannot read height image {str(p)!r}: {type(exc).__name__}: {exc}".splitlines()[0]) from None
+    if img is None or np.asarray(img).size == 0:
+        raise ValueError(f"height image {str(p)!r} is empty")
+    gray = to_gray(img)
+    check_map(gray, what=f"height image {p.name}")
+    return ImageHeight(gray, wrap=wrap, label=p.name)
+
+
+
+# Bundled photographs whose luminance reads the wrong way round as height: the brick
+# photo's mortar is light, so its luminance is inverted to set the bricks proud of it.
+_INVERTED = ("brick",)
+
+
+def bundled_height(name: str, wrap=(True, True)) -> ImageHeight:
+    """One of scikit-image's bundled textures (brick, gravel, grass) as heights in [0, 1].
+
+    Heights are the photo's luminance, inverted for brick (see ``_INVERTED``).
+    """
+    if name not in BUNDLED_IMAGES:
+        raise ValueError(f"unknown bundled image {name!r}; choose one of {', '.join(BUNDLED_IMAGES)}")
+    from skimage import data
+
+    gray = to_gray(getattr(data, name)())
+    return ImageHeight(1.0 - gray if name in _INVERTED else gray, wrap=wrap, label=name)

@@ -1,0 +1,95 @@
+"""What every technique shares: its registration record, its result, and world-space lighting.
+
+Each technique module (``none``, ``blinn``, ``offset_map``, ``normal_map``,
+``rotation``, ``emboss``, ``displacement``) defines a :class:`Technique`: the slide
+it comes from, its numpy reference ``shade`` (which *defines* its numbers), and
+optionally a compiled ``fast`` path that writes the same colours straight into the
+image (tests hold the two equal). Lighting weights and colours are applied by
+:func:`explorer.lighting.combine` for every technique alike.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from ...lighting import diffuse_specular
+from ...vecmath import dot
+from ..context import ShadeContext
+from ..raster import Raster
+
+
+@dataclass(frozen=True)
+class Shading:
+    """Per-pixel result of a technique, over the covered pixels (P of them).
+
+    Attributes
+    ----------
+    diffuse, specular : (P,)
+        max(0, N.L) and max(0, N.H)^s.
+    normal : (P, 3) or None
+        World-space unit shading normal (None where a technique has none).
+    n_dot_l : (P,)
+        N.L before clamping (for analysis).
+    extra : (P,) or float
+        Intensity added to the diffuse term (emboss).
+    """
+
+    diffuse: np.ndarray
+    specular: np.ndarray
+    normal: np.ndarray | None
+    n_dot_l: np.ndarray
+    extra: np.ndarray | float = 0.0
+
+
+def undisplaced(ctx: ShadeContext) -> Raster:
+    """The pixels most techniques shade: the undisplaced surface's raster."""
+    return ctx.raster
+
+
+@dataclass(frozen=True)
+class Technique:
+    """A registered technique.
+
+    Attributes
+    ----------
+    name, slide, summary : str
+        Its command-line name, the lecture slide it comes from, and one line on what it does.
+    shade : callable
+        ``shade(ctx) -> Shading``, the numpy reference.
+    fast : callable or None
+        ``fast(ctx, out)``: the same colours written into ``out`` (H W, 3) float32 (a copy of
+        the background) by compiled kernels; None where the technique has none.
+    pixels : callable
+        ``pixels(ctx) -> Raster``: which pixels it shades (the displaced surface's for ``displacement``).
+    """
+
+    name: str
+    slide: str
+    summary: str
+    shade: Callable[[ShadeContext], Shading]
+    fast: Callable[[ShadeContext, np.ndarray], None] | None = None
+    pixels: Callable[[ShadeContext], Raster] = undisplaced
+
+
+def light_world(ctx: ShadeContext, normal) -> Shading:
+    """World-space Blinn-Phong of unit normals: max(0, N.L), max(0, N.H)^s."""
+    d, s = diffuse_specular(normal, ctx.light_dirs, ctx.half_dirs, ctx.scene.material.shininess)
+    return Shading(d, s, normal, dot(normal, ctx.light_dirs))
+
+
+def light_world_fast(ctx: ShadeContext, base, bump, amplitude: float, out: np.ndarray) -> None:
+    """The compiled twin of ``light_world(ctx, normalize(base + a bump))``: colours into ``out``.
+
+    See :func:`explorer.render.kernels.shade_world`; the unit normal n is the fallback
+    where base + a bump has no direction, as in :meth:`explorer.bump.BlinnTerms.unit_normal`.
+    """
+    from .. import kernels
+
+    s = ctx.scene
+    g = ctx.geometry
+    light = np.asarray(s.light.vector, dtype=np.float64)
+    kernels.shade_world(base, bump, amplitude, g.n, g.point, light, s.light.kind == "point", ctx.view_dirs,
+                        *kernels.material_args(s.material, s.light), ctx.raster.index, out)

@@ -1,0 +1,18 @@
+"""Smooth shading with the unbumped unit normal n (slide "Basic Idea"): the picture without bumps."""
+
+from __future__ import annotations
+
+from .base import Technique, light_world, light_world_fast
+
+
+def shade(ctx):
+    """N.L and (N.H)^s with the surface's own unit normal n."""
+    return light_world(ctx, ctx.geometry.n)
+
+
+def fast(ctx, out) -> None:
+    n = ctx.geometry.n
+    light_world_fast(ctx, n, n, 0.0, out)
+
+
+TECHNIQUE = Technique("none", "Basic Idea", "smooth shading with the unbumped normal", shade, fast)

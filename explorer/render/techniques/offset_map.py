@@ -1,0 +1,43 @@
+"""Blinn's N' from a stored offset-vector map (slide "Bump Mapping Representation").
+
+"For efficiency, we can store Bu and Bv in a 2-component texture map ... commonly
+called an offset vector map. Note: Bu and Bv are oriented in tangent space." The
+map holds (Bu, Bv) at texel centres (:func:`explorer.representations.offset_map`);
+each pixel reads it bilinearly and builds N' exactly as ``blinn`` does. On image
+heights of the map's own resolution it equals ``blinn`` up to the bilinear blend of
+the differences.
+"""
+
+from __future__ import annotations
+
+from ...bump import blinn_terms
+from ...representations import offset_map as bake_offset_map
+from ..context import derived
+from .base import Technique, light_world, light_world_fast
+
+
+@derived(uses=("height", "map_resolution"))
+def offset_map(q):
+    """The (Bu, Bv) texture, one texel per map texel."""
+    w, h = q.map_resolution
+    return bake_offset_map(q.height, w, h)
+
+
+@derived(uses=("offset_map", "map_stencil", "geometry", "dtype"))
+def offset_blinn(q):
+    """Blinn's terms at each pixel with (Bu, Bv) fetched bilinearly from the offset map."""
+    buv = q.offset_map.sample(None, q.map_stencil).astype(q.dtype)
+    return blinn_terms(q.geometry, buv[:, 0], buv[:, 1])
+
+
+def shade(ctx):
+    return light_world(ctx, ctx.offset_blinn.unit_normal(ctx.amplitude, ctx.scene.mistake))
+
+
+def fast(ctx, out) -> None:
+    t = ctx.offset_blinn
+    light_world_fast(ctx, t.origin(ctx.scene.mistake), t.g, ctx.amplitude, out)
+
+
+TECHNIQUE = Technique("offset-map", "Bump Mapping Representation", "N' from a stored (Bu, Bv) offset-vector map",
+                      shade, fast)
