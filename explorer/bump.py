@@ -30,7 +30,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .frame import TangentFrame
+from .frame import TangentFrame, handedness
 from .heights import HeightField
 from .surfaces import Surface, central_tangents, unit_normal_from_tangents
 from .vecmath import cross, normalize
@@ -105,6 +105,10 @@ def blinn_terms(g: "SurfaceSample", bu, bv) -> BlinnTerms:
     The one place the lecture's D is written (slide "Bump Mapping"); every technique,
     glyph, readout and baked map builds its N' from these terms.
 
+    Where a mesh's (u, v) are mirrored (Ou x Ov against n), both terms are multiplied
+    by the bitangent sign w = -1, so that N' = w (O'u x O'v) points outwards and the Bv
+    term keeps its meaning (see :mod:`explorer.frame`).
+
     Parameters
     ----------
     g : SurfaceSample
@@ -112,7 +116,10 @@ def blinn_terms(g: "SurfaceSample", bu, bv) -> BlinnTerms:
     bu, bv : ndarray, (...)
         Height derivatives in (u, v) units.
     """
-    return BlinnTerms(g.normal, g.n, _s(bu) * g.n_cross_ov - _s(bv) * g.n_cross_ou)
+    base, g_ = g.normal, _s(bu) * g.n_cross_ov - _s(bv) * g.n_cross_ou
+    if g.handedness is not None:  # a mirrored chart: O'u x O'v points inwards there, w turns it out
+        base, g_ = g.handedness * base, g.handedness * g_
+    return BlinnTerms(base, g.n, g_)
 
 
 def blinn_offset(ou, ov, n, bu, bv, amplitude=1.0) -> np.ndarray:
@@ -146,13 +153,15 @@ def displace(point, n, b, amplitude=1.0) -> np.ndarray:
 def exact_displaced_normal(ou, ov, n, dn_du, dn_dv, b, bu, bv, amplitude=1.0) -> np.ndarray:
     """The exact normal of O' = O + a B n, unnormalized (slide "The New Normal").
 
-    (Ou + a Bu n + a B dn/du) x (Ov + a Bv n + a B dn/dv): nothing dropped. This is the
+    (Ou + a Bu n + a B dn/du) x (Ov + a Bv n + a B dn/dv): nothing dropped (times the
+    bitangent sign w where a chart is mirrored, so it points along n). This is the
     reference every technique's error is measured against.
     """
     a = amplitude
     tu = ou + a * (_s(bu) * n + _s(b) * dn_du)
     tv = ov + a * (_s(bv) * n + _s(b) * dn_dv)
-    return cross(tu, tv)
+    w = handedness(ou, ov, n)
+    return cross(tu, tv) if np.all(w > 0) else _s(w) * cross(tu, tv)
 
 
 @dataclass(frozen=True)
@@ -181,6 +190,12 @@ class SurfaceSample:
     def normal(self) -> np.ndarray:
         """N = Ou x Ov, unnormalized (read-only)."""
         return _readonly(cross(self.ou, self.ov))
+
+    @cached_property
+    def handedness(self) -> np.ndarray | None:
+        """The bitangent sign w where some (u, v) are mirrored (:func:`explorer.frame.handedness`), else None."""
+        w = handedness(self.ou, self.ov, self.n)
+        return _readonly(w[..., None]) if np.any(w < 0) else None
 
     @cached_property
     def n_cross_ov(self) -> np.ndarray:

@@ -105,15 +105,19 @@ class Scope:
     are the same scoped view of the state.
     """
 
-    __slots__ = ("_context", "_quantity", "scene", "state")
+    __slots__ = ("_context", "_quantity", "scene", "state", "used")
 
     def __init__(self, context: "Derived", quantity: Quantity):
         self._context = context
         self._quantity = quantity
         self.scene = self.state = context.scoped_state(quantity.reads)
+        self.used: set[str] = set()  # the declared quantities actually read (tests check none is idle)
+        if context.trace is not None:
+            context.trace.setdefault((context.registry.name, quantity.name), []).append(self)
 
     def __getattr__(self, name):
         if name in self._quantity.uses:
+            self.used.add(name)
             return getattr(self._context, name)
         raise AttributeError(f"{self._quantity.name!r} reads {name!r} without declaring it "
                              f"(uses: {', '.join(self._quantity.uses) or 'nothing'})")
@@ -129,6 +133,7 @@ class Derived:
     """
 
     registry: Registry
+    trace: dict | None = None  # tests set a dict to collect every Scope computed, by quantity
 
     def __init__(self, state, memo: Memo):
         self.state = state

@@ -9,6 +9,12 @@ goes into tangent space with the matrix M whose rows are t, b and n:
 Approximation: t is Ou made perpendicular to n (Gram-Schmidt); where Ov is not
 perpendicular to Ou, b differs from the direction of Ov. With b = n x t, green = +b
 points along +v on the plane: the OpenGL normal-map convention.
+
+Mirrored charts: where the (u, v) of a mesh are mirrored (a UV island flipped to
+reuse texture space), Ou x Ov points *against* the surface normal. The frame then
+carries a bitangent sign w = -1 and b = w (n x t), so that b still follows +v, as
+MikkTSpace (the tangent's w component) and pbrt do; :func:`handedness` owns the
+test. On parametric surfaces w = +1 everywhere.
 """
 
 from __future__ import annotations
@@ -17,22 +23,37 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .vecmath import any_perpendicular, cross, dot, normalize
+from .vecmath import any_perpendicular, cross, dot, norm, normalize
+
+
+def handedness(ou, ov, n) -> np.ndarray:
+    """The bitangent sign w (...): -1 where the (u, v) chart is mirrored against n, else +1.
+
+    Mirrored means (Ou x Ov).n < 0 with Ou x Ov clearly non-degenerate, |Ou x Ov| >
+    1e-9 (|Ou| + |Ov|)^2 (the test of :func:`explorer.surfaces.unit_normal_from_tangents`):
+    at a pole, where the cross product is rounding noise, w stays +1.
+    """
+    ou, ov, n = np.asarray(ou), np.asarray(ov), np.asarray(n)
+    c = cross(ou, ov)
+    size = (norm(ou) + norm(ov)) ** 2
+    mirrored = (dot(c, n) < 0) & (norm(c) > 1e-9 * size)
+    return np.where(mirrored, -1.0, 1.0).astype(np.result_type(ou, ov, n), copy=False)
 
 
 @dataclass(frozen=True)
 class TangentFrame:
-    """Orthonormal frames at a set of points; each of t, b, n is (..., 3)."""
+    """Orthonormal frames at a set of points; each of t, b, n is (..., 3), w (...) the bitangent sign."""
 
     t: np.ndarray
     b: np.ndarray
     n: np.ndarray
+    w: np.ndarray | float = 1.0
 
     @classmethod
     def from_tangents(cls, ou, ov, n) -> "TangentFrame":
         """Build (t, b, n) from Ou, Ov and the unit normal.
 
-        t = normalize(Ou - (Ou.n) n). Where Ou vanishes (the sphere's poles), t is
+        t = normalize(Ou - (Ou.n) n), b = w (n x t) with w = :func:`handedness`. Where Ou vanishes (the sphere's poles), t is
         taken from Ov x n instead (the direction Ou would have next to the pole), and
         failing that any vector perpendicular to n. Never NaN.
         """
@@ -42,7 +63,11 @@ class TangentFrame:
         t_ov = cross(ov, n)
         fallback = normalize(t_ov, fallback=any_perpendicular(n))
         t = normalize(t_ou, fallback=fallback)
-        return cls(t=t, b=cross(n, t), n=n)
+        w = handedness(ou, ov, n)
+        b = cross(n, t)
+        if np.any(w < 0):
+            b = w[..., None] * b
+        return cls(t=t, b=b, n=n, w=w)
 
     @property
     def matrix(self) -> np.ndarray:

@@ -16,7 +16,7 @@ from pathlib import Path
 from .heights import HEIGHT_NAMES
 from .lighting import Light, Material
 from .render.camera import CAMERA_PRESETS
-from .scene import RENORM_MODES, TECHNIQUE_NAMES, Scene
+from .scene import DEFAULT_LIGHT_ANGLES, RENORM_MODES, TECHNIQUE_NAMES, Scene
 from .surfaces import SURFACES
 
 
@@ -162,5 +162,6 @@ def _light(settings: dict, current: Light) -> Light:
     if settings.get("light") is not None:
         return Light("directional", tuple(settings["light"]))
     if "azimuth" in settings or "elevation" in settings:
-        return Light.from_angles(float(settings.get("azimuth", -60.0)), float(settings.get("elevation", 35.0)))
+        az, el = DEFAULT_LIGHT_ANGLES
+        return Light.from_angles(float(settings.get("azimuth", az)), float(settings.get("elevation", el)))
     return current

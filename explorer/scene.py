@@ -360,20 +360,24 @@ class ScopedScene:
     can neither miss an input nor name one it does not use.
     """
 
-    __slots__ = ("_scene", "_reads")
+    __slots__ = ("_scene", "_reads", "touched")
 
     def __init__(self, scene: Scene, reads):
         self._scene = scene
         self._reads = frozenset(reads)
+        self.touched: set[str] = set()  # the declarations actually used (tests check none is idle)
 
     def __getattr__(self, name):
         if name in PARTS:
             if name in self._reads:
+                self.touched.add(name)
                 return getattr(self._scene, name)
         elif name in FIELD_PART:
             part = FIELD_PART[name]
-            if part in self._reads or f"{part}.{name}" in self._reads:
-                return getattr(self._scene, name)
+            for declared in (part, f"{part}.{name}"):
+                if declared in self._reads:
+                    self.touched.add(declared)
+                    return getattr(self._scene, name)
         raise AttributeError(f"reading scene {name!r} that was not declared (declared: {', '.join(sorted(self._reads))})")
 
     # The same derived settings as the scene's, each reading only the fields it names.

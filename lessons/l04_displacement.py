@@ -4,7 +4,7 @@ import numpy as np
 
 from explorer.heights import make_height
 from explorer.lesson import Lesson, cpu, picture, right, wrong
-from explorer.lighting import combine, diffuse_specular, half_vector
+from explorer.lighting import BACKGROUND, combine, diffuse_specular, half_vector
 from explorer.render.context import scene_camera
 from explorer.render.mesh import grid_faces, grid_uv, TriMesh
 from explorer.render.raster import rasterize
@@ -45,7 +45,7 @@ def displaced_mesh_image(scene, s, raw):
     l = scene.light.direction_to(pts)
     d, sp = diffuse_specular(n, l, half_vector(l, cam.view_vectors(pts)), scene.material.shininess)
     img = r.scatter(combine(d, sp, scene.material, scene.light), 0.0)
-    img[~r.mask] = (0.11, 0.12, 0.15)
+    img[~r.mask] = BACKGROUND
     return img
 
 

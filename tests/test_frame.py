@@ -14,15 +14,17 @@ I3 = np.eye(3)
 
 
 def _check_frame(f, tol=1e-12):
+    """Orthonormal; right-handed, b = n x t, unless the chart is mirrored (w = -1: b = -(n x t), det -1)."""
     m = f.matrix
+    w = np.asarray(f.w)[..., None]
     assert m.shape == f.t.shape[:-1] + (3, 3)
     np.testing.assert_array_equal(m[..., 0, :], f.t)
     np.testing.assert_array_equal(m[..., 1, :], f.b)
     np.testing.assert_array_equal(m[..., 2, :], f.n)
     np.testing.assert_allclose(m @ np.swapaxes(m, -1, -2), np.broadcast_to(I3, m.shape), atol=tol)
-    np.testing.assert_allclose(np.linalg.det(m), 1.0, atol=tol)  # right-handed
-    np.testing.assert_allclose(np.cross(f.t, f.b), f.n, atol=tol)
-    np.testing.assert_allclose(np.cross(f.n, f.t), f.b, atol=tol)
+    np.testing.assert_allclose(np.linalg.det(m), np.asarray(f.w), atol=tol)
+    np.testing.assert_allclose(w * np.cross(f.t, f.b), f.n, atol=tol)
+    np.testing.assert_allclose(w * np.cross(f.n, f.t), f.b, atol=tol)
 
 
 @pytest.mark.parametrize("surface", ALL_SURFACES, ids=SURFACE_IDS)
@@ -33,6 +35,7 @@ def test_surface_frames_orthonormal_right_handed(surface, u, v):
     g = sample_surface(surface, uv)
     f = TangentFrame.from_tangents(g.ou, g.ov, g.n)
     _check_frame(f)
+    assert np.all(f.w == 1.0)  # parametric charts are never mirrored, poles included
     np.testing.assert_array_equal(f.n, g.n)
     if np.linalg.norm(g.ou) > 1e-6:  # away from the sphere's poles t follows Ou
         assert np.dot(f.t, g.ou) > 0
@@ -62,6 +65,10 @@ def test_gram_schmidt_with_non_perpendicular_tangent(ou, ov, n, scale):
     assert np.dot(f.t, ou) > 0
     expected = unit(ou - np.dot(ou, n) * n)
     np.testing.assert_allclose(f.t, expected, atol=1e-10)
+    # the bitangent sign: b lies on Ov's side of the plane of t and n, whatever the chart's handedness
+    if np.linalg.norm(np.cross(ou, ov)) > 1e-3 * scale * np.linalg.norm(ov) and abs(np.dot(np.cross(ou, ov), n)) > 1e-3:
+        assert np.dot(f.b, ov) > 0
+        assert f.w == np.sign(np.dot(np.cross(ou, ov), n))
 
 
 def test_fallbacks_when_ou_degenerates():

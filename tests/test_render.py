@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -310,3 +312,49 @@ def test_stencil_lookup_equals_direct_bilinear_lookup():
     assert np.allclose(tex.sample(uv), tex.sample(None, st), atol=1e-14)
     with pytest.raises(ValueError, match="wrap"):
         TextureMap(tex.texels, wrap=(False, True)).sample(None, st)
+
+
+def _mirrored_plane_obj(path, n: int = 8) -> None:
+    """The unit square as two UV islands sharing one texture: the left half's u is mirrored (u = 1 - 2x)."""
+    lines, base = [], 0
+    for x0, mirrored in ((0.0, True), (0.5, False)):
+        for j in range(n + 1):
+            for i in range(n + 1):
+                x, y = x0 + 0.5 * i / n, j / n
+                u = 1 - 2 * x if mirrored else 2 * x - 1
+                lines += [f"v {x} {y} 0", f"vt {u} {y}"]
+        for j in range(n):
+            for i in range(n):
+                a = base + j * (n + 1) + i + 1
+                b, c, d = a + 1, a + n + 2, a + n + 1
+                lines += [f"f {a}/{a} {b}/{b} {c}/{c}", f"f {a}/{a} {c}/{c} {d}/{d}"]  # counter-clockwise from +z
+        base += (n + 1) ** 2
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+@pytest.mark.parametrize("technique", ["blinn", "normal-map"])
+def test_mirrored_uv_island_gets_the_right_bv_term(tmp_path, technique):
+    """A mesh whose left half has mirrored (u, v): the bitangent sign keeps N' equal to the exact displaced normal.
+
+    On the plane O' = (x, y, a B(u(x), y)) has the exact normal (-a dB/dx, -a dB/dy, 1) with
+    dB/dx = Bu du/dx (du/dx = -2 on the mirrored half, +2 on the other) and dB/dy = Bv.
+    Without the sign, the mirrored half's Bv term comes out with the wrong sign.
+    """
+    path = tmp_path / "mirrored.obj"
+    _mirrored_plane_obj(path)
+    a = 0.01
+    scene = Scene(surface="mesh", mesh_path=str(path), height="waves", k=1, amplitude=a, technique=technique,
+                  size=(96, 96), map_size=256, look_at=((0.5, 0.5, 3.0), (0.5, 0.5, 0.0), (0.0, 1.0, 0.0)))
+    f = Renderer().render(scene)
+    r = f.raster
+    x = r.mesh.interpolate(r.mesh.positions, r.tri, r.bary)[:, 0]
+    bu, bv = Waves(k=1).gradient(r.uv)
+    dudx = np.where(x < 0.5, -2.0, 2.0)
+    exact = normalize(np.stack((-a * bu * dudx, -a * bv, np.ones_like(bu)), axis=-1))
+    err = np.degrees(np.arccos(np.clip(dot(f.shading.normal, exact), -1, 1)))
+    left, right = x < 0.49, x > 0.51
+    assert left.sum() > 1000 and right.sum() > 1000
+    tol = 1e-5 if technique == "blinn" else 0.05  # Dot3: the bilinear fetch of a 256^2 map
+    assert err[left].max() < tol and err[right].max() < tol, (err[left].max(), err[right].max())
+    tilt = np.degrees(np.arccos(np.clip(exact[:, 2], -1, 1)))
+    assert tilt.max() > 5.0  # the bumps are there to get wrong

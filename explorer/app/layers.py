@@ -49,9 +49,14 @@ class ScopedAppState:
         self._reads = frozenset(reads)
         self._scene = ScopedScene(state.scene, self._reads)
 
+    @property
+    def touched(self) -> set:
+        return self._scene.touched
+
     def __getattr__(self, name):
         if name in APP_FIELDS:
             if name in self._reads:
+                self._scene.touched.add(name)
                 return getattr(self._state, name)
             raise AttributeError(f"reading app state {name!r} that was not declared")
         return getattr(self._scene, name)

@@ -23,12 +23,13 @@ import time
 
 import numpy as np
 
-TECHNIQUES = ("none", "blinn", "offset-map", "normal-map", "rotation", "emboss", "displacement")
+from ..scene import TECHNIQUE_NAMES
+
 
 
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sizes", default="256,512,1024", help="comma-separated square image sizes (default 256,512,1024)")
-    p.add_argument("--techniques", default=",".join(TECHNIQUES), help="comma-separated techniques (default all)")
+    p.add_argument("--techniques", default=",".join(TECHNIQUE_NAMES), help="comma-separated techniques (default all)")
     p.add_argument("--repeats", type=int, default=7, help="runs per figure; the median is printed (default 7)")
     p.add_argument("--surface", default="sphere", help="surface (default sphere)")
     p.add_argument("--height", default="brick", help="height field (default brick)")
@@ -45,18 +46,9 @@ def _median_ms(fn, repeats: int) -> float:
 
 def reshade_inputs(ctx) -> list[np.ndarray]:
     """The per-pixel arrays the re-shade of ``ctx.scene.technique`` reads (for the memory floor)."""
-    t = ctx.scene.technique
-    g = ctx.geometry
-    if t == "normal-map":
-        return [ctx.map_normal_tangent, ctx.raster.tri, ctx.raster.bary]
-    if t == "emboss":
-        return [g.sample.uv, g.sample.n, g.sample.point, ctx.heights, ctx.raster.tri, ctx.raster.bary]
-    if t == "displacement":
-        r = ctx.displaced_raster
-        return [r.tri, r.bary]
-    base = {"none": g.sample.n, "rotation": ctx.rotated_normal}.get(t, g.normal)
-    bump = {"blinn": ctx.bump_direction, "offset-map": ctx.offset_direction}.get(t, g.sample.n)
-    return [base, bump, g.sample.n, ctx.view_dirs]
+    from ..render.techniques import TECHNIQUES
+
+    return TECHNIQUES[ctx.scene.technique].inputs(ctx)
 
 
 def _cold_start() -> tuple[float, float]:
@@ -82,8 +74,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--sizes must be comma-separated integers, got {args.sizes!r}") from None
     techniques = args.techniques.split(",")
     for t in techniques:
-        if t not in TECHNIQUES:
-            raise UsageError(f"unknown technique {t!r}; choose from {', '.join(TECHNIQUES)}")
+        if t not in TECHNIQUE_NAMES:
+            raise UsageError(f"unknown technique {t!r}; choose from {', '.join(TECHNIQUE_NAMES)}")
     if args.repeats < 1:
         raise UsageError("--repeats must be at least 1")
 

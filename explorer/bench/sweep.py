@@ -37,7 +37,8 @@ from pathlib import Path
 
 import numpy as np
 
-TECHNIQUES = ("none", "blinn", "offset-map", "normal-map", "rotation", "emboss", "displacement")
+from ..scene import TECHNIQUE_NAMES
+
 SURFACES = ("plane", "sphere", "torus", "cylinder")
 AMPLITUDES = (0.0, 1e-12, 1e-3, 1.0, 1e3, -1e3, 1e6)
 
@@ -215,7 +216,7 @@ def run_sweep(size: int = 24, progress: bool = True) -> dict:
         files = write_heights(Path(tmp))
         variants = render_variants(size, files)
         glyphs = list(glyph_cases(files))
-        bar = Progress(len(SURFACES) * len(TECHNIQUES) * len(variants) + len(glyphs), "sweep",
+        bar = Progress(len(SURFACES) * len(TECHNIQUE_NAMES) * len(variants) + len(glyphs), "sweep",
                        stream=None if progress else _Null())
 
         def attempt(label, fn):
@@ -233,7 +234,7 @@ def run_sweep(size: int = 24, progress: bool = True) -> dict:
         for surface in SURFACES:
             base = Scene(surface=surface, height="waves", size=(size, size), map_size=8, tessellation=(12, 6),
                          displace_tessellation=(24, 12))
-            for technique in TECHNIQUES:
+            for technique in TECHNIQUE_NAMES:
                 renderer = Renderer()  # shared by the variants: also exercises the caches between extremes
                 for label, changes in variants:
                     case = f"render {surface}, {technique}, {label}"

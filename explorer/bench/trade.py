@@ -49,7 +49,8 @@ from pathlib import Path
 
 import numpy as np
 
-TECHNIQUES = ("none", "blinn", "offset-map", "normal-map", "rotation", "emboss", "displacement")
+from ..scene import TECHNIQUE_NAMES
+
 # Amplitudes are relative to this radius of curvature of each surface.
 RADIUS = {"sphere": 1.0, "torus": 0.4}
 
@@ -153,7 +154,7 @@ def build_configs(plan: Plan, workdir: Path) -> list[Config]:
             for rel in plan.amplitudes:
                 scene = base.replace(surface=surface, height=height, amplitude=rel * RADIUS[surface])
                 opt = surface == "sphere" and height == "waves" and rel == plan.option_amplitude
-                for t in TECHNIQUES:
+                for t in TECHNIQUE_NAMES:
                     configs.append(Config("scenes", t, scene.replace(technique=t), hlabel, rel, option_scene=opt))
 
     # Options on the option scene.
@@ -189,7 +190,7 @@ def build_configs(plan: Plan, workdir: Path) -> list[Config]:
             add("renorm", f"cube {c}{tag}", f"renorm=cube cube_size={c}{to}", technique="normal-map", renorm="cube",
                 cube_size=c, **tk)
     add("renorm", "8-bit vertex L", "vertex_8bit", technique="normal-map", vertex_8bit=True)
-    for t in TECHNIQUES:
+    for t in TECHNIQUE_NAMES:
         add("float32", f"{t} f32", "float32", technique=t, float32=True)
     for s in plan.emboss_shifts:
         add("emboss shift", f"shift {s:g}", f"emboss_shift={s:g}", technique="emboss", emboss_shift=s)
@@ -228,7 +229,7 @@ def _warm_up() -> None:
     from ..render import Renderer
     from ..scene import Scene
 
-    for t in TECHNIQUES:
+    for t in TECHNIQUE_NAMES:
         f = Renderer().render(Scene(technique=t, height="waves", size=(16, 16), map_size=8))
         _ = f.shading
 

@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..lighting import BACKGROUND
+
 BG = (20, 22, 27)
 PANEL_BG = (28, 31, 38)
 TEXT = (236, 236, 236)
@@ -304,7 +306,7 @@ def plot_image(draw, width: int, height: int, unit: int, figure: bool = False) -
 # ------------------------------------------------------------------ heat maps and equations
 
 
-def heat_map(values_image, mask, vmin: float, vmax: float, title: str, unit: int, background=(0.11, 0.12, 0.15)):
+def heat_map(values_image, mask, vmin: float, vmax: float, title: str, unit: int, background=BACKGROUND):
     """(H, W + bar, 3) uint8: a scalar image with a titled colour bar (:func:`explorer.render.image.heatmap`)."""
     from ..render.image import heatmap
 

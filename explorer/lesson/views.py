@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..memo import Memo
+from ..lighting import BACKGROUND
 from ..render import Renderer
 from ..render.context import scene_camera
 from ..render.image import error_heatmap
@@ -94,7 +95,7 @@ class Views:
         values = np.asarray(panel.payload(f), dtype=np.float64)
         if values.ndim == 2 and values.shape[1] == 3:
             img = f.raster.scatter(values, 0.0)
-            img[~f.mask] = (0.11, 0.12, 0.15)
+            img[~f.mask] = BACKGROUND
             return draw.to_uint8(img)
         vmax = o.get("vmax")
         if vmax is None:

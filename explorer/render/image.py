@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..lighting import BACKGROUND
+
 # A perceptually ordered ramp (inferno-like), from black through purple and orange to pale yellow.
 _RAMP = np.array(
     [[0.0, 0.0, 0.02], [0.26, 0.04, 0.41], [0.58, 0.15, 0.40], [0.87, 0.32, 0.23], [0.99, 0.65, 0.04], [0.99, 1.0, 0.64]]
@@ -37,7 +39,7 @@ def font(size: int):
 
 
 def heatmap(values_image, mask, vmin: float, vmax: float, title: str, font_px: int, bar_width: int,
-            bar_top: float = 0.08, text=(235, 235, 235), background=(0.11, 0.12, 0.15), typeface=None) -> np.ndarray:
+            bar_top: float = 0.08, text=(235, 235, 235), background=BACKGROUND, typeface=None) -> np.ndarray:
     """An (H, W + bar_width, 3) uint8 image: scalars through :func:`colormap`, with a labelled colour bar.
 
     Values outside [vmin, vmax] saturate; pixels outside ``mask`` get ``background``.
@@ -69,7 +71,7 @@ def heatmap(values_image, mask, vmin: float, vmax: float, title: str, font_px: i
     return np.asarray(pil)
 
 
-def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=(0.11, 0.12, 0.15)) -> np.ndarray:
+def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=BACKGROUND) -> np.ndarray:
     """An (H, W + bar, 3) float image: the angle error as colours, with a labelled colour bar in degrees.
 
     ``vmax`` defaults to the 99th percentile of the error (at least 0.01 degree), so a

@@ -21,7 +21,7 @@ from ..bump import SurfaceSample, displace, exact_displaced_normal, perturb_blin
 from ..heights import HeightField
 from ..memo import ContentKeyed, array_key
 from ..surfaces import Surface
-from ..vecmath import cross, dot, normalize
+from ..vecmath import cross, normalize
 
 MAX_TESSELLATION = 2048
 
@@ -178,9 +178,7 @@ def mesh_geometry(mesh: TriMesh, tri, bary) -> SurfaceSample:
     n = normalize(mesh.interpolate(mesh.normals, tri, bary))
     ou = mesh.interpolate(mesh.ou, tri, bary)
     ov = mesh.interpolate(mesh.ov, tri, bary)
-    # Keep Ou x Ov on the side of the shading normal (mirrored uv islands flip it).
-    flip = dot(cross(ou, ov), n) < 0
-    ov = np.where(flip[:, None], -ov, ov)
+    # Mirrored uv islands (Ou x Ov against n) are handled by the bitangent sign (explorer.frame.handedness).
     return SurfaceSample(mesh.interpolate(mesh.uv, tri, bary), mesh.interpolate(mesh.positions, tri, bary), ou, ov, n)
 
 

@@ -64,6 +64,9 @@ class Technique:
         the background) by compiled kernels; None where the technique has none.
     pixels : callable
         ``pixels(ctx) -> Raster``: which pixels it shades (the displaced surface's for ``displacement``).
+    inputs : callable or None
+        ``inputs(ctx) -> list of arrays``: the per-pixel arrays a light change re-reads
+        (``bench render`` measures the memory floor of the re-shade from them).
     """
 
     name: str
@@ -72,6 +75,7 @@ class Technique:
     shade: Callable[[ShadeContext], Shading]
     fast: Callable[[ShadeContext, np.ndarray], None] | None = None
     pixels: Callable[[ShadeContext], Raster] = undisplaced
+    inputs: Callable[[ShadeContext], list] | None = None
 
 
 def light_world(ctx: ShadeContext, normal) -> Shading:

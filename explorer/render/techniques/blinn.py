@@ -22,4 +22,9 @@ def fast(ctx, out) -> None:
     light_world_fast(ctx, t.origin(ctx.scene.mistake), t.g, ctx.amplitude, out)
 
 
-TECHNIQUE = Technique("blinn", "Bump Mapping", "N' = Ou x Ov + D from the height derivatives, per pixel", shade, fast)
+def inputs(ctx) -> list:
+    return [ctx.blinn.base, ctx.blinn.g, ctx.geometry.n, ctx.view_dirs]
+
+
+TECHNIQUE = Technique("blinn", "Bump Mapping", "N' = Ou x Ov + D from the height derivatives, per pixel", shade, fast,
+                      inputs=inputs)

@@ -48,5 +48,10 @@ def pixels(ctx):
     return ctx.displaced_raster
 
 
+def inputs(ctx) -> list:
+    r = ctx.displaced_raster
+    return [r.tri, r.bary]
+
+
 TECHNIQUE = Technique("displacement", "Surface Displacement", "true displacement O' = O + a B n (reference)", shade,
-                      pixels=pixels)
+                      pixels=pixels, inputs=inputs)

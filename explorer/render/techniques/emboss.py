@@ -45,4 +45,10 @@ def shade(ctx) -> Shading:
     return Shading(base.diffuse, base.specular, None, base.n_dot_l + extra / max(s.material.diffuse, 1e-12), extra)
 
 
-TECHNIQUE = Technique("emboss", "Emboss Bump Mapping", "shift towards the light, subtract, add to N.L", shade)
+def inputs(ctx) -> list:
+    g, r = ctx.geometry, ctx.raster
+    return [g.uv, g.n, g.point, ctx.heights, r.tri, r.bary]
+
+
+TECHNIQUE = Technique("emboss", "Emboss Bump Mapping", "shift towards the light, subtract, add to N.L", shade,
+                      inputs=inputs)

@@ -15,4 +15,9 @@ def fast(ctx, out) -> None:
     light_world_fast(ctx, n, n, 0.0, out)
 
 
-TECHNIQUE = Technique("none", "Basic Idea", "smooth shading with the unbumped normal", shade, fast)
+def inputs(ctx) -> list:
+    n = ctx.geometry.n
+    return [n, n, n, ctx.view_dirs]
+
+
+TECHNIQUE = Technique("none", "Basic Idea", "smooth shading with the unbumped normal", shade, fast, inputs=inputs)

@@ -193,5 +193,9 @@ def fast(ctx, out) -> None:
                RENORM_CODES[s.renorm], s.cube_size, *kernels.material_args(s.material, s.light), r.index, out)
 
 
+def inputs(ctx) -> list:
+    return [ctx.map_normal_tangent, ctx.raster.tri, ctx.raster.bary]
+
+
 TECHNIQUE = Technique("normal-map", "Dot3 Bump Mapping", "tangent-space normal map, per-vertex light in tangent space",
-                      shade, fast)
+                      shade, fast, inputs=inputs)

@@ -39,5 +39,9 @@ def fast(ctx, out) -> None:
     light_world_fast(ctx, t.origin(ctx.scene.mistake), t.g, ctx.amplitude, out)
 
 
+def inputs(ctx) -> list:
+    return [ctx.offset_blinn.base, ctx.offset_blinn.g, ctx.geometry.n, ctx.view_dirs]
+
+
 TECHNIQUE = Technique("offset-map", "Bump Mapping Representation", "N' from a stored (Bu, Bv) offset-vector map",
-                      shade, fast)
+                      shade, fast, inputs=inputs)

@@ -42,4 +42,9 @@ def fast(ctx, out) -> None:
     light_world_fast(ctx, ctx.rotated_normal, ctx.geometry.n, 0.0, out)
 
 
-TECHNIQUE = Technique("rotation", "Bump Mapping Representation", "n rotated by a stored quaternion map", shade, fast)
+def inputs(ctx) -> list:
+    return [ctx.rotated_normal, ctx.geometry.n, ctx.geometry.n, ctx.view_dirs]
+
+
+TECHNIQUE = Technique("rotation", "Bump Mapping Representation", "n rotated by a stored quaternion map", shade, fast,
+                      inputs=inputs)
