@@ -5,7 +5,7 @@ Slides "The New Normal" and "Bump Mapping".
 
 import numpy as np
 
-from explorer.bump import angle_between, bump_vectors, perturb_mistake
+from explorer.bump import bump_vectors
 from explorer.heights import make_height
 from explorer.lesson import Lesson, cpu, equations, error, plot, right, vtk, wrong
 from explorer.surfaces import make_surface
@@ -25,11 +25,9 @@ def sphere_errors(amplitude, mistake=False, n=257):
     s, hgt = make_surface("sphere"), make_height("brick")
     t = (np.arange(n) + 0.5) / n
     uv = np.stack(np.meshgrid(t, t), axis=-1)
-    bv = bump_vectors(s, hgt, amplitude, uv)
-    g = bv.geometry
-    approx = perturb_mistake(g.ou, g.ov, g.n, bv.bu, bv.bv, amplitude) if mistake else bv.n_blinn
-    err = angle_between(approx, bv.n_exact)
-    w = norm(g.normal)
+    bv = bump_vectors(s, hgt, amplitude, uv, mistake=mistake)
+    err = bv.error_deg
+    w = norm(bv.geometry.normal)
     return float(np.sum(err * w) / np.sum(w)), float(err.max())
 
 
