@@ -91,6 +91,16 @@ class Registry:
             out.update(self.reads_of(used))
         return tuple(sorted(out))
 
+    def readers(self, name: str) -> tuple[str, ...]:
+        """The quantities that read ``name`` (a part, or ``part.field``), directly or not: what changing it recomputes.
+
+        ``QUANTITIES.readers("bump.amplitude")`` answers "what does the amplitude slider recompute?".
+        """
+        part = name.partition(".")[0]
+        return tuple(q for q in self.quantities
+                     if any(r in (name, part) or (r.startswith(name + ".") and "." not in name)
+                            for r in self.reads_of(q)))
+
     def __hash__(self):  # lru_cache on a method hashes self: by identity
         return id(self)
 

@@ -144,7 +144,8 @@ def test_every_declared_input_is_read():
 
 def test_the_amplitude_slider_recomputes_what_reads_the_amplitude():
     """The question 'what does the amplitude slider recompute?' answered from the declarations."""
-    readers = {n for n in QUANTITIES.quantities if _declared(QUANTITIES.reads_of(n), "amplitude")}
+    readers = set(QUANTITIES.readers("bump.amplitude"))
+    assert readers == {n for n in QUANTITIES.quantities if _declared(QUANTITIES.reads_of(n), "amplitude")}
     assert {"exact_normal", "normal_map", "rotation_map", "map_normal_tangent", "rotated_normal",
             "displaced_mesh", "displaced_raster"} <= readers
     assert not readers & {"raster", "mesh", "geometry", "gradient", "blinn", "offset_map", "map_stencil", "heights"}

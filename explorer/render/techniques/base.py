@@ -15,6 +15,7 @@ from typing import Callable
 
 import numpy as np
 
+from ...bump import BlinnTerms
 from ...lighting import diffuse_specular
 from ...vecmath import dot
 from ..context import ShadeContext
@@ -97,3 +98,24 @@ def light_world_fast(ctx: ShadeContext, base, bump, amplitude: float, out: np.nd
     light = np.asarray(s.light.vector, dtype=np.float64)
     kernels.shade_world(base, bump, amplitude, g.n, g.point, light, s.light.kind == "point", ctx.view_dirs,
                         *kernels.material_args(s.material, s.light), ctx.raster.index, out)
+
+
+def blinn_technique(name: str, slide: str, summary: str, terms: Callable[[ShadeContext], "BlinnTerms"]) -> Technique:
+    """A technique that lights Blinn's N' = origin + a G from the terms ``terms(ctx)``.
+
+    ``blinn`` and ``offset-map`` differ only in where Bu and Bv come from (the height
+    field, or the stored offset-vector map): both are this, with their own terms.
+    """
+
+    def shade(ctx: ShadeContext) -> Shading:
+        return light_world(ctx, terms(ctx).unit_normal(ctx.amplitude, ctx.scene.mistake))
+
+    def fast(ctx: ShadeContext, out: np.ndarray) -> None:
+        t = terms(ctx)
+        light_world_fast(ctx, t.origin(ctx.scene.mistake), t.g, ctx.amplitude, out)
+
+    def inputs(ctx: ShadeContext) -> list:
+        t = terms(ctx)
+        return [t.base, t.g, ctx.geometry.n, ctx.view_dirs]
+
+    return Technique(name, slide, summary, shade, fast, inputs=inputs)

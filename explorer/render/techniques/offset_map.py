@@ -13,7 +13,7 @@ from __future__ import annotations
 from ...bump import blinn_terms
 from ...representations import offset_map as bake_offset_map
 from ..context import derived
-from .base import Technique, light_world, light_world_fast
+from .base import blinn_technique
 
 
 @derived(uses=("height", "map_resolution"))
@@ -30,18 +30,5 @@ def offset_blinn(q):
     return blinn_terms(q.geometry, buv[:, 0], buv[:, 1])
 
 
-def shade(ctx):
-    return light_world(ctx, ctx.offset_blinn.unit_normal(ctx.amplitude, ctx.scene.mistake))
-
-
-def fast(ctx, out) -> None:
-    t = ctx.offset_blinn
-    light_world_fast(ctx, t.origin(ctx.scene.mistake), t.g, ctx.amplitude, out)
-
-
-def inputs(ctx) -> list:
-    return [ctx.offset_blinn.base, ctx.offset_blinn.g, ctx.geometry.n, ctx.view_dirs]
-
-
-TECHNIQUE = Technique("offset-map", "Bump Mapping Representation", "N' from a stored (Bu, Bv) offset-vector map",
-                      shade, fast, inputs=inputs)
+TECHNIQUE = blinn_technique("offset-map", "Bump Mapping Representation", "N' from a stored (Bu, Bv) offset-vector map",
+                            lambda ctx: ctx.offset_blinn)
