@@ -13,6 +13,7 @@ import argparse
 import importlib
 import sys
 
+from .interrupts import Terminated
 from .options import UsageError
 
 # command name -> (module under explorer.commands, one-line help)
@@ -63,6 +64,8 @@ def main(argv: list[str] | None = None) -> int:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"bump-explorer: error: {msg}", file=sys.stderr)
         return 2
+    except Terminated:  # SIGTERM, where a command asked to clean up on it (explorer.interrupts)
+        return 143
     except KeyboardInterrupt:
         return 130
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .limits import check_finite
 from .vecmath import clamp01, dot, normalize
 
 LIGHT_KINDS = ("directional", "point")
@@ -66,8 +67,15 @@ class Light:
 
 
 def direction_from_angles(azimuth_deg: float, elevation_deg: float) -> tuple[float, float, float]:
-    """Unit vector with the given azimuth (from +x towards +y) and elevation (towards +z), in degrees."""
-    az, el = np.radians(azimuth_deg), np.radians(elevation_deg)
+    """Unit vector with the given azimuth (from +x towards +y) and elevation (towards +z), in degrees.
+
+    Raises
+    ------
+    ValueError
+        If an angle is not finite (refused before any trigonometry, so no numpy warning).
+    """
+    az = np.radians(check_finite("light azimuth", azimuth_deg))
+    el = np.radians(check_finite("light elevation", elevation_deg))
     return (float(np.cos(el) * np.cos(az)), float(np.cos(el) * np.sin(az)), float(np.sin(el)))
 
 

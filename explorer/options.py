@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import argparse
 import os
+import tempfile
 import tomllib
 from pathlib import Path
 
 from .heights import HEIGHT_NAMES
 from .lighting import Light, Material
+from .limits import check_displacement, check_heights, surface_scale
 from .render.camera import CAMERA_PRESETS
 from .scene import RENORM_MODES, TECHNIQUE_NAMES, Scene
 from .surfaces import SURFACES
@@ -25,7 +27,10 @@ class UsageError(Exception):
 
 
 def check_output(path, suffixes: tuple[str, ...], what: str) -> Path:
-    """An output file path checked before any work is done: its suffix, and a writable folder.
+    """An output file path checked before any work is done: its suffix, not a folder, a writable folder.
+
+    The folder is probed by creating (and at once removing) a temporary file in it, so a
+    folder that refuses new files (``/proc``, a read-only mount) fails here, up front.
 
     Raises
     ------
@@ -38,9 +43,62 @@ def check_output(path, suffixes: tuple[str, ...], what: str) -> Path:
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise UsageError(f"output folder {str(parent)!r} does not exist")
+    if p.is_dir():
+        raise UsageError(f"{what} {str(path)!r} is a folder, not a file")
+    if p.exists() and not p.is_file():
+        raise UsageError(f"{what} {str(path)!r} exists and is not a regular file")
     if not os.access(parent, os.W_OK):
         raise UsageError(f"output folder {str(parent)!r} is not writable")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".bump-explorer-", suffix=".probe", dir=parent)
+    except OSError as exc:
+        raise UsageError(f"cannot write {what} {str(path)!r}: {exc.strerror or exc}") from None
+    os.close(fd)
+    os.unlink(probe)
     return p
+
+
+def check_distinct(paths) -> None:
+    """Refuse two outputs of one command that name the same file.
+
+    Raises
+    ------
+    UsageError
+        Naming the file given twice.
+    """
+    seen = {}
+    for p in paths:
+        key = os.path.normcase(os.path.abspath(p))
+        if key in seen:
+            raise UsageError(f"{str(p)!r} is named twice as an output")
+        seen[key] = p
+
+
+WINDOW_MIN = (200, 150)  # smallest window that still holds both views and the text column
+WINDOW_MAX = 8192  # per side: the largest off-screen framebuffer Mesa allocates reliably here
+
+
+def window_size(text: str) -> tuple[int, int]:
+    """The one parser of window sizes (``explore --window-size``, ``lesson show --window``, ``bench app``).
+
+    Parameters
+    ----------
+    text : str
+        ``WxH``, between 200x150 and 8192x8192.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        One line, which argparse reports with exit status 2.
+    """
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"window size must be WxH, got {text!r}") from None
+    (w0, h0), top = WINDOW_MIN, WINDOW_MAX
+    if not (w0 <= w <= top and h0 <= h <= top):
+        raise argparse.ArgumentTypeError(f"window size must be between {w0}x{h0} and {top}x{top}, got {text!r}")
+    return w, h
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -149,11 +207,35 @@ def scene_from_args(args: argparse.Namespace, base: Scene | None = None) -> Scen
             if "eye" not in settings:
                 raise UsageError("a look-at camera needs --eye")
             kw["look_at"] = (tuple(settings["eye"]), tuple(settings.get("target", (0, 0, 0))), tuple(settings.get("up", (0, 0, 1))))
-        return scene.replace(**kw)
+        scene = scene.replace(**kw)
+        check_height_file(scene)
+        return scene
     except UsageError:
         raise
     except (ValueError, TypeError) as exc:
         raise UsageError(str(exc).splitlines()[0]) from None
+
+
+def check_height_file(scene: Scene) -> None:
+    """The supported range for a height *file*: its values, and a * max|B| with its real max |B|.
+
+    :class:`~explorer.scene.Scene` checks a * max|B| with the nominal max |B| = 1 of the
+    named heights (and of 8- and 16-bit images); a float image (TIFF) can hold anything, so
+    the command line reads it once here, before any work (see :mod:`explorer.limits`).
+
+    Raises
+    ------
+    ValueError
+        If the file cannot be read, or its heights or the displacement are out of range.
+    """
+    if not scene.is_image_height or scene.height in HEIGHT_NAMES:
+        return
+    from .heights import load_image_height
+
+    values = load_image_height(scene.height).values
+    what = f"height image {Path(scene.height).name}"
+    top = check_heights(values, what)
+    check_displacement(scene.effective_amplitude, top, surface_scale(scene.surface), scene.float32, what)
 
 
 def _light(settings: dict, current: Light) -> Light:

@@ -137,6 +137,10 @@ class Scene:
         if self.tangent_step is not None and not (np.isfinite(self.tangent_step) and self.tangent_step > 0):
             raise ValueError(f"tangent step must be positive, got {self.tangent_step}")
         object.__setattr__(self, "size", (int(w), int(h)))
+        # The supported numeric range, stated in explorer/limits.py: emboss shift, a * max|B| against the surface size.
+        from .limits import check_scene_range
+
+        check_scene_range(self.effective_amplitude, self.surface, self.height, self.emboss_shift, self.float32)
 
     def replace(self, **changes) -> "Scene":
         """A new scene with some fields changed (validated again)."""

@@ -20,26 +20,21 @@ import time
 
 import numpy as np
 
+from ..options import window_size
+
 GOAL_MS = 33.0
+MSAA_CHOICES = (0, 2, 4, 8)  # what OpenGL multisampled framebuffers offer; VTK takes any int silently
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--window-size", default="1200x600", metavar="WxH", help="window size (default 1200x600)")
+    p.add_argument("--window-size", type=window_size, default=(1200, 600), metavar="WxH",
+                   help="window size, 200x150 to 8192x8192 (default 1200x600)")
     p.add_argument("--size", type=int, default=512, metavar="N", help="CPU image size N x N (default 512)")
     p.add_argument("--repeats", type=int, default=15, metavar="N", help="timed changes per kind (default 15)")
-    p.add_argument("--msaa", type=int, default=0, metavar="N", help="multisamples (default 0: anti-aliasing off)")
+    p.add_argument("--msaa", type=int, default=0, choices=MSAA_CHOICES, metavar="N",
+                   help="multisamples: 0 (default, anti-aliasing off), 2, 4 or 8")
     p.add_argument("--technique", default="blinn", help="technique shown while timing (default blinn)")
     p.add_argument("--surface", default="sphere", help="surface (default sphere)")
-
-
-def _window_size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(x) for x in text.lower().split("x"))
-    except ValueError:
-        raise ValueError(f"window size must be WxH, got {text!r}") from None
-    if w < 64 or h < 64 or w > 8192 or h > 8192:
-        raise ValueError(f"window size must be between 64 and 8192 per side, got {text!r}")
-    return w, h
 
 
 def _gl_renderer(render_window) -> str:
@@ -60,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     from ..app.window import Explorer
     from ..scene import TECHNIQUE_NAMES, Scene
 
-    w, h = _window_size(args.window_size)
+    w, h = args.window_size
     if not (16 <= args.size <= 4096):
         raise ValueError(f"--size must be in 16..4096, got {args.size}")
     if args.repeats < 1:

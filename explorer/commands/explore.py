@@ -19,21 +19,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..options import UsageError, add_scene_options, check_output, scene_from_args
+from ..options import UsageError, add_scene_options, check_output, scene_from_args, window_size
 
 HEADLESS_FILE = "bump-explorer.png"
 NO_DISPLAY = (f"bump-explorer: no display to open a window on, so it was rendered off screen to {HEADLESS_FILE}; "
               "for another file or scene: bump-explorer explore --screenshot out.png [options]")
-
-
-def _window_size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(x) for x in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"window size must be WxH, got {text!r}") from None
-    if not (200 <= w <= 8192 and 150 <= h <= 8192):
-        raise argparse.ArgumentTypeError(f"window size must be between 200x150 and 8192x8192, got {text!r}")
-    return w, h
 
 
 def _probe(text: str) -> tuple[float, float]:
@@ -52,7 +42,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     add_scene_options(p)
     g = p.add_argument_group("window")
     g.add_argument("--screenshot", metavar="FILE.png", help="render the window off screen to this PNG and exit")
-    g.add_argument("--window-size", type=_window_size, metavar="WxH", help="window size in pixels (default 1280x680)")
+    g.add_argument("--window-size", type=window_size, metavar="WxH",
+                   help="window size in pixels, 200x150 to 8192x8192 (default 1280x680)")
     g.add_argument("--force-window", action="store_true", help="open the window even where no display is detected")
     g = p.add_argument_group("view")
     g.add_argument("--probe", type=_probe, metavar="U,V", help="where the arrows stand (default: a point on a mortar line)")

@@ -18,7 +18,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..options import UsageError, _size, check_output
+from ..interrupts import deferred_interrupts, terminate_as_interrupt
+from ..options import UsageError, _size, check_output, window_size
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -37,7 +38,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     s.add_argument("name", metavar="NAME", help="lesson name or number")
     s.add_argument("--step", type=int, default=1, help="start at this step (1-based)")
     s.add_argument("--screenshot", metavar="FILE.png", help="render that step off screen to a PNG and exit")
-    s.add_argument("--window", type=_size, default=(1400, 860), metavar="WxH", help="window size (default 1400x860)")
+    s.add_argument("--window", type=window_size, default=(1400, 860), metavar="WxH",
+                   help="window size, 200x150 to 8192x8192 (default 1400x860)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -52,7 +54,8 @@ def run(args: argparse.Namespace) -> int:
     if args.action == "show":
         return show(args)
     classes = select(args.names)
-    shots = run_lessons(classes, args.out, size=args.size, index=args.index, progress=not args.quiet)
+    with terminate_as_interrupt():  # SIGTERM like Ctrl-C: run_lessons removes its temporary folder on both
+        shots = run_lessons(classes, args.out, size=args.size, index=args.index, progress=not args.quiet)
     if not shots:
         raise UsageError("no snapshots were rendered")
     print(f"wrote {len(shots)} screenshots of {len(classes)} lesson(s) and {args.out.rstrip('/')}/index.{args.index}",
@@ -73,15 +76,20 @@ def show(args: argparse.Namespace) -> int:
         check_output(args.screenshot, (".png",), "screenshot")
     elif not has_display():
         raise UsageError("no display to open a window on; use --screenshot FILE.png to render headless")
-    ex, stepper = open_lesson(cls.name, window_size=args.window, off_screen=bool(args.screenshot), step=args.step)
+    if args.screenshot:
+        with terminate_as_interrupt(), deferred_interrupts():  # the off-screen frame finishes, then a signal acts
+            ex, stepper = open_lesson(cls.name, window_size=args.window, off_screen=True, step=args.step)
+            try:
+                ex.screenshot(args.screenshot)
+            finally:
+                ex.close()
+        print(f"wrote {args.screenshot} ({cls.name}, step {stepper.index + 1}/{len(stepper.steps)}: "
+              f"{stepper.current.name})")
+        return 0
+    ex, stepper = open_lesson(cls.name, window_size=args.window, off_screen=False, step=args.step)
     try:
-        if args.screenshot:
-            ex.screenshot(args.screenshot)
-            print(f"wrote {args.screenshot} ({cls.name}, step {stepper.index + 1}/{len(stepper.steps)}: "
-                  f"{stepper.current.name})")
-        else:
-            print(f"{cls.number}. {cls.title}: n next step, b previous step ({n} steps)")
-            ex.show()
+        print(f"{cls.number}. {cls.title}: n next step, b previous step ({n} steps)")
+        ex.show()
     finally:
         ex.close()
     return 0

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import numpy as np
 
-from ..options import UsageError, add_scene_options, check_output, scene_from_args
+from ..options import UsageError, add_scene_options, check_distinct, check_output, scene_from_args
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -27,42 +27,70 @@ def configure(p: argparse.ArgumentParser) -> None:
     g.add_argument("--export-normal-map", metavar="FILE.png", help="also export the baked tangent-space normal map (OpenGL, +Y green)")
 
 
+def _check_outputs(args) -> list:
+    """Every output path checked before any work, companions included: (kind, path) pairs."""
+    from ..render.mesh import companion_paths
+
+    outputs = [("image", check_output(args.output, (".png",), "output"))]
+    if args.save_buffers:
+        outputs.append(("buffers", check_output(args.save_buffers, (".npz",), "buffer file")))
+    if args.export_mesh:
+        outputs.append(("mesh", check_output(args.export_mesh, (".obj", ".ply"), "mesh file")))
+        outputs += [("companion", check_output(c, (c.suffix,), "mesh material file")) for c in companion_paths(args.export_mesh)]
+    if args.export_normal_map:
+        outputs.append(("normal map", check_output(args.export_normal_map, (".png",), "normal map")))
+    check_distinct(p for _, p in outputs)
+    return outputs
+
+
+def _summary(scene, frame) -> str:
+    """The confirmation's scene part: size, surface, height, technique, amplitude and the error (or no coverage)."""
+    err = frame.error_deg
+    if not len(frame.raster.index):
+        tail = ", no pixel covered: the surface is outside the view or falls between pixel centres"
+    elif err is None or not np.size(err):
+        tail = ""
+    else:
+        tail = f", error mean {float(np.mean(err)):.3f} deg, max {float(np.max(err)):.2f} deg"
+    return (f"{scene.size[0]}x{scene.size[1]}, {scene.surface}, {scene.height}, {scene.technique}, "
+            f"a={scene.effective_amplitude:g}{tail}")
+
+
 def run(args: argparse.Namespace) -> int:
+    from ..interrupts import terminate_as_interrupt
+    from ..outputs import npz_bytes, write_files
     from ..render import Renderer
-    from ..render.image import error_heatmap, write_png
+    from ..render.image import error_heatmap, png_bytes
 
     scene = scene_from_args(args)
-    out = check_output(args.output, (".png",), "output")
-    extras = []
-    if args.save_buffers:
-        extras.append(check_output(args.save_buffers, (".npz",), "buffer file"))
-    if args.export_mesh:
-        extras.append(check_output(args.export_mesh, (".obj", ".ply"), "mesh file"))
-    if args.export_normal_map:
-        extras.append(check_output(args.export_normal_map, (".png",), "normal map"))
+    outputs = _check_outputs(args)
+    with terminate_as_interrupt():
+        frame = Renderer().render(scene)  # every input error surfaces here, before anything is written
+        if args.error_map:
+            if frame.error_deg is None:
+                why = "a mesh has no exact displaced normal" if scene.surface == "mesh" else f"technique {scene.technique!r} has no normal"
+                raise UsageError(f"no error map: {why}")
+            image = error_heatmap(frame.raster.scatter(frame.error_deg), frame.mask)
+        else:
+            image = frame.rgb
+        if not np.all(np.isfinite(image)):
+            raise UsageError("the render produced non-finite values")  # never write a NaN image
+        # Every file's bytes in memory first; then all are written together, or none.
+        files = {}
+        for kind, path in outputs:
+            if kind == "image":
+                files[path] = png_bytes(image)
+            elif kind == "buffers":
+                files[path] = npz_bytes(**frame.buffers())
+            elif kind == "mesh":
+                from ..render.mesh import mesh_files
 
-    frame = Renderer().render(scene)  # every input error surfaces here, before anything is written
-    if args.error_map:
-        if frame.error_deg is None:
-            why = "a mesh has no exact displaced normal" if scene.surface == "mesh" else f"technique {scene.technique!r} has no normal"
-            raise UsageError(f"no error map: {why}")
-        image = error_heatmap(frame.raster.scatter(frame.error_deg), frame.mask)
-    else:
-        image = frame.rgb
-    if not np.all(np.isfinite(image)):
-        raise UsageError("the render produced non-finite values")  # never write a NaN image
-    write_png(out, image)
-    if args.save_buffers:
-        np.savez_compressed(args.save_buffers, **frame.buffers())
-    if args.export_mesh:
-        from ..render.mesh import export_mesh
+                files.update(mesh_files(frame.context.displaced_mesh, path))
+            elif kind == "normal map":
+                from ..representations import encode_rgb8
 
-        export_mesh(frame.context.displaced_mesh, args.export_mesh)
-    if args.export_normal_map:
-        from ..representations import encode_rgb8
-
-        write_png(args.export_normal_map, encode_rgb8(frame.context.normal_map.texels, "opengl"))
-    err = "" if frame.error_deg is None else f", error mean {frame.error_deg.mean():.3f} deg, max {frame.error_deg.max():.2f} deg"
-    print(f"wrote {out} ({scene.size[0]}x{scene.size[1]}, {scene.surface}, {scene.height}, {scene.technique}, "
-          f"a={scene.effective_amplitude:g}{err})")
+                files[path] = png_bytes(encode_rgb8(frame.context.normal_map.texels, "opengl"))
+        written = write_files(files)
+    also = f"; also wrote {', '.join(str(p) for p in written[1:])}" if len(written) > 1 else ""
+    print(f"wrote {written[0]} ({_summary(scene, frame)}){also}")
     return 0

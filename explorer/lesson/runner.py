@@ -6,7 +6,9 @@ Lessons live in the top-level ``lessons/`` folder next to the ``explorer`` packa
 
 :func:`run_lessons` renders into a temporary folder inside the output folder and
 moves the files into place only when every snapshot has rendered, index last; on
-any error the temporary folder is removed, so nothing is half-written.
+any error or interrupt (Ctrl-C, and SIGTERM under
+:func:`explorer.interrupts.terminate_as_interrupt`, as ``lesson run`` installs it) the
+temporary folder is removed, so nothing is half-written.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..interrupts import deferred_interrupts
 from ..options import UsageError
 from .base import Lesson
 
@@ -226,12 +229,13 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
         write_index = index_html if index == "html" else index_markdown
         text = write_index(shots, (w, h), views.vtk_source)
         (tmp / f"index.{index}").write_text(text, encoding="utf-8")
-        # Commit: move every file into place, the index last.
-        for lesson, _ in plans:
-            (out / lesson.slug()).mkdir(exist_ok=True)
-        for shot in shots:
-            os.replace(tmp / shot.relpath, out / shot.relpath)
-        os.replace(tmp / f"index.{index}", out / f"index.{index}")
+        # Commit: move every file into place, the index last; an interrupt waits until it is done.
+        with deferred_interrupts():
+            for lesson, _ in plans:
+                (out / lesson.slug()).mkdir(exist_ok=True)
+            for shot in shots:
+                os.replace(tmp / shot.relpath, out / shot.relpath)
+            os.replace(tmp / f"index.{index}", out / f"index.{index}")
         bar.close()
     finally:
         shutil.rmtree(tmp, ignore_errors=True)

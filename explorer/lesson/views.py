@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..interrupts import deferred_interrupts
 from ..memo import Memo
 from ..render import Renderer
 from ..render.context import scene_camera
@@ -111,8 +112,10 @@ class Views:
         ww, wh = app_window(w, h, panes, side)
         view = min(wh, ww) if not side and panes != "both" else wh
         scene = scene.replace(size=(view, view))  # square views, the CPU pane rendered at its own pixel size
-        return draw.to_uint8(self._vtk(scene, probe_uv=probe, window_size=(ww, wh), panes=panes, caption=None,
-                                       side=side, **toggles))
+        with deferred_interrupts():  # Ctrl-C / SIGTERM wait for the VTK frame to finish (see explorer.interrupts)
+            img = self._vtk(scene, probe_uv=probe, window_size=(ww, wh), panes=panes, caption=None, side=side,
+                            **toggles)
+        return draw.to_uint8(img)
 
 
 def app_window(w: int, h: int, panes: str, side: bool) -> tuple[int, int]:

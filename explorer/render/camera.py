@@ -44,10 +44,16 @@ class Camera:
             if v.shape != (3,) or not np.all(np.isfinite(v)):
                 raise ValueError(f"camera {name} must be 3 finite numbers, got {getattr(self, name)}")
             object.__setattr__(self, name, tuple(float(x) for x in v))
-        f = np.subtract(self.target, self.eye)
+        with np.errstate(over="ignore"):
+            f = np.subtract(self.target, self.eye)
+        if not np.all(np.isfinite(f)):
+            raise ValueError("camera eye and target are too far apart to represent their difference")
         if not np.any(f != 0):
             raise ValueError("camera eye and target coincide")
-        if np.linalg.norm(np.cross(f, self.up)) < 1e-12 * np.linalg.norm(f) * np.linalg.norm(self.up):
+        if not np.any(np.asarray(self.up) != 0):
+            raise ValueError("camera up vector has zero length")
+        # on unit vectors (normalize scales safely), so a far eye or a huge up cannot overflow
+        if np.linalg.norm(cross(normalize(f), normalize(np.asarray(self.up)))) < 1e-12:
             raise ValueError("camera up is parallel to the viewing direction")
         if not (0 < self.fov_deg < 179 and self.ortho_height > 0):
             raise ValueError("camera fov must be in (0, 179) degrees and ortho height positive")

@@ -7,8 +7,6 @@ font files on the machine.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -103,26 +101,32 @@ def caption(image, lines, scale: float = 1.0) -> np.ndarray:
     return np.asarray(out)
 
 
-def write_png(path, image) -> Path:
-    """Write an RGB image atomically (temp file, then rename): nothing half-written on failure."""
-    from PIL import Image
-
+def as_uint8(image) -> np.ndarray:
+    """An image as uint8 (floats in [0, 1] rounded, NaN as 0)."""
     a = np.asarray(image)
     if a.dtype != np.uint8:
         a = np.rint(np.clip(np.nan_to_num(a), 0, 1) * 255).astype(np.uint8)
+    return a
+
+
+def png_bytes(image) -> bytes:
+    """The bytes of a PNG of an RGB image (float in [0, 1] or uint8), for :func:`explorer.outputs.write_files`."""
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(as_uint8(image)).save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def write_png(path, image) -> Path:
+    """Write an RGB image atomically (temp file, then rename): nothing half-written on failure."""
+    from ..outputs import write_files
+
     path = Path(path)
     parent = path.parent if str(path.parent) else Path(".")
     if not parent.is_dir():
         raise ValueError(f"output folder {str(parent)!r} does not exist")
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=parent)
-    os.close(fd)
-    try:
-        Image.fromarray(a).save(tmp, format="PNG")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file ordinary permissions
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_files({path: png_bytes(image)})
     return path

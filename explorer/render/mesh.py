@@ -184,11 +184,45 @@ def mesh_geometry(mesh: TriMesh, tri, bary) -> SurfaceSample:
     return SurfaceSample(mesh.interpolate(mesh.uv, tri, bary), mesh.interpolate(mesh.positions, tri, bary), ou, ov, n)
 
 
-def export_mesh(mesh: TriMesh, path) -> None:
-    """Write a mesh (for example the displaced surface) as OBJ or PLY through trimesh."""
-    import trimesh
+def companion_paths(path) -> list[Path]:
+    """The files written beside a mesh file: ``NAME.mtl`` next to ``NAME.obj`` (its material); none for PLY."""
+    p = Path(path)
+    return [p.with_suffix(".mtl")] if p.suffix.lower() == ".obj" else []
 
+
+def mesh_files(mesh: TriMesh, path) -> dict[Path, bytes]:
+    """The bytes of a mesh file and its companions, ``{path: bytes}``, nothing written yet.
+
+    OBJ keeps the texture coordinates (``vt``) and names its material file
+    ``NAME.mtl`` beside it (``mtllib`` relative, so the pair can move together). The
+    material has no texture image: the displaced surface has none of its own (trimesh
+    would otherwise write a 2x2 grey placeholder ``material_0.png`` into the current folder).
+    PLY is one file.
+    """
+    import trimesh
+    from trimesh.exchange.obj import export_obj
+
+    p = Path(path)
     tm = trimesh.Trimesh(vertices=np.asarray(mesh.positions), faces=np.asarray(mesh.faces),
                          vertex_normals=np.asarray(mesh.normals), process=False)
     tm.visual = trimesh.visual.TextureVisuals(uv=np.asarray(mesh.uv))
-    tm.export(str(path))
+    if p.suffix.lower() != ".obj":
+        return {p: bytes(tm.export(file_type=p.suffix.lower().lstrip(".")))}
+    (mtl,) = companion_paths(p)
+    text, extras = export_obj(tm, return_texture=True, mtl_name=mtl.name)
+    material = extras[mtl.name].decode("utf-8")
+    material = "\n".join(line for line in material.splitlines() if not line.startswith("map_")) + "\n"
+    return {p: text.encode("utf-8"), mtl: material.encode("utf-8")}
+
+
+def export_mesh(mesh: TriMesh, path) -> list[Path]:
+    """Write a mesh (for example the displaced surface) as OBJ (with its ``.mtl``) or PLY, atomically.
+
+    Returns
+    -------
+    list of Path
+        Every file written.
+    """
+    from ..outputs import write_files
+
+    return write_files(mesh_files(mesh, path))
