@@ -9,6 +9,7 @@ command line prints as one line with exit status 2.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import tempfile
 import tomllib
@@ -180,6 +181,49 @@ def read_preset(path) -> dict:
     return {k.replace("-", "_"): v for k, v in data.items()}
 
 
+_PRESET_TYPES = {
+    **dict.fromkeys(("surface", "mesh_path", "height", "technique", "camera", "renorm", "green"), "text"),
+    **dict.fromkeys(("k", "cube_size", "normal_bits", "map_size"), "integer"),
+    **dict.fromkeys(("amplitude", "emboss_shift", "tangent_step", "azimuth", "elevation", *_MATERIAL_KEYS), "number"),
+    **dict.fromkeys(("mistake", "vertex_8bit", "float32"), "true or false"),
+    **dict.fromkeys(("size", "tessellation"), "size"),
+    **dict.fromkeys(("light", "point_light", "eye", "target", "up"), "vector"),
+}
+
+
+def check_preset_value(key: str, value) -> None:
+    """Refuse a preset value of the wrong kind (TOML has booleans, strings, inf and nan).
+
+    A boolean is not a number here (``tessellation = true`` would otherwise read as 1x1),
+    and numbers must be finite.
+
+    Raises
+    ------
+    UsageError
+        One line naming the setting, the kind it needs and the value.
+    """
+    kind = _PRESET_TYPES.get(key)
+
+    def number(x, integer=False):
+        if isinstance(x, bool) or not isinstance(x, (int, float)):
+            return False
+        return isinstance(x, int) if integer else math.isfinite(x)
+
+    ok = {
+        "text": lambda v: isinstance(v, str),
+        "integer": lambda v: number(v, True),
+        "number": number,
+        "true or false": lambda v: isinstance(v, bool),
+        "size": lambda v: number(v, True) or (isinstance(v, list) and len(v) == 2 and all(number(x, True) for x in v)),
+        "vector": lambda v: isinstance(v, list) and len(v) == 3 and all(number(x) for x in v),
+    }
+    if kind is not None and not ok[kind](value):
+        need = {"size": "an integer or [W, H]", "vector": "three finite numbers [x, y, z]",
+                "number": "a finite number", "integer": "an integer", "text": "a string"}.get(kind, kind)
+        shown = str(value).lower() if isinstance(value, bool) else repr(value)  # as TOML writes it
+        raise UsageError(f"preset setting {key} must be {need}, got {shown}")
+
+
 def scene_from_args(args: argparse.Namespace, base: Scene | None = None) -> Scene:
     """A validated Scene from options, over ``--preset`` values, over ``base`` (or the defaults)."""
     preset = read_preset(args.preset) if getattr(args, "preset", None) else {}
@@ -191,6 +235,8 @@ def scene_from_args(args: argparse.Namespace, base: Scene | None = None) -> Scen
             settings[k] = v
     if unknown:
         raise UsageError(f"unknown preset setting(s): {', '.join(unknown)}")
+    for k, v in preset.items():
+        check_preset_value(k, v)
     try:
         scene = base or Scene()
         kw = {k: settings[k] for k in _SCENE_KEYS if k in settings}

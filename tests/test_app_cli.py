@@ -9,10 +9,13 @@ import pytest
 
 from explorer.cli import main
 
+# The CLI tests run with RuntimeWarnings as errors, here and in the subprocesses (python -W, below) (issue 12).
+pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
+
 
 def _run(args, cwd=None, env_drop=("DISPLAY", "WAYLAND_DISPLAY")):
     env = {k: v for k, v in os.environ.items() if k not in env_drop}
-    return subprocess.run([sys.executable, "-m", "explorer.cli", *args], capture_output=True, text=True, env=env,
+    return subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-m", "explorer.cli", *args], capture_output=True, text=True, env=env,
                           timeout=300, cwd=cwd)
 
 

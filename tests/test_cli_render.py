@@ -12,6 +12,9 @@ from explorer.cli import main
 from explorer.render import Renderer
 from explorer.scene import Scene
 
+# The CLI tests run with RuntimeWarnings as errors: a numpy warning on any command path fails them (issue 12).
+pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
+
 REFERENCES = Path(__file__).parent / "reference" / "render"
 
 # Small stored images, compared with a stated tolerance: mean |diff| < 0.5/255 and max |diff| < 24/255

@@ -205,26 +205,32 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
     if index not in ("md", "html"):
         raise UsageError(f"index format must be md or html, got {index!r}")
     w, h = snapshot_size(size)
-    try:
-        tmp = Path(tempfile.mkdtemp(prefix=".lessons-", dir=out))
-    except OSError as exc:
-        raise UsageError(f"output folder {str(out)!r} is not writable: {exc.strerror or exc}") from None
     shots: list[Shot] = []
+    tmp = None
     try:
-        lessons = [c() for c in classes]
-        plans = [(lesson, lesson.steps()) for lesson in lessons]
+        try:
+            tmp = Path(tempfile.mkdtemp(prefix=".lessons-", dir=out))
+        except OSError as exc:
+            raise UsageError(f"output folder {str(out)!r} is not writable: {exc.strerror or exc}") from None
+        # Each snapshot is one unit that an interrupt cannot cut in half (a snapshot takes at most
+        # a second or two): Ctrl-C or SIGTERM lands between snapshots, never inside VTK, numba or an
+        # image reader, and the finally below removes the temporary folder.
+        with deferred_interrupts():
+            lessons = [c() for c in classes]
+            plans = [(lesson, lesson.steps()) for lesson in lessons]
         bar = Progress(sum(len(s) for _, s in plans), stream, progress)
         views = Views()
         for lesson, steps in plans:
             folder = tmp / lesson.slug()
             folder.mkdir()
             for i, step in enumerate(steps, 1):
-                image = views.render_step(lesson, step, i, len(steps), w, h)
-                if not np.all(np.isfinite(image)):  # pragma: no cover - uint8 is always finite
-                    raise UsageError(f"lesson {lesson.name}: snapshot {step.name} is not finite")
-                rel = f"{lesson.slug()}/{i:02d}-{step.name}.png"
-                write_png(tmp / rel, image)
-                shots.append(Shot(type(lesson), step, i, len(steps), rel))
+                with deferred_interrupts():
+                    image = views.render_step(lesson, step, i, len(steps), w, h)
+                    if not np.all(np.isfinite(image)):  # pragma: no cover - uint8 is always finite
+                        raise UsageError(f"lesson {lesson.name}: snapshot {step.name} is not finite")
+                    rel = f"{lesson.slug()}/{i:02d}-{step.name}.png"
+                    write_png(tmp / rel, image)
+                    shots.append(Shot(type(lesson), step, i, len(steps), rel))
                 bar.update(lesson.name, step.name)
         write_index = index_html if index == "html" else index_markdown
         text = write_index(shots, (w, h), views.vtk_source)
@@ -238,7 +244,8 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
             os.replace(tmp / f"index.{index}", out / f"index.{index}")
         bar.close()
     finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+        if tmp is not None:
+            shutil.rmtree(tmp, ignore_errors=True)
     return shots
 
 
