@@ -7,9 +7,9 @@ input up front, so that no numpy warning and no NaN or inf reaches an output.
 The supported range
 -------------------
 With L the size of the surface (``Surface.scale``, the radius of a sphere around it:
-1 for the unit sphere and the unit plane, 1.4 for the torus, 0.9 for the cylinder, 1
-for a loaded mesh) and eps the machine epsilon
-of the working precision (float64: 2.2e-16; float32 with ``--float32``: 1.2e-7):
+1 for the unit sphere and the unit plane, 1.4 for the torus, 0.9 for the cylinder; 1
+is assumed for a loaded mesh) and eps the machine epsilon of the working precision
+(float64: 2.2e-16; float32 with ``--float32``: 1.2e-7):
 
 * **displacement**: ``|a| * max|B| <= L / sqrt(eps)``, that is about 6.7e7 L in
   float64 and 2.9e3 L in float32. Beyond it the surface point O (size L) keeps fewer
@@ -17,21 +17,31 @@ of the working precision (float64: 2.2e-16; float32 with ``--float32``: 1.2e-7):
   displaced tangents (size a B) approach the overflow of the working precision.
   See :func:`max_displacement` and :func:`check_displacement`.
 * **heights**: every height value finite and ``|B| <= 1e6`` (:data:`MAX_HEIGHT`):
-  a height map is a shape scaled by the amplitude, and with this bound the one-texel
-  differences Bu, Bv of a map of up to 8192 texels and their products stay finite
-  in float32. See :func:`check_heights`.
+  a height map is a shape scaled by the amplitude; with this bound the one-texel
+  differences Bu, Bv of a map up to 8192 texels wide (at most ~8e9) and their
+  products stay finite even in float32. See :func:`check_heights`.
 * **slopes** (for :func:`check_bump`, the arrays of a direct call): ``|a| * max|Bu|,
   |a| * max|Bv| <= sqrt(max) * 1e-3`` of the working precision (1.3e151 in float64,
   1.8e16 in float32), so the cross product of the displaced tangents cannot overflow.
-* **emboss shift**: ``0 < shift <= 1e6`` texels (:data:`MAX_EMBOSS_SHIFT`), so the
-  shifted (u, v) and its texel index stay exact integers.
-* **angles and other scalars**: finite (:func:`check_finite`).
+* **emboss shift**: ``0 < shift <= 1e6`` texels (:data:`MAX_EMBOSS_SHIFT`): the shifted
+  texel coordinate stays far inside the range of the integer texel index (1e308 made
+  the cast invalid) and keeps 1/16 texel of precision even in float32.
+* **angles, vectors and preset numbers**: finite (:func:`check_finite`).
 
-Where it is enforced: :meth:`explorer.scene.Scene.__post_init__` (displacement with
-the nominal |B| <= 1 of the named heights, emboss shift), :func:`explorer.options.
-scene_from_args` (the real max |B| of a height image file, non-finite options and
-preset values), :class:`explorer.lighting.Light` and
-:class:`explorer.render.camera.Camera` (finite angles and vectors, a non-zero up).
+Where it is enforced:
+
+* ``Scene.__post_init__`` (:mod:`explorer.scene`, through :func:`check_scene_range`):
+  the emboss shift, and the displacement with the nominal max |B| = 1 of the named
+  heights and of 8- and 16-bit images. Every scene, from the CLI, the app or a lesson.
+* ``explorer.options.check_height_file`` (called by ``scene_from_args``, so by
+  ``render`` and ``explore``): a height *file*'s values and the displacement with its
+  real max |B| (a float TIFF can hold anything); ``check_preset_value``: preset
+  numbers finite and of the right kind.
+* ``explorer.lighting.direction_from_angles``: finite azimuth and elevation;
+  ``explorer.render.camera.Camera``: a non-zero up, an eye-to-target difference that
+  does not overflow.
+* :func:`check_bump` is the check for callers of the math core that pass their own
+  height fields (``bump_vectors``); see the note on issue 12 for where it belongs.
 """
 
 from __future__ import annotations

@@ -82,14 +82,16 @@ def run(args: argparse.Namespace) -> int:
     if args.screenshot:
         out = check_output(args.screenshot, (".png",), "screenshot")
         from ..app.window import Explorer
+        from ..interrupts import deferred_interrupts, terminate_as_interrupt
 
-        ex = Explorer(state, window_size=size, off_screen=True)
-        try:
-            if ex.errors:
-                raise UsageError(ex.errors[0])
-            ex.screenshot(out)
-        finally:
-            ex.close()
+        with terminate_as_interrupt(), deferred_interrupts():  # the off-screen frame finishes, then a signal acts
+            ex = Explorer(state, window_size=size, off_screen=True)
+            try:
+                if ex.errors:
+                    raise UsageError(ex.errors[0])
+                ex.screenshot(out)
+            finally:
+                ex.close()
         s = state.scene
         if headless:
             print(NO_DISPLAY, file=sys.stderr)
