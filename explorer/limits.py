@@ -20,9 +20,11 @@ is assumed for a loaded mesh) and eps the machine epsilon of the working precisi
   a height map is a shape scaled by the amplitude; with this bound the one-texel
   differences Bu, Bv of a map up to 8192 texels wide (at most ~8e9) and their
   products stay finite even in float32. See :func:`check_heights`.
-* **slopes** (for :func:`check_bump`, the arrays of a direct call): ``|a| * max|Bu|,
-  |a| * max|Bv| <= sqrt(max) * 1e-3`` of the working precision (1.3e151 in float64,
-  1.8e16 in float32), so the cross product of the displaced tangents cannot overflow.
+* **direct calls of the math core** (:func:`check_bump`, on the arrays themselves):
+  ``|a| * max|B|, |a| * max|Bu|, |a| * max|Bv| <= sqrt(max) * 1e-3`` of the working
+  precision (1.3e151 in float64, 1.8e16 in float32), so the displaced tangents and
+  their cross product cannot overflow. Wider than the displacement bound above,
+  which is about accuracy; a Scene always keeps the narrower one.
 * **emboss shift**: ``0 < shift <= 1e6`` texels (:data:`MAX_EMBOSS_SHIFT`): the shifted
   texel coordinate stays far inside the range of the integer texel index (1e308 made
   the cast invalid) and keeps 1/16 texel of precision even in float32.
@@ -161,39 +163,41 @@ def check_emboss_shift(shift: float) -> float:
     return s
 
 
-def check_bump(amplitude: float, b, bu, bv, scale: float = 1.0) -> None:
+def check_bump(amplitude: float, b, bu, bv) -> None:
     """Refuse height samples whose bump vectors would overflow in their own precision.
 
-    For callers of the math core with arrays of B, Bu, Bv (``bump_vectors``,
-    ``tessellate_displaced``): every sample finite in its dtype, |a| * max|B|
-    within :func:`max_displacement` and |a| * max(|Bu|, |Bv|) within :func:`max_slope`.
+    For callers of the math core that bring their own height fields and points
+    (``bump_vectors``, ``tessellate_displaced``): every sample finite in its dtype, and
+    |a| * max|B|, |a| * max|Bu|, |a| * max|Bv| within :func:`max_slope` (1.3e151 in
+    float64, 1.8e16 in float32), so that the displaced tangents Ou + a Bu n + a B dn/du
+    and their cross product stay finite. This is the overflow bound, wider than the
+    accuracy bound :func:`max_displacement` that every :class:`~explorer.scene.Scene`
+    keeps (the stability sweep probes the core beyond it, e.g. a = 1e6 in float32).
 
     Parameters
     ----------
     amplitude : float
     b, bu, bv : ndarray, (...)
         Height and its derivatives at the sample points, in the working precision.
-    scale : float
-        Surface size L.
 
     Raises
     ------
     ValueError
         One line naming the first value out of range.
     """
+    a = abs(check_finite("amplitude", amplitude))
     arrays = [np.asarray(x) for x in (b, bu, bv)]
     dtype = np.result_type(*(x.dtype if x.dtype.kind == "f" else np.float64 for x in arrays))
-    float32 = dtype == np.float32
+    limit = max_slope(dtype)
     for name, x in zip(("B", "Bu", "Bv"), arrays):
-        if x.size and not np.all(np.isfinite(x)):
+        if not x.size:
+            continue
+        if not np.all(np.isfinite(x)):
             raise ValueError(f"height {name} is not finite in {dtype.name} (heights must satisfy |B| <= {MAX_HEIGHT:g})")
-    if not arrays[0].size:
-        return
-    check_displacement(amplitude, float(np.max(np.abs(arrays[0]))), scale, float32)
-    slope = max(float(np.max(np.abs(arrays[1]))), float(np.max(np.abs(arrays[2]))))
-    if abs(float(amplitude)) * slope > max_slope(dtype):
-        raise ValueError(f"amplitude {float(amplitude):g} times max |Bu|, |Bv| {slope:g} is beyond the supported "
-                         f"slope {max_slope(dtype):.3g} in {dtype.name}")
+        top = float(np.max(np.abs(x)))
+        if a * top > limit:  # Python floats: an overflowing product is inf, still > limit, and warns nothing
+            raise ValueError(f"amplitude {a:g} times max |{name}| {top:g} is beyond the supported {limit:.3g} "
+                             f"in {dtype.name} (the bump vectors would overflow)")
 
 
 def surface_scale(surface: str) -> float:

@@ -15,8 +15,8 @@ pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
 def _run(args, cwd=None, env_drop=("DISPLAY", "WAYLAND_DISPLAY")):
     env = {k: v for k, v in os.environ.items() if k not in env_drop}
-    return subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-m", "explorer.cli", *args], capture_output=True, text=True, env=env,
-                          timeout=300, cwd=cwd)
+    return subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-m", "explorer.cli", *args],
+                          capture_output=True, text=True, env=env, timeout=300, cwd=cwd)
 
 
 def test_no_display_renders_headless_and_says_so_in_one_line(tmp_path):

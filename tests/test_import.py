@@ -5,7 +5,8 @@ import sys
 
 from _core_util import assert_no_vtk_after
 
-CORE = "explorer, explorer.surfaces, explorer.heights, explorer.bump, explorer.frame, explorer.representations, explorer.lighting, explorer.vecmath"
+CORE = ("explorer, explorer.surfaces, explorer.heights, explorer.bump, explorer.frame, explorer.representations, "
+        "explorer.lighting, explorer.vecmath, explorer.limits, explorer.outputs, explorer.interrupts")
 
 
 def _run(code):

@@ -54,8 +54,8 @@ def cli_run(tmp_path_factory):
     """``bump-explorer lesson run all --size 320x180`` in a separate process: (output folder, stderr)."""
     out = tmp_path_factory.mktemp("lessons")
     env = dict(os.environ, VTK_DEFAULT_OPENGL_WINDOW="vtkEGLRenderWindow")
-    r = subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-m", "explorer.cli", "lesson", "run", "all", "--out", str(out), "--size",
-                        "320x180"], capture_output=True, text=True, env=env, timeout=600)
+    r = subprocess.run([sys.executable, "-W", "error::RuntimeWarning", "-m", "explorer.cli", "lesson", "run", "all",
+                        "--out", str(out), "--size", "320x180"], capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0, r.stderr
     return out, r.stderr
 

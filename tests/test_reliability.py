@@ -293,22 +293,19 @@ def test_scene_refuses_displacement_beyond_the_range_and_keeps_the_sweep_extreme
 
 
 def test_check_bump_refuses_the_issue_heights_called_from_python():
-    """The two direct-call cases of the issue, as check_bump sees their samples."""
-    from explorer.heights import Constant, ImageHeight
-    from explorer.surfaces import make_surface
+    """The two direct-call cases of the issue, as check_bump sees their samples.
 
-    h = ImageHeight(np.array([[1e300], [0.0]]))
-    uv = np.array([[0.5, 0.5]])
-    bu, bv = h.gradient(uv)
-    with pytest.raises(ValueError, match="supported displacement"):
-        limits.check_bump(8e-4, h.height(uv), bu, bv, make_surface("torus").scale)
-    uv32 = uv.astype(np.float32)
-    c = Constant(1e300)
-    with np.errstate(over="ignore"):  # np.full_like(float32, 1e300) is what Constant does today
-        b32 = c.height(uv32)
+    ImageHeight([[1e300], [0]]) at v = 0.5 samples B = 5e299 and Bv = -1e300 (float64);
+    Constant(1e300) at float32 (u, v) fills B with inf (1e300 does not fit a float32).
+    """
+    with pytest.raises(ValueError, match="would overflow"):
+        limits.check_bump(8e-4, np.array([5e299]), np.array([0.0]), np.array([-1e300]))
+    f32 = np.zeros(1, np.float32)
     with pytest.raises(ValueError, match="not finite in float32"):
-        limits.check_bump(0.01, b32, *c.gradient(uv32))
+        limits.check_bump(0.01, np.full(1, np.inf, np.float32), f32, f32)
     limits.check_bump(0.01, np.full(3, 0.5), np.zeros(3), np.ones(3))  # ordinary heights pass
+    # the stability sweep's glyph extreme: a = 1e6 on waves k = 4096 in float32 stays callable
+    limits.check_bump(1e6, np.ones(3, np.float32), np.full(3, 2.6e4, np.float32), np.zeros(3, np.float32))
 
 
 def test_check_heights_bounds_values():

@@ -36,7 +36,8 @@ def _check_outputs(args) -> list:
         outputs.append(("buffers", check_output(args.save_buffers, (".npz",), "buffer file")))
     if args.export_mesh:
         outputs.append(("mesh", check_output(args.export_mesh, (".obj", ".ply"), "mesh file")))
-        outputs += [("companion", check_output(c, (c.suffix,), "mesh material file")) for c in companion_paths(args.export_mesh)]
+        outputs += [("companion", check_output(c, (c.suffix,), "mesh material file"))
+                    for c in companion_paths(args.export_mesh)]
     if args.export_normal_map:
         outputs.append(("normal map", check_output(args.export_normal_map, (".png",), "normal map")))
     check_distinct(p for _, p in outputs)
