@@ -377,3 +377,24 @@ def test_an_interrupted_lesson_run_leaves_nothing_behind(sig, status, tmp_path):
     assert proc.returncode == status, rest
     assert "Traceback" not in rest and "Warning" not in rest, rest
     assert list(out.iterdir()) == [], "an interrupted run must leave no screenshot, index or temporary folder"
+
+
+@pytest.mark.parametrize("argv", [["explore", "--screenshot", "{s}", "--window-size", "480x260", "--size", "32"],
+                                  ["lesson", "show", "emboss", "--step", "2", "--screenshot", "{s}", "--window", "480x300"]],
+                         ids=["explore", "lesson show"])
+def test_ctrl_c_during_an_off_screen_frame_lets_it_finish_then_writes_nothing(argv, tmp_path, monkeypatch):
+    from explorer.app.window import Explorer
+
+    real, frames = Explorer.screenshot, []
+
+    def interrupted(self, path=None):
+        os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C arrives while VTK renders the frame
+        time.sleep(0.05)
+        image = real(self, path)
+        frames.append(image.shape)  # reached: the interrupt waited for the frame
+        return image
+
+    monkeypatch.setattr(Explorer, "screenshot", interrupted)
+    shot = tmp_path / "s.png"
+    assert run_cli([a.format(s=shot) for a in argv]) == 130
+    assert len(frames) == 1 and list(tmp_path.iterdir()) == []

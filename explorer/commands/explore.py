@@ -84,14 +84,18 @@ def run(args: argparse.Namespace) -> int:
         from ..app.window import Explorer
         from ..interrupts import deferred_interrupts, terminate_as_interrupt
 
-        with terminate_as_interrupt(), deferred_interrupts():  # the off-screen frame finishes, then a signal acts
-            ex = Explorer(state, window_size=size, off_screen=True)
-            try:
-                if ex.errors:
-                    raise UsageError(ex.errors[0])
-                ex.screenshot(out)
-            finally:
-                ex.close()
+        from ..render.image import write_png
+
+        with terminate_as_interrupt():
+            with deferred_interrupts():  # the off-screen frame finishes, then a signal acts, before anything is written
+                ex = Explorer(state, window_size=size, off_screen=True)
+                try:
+                    if ex.errors:
+                        raise UsageError(ex.errors[0])
+                    image = ex.screenshot()
+                finally:
+                    ex.close()
+            write_png(out, image)
         s = state.scene
         if headless:
             print(NO_DISPLAY, file=sys.stderr)

@@ -77,12 +77,16 @@ def show(args: argparse.Namespace) -> int:
     elif not has_display():
         raise UsageError("no display to open a window on; use --screenshot FILE.png to render headless")
     if args.screenshot:
-        with terminate_as_interrupt(), deferred_interrupts():  # the off-screen frame finishes, then a signal acts
-            ex, stepper = open_lesson(cls.name, window_size=args.window, off_screen=True, step=args.step)
-            try:
-                ex.screenshot(args.screenshot)
-            finally:
-                ex.close()
+        from ..render.image import write_png
+
+        with terminate_as_interrupt():
+            with deferred_interrupts():  # the off-screen frame finishes, then a signal acts, before anything is written
+                ex, stepper = open_lesson(cls.name, window_size=args.window, off_screen=True, step=args.step)
+                try:
+                    image = ex.screenshot()
+                finally:
+                    ex.close()
+            write_png(args.screenshot, image)
         print(f"wrote {args.screenshot} ({cls.name}, step {stepper.index + 1}/{len(stepper.steps)}: "
               f"{stepper.current.name})")
         return 0
