@@ -10,6 +10,7 @@ Examples::
 from __future__ import annotations
 
 import argparse
+
 import numpy as np
 
 from ..options import UsageError, add_scene_options, check_distinct, check_output, scene_from_args
@@ -57,11 +58,33 @@ def _summary(scene, frame) -> str:
             f"a={scene.effective_amplitude:g}{tail}")
 
 
+def _file_bytes(outputs, frame, image) -> dict:
+    """Every output file's bytes, in memory, in the order of ``outputs`` (the mesh followed by its companions)."""
+    from ..outputs import npz_bytes
+    from ..render.image import png_bytes
+
+    files = {}
+    for kind, path in outputs:
+        if kind == "image":
+            files[path] = png_bytes(image)
+        elif kind == "buffers":
+            files[path] = npz_bytes(**frame.buffers())
+        elif kind == "mesh":
+            from ..render.mesh import mesh_files
+
+            files.update(mesh_files(frame.context.displaced_mesh, path))
+        elif kind == "normal map":
+            from ..representations import encode_rgb8
+
+            files[path] = png_bytes(encode_rgb8(frame.context.normal_map.texels, "opengl"))
+    return files
+
+
 def run(args: argparse.Namespace) -> int:
     from ..interrupts import terminate_as_interrupt
-    from ..outputs import npz_bytes, write_files
+    from ..outputs import write_files
     from ..render import Renderer
-    from ..render.image import error_heatmap, png_bytes
+    from ..render.image import error_heatmap
 
     scene = scene_from_args(args)
     outputs = _check_outputs(args)
@@ -76,22 +99,7 @@ def run(args: argparse.Namespace) -> int:
             image = frame.rgb
         if not np.all(np.isfinite(image)):
             raise UsageError("the render produced non-finite values")  # never write a NaN image
-        # Every file's bytes in memory first; then all are written together, or none.
-        files = {}
-        for kind, path in outputs:
-            if kind == "image":
-                files[path] = png_bytes(image)
-            elif kind == "buffers":
-                files[path] = npz_bytes(**frame.buffers())
-            elif kind == "mesh":
-                from ..render.mesh import mesh_files
-
-                files.update(mesh_files(frame.context.displaced_mesh, path))
-            elif kind == "normal map":
-                from ..representations import encode_rgb8
-
-                files[path] = png_bytes(encode_rgb8(frame.context.normal_map.texels, "opengl"))
-        written = write_files(files)
+        written = write_files(_file_bytes(outputs, frame, image))  # all together, or none
     also = f"; also wrote {', '.join(str(p) for p in written[1:])}" if len(written) > 1 else ""
     print(f"wrote {written[0]} ({_summary(scene, frame)}){also}")
     return 0
