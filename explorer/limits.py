@@ -42,8 +42,9 @@ Where it is enforced:
 * ``explorer.lighting.direction_from_angles``: finite azimuth and elevation;
   ``explorer.render.camera.Camera``: a non-zero up, an eye-to-target difference that
   does not overflow.
-* :func:`check_bump` is the check for callers of the math core that pass their own
-  height fields (``bump_vectors``); see the note on issue 12 for where it belongs.
+* :func:`check_bump`, for callers that pass their own height fields: in
+  ``explorer.render.mesh.tessellate_displaced`` and ``displace_mesh``; ``bump_vectors``
+  (``explorer/bump.py``) is to call it too (the note on issue 12 has the one-line change).
 """
 
 from __future__ import annotations

@@ -398,3 +398,19 @@ def test_ctrl_c_during_an_off_screen_frame_lets_it_finish_then_writes_nothing(ar
     shot = tmp_path / "s.png"
     assert run_cli([a.format(s=shot) for a in argv]) == 130
     assert len(frames) == 1 and list(tmp_path.iterdir()) == []
+
+
+def test_displaced_tessellation_refuses_heights_that_would_overflow():
+    """tessellate_displaced, called with its own height field: one clear refusal, no inf in the mesh."""
+    from explorer.render.mesh import tessellate_displaced
+    from explorer.surfaces import make_surface
+
+    class Huge:
+        def height(self, uv):
+            return np.full(np.shape(uv)[:-1], 1e300)
+
+        def gradient(self, uv):
+            return np.zeros(np.shape(uv)[:-1]), np.zeros(np.shape(uv)[:-1])
+
+    with pytest.raises(ValueError, match="would overflow"):
+        tessellate_displaced(make_surface("sphere"), Huge(), 8e-4, 8, 4)

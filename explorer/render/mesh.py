@@ -19,6 +19,7 @@ import numpy as np
 
 from ..bump import SurfaceSample, displace, exact_displaced_normal, perturb_blinn
 from ..heights import HeightField
+from ..limits import check_bump
 from ..memo import ContentKeyed, array_key
 from ..surfaces import Surface
 from ..vecmath import cross, dot, normalize
@@ -96,6 +97,7 @@ def tessellate_displaced(surface: Surface, height: HeightField, amplitude: float
     n = surface.unit_normal(uv)
     b = height.height(uv)
     bu, bv = height.gradient(uv)
+    check_bump(amplitude, b, bu, bv)  # a height field from Python may be beyond the range: refuse, never inf
     dn_du, dn_dv = surface.normal_derivatives(uv)
     exact = normalize(exact_displaced_normal(ou, ov, n, dn_du, dn_dv, b, bu, bv, amplitude), fallback=n)
     return TriMesh(displace(surface.point(uv), n, b, amplitude), uv, grid_faces(nu, nv), ou, ov, exact,
@@ -111,6 +113,7 @@ def displace_mesh(mesh: TriMesh, height: HeightField, amplitude: float) -> TriMe
     """
     b = height.height(mesh.uv)
     bu, bv = height.gradient(mesh.uv)
+    check_bump(amplitude, b, bu, bv)
     n_prime = normalize(perturb_blinn(mesh.ou, mesh.ov, mesh.normals, bu, bv, amplitude), fallback=mesh.normals)
     return TriMesh(displace(mesh.positions, mesh.normals, b, amplitude), mesh.uv, mesh.faces, mesh.ou, mesh.ov,
                    n_prime, label=f"{mesh.label}+{amplitude:g}")
