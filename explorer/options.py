@@ -9,12 +9,15 @@ command line prints as one line with exit status 2.
 from __future__ import annotations
 
 import argparse
+import math
 import os
+import tempfile
 import tomllib
 from pathlib import Path
 
 from .heights import HEIGHT_NAMES
 from .lighting import Light, Material
+from .limits import check_displacement, check_heights, surface_scale
 from .render.camera import CAMERA_PRESETS
 from .scene import DEFAULT_LIGHT_ANGLES, RENORM_MODES, TECHNIQUE_NAMES, Scene
 from .surfaces import SURFACES
@@ -25,7 +28,10 @@ class UsageError(Exception):
 
 
 def check_output(path, suffixes: tuple[str, ...], what: str) -> Path:
-    """An output file path checked before any work is done: its suffix, and a writable folder.
+    """An output file path checked before any work is done: its suffix, not a folder, a writable folder.
+
+    The folder is probed by creating (and at once removing) a temporary file in it, so a
+    folder that refuses new files (``/proc``, a read-only mount) fails here, up front.
 
     Raises
     ------
@@ -38,9 +44,62 @@ def check_output(path, suffixes: tuple[str, ...], what: str) -> Path:
     parent = p.parent if str(p.parent) else Path(".")
     if not parent.is_dir():
         raise UsageError(f"output folder {str(parent)!r} does not exist")
+    if p.is_dir():
+        raise UsageError(f"{what} {str(path)!r} is a folder, not a file")
+    if p.exists() and not p.is_file():
+        raise UsageError(f"{what} {str(path)!r} exists and is not a regular file")
     if not os.access(parent, os.W_OK):
         raise UsageError(f"output folder {str(parent)!r} is not writable")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".bump-explorer-", suffix=".probe", dir=parent)
+    except OSError as exc:
+        raise UsageError(f"cannot write {what} {str(path)!r}: {exc.strerror or exc}") from None
+    os.close(fd)
+    os.unlink(probe)
     return p
+
+
+def check_distinct(paths) -> None:
+    """Refuse two outputs of one command that name the same file.
+
+    Raises
+    ------
+    UsageError
+        Naming the file given twice.
+    """
+    seen = {}
+    for p in paths:
+        key = os.path.normcase(os.path.abspath(p))
+        if key in seen:
+            raise UsageError(f"{str(p)!r} is named twice as an output")
+        seen[key] = p
+
+
+WINDOW_MIN = (200, 150)  # smallest window that still holds both views and the text column
+WINDOW_MAX = 8192  # per side: the largest off-screen framebuffer Mesa allocates reliably here
+
+
+def window_size(text: str) -> tuple[int, int]:
+    """The one parser of window sizes (``explore --window-size``, ``lesson show --window``, ``bench app``).
+
+    Parameters
+    ----------
+    text : str
+        ``WxH``, between 200x150 and 8192x8192.
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        One line, which argparse reports with exit status 2.
+    """
+    try:
+        w, h = (int(x) for x in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"window size must be WxH, got {text!r}") from None
+    (w0, h0), top = WINDOW_MIN, WINDOW_MAX
+    if not (w0 <= w <= top and h0 <= h <= top):
+        raise argparse.ArgumentTypeError(f"window size must be between {w0}x{h0} and {top}x{top}, got {text!r}")
+    return w, h
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -122,6 +181,49 @@ def read_preset(path) -> dict:
     return {k.replace("-", "_"): v for k, v in data.items()}
 
 
+_PRESET_TYPES = {
+    **dict.fromkeys(("surface", "mesh_path", "height", "technique", "camera", "renorm", "green"), "text"),
+    **dict.fromkeys(("k", "cube_size", "normal_bits", "map_size"), "integer"),
+    **dict.fromkeys(("amplitude", "emboss_shift", "tangent_step", "azimuth", "elevation", *_MATERIAL_KEYS), "number"),
+    **dict.fromkeys(("mistake", "vertex_8bit", "float32"), "true or false"),
+    **dict.fromkeys(("size", "tessellation"), "size"),
+    **dict.fromkeys(("light", "point_light", "eye", "target", "up"), "vector"),
+}
+
+
+def check_preset_value(key: str, value) -> None:
+    """Refuse a preset value of the wrong kind (TOML has booleans, strings, inf and nan).
+
+    A boolean is not a number here (``tessellation = true`` would otherwise read as 1x1),
+    and numbers must be finite.
+
+    Raises
+    ------
+    UsageError
+        One line naming the setting, the kind it needs and the value.
+    """
+    kind = _PRESET_TYPES.get(key)
+
+    def number(x, integer=False):
+        if isinstance(x, bool) or not isinstance(x, (int, float)):
+            return False
+        return isinstance(x, int) if integer else math.isfinite(x)
+
+    ok = {
+        "text": lambda v: isinstance(v, str),
+        "integer": lambda v: number(v, True),
+        "number": number,
+        "true or false": lambda v: isinstance(v, bool),
+        "size": lambda v: number(v, True) or (isinstance(v, list) and len(v) == 2 and all(number(x, True) for x in v)),
+        "vector": lambda v: isinstance(v, list) and len(v) == 3 and all(number(x) for x in v),
+    }
+    if kind is not None and not ok[kind](value):
+        need = {"size": "an integer or [W, H]", "vector": "three finite numbers [x, y, z]",
+                "number": "a finite number", "integer": "an integer", "text": "a string"}.get(kind, kind)
+        shown = str(value).lower() if isinstance(value, bool) else repr(value)  # as TOML writes it
+        raise UsageError(f"preset setting {key} must be {need}, got {shown}")
+
+
 def scene_from_args(args: argparse.Namespace, base: Scene | None = None) -> Scene:
     """A validated Scene from options, over ``--preset`` values, over ``base`` (or the defaults)."""
     preset = read_preset(args.preset) if getattr(args, "preset", None) else {}
@@ -133,6 +235,8 @@ def scene_from_args(args: argparse.Namespace, base: Scene | None = None) -> Scen
             settings[k] = v
     if unknown:
         raise UsageError(f"unknown preset setting(s): {', '.join(unknown)}")
+    for k, v in preset.items():
+        check_preset_value(k, v)
     try:
         scene = base or Scene()
         kw = {k: settings[k] for k in _SCENE_KEYS if k in settings}
@@ -149,11 +253,35 @@ def scene_from_args(args: argparse.Namespace, base: Scene | None = None) -> Scen
             if "eye" not in settings:
                 raise UsageError("a look-at camera needs --eye")
             kw["look_at"] = (tuple(settings["eye"]), tuple(settings.get("target", (0, 0, 0))), tuple(settings.get("up", (0, 0, 1))))
-        return scene.replace(**kw)
+        scene = scene.replace(**kw)
+        check_height_file(scene)
+        return scene
     except UsageError:
         raise
     except (ValueError, TypeError) as exc:
         raise UsageError(str(exc).splitlines()[0]) from None
+
+
+def check_height_file(scene: Scene) -> None:
+    """The supported range for a height *file*: its values, and a * max|B| with its real max |B|.
+
+    :class:`~explorer.scene.Scene` checks a * max|B| with the nominal max |B| = 1 of the
+    named heights (and of 8- and 16-bit images); a float image (TIFF) can hold anything, so
+    the command line reads it once here, before any work (see :mod:`explorer.limits`).
+
+    Raises
+    ------
+    ValueError
+        If the file cannot be read, or its heights or the displacement are out of range.
+    """
+    if not scene.is_image_height or scene.height in HEIGHT_NAMES:
+        return
+    from .heights import load_image_height
+
+    values = load_image_height(scene.height).values
+    what = f"height image {Path(scene.height).name}"
+    top = check_heights(values, what)
+    check_displacement(scene.effective_amplitude, top, surface_scale(scene.surface), scene.float32, what)
 
 
 def _light(settings: dict, current: Light) -> Light:

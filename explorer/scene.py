@@ -241,6 +241,10 @@ class View:
         if w * h > MAX_PIXELS:
             raise ValueError(f"image size {w}x{h} exceeds the memory budget of {MAX_PIXELS} pixels (4096x4096)")
         object.__setattr__(self, "size", (int(w), int(h)))
+        # The supported numeric range, stated in explorer/limits.py: emboss shift, a * max|B| against the surface size.
+        from .limits import check_scene_range
+
+        check_scene_range(self.effective_amplitude, self.surface, self.height, self.emboss_shift, self.float32)
 
 
 # part name -> the part's class (None: the part is a plain value, not a group of fields)
