@@ -32,6 +32,7 @@ import numpy as np
 
 from .frame import TangentFrame, handedness
 from .heights import HeightField
+from .limits import check_bump
 from .surfaces import Surface, central_tangents, unit_normal_from_tangents
 from .vecmath import cross, normalize
 
@@ -293,6 +294,7 @@ def bump_vectors(surface: Surface, height: HeightField, amplitude: float, uv, mi
     g = sample_surface(surface, uv)
     b = height.height(g.uv)
     bu, bv = height.gradient(g.uv)
+    check_bump(amplitude, b, bu, bv)  # refuse what would overflow (explorer/limits.py): never inf/NaN vectors
     dn_du, dn_dv = surface.normal_derivatives(g.uv)
     terms = blinn_terms(g, bu, bv)
     n_blinn = terms.normal(amplitude)

@@ -23,6 +23,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from .limits import check_heights
 from .memo import ContentKeyed, array_key
 from .texture import check_map, sample_bilinear, texel_centres, uv_components as _uv
 from .vecmath import as_float
@@ -55,6 +56,9 @@ class Constant(HeightField):
 
     value: float = 0.5
     name: ClassVar[str] = "constant"
+
+    def __post_init__(self):
+        check_heights(np.array([self.value], dtype=np.float64), "constant height")
 
     def height(self, uv):
         u, _ = _uv(uv)
@@ -174,6 +178,7 @@ class ImageHeight(ContentKeyed, HeightField):
 
     def __post_init__(self):
         raw = check_map(self.values)
+        check_heights(raw, "height map")
         vals = np.array(raw, dtype=np.float32 if raw.dtype == np.float32 else np.float64)
         if vals.ndim != 2:
             raise ValueError(f"height map must be 2D, got shape {vals.shape}")

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .heights import BUNDLED_IMAGES, ImageHeight
+from .limits import check_heights
 from .texture import check_map
 
 
@@ -70,8 +71,8 @@ def load_image_height(path, wrap=(True, True)) -> ImageHeight:
         raise ValueError(f"height image {str(p)!r} is empty")
     gray = to_gray(img)
     check_map(gray, what=f"height image {p.name}")
+    check_heights(gray, what=f"height image {p.name}")
     return ImageHeight(gray, wrap=wrap, label=p.name)
-
 
 
 # Bundled photographs whose luminance reads the wrong way round as height: the brick

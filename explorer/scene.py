@@ -40,6 +40,7 @@ import numpy as np
 
 from .heights import HEIGHT_NAMES, IMAGE_SUFFIXES, PROCEDURAL
 from .lighting import Light, Material
+from .limits import check_scene_range
 from .representations import NORMAL_CONVENTIONS
 from .surfaces import SURFACES
 
@@ -241,10 +242,6 @@ class View:
         if w * h > MAX_PIXELS:
             raise ValueError(f"image size {w}x{h} exceeds the memory budget of {MAX_PIXELS} pixels (4096x4096)")
         object.__setattr__(self, "size", (int(w), int(h)))
-        # The supported numeric range, stated in explorer/limits.py: emboss shift, a * max|B| against the surface size.
-        from .limits import check_scene_range
-
-        check_scene_range(self.effective_amplitude, self.surface, self.height, self.emboss_shift, self.float32)
 
 
 # part name -> the part's class (None: the part is a plain value, not a group of fields)
@@ -303,6 +300,8 @@ class Scene:
             raise ValueError("scene light and material must be a Light and a Material")
         _choice(self.technique, TECHNIQUE_NAMES, "technique")
         object.__setattr__(self, "float32", bool(self.float32))
+        # The supported numeric range (explorer/limits.py): emboss shift, a * max|B| against the surface size.
+        check_scene_range(self.effective_amplitude, self.surface, self.height, self.emboss_shift, self.float32)
 
     def replace(self, **changes) -> "Scene":
         """A new scene with some parts or flat fields changed (validated again)."""

@@ -57,8 +57,8 @@ def test_glyph_check_sees_a_nan_height():
             bu, bv = super().gradient(uv)
             return bu * np.nan, bv
 
-    problems = sweep.check_glyph(Sphere(), Broken(), 0.1, sweep.probe_points())
-    assert any(p.startswith("Bu:") for p in problems) and any(p.startswith("D:") for p in problems)
+    with pytest.raises(ValueError, match="height Bu is not finite"):  # bump_vectors refuses it (explorer/limits.py)
+        sweep.check_glyph(Sphere(), Broken(), 0.1, sweep.probe_points())
 
 
 @pytest.mark.parametrize("dtype, h", [(np.float32, 1e-300), (np.float32, 1e-45), (np.float32, 1e39), (np.float64, 1e308),
