@@ -12,6 +12,7 @@ from explorer.heights import Waves
 from explorer.lighting import Light, Material, combine
 from explorer.render import Renderer
 from explorer.render.camera import Camera
+from explorer.render.techniques import TECHNIQUES
 from explorer.render.techniques.normal_map import cube_map_normalize
 from explorer.render.mesh import load_mesh, tessellate
 from explorer.render.raster import rasterize
@@ -137,14 +138,19 @@ def test_zero_amplitude_makes_every_technique_equal_none(renderer, technique, wh
     assert np.percentile(d, 99) < tol
 
 
-@pytest.mark.parametrize("technique", ["none", "blinn", "offset-map", "normal-map", "rotation"])
-@pytest.mark.parametrize("variant", ["default", "point+cube+mistake+8bit", "float32+renorm-none"])
+@pytest.mark.parametrize("technique", [t for t, tech in TECHNIQUES.items() if tech.fast is not None])
+@pytest.mark.parametrize("variant", ["default", "point+cube+mistake+8bit", "float32+renorm-none", "waves+cylinder+shift3+8bit-directx",
+                                     "mesh"])
 def test_fused_kernels_equal_the_numpy_reference(renderer, technique, variant):
     s = Scene(technique=technique, size=(72, 64))
     if variant == "point+cube+mistake+8bit":
         s = s.replace(light=Light("point", (2.0, -2.0, 2.0)), renorm="cube", mistake=True, vertex_8bit=True)
     elif variant == "float32+renorm-none":
         s = s.replace(float32=True, renorm="none")
+    elif variant == "waves+cylinder+shift3+8bit-directx":
+        s = s.replace(surface="cylinder", height="waves", emboss_shift=3.0, normal_bits=8, green="directx")
+    elif variant == "mesh":
+        s = s.replace(surface="mesh", mesh_path="assets/pebble.obj", height="gravel")
     f = renderer.render(s)
     sh = f.shading  # numpy path, computed on demand
     ref = combine(sh.diffuse, sh.specular, s.material, s.light, sh.extra)

@@ -65,6 +65,62 @@ def lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, k
 
 
 @njit(cache=True, inline="always")
+def lit_extra(nx, ny, nz, lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out, k):
+    """:func:`lit` with ``extra`` added to the diffuse intensity (emboss): see explorer.lighting.combine."""
+    ndl = nx * lx + ny * ly + nz * lz
+    diff = ndl if ndl > 0.0 else 0.0
+    spec = 0.0
+    if ndl > 0.0:
+        ndh = nx * hx + ny * hy + nz * hz
+        if ndh > 0.0:
+            spec = _pow(ndh, shin)
+        elif shin == 0.0:
+            spec = 1.0
+    for c in range(3):
+        v = (ka + (kd * diff + extra)) * albedo[c] * lc[c] + ks * spec * lc[c]
+        out[k, c] = 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
+
+
+@njit(cache=True, inline="always")
+def light_and_half(px, py, pz, light, point_light, vx, vy, vz):
+    """Unit L towards a directional light (``light`` its direction) or a point light (its position), and H."""
+    if point_light:
+        lx, ly, lz = unit(light[0] - px, light[1] - py, light[2] - pz, 0.0, 0.0, 1.0)
+    else:
+        lx, ly, lz = unit(light[0], light[1], light[2], 0.0, 0.0, 1.0)
+    hx, hy, hz = unit(lx + vx, ly + vy, lz + vz, lx, ly, lz)
+    return lx, ly, lz, hx, hy, hz
+
+
+@njit(cache=True, parallel=True)
+def bilinear(values, uv, wrap_u, wrap_v, out):
+    """Bilinear samples of a (H, W) image at (P, 2) uv: the twin of explorer.texture.sample_bilinear.
+
+    Row 0 is v = 1 (explorer.texture.texel_coords); wrap or clamp per direction.
+    """
+    h, w = values.shape
+    for p in prange(out.shape[0]):
+        x = uv[p, 0] * w - 0.5
+        y = (1.0 - uv[p, 1]) * h - 0.5
+        x0, y0 = math.floor(x), math.floor(y)
+        fx, fy = x - x0, y - y0
+        i0, j0 = int(x0), int(y0)
+        if wrap_u:
+            xa, xb = i0 % w, (i0 + 1) % w
+        else:
+            xa, xb = min(max(i0, 0), w - 1), min(max(i0 + 1, 0), w - 1)
+        if wrap_v:
+            ya, yb = j0 % h, (j0 + 1) % h
+        else:
+            ya, yb = min(max(j0, 0), h - 1), min(max(j0 + 1, 0), h - 1)
+        a = (1 - fx) * (1 - fy) * values[ya, xa]
+        a += fx * (1 - fy) * values[ya, xb]
+        a += (1 - fx) * fy * values[yb, xa]
+        a += fx * fy * values[yb, xb]
+        out[p] = a
+
+
+@njit(cache=True, inline="always")
 def unit(x, y, z, fx, fy, fz):
     m = max(abs(x), abs(y), abs(z))
     if m <= _TINY:
@@ -75,6 +131,51 @@ def unit(x, y, z, fx, fy, fz):
     z *= inv
     inv = 1.0 / math.sqrt(x * x + y * y + z * z)
     return x * inv, y * inv, z * inv
+
+
+_SQRT_TINY = float(np.finfo(np.float64).tiny) ** 0.5  # explorer.vecmath.tiny_for(float64)
+_MAX = float(np.finfo(np.float64).max)
+
+
+@njit(cache=True, inline="always")
+def unit_exact(x, y, z, fx, fy, fz):
+    """explorer.vecmath.normalize of one float64 vector, operation for operation (the same bits).
+
+    v / |v| when |v|^2 neither underflows nor overflows; else scaled by the largest
+    component first; ``f`` where v has no direction.
+    """
+    sq = x * x + y * y + z * z
+    t = _SQRT_TINY
+    if sq > 3 * t * t and sq < _MAX:
+        r = math.sqrt(sq)
+        return x / r, y / r, z / r
+    m = max(abs(x), abs(y), abs(z))
+    if not m > t:
+        return fx, fy, fz
+    x, y, z = x / m, y / m, z / m
+    r = math.sqrt(x * x + y * y + z * z)
+    return x / r, y / r, z / r
+
+
+@njit(cache=True, parallel=True)
+def bilinear_unit(texels, index, weight, out):
+    """Unit vectors of bilinear blends: out[p] = normalize(sum_k weight[k, p] texels[index[k, p]]).
+
+    ``texels`` (T, 3) is a map's flat texels, ``index``/``weight`` (4, P) a
+    :class:`explorer.texture.Stencil`; the blend is summed in the order of
+    :func:`explorer.texture.apply_stencil` and normalized as :func:`unit_exact`.
+    """
+    for p in prange(out.shape[0]):
+        i0, i1, i2, i3 = index[0, p], index[1, p], index[2, p], index[3, p]
+        w0, w1, w2, w3 = weight[0, p], weight[1, p], weight[2, p], weight[3, p]
+        v = np.empty(3)
+        for c in range(3):
+            a = w0 * texels[i0, c]
+            a += w1 * texels[i1, c]
+            a += w2 * texels[i2, c]
+            a += w3 * texels[i3, c]
+            v[c] = a
+        out[p, 0], out[p, 1], out[p, 2] = unit_exact(v[0], v[1], v[2], 0.0, 0.0, 1.0)
 
 
 @njit(cache=True, parallel=True)

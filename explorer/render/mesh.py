@@ -89,19 +89,61 @@ def tessellate(surface: Surface, nu: int, nv: int) -> TriMesh:
                    label=f"{surface.name}@{nu}x{nv}")
 
 
-def tessellate_displaced(surface: Surface, height: HeightField, amplitude: float, nu: int, nv: int) -> TriMesh:
-    """The surface truly displaced, O' = O + a B n, with the exact displaced normals per vertex."""
+@dataclass(frozen=True)
+class DisplacementSamples:
+    """What truly displacing a mesh reads at its vertices, amplitude-free (slide "Surface Displacement").
+
+    O, Ou, Ov, n, B, Bu, Bv (and dn/du, dn/dv on a parametric surface) at every vertex:
+    :meth:`displace` turns them into the displaced mesh for any amplitude with a few
+    multiply-adds, so the amplitude slider re-samples neither the surface nor the height.
+    """
+
+    uv: np.ndarray
+    points: np.ndarray
+    ou: np.ndarray
+    ov: np.ndarray
+    n: np.ndarray
+    b: np.ndarray
+    bu: np.ndarray
+    bv: np.ndarray
+    faces: np.ndarray
+    label: str
+    dn_du: np.ndarray | None = None  # None for a loaded mesh: it carries no curvature
+    dn_dv: np.ndarray | None = None
+
+    def displace(self, amplitude: float) -> TriMesh:
+        """O' = O + a B n, with the exact displaced normals per vertex (Blinn's N' on a loaded mesh)."""
+        check_bump(amplitude, self.b, self.bu, self.bv)  # a height field from Python may be beyond the range
+        if self.dn_du is None:
+            normal = normalize(perturb_blinn(self.ou, self.ov, self.n, self.bu, self.bv, amplitude), fallback=self.n)
+        else:
+            normal = normalize(exact_displaced_normal(self.ou, self.ov, self.n, self.dn_du, self.dn_dv, self.b, self.bu,
+                                                      self.bv, amplitude), fallback=self.n)
+        return TriMesh(displace(self.points, self.n, self.b, amplitude), self.uv, self.faces, self.ou, self.ov, normal,
+                       label=f"{self.label}+{amplitude:g}")
+
+
+def displacement_grid(surface: Surface, height: HeightField, nu: int, nv: int) -> DisplacementSamples:
+    """The amplitude-free samples of a (nu x nv)-cell grid over the surface, for :meth:`DisplacementSamples.displace`."""
     check_tessellation(nu, nv)
     uv = grid_uv(nu, nv).reshape(-1, 2)
     ou, ov = surface.tangents(uv)
-    n = surface.unit_normal(uv)
-    b = height.height(uv)
     bu, bv = height.gradient(uv)
-    check_bump(amplitude, b, bu, bv)  # a height field from Python may be beyond the range: refuse, never inf
     dn_du, dn_dv = surface.normal_derivatives(uv)
-    exact = normalize(exact_displaced_normal(ou, ov, n, dn_du, dn_dv, b, bu, bv, amplitude), fallback=n)
-    return TriMesh(displace(surface.point(uv), n, b, amplitude), uv, grid_faces(nu, nv), ou, ov, exact,
-                   label=f"{surface.name}+{amplitude:g}@{nu}x{nv}")
+    return DisplacementSamples(uv, surface.point(uv), ou, ov, surface.unit_normal(uv), height.height(uv), bu, bv,
+                               grid_faces(nu, nv), f"{surface.name}@{nu}x{nv}", dn_du, dn_dv)
+
+
+def displacement_at_vertices(mesh: TriMesh, height: HeightField) -> DisplacementSamples:
+    """The amplitude-free samples of a loaded mesh at its own vertices (it is not subdivided)."""
+    bu, bv = height.gradient(mesh.uv)
+    return DisplacementSamples(mesh.uv, mesh.positions, mesh.ou, mesh.ov, mesh.normals, height.height(mesh.uv), bu, bv,
+                               mesh.faces, mesh.label)
+
+
+def tessellate_displaced(surface: Surface, height: HeightField, amplitude: float, nu: int, nv: int) -> TriMesh:
+    """The surface truly displaced, O' = O + a B n, with the exact displaced normals per vertex."""
+    return displacement_grid(surface, height, nu, nv).displace(amplitude)
 
 
 def displace_mesh(mesh: TriMesh, height: HeightField, amplitude: float) -> TriMesh:
@@ -111,12 +153,7 @@ def displace_mesh(mesh: TriMesh, height: HeightField, amplitude: float) -> TriMe
     tangents (the a B dn terms are unknown and dropped). The mesh is not subdivided:
     bumps finer than its triangles cannot show (the point of lesson 4).
     """
-    b = height.height(mesh.uv)
-    bu, bv = height.gradient(mesh.uv)
-    check_bump(amplitude, b, bu, bv)
-    n_prime = normalize(perturb_blinn(mesh.ou, mesh.ov, mesh.normals, bu, bv, amplitude), fallback=mesh.normals)
-    return TriMesh(displace(mesh.positions, mesh.normals, b, amplitude), mesh.uv, mesh.faces, mesh.ou, mesh.ov,
-                   n_prime, label=f"{mesh.label}+{amplitude:g}")
+    return displacement_at_vertices(mesh, height).displace(amplitude)
 
 
 def uv_tangents(positions, uv, faces) -> tuple[np.ndarray, np.ndarray]:

@@ -19,30 +19,84 @@ of several texels give double images.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit, prange
 
+from .. import kernels
 from .base import Shading, Technique
 from .none import shade as shade_smooth
 
 
-def shade(ctx) -> Shading:
-    """The unbumped N.L plus the embossed difference (no normal)."""
-    s = ctx.scene
+def vertex_shifts(ctx) -> tuple[np.ndarray, np.ndarray]:
+    """Per vertex: the (u, v) shift towards the light, (lx', ly') / |(lx', ly')| times shift / r, and |(lx', ly')|."""
     w, h = ctx.map_resolution
     l_v, _ = ctx.vertex_light_tangent
     lxy = l_v[:, :2]
     length = np.hypot(lxy[:, 0], lxy[:, 1])
     ok = length > 1e-12
     direction = np.where(ok[:, None], lxy / np.where(ok, length, 1.0)[:, None], 0.0)
-    shift_v = direction * (s.emboss_shift / np.array([w, h]))
+    return direction * (ctx.scene.emboss_shift / np.array([w, h])), length
+
+
+def _scale(ctx) -> float:
+    """a r / shift, r = sqrt(W H) the texture resolution: makes the difference Blinn's first-order a (D.L) on the plane."""
+    w, h = ctx.map_resolution
+    return ctx.amplitude * np.sqrt(w * h) / ctx.scene.emboss_shift
+
+
+def shade(ctx) -> Shading:
+    """The unbumped N.L plus the embossed difference (no normal)."""
+    s = ctx.scene
+    shift_v, length = vertex_shifts(ctx)
     r = ctx.raster
     shift = r.mesh.interpolate(shift_v, r.tri, r.bary)
     weight = r.mesh.interpolate(length, r.tri, r.bary)
     b0 = ctx.heights
     b1 = ctx.height.height(ctx.geometry.uv + shift)
-    scale = ctx.amplitude * np.sqrt(w * h) / s.emboss_shift
-    extra = s.material.diffuse * scale * weight * (b0 - b1)
+    extra = s.material.diffuse * _scale(ctx) * weight * (b0 - b1)
     base = shade_smooth(ctx)
     return Shading(base.diffuse, base.specular, None, base.n_dot_l + extra / max(s.material.diffuse, 1e-12), extra)
+
+
+@njit(cache=True, parallel=True)
+def _shifted(tri, bary, faces, uv, shift_v, length_v, uv_out, weight_out):
+    """Per pixel: (u, v) plus the interpolated shift, and the interpolated |(lx', ly')|."""
+    for p in prange(uv_out.shape[0]):
+        i0, i1, i2 = faces[tri[p], 0], faces[tri[p], 1], faces[tri[p], 2]
+        b0, b1, b2 = bary[p, 0], bary[p, 1], bary[p, 2]
+        for c in range(2):
+            uv_out[p, c] = uv[p, c] + (shift_v[i0, c] * b0 + shift_v[i1, c] * b1 + shift_v[i2, c] * b2)
+        weight_out[p] = length_v[i0] * b0 + length_v[i1] * b1 + length_v[i2] * b2
+
+
+@njit(cache=True, parallel=True)
+def _shade(n, points, view, light, point_light, b0, b1, weight, kd_scale, ka, kd, ks, shin, albedo, lc, index, out):
+    """Colours: smooth N.L and (N.H)^s with extra = kd a r / shift |l'_xy| (B0 - B1) added to the diffuse."""
+    for p in prange(n.shape[0]):
+        lx, ly, lz, hx, hy, hz = kernels.light_and_half(points[p, 0], points[p, 1], points[p, 2], light, point_light,
+                                                        view[p, 0], view[p, 1], view[p, 2])
+        extra = kd_scale * weight[p] * (b0[p] - b1[p])
+        kernels.lit_extra(n[p, 0], n[p, 1], n[p, 2], lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out,
+                          index[p])
+
+
+def fast(ctx, out) -> None:
+    """The compiled twin of :func:`shade` and the lighting, for every height (image heights sampled compiled)."""
+    s, r, g = ctx.scene, ctx.raster, ctx.geometry
+    shift_v, length = vertex_shifts(ctx)
+    uv1 = np.empty((len(r.index), 2))
+    weight = np.empty(len(r.index))
+    _shifted(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, np.ascontiguousarray(length), uv1, weight)
+    height = ctx.height
+    values = getattr(height, "values", None)
+    if values is not None and values.dtype == np.float64:
+        b1 = np.empty(len(r.index))
+        kernels.bilinear(values, uv1, height.wrap[0], height.wrap[1], b1)
+    else:  # a procedural height: evaluated by its own (vectorized) formula
+        b1 = np.asarray(height.height(uv1), dtype=np.float64)
+    light = np.asarray(s.light.vector, dtype=np.float64)
+    ka, kd, ks, shin, albedo, lc = kernels.material_args(s.material, s.light)
+    _shade(g.n, g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, b1, weight, kd * _scale(ctx),
+           ka, kd, ks, shin, albedo, lc, r.index, out)
 
 
 def inputs(ctx) -> list:
@@ -50,5 +104,6 @@ def inputs(ctx) -> list:
     return [g.uv, g.n, g.point, ctx.heights, r.tri, r.bary]
 
 
-TECHNIQUE = Technique("emboss", "Emboss Bump Mapping", "shift towards the light, subtract, add to N.L", shade,
+TECHNIQUE = Technique("emboss", "Emboss Bump Mapping", "shift towards the light, subtract, add to N.L", shade, fast,
                       inputs=inputs)
+

@@ -32,7 +32,7 @@ import numpy as np
 from numba import njit, prange
 
 from ...lighting import diffuse_specular
-from ...representations import decode_float, decode_rgb8, encode_rgb8, tangent_terms, tangent_terms_at
+from ...representations import decode_float, decode_rgb8, encode_rgb8, green_sign, tangent_terms, tangent_terms_at
 from ...texture import TextureMap, texel_centres
 from ...vecmath import dot, normalize
 from .. import kernels
@@ -71,22 +71,64 @@ def texel_terms(q):
     return type(terms)(base.reshape(h, w, 3), terms.n, g.reshape(h, w, 3))
 
 
+def bake_reference(terms, amplitude: float, mistake: bool, bits: int, green: str) -> np.ndarray:
+    """The normal map's texels as the shader sees them, by numpy: Blinn's unit N' in each texel's
+    frame, encoded OpenGL (8-bit if ``bits`` is 8) and decoded by ``green``. (H, W, 3)."""
+    texels = terms.unit_normal(amplitude, mistake)
+    if bits == 8:
+        return decode_rgb8(encode_rgb8(texels, "opengl"), green)
+    if green != "opengl":
+        return decode_float(texels, green)
+    return texels
+
+
+@njit(cache=True, parallel=True)
+def _bake(base, g, amplitude, mistake, bits8, green_sign, out):
+    """The compiled twin of :func:`bake_reference` over flat texels (T, 3), into ``out``."""
+    for k in prange(out.shape[0]):
+        if mistake:  # the unit n of a tangent frame is +z
+            x, y, z = amplitude * g[k, 0], amplitude * g[k, 1], 1.0 + amplitude * g[k, 2]
+        else:
+            x = base[k, 0] + amplitude * g[k, 0]
+            y = base[k, 1] + amplitude * g[k, 1]
+            z = base[k, 2] + amplitude * g[k, 2]
+        x, y, z = kernels.unit_exact(x, y, z, 0.0, 0.0, 1.0)
+        if bits8:  # c = round(255 (x/2 + 1/2)), read back as 2c/255 - 1 and renormalized
+            x = min(max(np.rint((x * 0.5 + 0.5) * 255.0), 0.0), 255.0) * (2.0 / 255.0) - 1.0
+            y = (min(max(np.rint((y * 0.5 + 0.5) * 255.0), 0.0), 255.0) * (2.0 / 255.0) - 1.0) * green_sign
+            z = min(max(np.rint((z * 0.5 + 0.5) * 255.0), 0.0), 255.0) * (2.0 / 255.0) - 1.0
+            x, y, z = kernels.unit_exact(x, y, z, 0.0, 0.0, 1.0)
+        else:
+            y *= green_sign
+        out[k, 0], out[k, 1], out[k, 2] = x, y, z
+
+
 @derived(reads=("maps.normal_bits", "maps.green", "bump.mistake"), uses=("texel_terms", "amplitude"))
 def normal_map(q) -> TextureMap:
-    """The baked tangent-space normal map as the shader sees it (8-bit quantized if asked, decoded by ``green``)."""
-    s = q.scene
-    texels = q.texel_terms.unit_normal(q.amplitude, s.mistake)
-    if s.normal_bits == 8:
-        texels = decode_rgb8(encode_rgb8(texels, "opengl"), s.green)
-    elif s.green != "opengl":
-        texels = decode_float(texels, s.green)
-    return TextureMap(texels)
+    """The baked tangent-space normal map as the shader sees it (8-bit quantized if asked, decoded by ``green``).
+
+    Baked by the compiled twin of :func:`bake_reference` (tests hold them equal): an
+    amplitude change re-bakes the map, so this is the amplitude slider's cost.
+    """
+    s, t = q.scene, q.texel_terms
+    h, w = t.base.shape[:2]
+    out = np.empty((h * w, 3))
+    _bake(t.base.reshape(-1, 3), t.g.reshape(-1, 3), float(q.amplitude), bool(s.mistake), s.normal_bits == 8,
+          green_sign(s.green), out)
+    return TextureMap(out.reshape(h, w, 3))
 
 
 @derived(uses=("normal_map", "map_stencil", "dtype"))
 def map_normal_tangent(q) -> np.ndarray:
-    """Tangent-space N' fetched bilinearly from the normal map at each pixel, renormalized."""
-    return normalize(q.normal_map.sample(None, q.map_stencil)).astype(q.dtype)
+    """Tangent-space N' fetched bilinearly from the normal map at each pixel, renormalized.
+
+    Compiled (:func:`explorer.render.kernels.bilinear_unit`); the same numbers as
+    ``normalize(normal_map.sample(None, stencil))``.
+    """
+    st = q.map_stencil
+    out = np.empty((st.index.shape[1], 3))
+    kernels.bilinear_unit(q.normal_map.texels.reshape(-1, 3), st.index, st.weight, out)
+    return out.astype(q.dtype, copy=False)
 
 
 # ------------------------------------------------------------ the interpolated light, renormalized

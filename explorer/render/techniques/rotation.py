@@ -11,26 +11,82 @@ blended quaternions instead of slerp; otherwise equal to the float normal map.
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
-from ...representations import normalize_quat, quat_rotate, rotation_map as bake_rotation_map
+import numpy as np
+from numba import njit, prange
+
+from ...representations import normalize_quat, quat_rotate
+from ...texture import TextureMap
 from ..context import derived
 from .base import Technique, light_world, light_world_fast
 
 
+def rotated_reference(rotation_map, stencil, frame) -> np.ndarray:
+    """World N' = frame(q z q*), q the nlerp-blended quaternion map at each pixel, by numpy: (P, 3)."""
+    quat = normalize_quat(rotation_map.sample(None, stencil))
+    z = np.zeros((len(quat), 3))
+    z[:, 2] = 1.0
+    return frame.world_from_tangent(quat_rotate(quat, z))
+
+
+@njit(cache=True, parallel=True)
+def _quaternions(normals, out):
+    """Per texel the unit quaternion (w, x, y, z) taking +z to the unit normal: normalize(1 + n_z, z x n).
+
+    The compiled twin of ``rotation_between(z, normals)`` (180 degrees: about +y).
+    """
+    for k in prange(out.shape[0]):
+        w, x, y = 1.0 + normals[k, 2], -normals[k, 1], normals[k, 0]
+        if w < 1e-12:  # n = -z: any perpendicular axis; rotation_between picks +y
+            w, x, y = 0.0, 0.0, 1.0
+        r = math.sqrt(w * w + x * x + y * y)
+        out[k, 0], out[k, 1], out[k, 2], out[k, 3] = w / r, x / r, y / r, 0.0
+
+
+@njit(cache=True, parallel=True)
+def _rotate_z(quats, index, weight, t, b, n, out):
+    """World N' per pixel: the bilinear blend of four quaternions, renormalized (identity if zero),
+    rotating +z (v + 2w (r x v) + 2 r x (r x v)), taken to world space with the pixel's frame."""
+    for p in prange(out.shape[0]):
+        q = np.zeros(4)
+        for c in range(4):
+            a = weight[0, p] * quats[index[0, p], c]
+            a += weight[1, p] * quats[index[1, p], c]
+            a += weight[2, p] * quats[index[2, p], c]
+            a += weight[3, p] * quats[index[3, p], c]
+            q[c] = a
+        length = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+        if length > 1e-300:
+            w, x, y, z = q[0] / length, q[1] / length, q[2] / length, q[3] / length
+        else:
+            w, x, y, z = 1.0, 0.0, 0.0, 0.0
+        tx, ty = 2.0 * y, -2.0 * x  # t = 2 r x (0, 0, 1)
+        vx = w * tx + (y * 0.0 - z * ty)
+        vy = w * ty + (z * tx - x * 0.0)
+        vz = 1.0 + (x * ty - y * tx)
+        for c in range(3):
+            out[p, c] = vx * t[p, c] + vy * b[p, c] + vz * n[p, c]
+
+
 @derived(uses=("normal_map",))
-def rotation_map(q):
-    """Per-texel quaternions taking z to the normal map's N'."""
-    return bake_rotation_map(q.normal_map.texels)
+def rotation_map(q) -> TextureMap:
+    """Per-texel quaternions taking z to the normal map's N' (compiled twin of ``rotation_map``)."""
+    texels = q.normal_map.texels
+    h, w = texels.shape[:2]
+    out = np.empty((h * w, 4))
+    _quaternions(texels.reshape(-1, 3), out)
+    return TextureMap(out.reshape(h, w, 4))
 
 
 @derived(uses=("rotation_map", "map_stencil", "frame", "dtype"))
 def rotated_normal(q) -> np.ndarray:
-    """World N' = frame(q z q*) with q the nlerp-blended quaternion map at each pixel."""
-    quat = normalize_quat(q.rotation_map.sample(None, q.map_stencil))
-    z = np.zeros((len(quat), 3))
-    z[:, 2] = 1.0
-    return q.frame.world_from_tangent(quat_rotate(quat, z)).astype(q.dtype)
+    """World N' = frame(q z q*) with q the nlerp-blended quaternion map at each pixel (compiled twin of
+    :func:`rotated_reference`)."""
+    st, f = q.map_stencil, q.frame
+    out = np.empty((st.index.shape[1], 3))
+    _rotate_z(q.rotation_map.texels.reshape(-1, 4), st.index, st.weight, f.t, f.b, f.n, out)
+    return out.astype(q.dtype, copy=False)
 
 
 def shade(ctx):
