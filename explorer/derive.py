@@ -112,15 +112,18 @@ class Scope:
     """What one quantity's computation may read: its declared parts and quantities.
 
     ``scope.scene`` (for the renderer's quantities) and ``scope.state`` (for the app's)
-    are the same scoped view of the state.
+    are the same scoped view of the state; ``scope.options`` says *how* to compute
+    (for example by compiled kernels or by numpy), which may change a result only by
+    rounding and so is no part of any key.
     """
 
-    __slots__ = ("_context", "_quantity", "scene", "state", "used")
+    __slots__ = ("_context", "_quantity", "scene", "state", "options", "used")
 
     def __init__(self, context: "Derived", quantity: Quantity):
         self._context = context
         self._quantity = quantity
         self.scene = self.state = context.scoped_state(quantity.reads)
+        self.options = context.options  # how to compute (compiled or numpy), never what: not in the key
         self.used: set[str] = set()  # the declared quantities actually read (tests check none is idle)
         if context.trace is not None:
             context.trace.setdefault((context.registry.name, quantity.name), []).append(self)
@@ -145,9 +148,10 @@ class Derived:
     registry: Registry
     trace: dict | None = None  # tests set a dict to collect every Scope computed, by quantity
 
-    def __init__(self, state, memo: Memo):
+    def __init__(self, state, memo: Memo, options=None):
         self.state = state
         self.memo = memo
+        self.options = options
         self._values: dict[str, Any] = {}
 
     def state_key(self, reads) -> tuple:

@@ -87,7 +87,26 @@ def bundled_height(name: str, wrap=(True, True)) -> ImageHeight:
     """
     if name not in BUNDLED_IMAGES:
         raise ValueError(f"unknown bundled image {name!r}; choose one of {', '.join(BUNDLED_IMAGES)}")
+    gray = to_gray(_bundled_pixels(name))
+    return ImageHeight(1.0 - gray if name in _INVERTED else gray, wrap=wrap, label=name)
+
+
+def _bundled_pixels(name: str) -> np.ndarray:
+    """The photo's pixels, read straight from scikit-image's data folder with Pillow.
+
+    The same array as ``skimage.data.<name>()`` (a test holds them equal), without
+    importing ``skimage.io``, which costs about half a second of start-up; through
+    ``skimage.data`` where the file is not in the package.
+    """
+    from importlib.util import find_spec
+
+    spec = find_spec("skimage")
+    path = Path(spec.submodule_search_locations[0]) / "data" / f"{name}.png" if spec else None
+    if path is not None and path.is_file():
+        from PIL import Image
+
+        with Image.open(path) as img:
+            return np.asarray(img)
     from skimage import data
 
-    gray = to_gray(getattr(data, name)())
-    return ImageHeight(1.0 - gray if name in _INVERTED else gray, wrap=wrap, label=name)
+    return getattr(data, name)()

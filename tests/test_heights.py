@@ -349,3 +349,12 @@ def test_make_height():
         make_height("not-a-height")
     with pytest.raises(ValueError):
         make_height("waves", k=0)
+
+
+@pytest.mark.parametrize("name", BUNDLED_IMAGES)
+def test_bundled_photos_read_without_skimage_io_are_skimage_s_own(name):
+    from skimage import data
+
+    from explorer.images import _bundled_pixels
+
+    np.testing.assert_array_equal(_bundled_pixels(name), getattr(data, name)())

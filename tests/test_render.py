@@ -364,3 +364,26 @@ def test_mirrored_uv_island_gets_the_right_bv_term(tmp_path, technique):
     assert err[left].max() < tol and err[right].max() < tol, (err[left].max(), err[right].max())
     tilt = np.degrees(np.arccos(np.clip(exact[:, 2], -1, 1)))
     assert tilt.max() > 5.0  # the bumps are there to get wrong
+
+
+@pytest.mark.parametrize("technique", TECHNIQUE_NAMES)
+def test_numpy_reference_path_equals_the_compiled_one(technique):
+    """Renderer(compiled=False) (one-shot renders) and the compiled kernels draw the same picture."""
+    s = Scene(technique=technique, size=(80, 72), normal_bits=8 if technique == "rotation" else 32)
+    a, b = Renderer(compiled=False).render(s), Renderer().render(s)
+    np.testing.assert_array_equal(a.mask, b.mask)
+    assert np.abs(a.rgb - b.rgb).max() < 2e-6
+    if a.error_deg is not None:
+        assert np.abs(a.error_deg - b.error_deg).max() < 1e-9
+
+
+def test_a_small_one_shot_render_never_starts_numba(tmp_path):
+    """`bump-explorer render` below ONE_SHOT_PIXELS draws by numpy: numba's ~0.5 s start-up is not paid."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from explorer.cli import main; rc = main(['render', '--size', '64', '-o', 'x.png']); "
+            "print(rc, 'numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)
+    assert out.stdout.split()[-2:] == ["0", "False"], out.stdout + out.stderr
+    assert (tmp_path / "x.png").stat().st_size > 0

@@ -84,12 +84,15 @@ def run(args: argparse.Namespace) -> int:
     from ..interrupts import terminate_as_interrupt
     from ..outputs import write_files
     from ..render import Renderer
+    from ..render.context import ONE_SHOT_PIXELS
     from ..render.image import error_heatmap
 
     scene = scene_from_args(args)
     outputs = _check_outputs(args)
     with terminate_as_interrupt():
-        frame = Renderer().render(scene)  # every input error surfaces here, before anything is written
+        # One picture: below ONE_SHOT_PIXELS numpy draws it sooner than numba starts up.
+        compiled = scene.size[0] * scene.size[1] > ONE_SHOT_PIXELS
+        frame = Renderer(compiled=compiled).render(scene)  # every input error surfaces here, before anything is written
         if args.error_map:
             if frame.error_deg is None:
                 why = "a mesh has no exact displaced normal" if scene.surface == "mesh" else f"technique {scene.technique!r} has no normal"

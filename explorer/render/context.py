@@ -11,6 +11,8 @@ technique's module under :mod:`explorer.render.techniques`.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..bump import angle_between, blinn_terms, bump_vectors, exact_displaced_normal, sample_surface
@@ -28,7 +30,23 @@ from .mesh import load_mesh, mesh_geometry, tessellate
 from .raster import Raster, rasterize
 
 QUANTITIES = Registry("render")
+ONE_SHOT_PIXELS = 1024 * 1024  # below this, one picture by numpy takes less than starting the compiled kernels
 derived = QUANTITIES.derived
+
+
+@dataclass(frozen=True)
+class RenderOptions:
+    """How the renderer computes (never what): results agree to rounding either way.
+
+    Attributes
+    ----------
+    compiled : bool
+        Compiled kernels (:mod:`explorer.render.jit`) for the rasterizer, the bakes and
+        the re-shades; False for the numpy reference path, which is faster for one
+        small picture than starting numba (about 0.5 s).
+    """
+
+    compiled: bool = True
 
 
 def scene_camera(scene) -> Camera:
@@ -50,8 +68,8 @@ class ShadeContext(Derived):
 
     registry = QUANTITIES
 
-    def __init__(self, scene: Scene, memo):
-        super().__init__(scene, memo)
+    def __init__(self, scene: Scene, memo, options: "RenderOptions | None" = None):
+        super().__init__(scene, memo, options or RenderOptions())
         self.scene = scene
 
     def scoped_state(self, reads):

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from .jit import njit, prange
 
 _TINY = 1e-150
 

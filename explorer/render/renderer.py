@@ -18,7 +18,7 @@ import numpy as np
 from ..lighting import BACKGROUND, combine
 from ..memo import Memo
 from ..scene import Scene
-from .context import ShadeContext
+from .context import RenderOptions, ShadeContext
 from .raster import Raster
 from .techniques import TECHNIQUES, Shading
 
@@ -93,13 +93,17 @@ class Renderer:
     ----------
     memo : Memo, optional
         Shared cache; one renderer per view keeps its own by default.
+    compiled : bool
+        Render with the compiled kernels (default), or by the numpy reference path
+        (:class:`~explorer.render.context.RenderOptions`).
     """
 
-    def __init__(self, memo: Memo | None = None):
+    def __init__(self, memo: Memo | None = None, compiled: bool = True):
         self.memo = memo or Memo()
+        self.options = RenderOptions(compiled=compiled)
 
     def context(self, scene: Scene) -> ShadeContext:
-        return ShadeContext(scene, self.memo)
+        return ShadeContext(scene, self.memo, self.options)
 
     def render(self, scene: Scene) -> Frame:
         """Rasterize (cached) and shade ``scene``; returns a :class:`Frame`.
@@ -111,7 +115,7 @@ class Renderer:
         technique = TECHNIQUES[scene.technique]
         raster = technique.pixels(ctx)
         shading = None
-        if technique.fast is not None:
+        if technique.fast is not None and self.options.compiled:
             out = ctx.background.copy()
             technique.fast(ctx, out)
             rgb = out.reshape(raster.height, raster.width, 3)

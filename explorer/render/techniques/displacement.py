@@ -12,7 +12,7 @@ displaced at its own vertices with Blinn's vertex normals (it carries no curvatu
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from ..jit import njit, prange
 
 from ...lighting import diffuse_specular, half_vector
 from ...vecmath import dot, normalize

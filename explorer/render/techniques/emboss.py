@@ -19,7 +19,7 @@ of several texels give double images.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from ..jit import njit, prange
 
 from .. import kernels
 from .base import Shading, Technique

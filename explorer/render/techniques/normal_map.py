@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from ..jit import njit, prange
 
 from ...lighting import diffuse_specular
 from ...representations import decode_float, decode_rgb8, encode_rgb8, green_sign, tangent_terms, tangent_terms_at
@@ -111,6 +111,8 @@ def normal_map(q) -> TextureMap:
     amplitude change re-bakes the map, so this is the amplitude slider's cost.
     """
     s, t = q.scene, q.texel_terms
+    if not q.options.compiled:
+        return TextureMap(bake_reference(t, q.amplitude, s.mistake, s.normal_bits, s.green))
     h, w = t.base.shape[:2]
     out = np.empty((h * w, 3))
     _bake(t.base.reshape(-1, 3), t.g.reshape(-1, 3), float(q.amplitude), bool(s.mistake), s.normal_bits == 8,
@@ -126,6 +128,8 @@ def map_normal_tangent(q) -> np.ndarray:
     ``normalize(normal_map.sample(None, stencil))``.
     """
     st = q.map_stencil
+    if not q.options.compiled:
+        return normalize(q.normal_map.sample(None, st)).astype(q.dtype)
     out = np.empty((st.index.shape[1], 3))
     kernels.bilinear_unit(q.normal_map.texels.reshape(-1, 3), st.index, st.weight, out)
     return out.astype(q.dtype, copy=False)

@@ -14,9 +14,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from ..jit import njit, prange
 
-from ...representations import normalize_quat, quat_rotate
+from ...representations import normalize_quat, quat_rotate, rotation_map as rotation_map_reference
 from ...texture import TextureMap
 from ..context import derived
 from .base import Technique, light_world, light_world_fast
@@ -73,6 +73,8 @@ def _rotate_z(quats, index, weight, t, b, n, out):
 def rotation_map(q) -> TextureMap:
     """Per-texel quaternions taking z to the normal map's N' (compiled twin of ``rotation_map``)."""
     texels = q.normal_map.texels
+    if not q.options.compiled:
+        return rotation_map_reference(texels)
     h, w = texels.shape[:2]
     out = np.empty((h * w, 4))
     _quaternions(texels.reshape(-1, 3), out)
@@ -84,6 +86,8 @@ def rotated_normal(q) -> np.ndarray:
     """World N' = frame(q z q*) with q the nlerp-blended quaternion map at each pixel (compiled twin of
     :func:`rotated_reference`)."""
     st, f = q.map_stencil, q.frame
+    if not q.options.compiled:
+        return rotated_reference(q.rotation_map, st, f).astype(q.dtype)
     out = np.empty((st.index.shape[1], 3))
     _rotate_z(q.rotation_map.texels.reshape(-1, 4), st.index, st.weight, f.t, f.b, f.n, out)
     return out.astype(q.dtype, copy=False)

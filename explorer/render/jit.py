@@ -1,0 +1,79 @@
+"""Compiled kernels without paying for numba until one runs.
+
+Importing numba costs about 0.2 s, and loading the first compiled kernel from its
+cache about 0.3 s more (LLVM starts up): more than a whole 256 x 256 render by
+numpy. So the kernels are declared with :func:`njit` from here, which only records
+them; the first *call* of any kernel imports numba, compiles (or loads from numba's
+on-disk cache) every declared kernel's dispatcher and puts it in place of the
+declaration in its module, so kernels that call each other (``kernels.unit`` inside
+a technique's kernel) resolve to compiled code. ``prange`` is ``range`` until then,
+and numba's own ``prange`` after.
+
+A command that renders once (``bump-explorer render`` at a small size) uses the
+numpy reference path and never imports numba; the app, the lessons and the benches
+render many frames and use the kernels.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Callable
+
+prange = range  # replaced by numba.prange in every module that imported it, when the kernels are made
+
+_DECLARED: list["Kernel"] = []
+_READY = False
+
+
+class Kernel:
+    """A declared kernel: the Python function and its numba options, compiled on first call."""
+
+    def __init__(self, fn: Callable, options: dict):
+        self.fn = fn
+        self.options = options
+        self.dispatcher = None
+        self.__doc__ = fn.__doc__
+        self.__name__ = fn.__name__
+        self.__wrapped__ = fn
+
+    def __call__(self, *args):
+        if self.dispatcher is None:
+            compile_all()
+        return self.dispatcher(*args)
+
+
+def njit(**options) -> Callable[[Callable], Kernel]:
+    """Declare a numba kernel (``numba.njit(**options)`` on first use of any kernel)."""
+
+    def declare(fn: Callable):
+        if _READY:  # declared after the kernels were made: make this one now
+            import numba
+
+            return numba.njit(**options)(fn)
+        kernel = Kernel(fn, options)
+        _DECLARED.append(kernel)
+        return kernel
+
+    return declare
+
+
+def compile_all() -> None:
+    """Import numba and make every declared kernel's dispatcher (compiled lazily by numba itself)."""
+    global _READY
+    if _READY:
+        return
+    import numba
+
+    for kernel in _DECLARED:
+        kernel.dispatcher = numba.njit(**kernel.options)(kernel.fn)
+        module_globals = kernel.fn.__globals__
+        if module_globals.get(kernel.fn.__name__) is kernel:
+            module_globals[kernel.fn.__name__] = kernel.dispatcher
+        if module_globals.get("prange") is range:
+            module_globals["prange"] = numba.prange
+    _READY = True
+
+
+def loaded() -> bool:
+    """Whether numba is imported (the kernels then cost no start-up)."""
+    return "numba" in sys.modules
