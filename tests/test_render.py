@@ -387,3 +387,21 @@ def test_a_small_one_shot_render_never_starts_numba(tmp_path):
     out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)
     assert out.stdout.split()[-2:] == ["0", "False"], out.stdout + out.stderr
     assert (tmp_path / "x.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("where", ["sphere", "torus", "cylinder-gravel", "plane-top", "steps", "waves", "mesh", "float32"])
+def test_compiled_per_pixel_inputs_equal_numpy_bit_for_bit(where):
+    """uv, B, Bu, Bv, n, Ou x Ov, n x Ov, n x Ou and G by the compiled kernels are numpy's, to the bit."""
+    kw = {"sphere": {}, "torus": dict(surface="torus"), "cylinder-gravel": dict(surface="cylinder", height="gravel"),
+          "plane-top": dict(surface="plane", camera="top"), "steps": dict(tangent_step=1e-3),
+          "waves": dict(height="waves"), "mesh": dict(surface="mesh", mesh_path="assets/pebble.obj"),
+          "float32": dict(float32=True)}[where]
+    s = Scene(size=(96, 80), **kw)
+    a, b = Renderer(compiled=False).context(s), Renderer().context(s)
+    for name in ("uv", "heights"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    for x, y in zip(a.gradient, b.gradient):
+        np.testing.assert_array_equal(x, y)
+    for name in ("point", "ou", "ov", "n", "normal", "n_cross_ov", "n_cross_ou"):
+        np.testing.assert_array_equal(getattr(a.geometry, name), getattr(b.geometry, name))
+    np.testing.assert_array_equal(a.blinn.g, b.blinn.g)

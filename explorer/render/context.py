@@ -15,14 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..bump import angle_between, blinn_terms, bump_vectors, exact_displaced_normal, sample_surface
+from ..bump import SurfaceSample, angle_between, blinn_terms, bump_vectors, exact_displaced_normal, sample_surface
 from ..derive import Derived, Registry
 from ..frame import TangentFrame
 from ..heights import make_height
 from ..lighting import BACKGROUND, half_vector
 from ..representations import range_compress_8bit
 from ..scene import Scene, ScopedScene
-from ..surfaces import make_surface
+from ..surfaces import central_tangents, make_surface
 from ..texture import bilinear_stencil
 from ..vecmath import normalize
 from .camera import Camera, preset_camera
@@ -56,6 +56,11 @@ def scene_camera(scene) -> Camera:
         return Camera(eye=tuple(eye), target=tuple(target), up=tuple(up))
     scale = 1.0 if scene.surface == "mesh" else make_surface(scene.surface).scale
     return preset_camera(scene.camera, "plane" if scene.surface == "plane" else "solid", scale)
+
+
+def tangents(surface, uv, step):
+    """Ou, Ov at ``uv``: analytic, or by central differences of step ``step`` (as :func:`sample_surface`)."""
+    return surface.tangents(uv) if step is None else central_tangents(surface, uv, step)
 
 
 class ShadeContext(Derived):
@@ -148,16 +153,40 @@ def background(q) -> np.ndarray:
 @derived(uses=("raster", "surface", "dtype"))
 def uv(q) -> np.ndarray:
     """(u, v) of each covered pixel, in the working precision on a surface (a mesh's as interpolated)."""
-    return q.raster.uv if q.surface is None else q.raster.uv.astype(q.dtype)
+    r = q.raster
+    if q.options.compiled:  # the compiled twin of Raster.uv
+        from . import kernels
+
+        out = np.empty((len(r.index), 2))
+        kernels.interpolate(r.mesh.uv, r.mesh.faces, r.tri, r.bary, out)
+        return out if q.surface is None else out.astype(q.dtype, copy=False)
+    return r.uv if q.surface is None else r.uv.astype(q.dtype)
 
 
 @derived(reads=("shape.tangent_step",), uses=("raster", "surface", "uv"))
 def geometry(q):
-    """Surface point, tangents and unit normal at each covered pixel (a SurfaceSample)."""
+    """Surface point, tangents and unit normal at each covered pixel (a SurfaceSample).
+
+    On a surface in float64 with the compiled kernels, n, Ou x Ov, n x Ov, n x Ou and the
+    bitangent sign come from one compiled pass (:func:`explorer.render.kernels.tangent_geometry`,
+    the same numbers as :func:`explorer.bump.sample_surface` and the sample's own properties).
+    """
     r = q.raster
     if q.surface is None:
         return mesh_geometry(r.mesh, r.tri, r.bary)
-    return sample_surface(q.surface, q.uv, q.scene.tangent_step)
+    uv = q.uv
+    if not (q.options.compiled and uv.dtype == np.float64):
+        return sample_surface(q.surface, uv, q.scene.tangent_step)
+    from . import kernels
+
+    ou, ov = tangents(q.surface, uv, q.scene.tangent_step)
+    n, base, n_x_ov, n_x_ou = (np.empty_like(ou) for _ in range(4))
+    w = np.empty(len(uv))
+    kernels.tangent_geometry(ou, ov, q.surface.unit_normal(uv), n, base, n_x_ov, n_x_ou, w)
+    g = SurfaceSample(uv, q.surface.point(uv), ou, ov, n)
+    g.__dict__.update(normal=base, n_cross_ov=n_x_ov, n_cross_ou=n_x_ou,  # seed the sample's cached properties
+                      handedness=None if np.all(w > 0) else w[:, None])
+    return g
 
 
 @derived(uses=("geometry",))
@@ -166,17 +195,39 @@ def frame(q) -> TangentFrame:
     return TangentFrame.from_tangents(g.ou, g.ov, g.n)
 
 
+def _image_values(q):
+    """The height image's texels when the compiled lookups apply (float64 image and uv), else None."""
+    values = getattr(q.height, "values", None)
+    if q.options.compiled and values is not None and values.dtype == np.float64 and q.uv.dtype == np.float64:
+        return values
+    return None
+
+
 @derived(uses=("height", "uv", "dtype"))
 def heights(q) -> np.ndarray:
     """B at each covered pixel."""
-    return q.height.height(q.uv).astype(q.dtype)
+    values = _image_values(q)
+    if values is None:
+        return q.height.height(q.uv).astype(q.dtype)
+    from . import kernels
+
+    out = np.empty(len(q.uv))
+    kernels.bilinear(values, q.uv, *q.height.wrap, out)
+    return out
 
 
 @derived(uses=("height", "uv", "dtype"))
 def gradient(q) -> tuple[np.ndarray, np.ndarray]:
-    """(Bu, Bv) at each covered pixel, from the height field itself."""
-    bu, bv = q.height.gradient(q.uv)
-    return bu.astype(q.dtype), bv.astype(q.dtype)
+    """(Bu, Bv) at each covered pixel, from the height field itself (image heights: compiled twin)."""
+    values = _image_values(q)
+    if values is None:
+        bu, bv = q.height.gradient(q.uv)
+        return bu.astype(q.dtype), bv.astype(q.dtype)
+    from . import kernels
+
+    bu, bv = np.empty(len(q.uv)), np.empty(len(q.uv))
+    kernels.image_gradient(values, q.uv, *q.height.wrap, bu, bv)
+    return bu, bv
 
 
 @derived(uses=("geometry", "gradient"))

@@ -98,26 +98,81 @@ def bilinear(values, uv, wrap_u, wrap_v, out):
 
     Row 0 is v = 1 (explorer.texture.texel_coords); wrap or clamp per direction.
     """
-    h, w = values.shape
     for p in prange(out.shape[0]):
-        x = uv[p, 0] * w - 0.5
-        y = (1.0 - uv[p, 1]) * h - 0.5
-        x0, y0 = math.floor(x), math.floor(y)
-        fx, fy = x - x0, y - y0
-        i0, j0 = int(x0), int(y0)
-        if wrap_u:
-            xa, xb = i0 % w, (i0 + 1) % w
+        out[p] = _bilinear_at(values, uv[p, 0], uv[p, 1], wrap_u, wrap_v)
+
+
+@njit(cache=True, parallel=True)
+def interpolate(values, faces, tri, bary, out):
+    """Barycentric blend of per-vertex rows at pixels: the twin of TriMesh.interpolate (same order)."""
+    for p in prange(out.shape[0]):
+        i0, i1, i2 = faces[tri[p], 0], faces[tri[p], 1], faces[tri[p], 2]
+        for c in range(out.shape[1]):
+            a = values[i0, c] * bary[p, 0]
+            a += values[i1, c] * bary[p, 1]
+            a += values[i2, c] * bary[p, 2]
+            out[p, c] = a
+
+
+@njit(cache=True, inline="always")
+def _bilinear_at(values, u, v, wrap_u, wrap_v):
+    h, w = values.shape
+    x = u * w - 0.5
+    y = (1.0 - v) * h - 0.5
+    x0, y0 = math.floor(x), math.floor(y)
+    fx, fy = x - x0, y - y0
+    i0, j0 = int(x0), int(y0)
+    if wrap_u:
+        xa, xb = i0 % w, (i0 + 1) % w
+    else:
+        xa, xb = min(max(i0, 0), w - 1), min(max(i0 + 1, 0), w - 1)
+    if wrap_v:
+        ya, yb = j0 % h, (j0 + 1) % h
+    else:
+        ya, yb = min(max(j0, 0), h - 1), min(max(j0 + 1, 0), h - 1)
+    a = (1 - fx) * (1 - fy) * values[ya, xa]
+    a += fx * (1 - fy) * values[ya, xb]
+    a += (1 - fx) * fy * values[yb, xa]
+    a += fx * fy * values[yb, xb]
+    return a
+
+
+@njit(cache=True, parallel=True)
+def image_gradient(values, uv, wrap_u, wrap_v, bu, bv):
+    """(Bu, Bv) of a (H, W) height image at (P, 2) uv: the twin of explorer.heights.ImageHeight.gradient.
+
+    One-texel central differences of the bilinear height, scaled to (u, v) units.
+    """
+    h, w = values.shape
+    du, dv = 1.0 / w, 1.0 / h
+    for p in prange(uv.shape[0]):
+        u, v = uv[p, 0], uv[p, 1]
+        bu[p] = (_bilinear_at(values, u + du, v, wrap_u, wrap_v) - _bilinear_at(values, u - du, v, wrap_u, wrap_v)) \
+            * (w / 2.0)
+        bv[p] = (_bilinear_at(values, u, v + dv, wrap_u, wrap_v) - _bilinear_at(values, u, v - dv, wrap_u, wrap_v)) \
+            * (h / 2.0)
+
+
+@njit(cache=True, parallel=True)
+def tangent_geometry(ou, ov, fallback, n, base, n_x_ov, n_x_ou, w):
+    """Per point: n from the tangents (explorer.surfaces.unit_normal_from_tangents), Ou x Ov, n x Ov,
+    n x Ou and the bitangent sign (explorer.frame.handedness), each as the numpy code computes it."""
+    for p in prange(ou.shape[0]):
+        ax, ay, az = ou[p, 0], ou[p, 1], ou[p, 2]
+        bx, by, bz = ov[p, 0], ov[p, 1], ov[p, 2]
+        cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+        base[p, 0], base[p, 1], base[p, 2] = cx, cy, cz
+        size = (math.sqrt(ax * ax + ay * ay + az * az) + math.sqrt(bx * bx + by * by + bz * bz)) ** 2
+        length = math.sqrt(cx * cx + cy * cy + cz * cz)
+        if length <= 1e-9 * size:
+            nx, ny, nz = fallback[p, 0], fallback[p, 1], fallback[p, 2]
         else:
-            xa, xb = min(max(i0, 0), w - 1), min(max(i0 + 1, 0), w - 1)
-        if wrap_v:
-            ya, yb = j0 % h, (j0 + 1) % h
-        else:
-            ya, yb = min(max(j0, 0), h - 1), min(max(j0 + 1, 0), h - 1)
-        a = (1 - fx) * (1 - fy) * values[ya, xa]
-        a += fx * (1 - fy) * values[ya, xb]
-        a += (1 - fx) * fy * values[yb, xa]
-        a += fx * fy * values[yb, xb]
-        out[p] = a
+            nx, ny, nz = unit_exact(cx, cy, cz, fallback[p, 0], fallback[p, 1], fallback[p, 2])
+        n[p, 0], n[p, 1], n[p, 2] = nx, ny, nz
+        n_x_ov[p, 0], n_x_ov[p, 1], n_x_ov[p, 2] = ny * bz - nz * by, nz * bx - nx * bz, nx * by - ny * bx
+        n_x_ou[p, 0], n_x_ou[p, 1], n_x_ou[p, 2] = ny * az - nz * ay, nz * ax - nx * az, nx * ay - ny * ax
+        mirrored = (cx * nx + cy * ny + cz * nz) < 0 and length > 1e-9 * size
+        w[p] = -1.0 if mirrored else 1.0
 
 
 @njit(cache=True, inline="always")
