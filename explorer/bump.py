@@ -214,6 +214,11 @@ def _readonly(a: np.ndarray) -> np.ndarray:
     return a
 
 
+def surface_tangents(surface: Surface, uv, step: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Ou, Ov at ``uv``: analytic (``step`` None), or central differences of step h (slide "The Original Normal")."""
+    return surface.tangents(uv) if step is None else central_tangents(surface, uv, step)
+
+
 def sample_surface(surface: Surface, uv, step: float | None = None) -> SurfaceSample:
     """Evaluate O, Ou, Ov and n at ``uv``.
 
@@ -226,10 +231,7 @@ def sample_surface(surface: Surface, uv, step: float | None = None) -> SurfaceSa
     """
     uv = np.asarray(uv)
     analytic_n = surface.unit_normal(uv)
-    if step is None:
-        ou, ov = surface.tangents(uv)
-    else:
-        ou, ov = central_tangents(surface, uv, step)
+    ou, ov = surface_tangents(surface, uv, step)
     n = unit_normal_from_tangents(ou, ov, fallback=analytic_n)
     return SurfaceSample(uv, surface.point(uv), ou, ov, n)
 

@@ -15,14 +15,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..bump import SurfaceSample, angle_between, blinn_terms, bump_vectors, exact_displaced_normal, sample_surface
+from ..bump import (SurfaceSample, angle_between, blinn_terms, bump_vectors, exact_displaced_normal, sample_surface,
+                    surface_tangents)
 from ..derive import Derived, Registry
 from ..frame import TangentFrame
 from ..heights import make_height
 from ..lighting import BACKGROUND, half_vector
 from ..representations import range_compress_8bit
 from ..scene import Scene, ScopedScene
-from ..surfaces import central_tangents, make_surface
+from ..surfaces import make_surface
 from ..texture import bilinear_stencil
 from ..vecmath import normalize
 from .camera import Camera, preset_camera
@@ -56,11 +57,6 @@ def scene_camera(scene) -> Camera:
         return Camera(eye=tuple(eye), target=tuple(target), up=tuple(up))
     scale = 1.0 if scene.surface == "mesh" else make_surface(scene.surface).scale
     return preset_camera(scene.camera, "plane" if scene.surface == "plane" else "solid", scale)
-
-
-def tangents(surface, uv, step):
-    """Ou, Ov at ``uv``: analytic, or by central differences of step ``step`` (as :func:`sample_surface`)."""
-    return surface.tangents(uv) if step is None else central_tangents(surface, uv, step)
 
 
 class ShadeContext(Derived):
@@ -179,7 +175,7 @@ def geometry(q):
         return sample_surface(q.surface, uv, q.scene.tangent_step)
     from . import kernels
 
-    ou, ov = tangents(q.surface, uv, q.scene.tangent_step)
+    ou, ov = surface_tangents(q.surface, uv, q.scene.tangent_step)
     n, base, n_x_ov, n_x_ou = (np.empty_like(ou) for _ in range(4))
     w = np.empty(len(uv))
     kernels.tangent_geometry(ou, ov, q.surface.unit_normal(uv), n, base, n_x_ov, n_x_ou, w)
