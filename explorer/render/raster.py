@@ -1,6 +1,9 @@
-"""Vectorized z-buffer rasterization into a per-pixel record (the renderer's first pass).
+"""Z-buffer rasterization into a per-pixel record (the renderer's first pass).
 
-For every triangle the pixels whose centres fall in its screen bounding box are
+:func:`rasterize` runs the compiled kernel of :mod:`explorer.render.raster_kernels`
+(a few ms at 512^2); :func:`rasterize_reference`, the vectorized numpy version, is
+the definition it is tested against (identical covered pixels and triangles,
+barycentrics and depth to rounding). In the reference, for every triangle the pixels whose centres fall in its screen bounding box are
 enumerated at once (numpy ``repeat``, no loop over pixels), their edge functions
 give barycentrics, and the nearest candidate per pixel wins. Triangles are taken in
 chunks so memory stays bounded whatever the tessellation. Barycentrics are
@@ -20,6 +23,7 @@ import numpy as np
 
 from .camera import Camera
 from .mesh import TriMesh
+from .raster_kernels import rasterize_fast
 
 CHUNK_CANDIDATES = 4_000_000
 
@@ -81,7 +85,35 @@ class Raster:
 
 
 def rasterize(mesh: TriMesh, camera: Camera, width: int, height: int) -> Raster:
-    """Rasterize ``mesh`` seen by ``camera`` into a W x H :class:`Raster`."""
+    """Rasterize ``mesh`` seen by ``camera`` into a W x H :class:`Raster` (compiled kernel).
+
+    Parameters
+    ----------
+    mesh : TriMesh
+    camera : Camera
+    width, height : int
+        Image size in pixels.
+
+    Returns
+    -------
+    Raster
+        The same record as :func:`rasterize_reference` (see
+        :mod:`explorer.render.raster_kernels`).
+    """
+    px, py, pz = camera.project(mesh.positions, width, height)
+    index, tri, bary, depth = rasterize_fast(
+        np.ascontiguousarray(px, dtype=np.float64), np.ascontiguousarray(py, dtype=np.float64),
+        np.ascontiguousarray(pz, dtype=np.float64), np.ascontiguousarray(mesh.faces, dtype=np.int64),
+        int(width), int(height), bool(camera.orthographic))
+    return Raster(width, height, index, tri, bary, depth, mesh)
+
+
+def rasterize_reference(mesh: TriMesh, camera: Camera, width: int, height: int) -> Raster:
+    """Rasterize ``mesh`` seen by ``camera`` into a W x H :class:`Raster` (numpy; the reference).
+
+    Pixel centres at half-integers, both windings kept, nearest depth wins and on
+    equal depth the lowest triangle index (see the module docstring).
+    """
     px, py, pz = camera.project(mesh.positions, width, height)
     f = mesh.faces
     x, y, z = px[f], py[f], pz[f]  # (F, 3) each
