@@ -38,43 +38,290 @@ environment pays the compile (``bump-explorer bench render`` reports it).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit, prange
 
 BAND_ROWS = 8
 """Image rows per band: the unit of parallel work and of triangle binning."""
 
-_EPS = -1e-9  # inside test tolerance, as in the reference
+_EPS = -1e-9  # inside-test tolerance, as in the reference
 _MIN_AREA = 1e-12  # |signed doubled area| at or below this: dropped
 _MIN_Z = 1e-6  # a corner at or nearer than this view depth: dropped
+_SURE = 1e-13  # margin of the division-free decisions, >= 30x their worst rounding error
+_SPAN_EPS = 2e-9  # row-span tolerance (barycentric units), looser than -_EPS
+_SPAN_ERR = 1e-14  # ~90 ulp: 10x the rounding of an edge crossing, relative to its terms (see _edge_line)
+_HUGE = 1e300
+_NARROW = 8  # boxes narrower than this are scanned whole: a row span would cost more than it saves
+
+_JIT = dict(cache=True, error_model="numpy")  # numpy's division semantics, no ZeroDivisionError checks
 
 
-@njit(cache=True, inline="always")
-def _edge_weights(x0, y0, x1, y1, x2, y2, area, sx, sy):
-    """Screen-space barycentrics (b0, b1, b2) of the point (sx, sy), in the reference's operation order."""
-    b0 = ((x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)) / area
-    b1 = ((x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)) / area
+@njit(inline="always", **_JIT)
+def _edge_line(xa, ya, xb, yb, sgn, slack, q):
+    """Where one edge lets a row's pixels in: ``sx >= t`` (kind +1) or ``sx <= t`` (kind -1), t = alpha + beta sy.
+
+    The edge's numerator in the reference, ``e = (xa - sx)(yb - sy) - (xb - sx)(ya - sy)``,
+    is in exact arithmetic ``c + d sy + k sx`` with ``c = xa yb - xb ya``, ``d = xb - xa``,
+    ``k = ya - yb``, and a pixel can pass the exact test only if ``sgn e >= -1e-9 |area|``
+    up to rounding; ``slack`` is the looser ``2e-9 |area|``. ``q`` (see :func:`_scan`)
+    bounds the terms of every rounding involved -- the reference's edge functions at
+    any pixel centre of the image, its area and ``b2 = 1 - b0 - b1``, and ``alpha``,
+    ``beta`` here -- all below ``_SPAN_ERR q / 10``. The edge is used only if that moves
+    the crossing by at most 1/40 pixel (``_SPAN_ERR q <= |k| / 4``); otherwise (an edge
+    nearly parallel to the rows, non-finite terms) kind is 0 and the exact test alone
+    decides.
+
+    Returns
+    -------
+    kind : int
+        +1, -1 or 0 (no constraint).
+    alpha, beta : float
+    """
+    k = ya - yb
+    sk = sgn * k
+    if sk != 0.0 and q < _HUGE and _SPAN_ERR * q <= 0.25 * abs(sk):
+        alpha = (-slack - sgn * (xa * yb - xb * ya)) / sk
+        beta = -(sgn * (xb - xa)) / sk
+        return (1 if sk > 0.0 else -1), alpha, beta
+    return 0, 0.0, 0.0
+
+
+@njit(inline="always", **_JIT)
+def _clip_span(kind, alpha, beta, sy, lo, hi):
+    """Apply one edge's bound at row centre ``sy`` to the columns [lo, hi], widened by a pixel.
+
+    ``sx = cx + 1/2 >= t`` needs ``cx >= t - 1/2``; the bound taken is ``ceil(t - 3/2)``
+    (and ``floor(t + 1/2)`` for ``sx <= t``). A NaN bound changes nothing.
+    """
+    if kind > 0:
+        v = np.ceil(alpha + beta * sy - 1.5)
+        if v > lo:
+            lo = v
+    elif kind < 0:
+        v = np.floor(alpha + beta * sy + 0.5)
+        if v < hi:
+            hi = v
+    return lo, hi
+
+
+@njit(inline="always", **_JIT)
+def _exact(tx, ty, tz, area, f, sx, sy, orthographic):
+    """The reference's numbers for triangle ``f`` at the pixel centre (sx, sy), bit for bit.
+
+    Returns
+    -------
+    inside : bool
+    w0, w1, w2 : float
+        Barycentrics (perspective-correct unless ``orthographic``).
+    depth : float
+    """
+    x0, x1, x2 = tx[f, 0], tx[f, 1], tx[f, 2]
+    y0, y1, y2 = ty[f, 0], ty[f, 1], ty[f, 2]
+    a = area[f]
+    b0 = ((x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)) / a
+    b1 = ((x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)) / a
     b2 = 1.0 - b0 - b1
-    return b0, b1, b2
-
-
-@njit(cache=True, inline="always")
-def _depth_weights(b0, b1, b2, z0, z1, z2, orthographic):
-    """(w0, w1, w2, depth): affine for orthographic, else perspective-correct ``b / z`` renormalized."""
-    if orthographic:
-        return b0, b1, b2, b0 * z0 + b1 * z1 + b2 * z2
-    p0 = b0 / z0
-    p1 = b1 / z1
-    p2 = b2 / z2
+    inside = b0 >= _EPS and b1 >= _EPS and b2 >= _EPS
+    if orthographic:  # np.sum(b * z, axis=1) adds left to right
+        return inside, b0, b1, b2, b0 * tz[f, 0] + b1 * tz[f, 1] + b2 * tz[f, 2]
+    p0 = b0 / tz[f, 0]
+    p1 = b1 / tz[f, 1]
+    p2 = b2 / tz[f, 2]
     depth = 1.0 / (p0 + p1 + p2)
-    return p0 * depth, p1 * depth, p2 * depth, depth
+    return inside, p0 * depth, p1 * depth, p2 * depth, depth
 
 
-@njit(cache=True, parallel=True)
-def rasterize_fast(px, py, pz, faces, width, height, orthographic):
+@njit(inline="always", **_JIT)
+def _exact_wins(tx, ty, tz, area, f, t, sx, sy, orthographic):
+    """The reference's decision: does triangle ``f`` replace ``t`` (-1: none) at pixel centre (sx, sy)?"""
+    r = _exact(tx, ty, tz, area, f, sx, sy, orthographic)
+    if not r[0]:
+        return False
+    if t < 0:
+        return r[4] < np.inf
+    return r[4] < _exact(tx, ty, tz, area, t, sx, sy, orthographic)[4]
+
+
+@njit(parallel=True, **_JIT)
+def _setup(px, py, pz, faces, width, height):
+    """Per triangle: screen corners, signed doubled area, depth spread and pixel box (parallel)."""
+    nf = faces.shape[0]
+    tx = np.empty((nf, 3))
+    ty = np.empty((nf, 3))
+    tz = np.empty((nf, 3))
+    area = np.empty(nf)
+    spread = np.empty(nf)  # max z / min z: scales the rounding of the depth keys
+    box = np.empty((nf, 4), dtype=np.int64)  # column0, column1, row0, row1 (inclusive); row1 < row0: dropped
+    fw = float(width)
+    fh = float(height)
+    for f in prange(nf):
+        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        x0, x1, x2 = px[i0], px[i1], px[i2]
+        y0, y1, y2 = py[i0], py[i1], py[i2]
+        z0, z1, z2 = pz[i0], pz[i1], pz[i2]
+        tx[f, 0], tx[f, 1], tx[f, 2] = x0, x1, x2
+        ty[f, 0], ty[f, 1], ty[f, 2] = y0, y1, y2
+        tz[f, 0], tz[f, 1], tz[f, 2] = z0, z1, z2
+        a = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
+        area[f] = a
+        spread[f] = 1.0
+        box[f, 0], box[f, 1], box[f, 2], box[f, 3] = 0, -1, 0, -1
+        # NaN coordinates make the area NaN, and a NaN depth fails the comparisons: both dropped.
+        if abs(a) > _MIN_AREA and z0 > _MIN_Z and z1 > _MIN_Z and z2 > _MIN_Z:
+            spread[f] = max(z0, max(z1, z2)) / min(z0, min(z1, z2))
+            c0 = int(min(max(np.ceil(min(x0, min(x1, x2)) - 0.5), 0.0), fw))
+            c1 = int(min(max(np.floor(max(x0, max(x1, x2)) - 0.5), -1.0), fw - 1.0))
+            r0 = int(min(max(np.ceil(min(y0, min(y1, y2)) - 0.5), 0.0), fh))
+            r1 = int(min(max(np.floor(max(y0, max(y1, y2)) - 0.5), -1.0), fh - 1.0))
+            if c1 >= c0 and r1 >= r0:
+                box[f, 0], box[f, 1], box[f, 2], box[f, 3] = c0, c1, r0, r1
+    return tx, ty, tz, area, spread, box
+
+
+@njit(**_JIT)
+def _bin(box, spread, nb):
+    """Live triangles listed per band of rows, ascending: (start (nb + 1,), listed, largest spread)."""
+    nf = box.shape[0]
+    start = np.zeros(nb + 1, dtype=np.int64)
+    max_spread = 1.0
+    for f in range(nf):
+        if box[f, 3] >= box[f, 2]:
+            if not spread[f] <= max_spread:  # NaN too
+                max_spread = spread[f]
+            for b in range(box[f, 2] // BAND_ROWS, box[f, 3] // BAND_ROWS + 1):
+                start[b + 1] += 1
+    for b in range(nb):
+        start[b + 1] += start[b]
+    listed = np.empty(start[nb], dtype=np.int64)
+    fill = start[:nb].copy()
+    for f in range(nf):
+        if box[f, 3] >= box[f, 2]:
+            for b in range(box[f, 2] // BAND_ROWS, box[f, 3] // BAND_ROWS + 1):
+                listed[fill[b]] = f
+                fill[b] += 1
+    return start, listed, max_spread
+
+
+@njit(parallel=True, **_JIT)
+def _scan(tx, ty, tz, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri, covered):
+    """Visit each band's triangles in ascending order; fill the band's ``best_tri``, ``key``, ``covered[b]``.
+
+    ``key`` is a division-free stand-in for the depth (1/depth for perspective, depth
+    for orthographic) from ``q = e * (1/area)``, which is within 3.4e-16 |b| of the
+    reference's ``b = e / area`` (and |b| <= ~1 wherever the exact test can pass). Only
+    decisions closer than ``_SURE`` (inside test) or ``_SURE`` times the depth spreads
+    (depth test, ``max_spread`` the largest max z / min z of a live triangle) are too
+    close to call; those use :func:`_exact`, so every decision is the reference's.
+    Conditions are written so that NaN falls through to the exact path, and branch-free
+    on the common path.
+    """
+    nb = start.shape[0] - 1
+    fw = float(width)
+    fh = float(height)
+    margin = 2.0 * _SURE * max_spread  # both keys' rounding, 30x over
+    fast = margin < 0.25  # else every depth comparison is exact (a wildly stretched triangle)
+    for b in prange(nb):
+        row_a = b * BAND_ROWS
+        row_b = min(row_a + BAND_ROWS, height)  # exclusive
+        for p in range(row_a * width, row_b * width):
+            best_tri[p] = -1
+            key[p] = 1.0  # never read while best_tri is -1
+        for k in range(start[b], start[b + 1]):
+            f = listed[k]
+            x0, x1, x2 = tx[f, 0], tx[f, 1], tx[f, 2]
+            y0, y1, y2 = ty[f, 0], ty[f, 1], ty[f, 2]
+            z0, z1, z2 = tz[f, 0], tz[f, 1], tz[f, 2]
+            a = area[f]
+            inv_a = 1.0 / a
+            iz0, iz1, iz2 = 1.0 / z0, 1.0 / z1, 1.0 / z2
+            sgn = 1.0 if a > 0.0 else -1.0
+            slack = _SPAN_EPS * abs(a)
+            # The three edges as bounds on the columns of a row (edge 2 is the reference's
+            # b2 = 1 - b0 - b1). Every product of coordinates, or of coordinates less a pixel
+            # centre, that any of the roundings involve is at most mag.
+            mag = (abs(x0) + abs(x1) + abs(x2) + fw + 1.0) * (abs(y0) + abs(y1) + abs(y2) + fh + 1.0)
+            q = 4.0 * mag + abs(a) + slack
+            kd0, al0, be0 = _edge_line(x1, y1, x2, y2, sgn, slack, q)
+            kd1, al1, be1 = _edge_line(x2, y2, x0, y0, sgn, slack, q)
+            kd2, al2, be2 = _edge_line(x0, y0, x1, y1, sgn, slack, q)
+            c0, c1 = box[f, 0], box[f, 1]
+            r0 = max(box[f, 2], row_a)
+            r1 = min(box[f, 3], row_b - 1)
+            narrow = c1 - c0 < _NARROW
+            for cy in range(r0, r1 + 1):
+                sy = cy + 0.5
+                row = cy * width
+                lo, hi = c0, c1
+                if not narrow:
+                    flo, fhi = float(c0), float(c1)
+                    flo, fhi = _clip_span(kd0, al0, be0, sy, flo, fhi)
+                    flo, fhi = _clip_span(kd1, al1, be1, sy, flo, fhi)
+                    flo, fhi = _clip_span(kd2, al2, be2, sy, flo, fhi)
+                    lo, hi = int(flo), int(fhi)
+                for cx in range(lo, hi + 1):
+                    sx = cx + 0.5
+                    # The reference's edge-function numerators, bit for bit, times 1/a.
+                    e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
+                    e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
+                    q0 = e0 * inv_a
+                    q1 = e1 * inv_a
+                    q2 = 1.0 - q0 - q1
+                    p = row + cx
+                    t = best_tri[p]
+                    kt = key[p]
+                    if orthographic:
+                        kc = q0 * z0 + q1 * z1 + q2 * z2  # ~ depth, within ~1.2e-14 spread relative
+                        nearer = kc < kt * (1.0 - margin)
+                        farther = kc > kt * (1.0 + margin)
+                    else:
+                        kc = q0 * iz0 + q1 * iz1 + q2 * iz2  # ~ 1 / depth, likewise
+                        nearer = kc > kt * (1.0 + margin)
+                        farther = kc < kt * (1.0 - margin)
+                    empty = t < 0
+                    outside = (q0 < _EPS - _SURE) | (q1 < _EPS - _SURE) | (q2 < _EPS - _SURE)
+                    inside = (q0 >= _EPS + _SURE) & (q1 >= _EPS + _SURE) & (q2 >= _EPS + _SURE)
+                    # Keys are trusted when positive and finite (so is a depth < inf, which the
+                    # reference requires to store a candidate); comparisons too close to call,
+                    # pixels on an edge and anything non-finite take the exact path.
+                    sane = (kc > 1.0 / _HUGE) & (kc < _HUGE) & (empty | ((kt > 1.0 / _HUGE) & (kt < _HUGE)))
+                    nearer = empty | nearer
+                    farther = (t >= 0) & farther
+                    sure = outside | (inside & fast & sane & (nearer | farther))
+                    take = inside & nearer & (not farther)
+                    if not sure:  # rare
+                        take = _exact_wins(tx, ty, tz, area, f, t, sx, sy, orthographic)
+                    key[p] = kc if take else kt  # unconditional stores: no unpredictable branch
+                    best_tri[p] = f if take else t
+        n = 0
+        for p in range(row_a * width, row_b * width):
+            if best_tri[p] >= 0:
+                n += 1
+        covered[b] = n
+
+
+@njit(parallel=True, **_JIT)
+def _gather(tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
+    """Covered pixels in row-major order with the winners' exact barycentrics and depth (parallel over bands)."""
+    nb = offsets.shape[0] - 1
+    for b in prange(nb):
+        k = offsets[b]
+        for p in range(b * BAND_ROWS * width, min((b + 1) * BAND_ROWS, height) * width):
+            f = best_tri[p]
+            if f >= 0:
+                _, w0, w1, w2, d = _exact(tx, ty, tz, area, f, (p % width) + 0.5, (p // width) + 0.5, orthographic)
+                index[k] = p
+                tri[k] = f
+                bary[k, 0], bary[k, 1], bary[k, 2] = w0, w1, w2
+                depth[k] = d
+                k += 1
+
+
+def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: bool):
     """Z-buffer rasterization of projected triangles into covered-pixel arrays.
+
+    Drives the compiled stages (setup, binning, scan, gather); the per-pixel buffers
+    and the results are allocated here with numpy, whose allocator hands large
+    arrays back without fresh page faults far more often than numba's does.
 
     Parameters
     ----------
@@ -101,118 +348,29 @@ def rasterize_fast(px, py, pz, faces, width, height, orthographic):
 
     Notes
     -----
-    Equal, up to rounding of the barycentrics and depth, to
-    :func:`explorer.render.raster.rasterize_reference`; see the module docstring.
+    Equal to :func:`explorer.render.raster.rasterize_reference`: same pixels, same
+    triangles, and barycentrics and depth computed by the same expressions (see the
+    module docstring).
     """
-    nf = faces.shape[0]
-    tx = np.empty((nf, 3))
-    ty = np.empty((nf, 3))
-    tz = np.empty((nf, 3))
-    area = np.empty(nf)
-    box = np.empty((nf, 4), dtype=np.int64)  # column0, column1, row0, row1 (inclusive); row1 < row0: dropped
-    fw = float(width)
-    fh = float(height)
-
-    # 1. Triangle setup.
-    for f in prange(nf):
-        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-        x0, x1, x2 = px[i0], px[i1], px[i2]
-        y0, y1, y2 = py[i0], py[i1], py[i2]
-        z0, z1, z2 = pz[i0], pz[i1], pz[i2]
-        tx[f, 0], tx[f, 1], tx[f, 2] = x0, x1, x2
-        ty[f, 0], ty[f, 1], ty[f, 2] = y0, y1, y2
-        tz[f, 0], tz[f, 1], tz[f, 2] = z0, z1, z2
-        a = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
-        area[f] = a
-        box[f, 0], box[f, 1], box[f, 2], box[f, 3] = 0, -1, 0, -1
-        # NaN coordinates make the area NaN, and a NaN depth fails the comparisons: both dropped.
-        if abs(a) > _MIN_AREA and z0 > _MIN_Z and z1 > _MIN_Z and z2 > _MIN_Z:
-            xmin = min(x0, min(x1, x2))
-            xmax = max(x0, max(x1, x2))
-            ymin = min(y0, min(y1, y2))
-            ymax = max(y0, max(y1, y2))
-            c0 = int(min(max(math.ceil(xmin - 0.5), 0.0), fw))
-            c1 = int(min(max(math.floor(xmax - 0.5), -1.0), fw - 1.0))
-            r0 = int(min(max(math.ceil(ymin - 0.5), 0.0), fh))
-            r1 = int(min(max(math.floor(ymax - 0.5), -1.0), fh - 1.0))
-            if c1 >= c0 and r1 >= r0:
-                box[f, 0], box[f, 1], box[f, 2], box[f, 3] = c0, c1, r0, r1
-
-    # 2. Binning into bands of rows, ascending triangle index within each band.
+    width, height = int(width), int(height)
+    px = np.ascontiguousarray(px, dtype=np.float64)
+    py = np.ascontiguousarray(py, dtype=np.float64)
+    pz = np.ascontiguousarray(pz, dtype=np.float64)
+    faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
+    orthographic = bool(orthographic)
     nb = (height + BAND_ROWS - 1) // BAND_ROWS
-    start = np.zeros(nb + 1, dtype=np.int64)
-    for f in range(nf):
-        if box[f, 3] >= box[f, 2]:
-            for b in range(box[f, 2] // BAND_ROWS, box[f, 3] // BAND_ROWS + 1):
-                start[b + 1] += 1
-    for b in range(nb):
-        start[b + 1] += start[b]
-    listed = np.empty(start[nb], dtype=np.int64)
-    fill = start[:nb].copy()
-    for f in range(nf):
-        if box[f, 3] >= box[f, 2]:
-            for b in range(box[f, 2] // BAND_ROWS, box[f, 3] // BAND_ROWS + 1):
-                listed[fill[b]] = f
-                fill[b] += 1
-
-    # 3. Scan: each band owns its rows of the buffers.
-    best_depth = np.empty(width * height)
-    best_tri = np.empty(width * height, dtype=np.int64)
-    for b in prange(nb):
-        row_a = b * BAND_ROWS
-        row_b = min(row_a + BAND_ROWS, height)  # exclusive
-        for p in range(row_a * width, row_b * width):
-            best_depth[p] = np.inf
-            best_tri[p] = -1
-        for k in range(start[b], start[b + 1]):
-            f = listed[k]
-            x0, x1, x2 = tx[f, 0], tx[f, 1], tx[f, 2]
-            y0, y1, y2 = ty[f, 0], ty[f, 1], ty[f, 2]
-            z0, z1, z2 = tz[f, 0], tz[f, 1], tz[f, 2]
-            a = area[f]
-            c0, c1 = box[f, 0], box[f, 1]
-            r0 = max(box[f, 2], row_a)
-            r1 = min(box[f, 3], row_b - 1)
-            for cy in range(r0, r1 + 1):
-                sy = cy + 0.5
-                row = cy * width
-                for cx in range(c0, c1 + 1):
-                    sx = cx + 0.5
-                    b0, b1, b2 = _edge_weights(x0, y0, x1, y1, x2, y2, a, sx, sy)
-                    if b0 >= _EPS and b1 >= _EPS and b2 >= _EPS:
-                        w0, w1, w2, d = _depth_weights(b0, b1, b2, z0, z1, z2, orthographic)
-                        p = row + cx
-                        if d < best_depth[p]:
-                            best_depth[p] = d
-                            best_tri[p] = f
-
-    # 4. Compaction, row-major; the winners' weights recomputed exactly as the scan had them.
-    counts = np.zeros(nb + 1, dtype=np.int64)
-    for b in prange(nb):
-        n = 0
-        for p in range(b * BAND_ROWS * width, min((b + 1) * BAND_ROWS, height) * width):
-            if best_tri[p] >= 0:
-                n += 1
-        counts[b + 1] = n
-    for b in range(nb):
-        counts[b + 1] += counts[b]
-    npix = counts[nb]
-    index = np.empty(npix, dtype=np.int64)
-    tri = np.empty(npix, dtype=np.int64)
-    bary = np.empty((npix, 3))
-    depth = np.empty(npix)
-    for b in prange(nb):
-        k = counts[b]
-        for p in range(b * BAND_ROWS * width, min((b + 1) * BAND_ROWS, height) * width):
-            f = best_tri[p]
-            if f >= 0:
-                sx = (p % width) + 0.5
-                sy = (p // width) + 0.5
-                b0, b1, b2 = _edge_weights(tx[f, 0], ty[f, 0], tx[f, 1], ty[f, 1], tx[f, 2], ty[f, 2], area[f], sx, sy)
-                w0, w1, w2, d = _depth_weights(b0, b1, b2, tz[f, 0], tz[f, 1], tz[f, 2], orthographic)
-                index[k] = p
-                tri[k] = f
-                bary[k, 0], bary[k, 1], bary[k, 2] = w0, w1, w2
-                depth[k] = best_depth[p]
-                k += 1
+    tx, ty, tz, area, spread, box = _setup(px, py, pz, faces, width, height)
+    start, listed, max_spread = _bin(box, spread, nb)
+    key = np.empty(width * height)
+    best_tri = np.empty(width * height, dtype=np.int32 if len(faces) < 2**31 else np.int64)
+    covered = np.zeros(nb, dtype=np.int64)
+    _scan(tx, ty, tz, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri, covered)
+    offsets = np.zeros(nb + 1, dtype=np.int64)
+    np.cumsum(covered, out=offsets[1:])
+    n = int(offsets[-1])
+    index = np.empty(n, dtype=np.int64)
+    tri = np.empty(n, dtype=np.int64)
+    bary = np.empty((n, 3))
+    depth = np.empty(n)
+    _gather(tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
     return index, tri, bary, depth
