@@ -102,9 +102,7 @@ def rasterize(mesh: TriMesh, camera: Camera, width: int, height: int) -> Raster:
     """
     px, py, pz = camera.project(mesh.positions, width, height)
     index, tri, bary, depth = rasterize_fast(
-        np.ascontiguousarray(px, dtype=np.float64), np.ascontiguousarray(py, dtype=np.float64),
-        np.ascontiguousarray(pz, dtype=np.float64), np.ascontiguousarray(mesh.faces, dtype=np.int64),
-        int(width), int(height), bool(camera.orthographic))
+        px, py, pz, mesh.faces, width, height, camera.orthographic)
     return Raster(width, height, index, tri, bary, depth, mesh)
 
 

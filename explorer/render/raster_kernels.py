@@ -38,11 +38,15 @@ environment pays the compile (``bump-explorer bench render`` reports it).
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from numba import njit, prange
 
 BAND_ROWS = 8
 """Image rows per band: the unit of parallel work and of triangle binning."""
+
+PARALLEL_PIXELS = 1024 * 1024
+"""Images of at least this many pixels are rasterized on numba's threads (see :func:`rasterize_fast`)."""
 
 _EPS = -1e-9  # inside-test tolerance, as in the reference
 _MIN_AREA = 1e-12  # |signed doubled area| at or below this: dropped
@@ -51,7 +55,6 @@ _SURE = 1e-13  # margin of the division-free decisions, >= 30x their worst round
 _SPAN_EPS = 2e-9  # row-span tolerance (barycentric units), looser than -_EPS
 _SPAN_ERR = 1e-14  # ~90 ulp: 10x the rounding of an edge crossing, relative to its terms (see _edge_line)
 _HUGE = 1e300
-_NARROW = 8  # boxes narrower than this are scanned whole: a row span would cost more than it saves
 
 _JIT = dict(cache=True, error_model="numpy")  # numpy's division semantics, no ZeroDivisionError checks
 
@@ -88,17 +91,18 @@ def _edge_line(xa, ya, xb, yb, sgn, slack, q):
 
 @njit(inline="always", **_JIT)
 def _clip_span(kind, alpha, beta, sy, lo, hi):
-    """Apply one edge's bound at row centre ``sy`` to the columns [lo, hi], widened by a pixel.
+    """Apply one edge's bound at row centre ``sy`` to the columns [lo, hi], widened by 1/4 pixel.
 
-    ``sx = cx + 1/2 >= t`` needs ``cx >= t - 1/2``; the bound taken is ``ceil(t - 3/2)``
-    (and ``floor(t + 1/2)`` for ``sx <= t``). A NaN bound changes nothing.
+    ``sx = cx + 1/2 >= t`` needs ``cx >= t - 1/2``; the bound taken is ``ceil(t - 3/4)``
+    (and ``floor(t - 1/4)`` for ``sx <= t``): 10x the worst error of ``t`` (1/40 pixel,
+    see :func:`_edge_line`). A NaN bound changes nothing.
     """
     if kind > 0:
-        v = np.ceil(alpha + beta * sy - 1.5)
+        v = np.ceil(alpha + beta * sy - 0.75)
         if v > lo:
             lo = v
     elif kind < 0:
-        v = np.floor(alpha + beta * sy + 0.5)
+        v = np.floor(alpha + beta * sy - 0.25)
         if v < hi:
             hi = v
     return lo, hi
@@ -131,7 +135,7 @@ def _exact(tx, ty, tz, area, f, sx, sy, orthographic):
     return inside, p0 * depth, p1 * depth, p2 * depth, depth
 
 
-@njit(inline="always", **_JIT)
+@njit(**_JIT)  # not inlined: the rare slow path must not crowd the registers of the scan loop
 def _exact_wins(tx, ty, tz, area, f, t, sx, sy, orthographic):
     """The reference's decision: does triangle ``f`` replace ``t`` (-1: none) at pixel centre (sx, sy)?"""
     r = _exact(tx, ty, tz, area, f, sx, sy, orthographic)
@@ -142,39 +146,53 @@ def _exact_wins(tx, ty, tz, area, f, t, sx, sy, orthographic):
     return r[4] < _exact(tx, ty, tz, area, t, sx, sy, orthographic)[4]
 
 
+@njit(inline="always", **_JIT)
+def _setup_one(f, px, py, pz, faces, fw, fh, tx, ty, tz, area, spread, box):
+    """Triangle ``f``: screen corners, signed doubled area, depth spread (max z / min z) and pixel box."""
+    i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    x0, x1, x2 = px[i0], px[i1], px[i2]
+    y0, y1, y2 = py[i0], py[i1], py[i2]
+    z0, z1, z2 = pz[i0], pz[i1], pz[i2]
+    tx[f, 0], tx[f, 1], tx[f, 2] = x0, x1, x2
+    ty[f, 0], ty[f, 1], ty[f, 2] = y0, y1, y2
+    tz[f, 0], tz[f, 1], tz[f, 2] = z0, z1, z2
+    a = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
+    area[f] = a
+    spread[f] = 1.0
+    box[f, 0], box[f, 1], box[f, 2], box[f, 3] = 0, -1, 0, -1
+    # NaN coordinates make the area NaN, and a NaN depth fails the comparisons: both dropped.
+    if abs(a) > _MIN_AREA and z0 > _MIN_Z and z1 > _MIN_Z and z2 > _MIN_Z:
+        spread[f] = max(z0, max(z1, z2)) / min(z0, min(z1, z2))
+        c0 = int(min(max(np.ceil(min(x0, min(x1, x2)) - 0.5), 0.0), fw))
+        c1 = int(min(max(np.floor(max(x0, max(x1, x2)) - 0.5), -1.0), fw - 1.0))
+        r0 = int(min(max(np.ceil(min(y0, min(y1, y2)) - 0.5), 0.0), fh))
+        r1 = int(min(max(np.floor(max(y0, max(y1, y2)) - 0.5), -1.0), fh - 1.0))
+        if c1 >= c0 and r1 >= r0:
+            box[f, 0], box[f, 1], box[f, 2], box[f, 3] = c0, c1, r0, r1
+
+
+@njit(inline="always", **_JIT)
+def _setup_arrays(nf):
+    """(tx, ty, tz, area, spread, box) for nf triangles; box rows: column0, column1, row0, row1 (inclusive)."""
+    return (np.empty((nf, 3)), np.empty((nf, 3)), np.empty((nf, 3)), np.empty(nf), np.empty(nf),
+            np.empty((nf, 4), dtype=np.int64))
+
+
+@njit(**_JIT)
+def _setup_serial(px, py, pz, faces, width, height):
+    """:func:`_setup_one` for every triangle."""
+    tx, ty, tz, area, spread, box = _setup_arrays(faces.shape[0])
+    for f in range(faces.shape[0]):
+        _setup_one(f, px, py, pz, faces, float(width), float(height), tx, ty, tz, area, spread, box)
+    return tx, ty, tz, area, spread, box
+
+
 @njit(parallel=True, **_JIT)
-def _setup(px, py, pz, faces, width, height):
-    """Per triangle: screen corners, signed doubled area, depth spread and pixel box (parallel)."""
-    nf = faces.shape[0]
-    tx = np.empty((nf, 3))
-    ty = np.empty((nf, 3))
-    tz = np.empty((nf, 3))
-    area = np.empty(nf)
-    spread = np.empty(nf)  # max z / min z: scales the rounding of the depth keys
-    box = np.empty((nf, 4), dtype=np.int64)  # column0, column1, row0, row1 (inclusive); row1 < row0: dropped
-    fw = float(width)
-    fh = float(height)
-    for f in prange(nf):
-        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-        x0, x1, x2 = px[i0], px[i1], px[i2]
-        y0, y1, y2 = py[i0], py[i1], py[i2]
-        z0, z1, z2 = pz[i0], pz[i1], pz[i2]
-        tx[f, 0], tx[f, 1], tx[f, 2] = x0, x1, x2
-        ty[f, 0], ty[f, 1], ty[f, 2] = y0, y1, y2
-        tz[f, 0], tz[f, 1], tz[f, 2] = z0, z1, z2
-        a = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
-        area[f] = a
-        spread[f] = 1.0
-        box[f, 0], box[f, 1], box[f, 2], box[f, 3] = 0, -1, 0, -1
-        # NaN coordinates make the area NaN, and a NaN depth fails the comparisons: both dropped.
-        if abs(a) > _MIN_AREA and z0 > _MIN_Z and z1 > _MIN_Z and z2 > _MIN_Z:
-            spread[f] = max(z0, max(z1, z2)) / min(z0, min(z1, z2))
-            c0 = int(min(max(np.ceil(min(x0, min(x1, x2)) - 0.5), 0.0), fw))
-            c1 = int(min(max(np.floor(max(x0, max(x1, x2)) - 0.5), -1.0), fw - 1.0))
-            r0 = int(min(max(np.ceil(min(y0, min(y1, y2)) - 0.5), 0.0), fh))
-            r1 = int(min(max(np.floor(max(y0, max(y1, y2)) - 0.5), -1.0), fh - 1.0))
-            if c1 >= c0 and r1 >= r0:
-                box[f, 0], box[f, 1], box[f, 2], box[f, 3] = c0, c1, r0, r1
+def _setup_parallel(px, py, pz, faces, width, height):
+    """:func:`_setup_one` for every triangle, in parallel."""
+    tx, ty, tz, area, spread, box = _setup_arrays(faces.shape[0])
+    for f in prange(faces.shape[0]):
+        _setup_one(f, px, py, pz, faces, float(width), float(height), tx, ty, tz, area, spread, box)
     return tx, ty, tz, area, spread, box
 
 
@@ -202,63 +220,53 @@ def _bin(box, spread, nb):
     return start, listed, max_spread
 
 
-@njit(parallel=True, **_JIT)
-def _scan(tx, ty, tz, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri, covered):
-    """Visit each band's triangles in ascending order; fill the band's ``best_tri``, ``key``, ``covered[b]``.
-
-    ``key`` is a division-free stand-in for the depth (1/depth for perspective, depth
-    for orthographic) from ``q = e * (1/area)``, which is within 3.4e-16 |b| of the
-    reference's ``b = e / area`` (and |b| <= ~1 wherever the exact test can pass). Only
-    decisions closer than ``_SURE`` (inside test) or ``_SURE`` times the depth spreads
-    (depth test, ``max_spread`` the largest max z / min z of a live triangle) are too
-    close to call; those use :func:`_exact`, so every decision is the reference's.
-    Conditions are written so that NaN falls through to the exact path, and branch-free
-    on the common path.
-    """
-    nb = start.shape[0] - 1
+@njit(inline="always", **_JIT)
+def _scan_band(b, tx, ty, tz, area, box, start, listed, width, height, orthographic, key, best_tri, covered,
+               margin, fast, ks):
+    """Band ``b`` of :func:`_scan_serial`: its rows of ``best_tri`` and ``key``, and ``covered[b]``."""
     fw = float(width)
     fh = float(height)
-    margin = 2.0 * _SURE * max_spread  # both keys' rounding, 30x over
-    fast = margin < 0.25  # else every depth comparison is exact (a wildly stretched triangle)
-    for b in prange(nb):
-        row_a = b * BAND_ROWS
-        row_b = min(row_a + BAND_ROWS, height)  # exclusive
-        for p in range(row_a * width, row_b * width):
-            best_tri[p] = -1
-            key[p] = 1.0  # never read while best_tri is -1
-        for k in range(start[b], start[b + 1]):
-            f = listed[k]
-            x0, x1, x2 = tx[f, 0], tx[f, 1], tx[f, 2]
-            y0, y1, y2 = ty[f, 0], ty[f, 1], ty[f, 2]
-            z0, z1, z2 = tz[f, 0], tz[f, 1], tz[f, 2]
-            a = area[f]
-            inv_a = 1.0 / a
-            iz0, iz1, iz2 = 1.0 / z0, 1.0 / z1, 1.0 / z2
-            sgn = 1.0 if a > 0.0 else -1.0
-            slack = _SPAN_EPS * abs(a)
-            # The three edges as bounds on the columns of a row (edge 2 is the reference's
-            # b2 = 1 - b0 - b1). Every product of coordinates, or of coordinates less a pixel
-            # centre, that any of the roundings involve is at most mag.
-            mag = (abs(x0) + abs(x1) + abs(x2) + fw + 1.0) * (abs(y0) + abs(y1) + abs(y2) + fh + 1.0)
-            q = 4.0 * mag + abs(a) + slack
-            kd0, al0, be0 = _edge_line(x1, y1, x2, y2, sgn, slack, q)
-            kd1, al1, be1 = _edge_line(x2, y2, x0, y0, sgn, slack, q)
-            kd2, al2, be2 = _edge_line(x0, y0, x1, y1, sgn, slack, q)
-            c0, c1 = box[f, 0], box[f, 1]
-            r0 = max(box[f, 2], row_a)
-            r1 = min(box[f, 3], row_b - 1)
-            narrow = c1 - c0 < _NARROW
-            for cy in range(r0, r1 + 1):
-                sy = cy + 0.5
-                row = cy * width
-                lo, hi = c0, c1
-                if not narrow:
-                    flo, fhi = float(c0), float(c1)
-                    flo, fhi = _clip_span(kd0, al0, be0, sy, flo, fhi)
-                    flo, fhi = _clip_span(kd1, al1, be1, sy, flo, fhi)
-                    flo, fhi = _clip_span(kd2, al2, be2, sy, flo, fhi)
-                    lo, hi = int(flo), int(fhi)
-                for cx in range(lo, hi + 1):
+    row_a = b * BAND_ROWS
+    row_b = min(row_a + BAND_ROWS, height)  # exclusive
+    for p in range(row_a * width, row_b * width):
+        best_tri[p] = -1
+        key[p] = 1.0  # never read while best_tri is -1
+    for k in range(start[b], start[b + 1]):
+        f = listed[k]
+        x0, x1, x2 = tx[f, 0], tx[f, 1], tx[f, 2]
+        y0, y1, y2 = ty[f, 0], ty[f, 1], ty[f, 2]
+        z0, z1, z2 = tz[f, 0], tz[f, 1], tz[f, 2]
+        a = area[f]
+        inv_a = 1.0 / a
+        if orthographic:  # key = -depth
+            w0, w1, w2 = -z0, -z1, -z2
+        else:  # key = 1 / depth
+            w0, w1, w2 = 1.0 / z0, 1.0 / z1, 1.0 / z2
+        sgn = 1.0 if a > 0.0 else -1.0
+        slack = _SPAN_EPS * abs(a)
+        # The three edges as bounds on the columns of a row (edge 2 is the reference's
+        # b2 = 1 - b0 - b1). Every product of coordinates, or of coordinates less a pixel
+        # centre, that any of the roundings involve is at most mag.
+        mag = (abs(x0) + abs(x1) + abs(x2) + fw + 1.0) * (abs(y0) + abs(y1) + abs(y2) + fh + 1.0)
+        q = 4.0 * mag + abs(a) + slack
+        kd0, al0, be0 = _edge_line(x1, y1, x2, y2, sgn, slack, q)
+        kd1, al1, be1 = _edge_line(x2, y2, x0, y0, sgn, slack, q)
+        kd2, al2, be2 = _edge_line(x0, y0, x1, y1, sgn, slack, q)
+        c0, c1 = box[f, 0], box[f, 1]
+        r0 = max(box[f, 2], row_a)
+        r1 = min(box[f, 3], row_b - 1)
+        for cy in range(r0, r1 + 1):
+            sy = cy + 0.5
+            row = cy * width
+            flo, fhi = float(c0), float(c1)
+            flo, fhi = _clip_span(kd0, al0, be0, sy, flo, fhi)
+            flo, fhi = _clip_span(kd1, al1, be1, sy, flo, fhi)
+            flo, fhi = _clip_span(kd2, al2, be2, sy, flo, fhi)
+            lo, hi = int(flo), int(fhi)
+            cx = lo
+            while cx <= hi:
+                # The common path: a tight loop that leaves at a decision too close to call.
+                while cx <= hi:
                     sx = cx + 0.5
                     # The reference's edge-function numerators, bit for bit, times 1/a.
                     e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
@@ -266,62 +274,121 @@ def _scan(tx, ty, tz, area, max_spread, box, start, listed, width, height, ortho
                     q0 = e0 * inv_a
                     q1 = e1 * inv_a
                     q2 = 1.0 - q0 - q1
-                    p = row + cx
+                    p = np.uint64(row + cx)  # unsigned: no negative-index wraparound code
                     t = best_tri[p]
                     kt = key[p]
-                    if orthographic:
-                        kc = q0 * z0 + q1 * z1 + q2 * z2  # ~ depth, within ~1.2e-14 spread relative
-                        nearer = kc < kt * (1.0 - margin)
-                        farther = kc > kt * (1.0 + margin)
-                    else:
-                        kc = q0 * iz0 + q1 * iz1 + q2 * iz2  # ~ 1 / depth, likewise
-                        nearer = kc > kt * (1.0 + margin)
-                        farther = kc < kt * (1.0 - margin)
+                    # ~ 1/depth (perspective) or -depth (orthographic): larger is nearer. Both
+                    # are within ~1.2e-14 spread relative of the reference's; margin covers it.
+                    kc = q0 * w0 + q1 * w1 + q2 * w2
                     empty = t < 0
+                    nearer = empty | (kc > kt + margin * abs(kt))
+                    farther = (t >= 0) & (kc < kt - margin * abs(kt))
                     outside = (q0 < _EPS - _SURE) | (q1 < _EPS - _SURE) | (q2 < _EPS - _SURE)
                     inside = (q0 >= _EPS + _SURE) & (q1 >= _EPS + _SURE) & (q2 >= _EPS + _SURE)
-                    # Keys are trusted when positive and finite (so is a depth < inf, which the
-                    # reference requires to store a candidate); comparisons too close to call,
-                    # pixels on an edge and anything non-finite take the exact path.
-                    sane = (kc > 1.0 / _HUGE) & (kc < _HUGE) & (empty | ((kt > 1.0 / _HUGE) & (kt < _HUGE)))
-                    nearer = empty | nearer
-                    farther = (t >= 0) & farther
-                    sure = outside | (inside & fast & sane & (nearer | farther))
+                    # Keys are trusted with the expected sign and finite (so is a depth < inf,
+                    # which the reference requires to store a candidate); comparisons too close
+                    # to call, pixels on an edge and anything non-finite take the exact path.
+                    sane = ((kc * ks > 1.0 / _HUGE) & (kc * ks < _HUGE)
+                            & (empty | ((kt * ks > 1.0 / _HUGE) & (kt * ks < _HUGE))))
+                    if not (outside | (inside & fast & sane & (nearer | farther))):
+                        break
                     take = inside & nearer & (not farther)
-                    if not sure:  # rare
-                        take = _exact_wins(tx, ty, tz, area, f, t, sx, sy, orthographic)
                     key[p] = kc if take else kt  # unconditional stores: no unpredictable branch
                     best_tri[p] = f if take else t
-        n = 0
-        for p in range(row_a * width, row_b * width):
-            if best_tri[p] >= 0:
-                n += 1
-        covered[b] = n
+                    cx += 1
+                if cx <= hi:  # the exact path, rare
+                    sx = cx + 0.5
+                    p = np.uint64(row + cx)
+                    t = best_tri[p]
+                    if _exact_wins(tx, ty, tz, area, f, t, sx, sy, orthographic):
+                        e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
+                        e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
+                        q0 = e0 * inv_a
+                        q1 = e1 * inv_a
+                        key[p] = q0 * w0 + q1 * w1 + (1.0 - q0 - q1) * w2
+                        best_tri[p] = f
+                    cx += 1
+    n = 0
+    for p in range(row_a * width, row_b * width):
+        if best_tri[p] >= 0:
+            n += 1
+    covered[b] = n
+
+
+@njit(inline="always", **_JIT)
+def _scan_constants(max_spread, orthographic):
+    margin = 2.0 * _SURE * max_spread  # both keys' rounding, 30x over
+    # Else every depth comparison is exact (a wildly stretched triangle); below this the
+    # depth of a candidate is surely positive, which the relative rounding bounds assume.
+    fast = margin < 1e-5
+    ks = -1.0 if orthographic else 1.0  # the sign of a key
+    return margin, fast, ks
+
+
+@njit(**_JIT)
+def _scan_serial(tx, ty, tz, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri,
+                 covered):
+    """Visit each band's triangles in ascending order; fill the band's ``best_tri``, ``key``, ``covered[b]``.
+
+    ``key`` is a division-free stand-in for the depth (1/depth for perspective, -depth
+    for orthographic: larger is nearer) from ``q = e * (1/area)``, which is within 3.4e-16 |b| of the
+    reference's ``b = e / area`` (and |b| <= ~1 wherever the exact test can pass). Only
+    decisions closer than ``_SURE`` (inside test) or ``_SURE`` times the depth spreads
+    (depth test, ``max_spread`` the largest max z / min z of a live triangle) are too
+    close to call; those use :func:`_exact`, so every decision is the reference's.
+    Conditions are written so that NaN falls through to the exact path, and branch-free
+    on the common path.
+    """
+    margin, fast, ks = _scan_constants(max_spread, orthographic)
+    for b in range(start.shape[0] - 1):
+        _scan_band(b, tx, ty, tz, area, box, start, listed, width, height, orthographic, key, best_tri, covered,
+                   margin, fast, ks)
 
 
 @njit(parallel=True, **_JIT)
-def _gather(tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
-    """Covered pixels in row-major order with the winners' exact barycentrics and depth (parallel over bands)."""
-    nb = offsets.shape[0] - 1
-    for b in prange(nb):
-        k = offsets[b]
-        for p in range(b * BAND_ROWS * width, min((b + 1) * BAND_ROWS, height) * width):
-            f = best_tri[p]
-            if f >= 0:
-                _, w0, w1, w2, d = _exact(tx, ty, tz, area, f, (p % width) + 0.5, (p // width) + 0.5, orthographic)
-                index[k] = p
-                tri[k] = f
-                bary[k, 0], bary[k, 1], bary[k, 2] = w0, w1, w2
-                depth[k] = d
-                k += 1
+def _scan_parallel(tx, ty, tz, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri,
+                   covered):
+    """:func:`_scan_serial` with the bands in parallel (each pixel is still written by one band only)."""
+    margin, fast, ks = _scan_constants(max_spread, orthographic)
+    for b in prange(start.shape[0] - 1):
+        _scan_band(b, tx, ty, tz, area, box, start, listed, width, height, orthographic, key, best_tri, covered,
+                   margin, fast, ks)
 
 
-def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: bool):
+@njit(inline="always", **_JIT)
+def _gather_band(b, tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
+    """Band ``b`` of :func:`_gather_serial`."""
+    k = offsets[b]
+    for p in range(b * BAND_ROWS * width, min((b + 1) * BAND_ROWS, height) * width):
+        f = best_tri[p]
+        if f >= 0:
+            _, w0, w1, w2, d = _exact(tx, ty, tz, area, f, (p % width) + 0.5, (p // width) + 0.5, orthographic)
+            index[k] = p
+            tri[k] = f
+            bary[k, 0], bary[k, 1], bary[k, 2] = w0, w1, w2
+            depth[k] = d
+            k += 1
+
+
+@njit(**_JIT)
+def _gather_serial(tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
+    """Covered pixels in row-major order with the winners' exact barycentrics and depth."""
+    for b in range(offsets.shape[0] - 1):
+        _gather_band(b, tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
+
+
+@njit(parallel=True, **_JIT)
+def _gather_parallel(tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
+    """:func:`_gather_serial` with the bands in parallel."""
+    for b in prange(offsets.shape[0] - 1):
+        _gather_band(b, tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
+
+
+def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: bool, parallel: bool | None = None):
     """Z-buffer rasterization of projected triangles into covered-pixel arrays.
 
     Drives the compiled stages (setup, binning, scan, gather); the per-pixel buffers
-    and the results are allocated here with numpy, whose allocator hands large
-    arrays back without fresh page faults far more often than numba's does.
+    and the results are allocated here with numpy.
 
     Parameters
     ----------
@@ -333,6 +400,12 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
         Image size in pixels.
     orthographic : bool
         Affine barycentrics and depth if True, perspective-correct otherwise.
+    parallel : bool, optional
+        Run setup, scan and gather on numba's threads. The result is the same either
+        way. Default: only from :data:`PARALLEL_PIXELS` pixels up and with more than
+        one numba thread -- below that a fork-join costs more than it saves, and far
+        more on a loaded machine, where a thread waiting at the barrier can lose a
+        whole scheduler slice.
 
     Returns
     -------
@@ -353,18 +426,24 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     module docstring).
     """
     width, height = int(width), int(height)
+    if width < 0 or height < 0:
+        raise ValueError(f"image size must not be negative, got {width}x{height}")
     px = np.ascontiguousarray(px, dtype=np.float64)
     py = np.ascontiguousarray(py, dtype=np.float64)
     pz = np.ascontiguousarray(pz, dtype=np.float64)
     faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
     orthographic = bool(orthographic)
+    if parallel is None:
+        parallel = width * height >= PARALLEL_PIXELS and numba.get_num_threads() > 1
+    setup, scan, gather = (_setup_parallel, _scan_parallel, _gather_parallel) if parallel else \
+        (_setup_serial, _scan_serial, _gather_serial)
     nb = (height + BAND_ROWS - 1) // BAND_ROWS
-    tx, ty, tz, area, spread, box = _setup(px, py, pz, faces, width, height)
+    tx, ty, tz, area, spread, box = setup(px, py, pz, faces, width, height)
     start, listed, max_spread = _bin(box, spread, nb)
     key = np.empty(width * height)
     best_tri = np.empty(width * height, dtype=np.int32 if len(faces) < 2**31 else np.int64)
     covered = np.zeros(nb, dtype=np.int64)
-    _scan(tx, ty, tz, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri, covered)
+    scan(tx, ty, tz, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri, covered)
     offsets = np.zeros(nb + 1, dtype=np.int64)
     np.cumsum(covered, out=offsets[1:])
     n = int(offsets[-1])
@@ -372,5 +451,5 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     tri = np.empty(n, dtype=np.int64)
     bary = np.empty((n, 3))
     depth = np.empty(n)
-    _gather(tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
+    gather(tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
     return index, tri, bary, depth
