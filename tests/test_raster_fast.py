@@ -1,0 +1,206 @@
+"""The compiled rasterizer equals the numpy reference: same pixels, same triangles, same numbers.
+
+``rasterize`` (numba, explorer.render.raster_kernels) must give exactly the covered
+pixel set and the triangle per pixel of ``rasterize_reference`` (numpy), with
+barycentrics, (u, v) and depth to 1e-9 -- on every built-in surface and the pebble
+mesh, perspective and orthographic, with triangles crossing the image border or
+behind the eye, with pixel centres exactly on shared edges (where the tie rules
+decide), at tiny and odd sizes, and on empty and degenerate input.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from explorer.render.camera import Camera, preset_camera
+from explorer.render.mesh import TriMesh, load_mesh, tessellate
+from explorer.render.raster import Raster, rasterize, rasterize_reference
+from explorer.render.raster_kernels import rasterize_fast
+from explorer.surfaces import make_surface
+
+TESSELLATION = {"plane": (32, 32), "sphere": (96, 48), "torus": (96, 48), "cylinder": (96, 24)}
+
+
+def _mesh(name):
+    if name == "pebble":
+        return load_mesh("assets/pebble.obj")
+    return tessellate(make_surface(name), *TESSELLATION[name])
+
+
+MESHES = {name: _mesh(name) for name in (*TESSELLATION, "pebble")}
+
+
+def _cameras(surface_name: str) -> dict[str, Camera]:
+    """Presets, plus views where triangles cross the image border or lie behind the eye."""
+    preset = "sphere" if surface_name == "pebble" else surface_name
+    d = preset_camera("default", preset)
+    top = preset_camera("top", preset)
+    r, u, _ = d.basis()
+    shift = np.linalg.norm(np.subtract(d.target, d.eye)) * 0.12
+    cams = {name: preset_camera(name, preset) for name in ("default", "top", "front")}
+    cams["zoomed"] = Camera(eye=d.eye, target=d.target, up=d.up, fov_deg=d.fov_deg / 4)
+    cams["off-screen"] = Camera(eye=tuple(np.add(d.eye, shift * r + 0.5 * shift * u)),
+                                target=tuple(np.add(d.target, shift * r + 0.5 * shift * u)), up=d.up, fov_deg=d.fov_deg)
+    cams["ortho-zoomed"] = Camera(eye=tuple(np.add(top.eye, (0.31, -0.17 - 0.4 * np.linalg.norm(top.eye), 0.0))),
+                                  target=tuple(np.add(top.target, (0.31, -0.17, 0.0))), up=top.up, orthographic=True,
+                                  ortho_height=top.ortho_height / 3.7)
+    # Eye just above the surface, looking along it: corners behind the eye, huge screen coordinates.
+    t = np.asarray(d.target)
+    if surface_name == "plane":
+        cams["grazing"] = Camera(eye=(0.5, 0.3, 0.02), target=(0.5, 1.0, 0.0), up=(0, 0, 1), fov_deg=80)
+    else:
+        cams["inside"] = Camera(eye=tuple(t + (0.05, 0.02, 0.1)), target=tuple(t + (1.0, 0.3, 0.2)), up=(0, 0, 1),
+                                fov_deg=100)
+    return cams
+
+
+CASES = [(m, c) for m in MESHES for c in _cameras(m)]
+
+
+def assert_same_raster(fast: Raster, ref: Raster):
+    """Identical pixel set and triangles; barycentrics, uv and depth to 1e-9."""
+    assert fast.index.dtype == np.int64 and fast.tri.dtype == np.int64
+    assert fast.bary.dtype == np.float64 and fast.depth.dtype == np.float64
+    assert fast.bary.shape == (len(fast.index), 3) and fast.depth.shape == fast.index.shape
+    assert np.all(np.diff(fast.index) > 0), "pixels must be in ascending row-major order"
+    assert np.array_equal(fast.index, ref.index), "covered pixel sets differ"
+    assert np.array_equal(fast.tri, ref.tri), "triangle per pixel differs"
+    if len(ref.index):
+        assert np.abs(fast.bary - ref.bary).max() <= 1e-9
+        assert np.abs(fast.uv - ref.uv).max() <= 1e-9
+        assert np.all(np.abs(fast.depth - ref.depth) <= 1e-9 * np.abs(ref.depth))
+    assert np.array_equal(fast.mask, ref.mask)
+
+
+@pytest.mark.parametrize("mesh_name,camera_name", CASES, ids=[f"{m}-{c}" for m, c in CASES])
+def test_compiled_equals_reference(mesh_name, camera_name):
+    mesh = MESHES[mesh_name]
+    cam = _cameras(mesh_name)[camera_name]
+    w, h = 161, 120  # odd, non-square
+    fast, ref = rasterize(mesh, cam, w, h), rasterize_reference(mesh, cam, w, h)
+    # The open cylinder seen exactly along its axis shows only edge-on triangles, which are dropped.
+    assert (len(ref.index) > 0) != (mesh_name == "cylinder" and camera_name == "top")
+    assert_same_raster(fast, ref)
+
+
+def test_views_cross_the_image_border_and_the_eye():
+    """The edge cases are real: triangles cut by the border, and corners behind the eye."""
+    for mesh_name, cam_name in (("sphere", "zoomed"), ("torus", "off-screen"), ("plane", "ortho-zoomed"),
+                                ("plane", "zoomed")):
+        mesh, cam = MESHES[mesh_name], _cameras(mesh_name)[cam_name]
+        px, py, _ = cam.project(mesh.positions, 161, 120)
+        x, y = px[mesh.faces], py[mesh.faces]
+        inside = (x >= 0) & (x <= 161) & (y >= 0) & (y <= 120)
+        assert np.any(inside.any(1) & ~inside.all(1)), (mesh_name, cam_name)
+    for mesh_name, cam_name in (("plane", "grazing"), ("sphere", "inside")):
+        mesh, cam = MESHES[mesh_name], _cameras(mesh_name)[cam_name]
+        z = cam.project(mesh.positions, 64, 64)[2][mesh.faces]
+        assert np.any((z <= 1e-6).any(1) & (z > 1e-6).any(1)), (mesh_name, cam_name)
+
+
+def test_pixel_centres_exactly_on_shared_edges():
+    """Orthographic top view of the 32x32 plane at 64^2 placed so that every grid line and every
+    cell diagonal runs exactly through pixel centres: shared-edge pixels pass the inside test for
+    two (or six) triangles, and the depth and index tie rules pick the winner."""
+    mesh = MESHES["plane"]
+    c = 0.5 - 1 / 128
+    cam = Camera(eye=(c, c, 3.0), target=(c, c, 0.0), up=(0, 1, 0), orthographic=True, ortho_height=1.0)
+    px, py, _ = cam.project(mesh.positions, 64, 64)
+    assert np.all(px - np.floor(px) == 0.5) and np.all(py - np.floor(py) == 0.5)  # vertices at pixel centres
+    fast, ref = rasterize(mesh, cam, 64, 64), rasterize_reference(mesh, cam, 64, 64)
+    assert_same_raster(fast, ref)
+    # Many pixels are on an edge: a barycentric is (within rounding) zero there.
+    on_edge = (np.abs(ref.bary) < 1e-12).any(1)
+    assert on_edge.sum() > 1000
+    assert fast.mask.all()  # the square spans pixel centres 0.5 .. 64.5: every centre is on or inside it
+    # Same view in perspective, aligned up to the projection's rounding.
+    pcam = Camera(eye=(c, c, 3.0), target=(c, c, 0.0), up=(0, 1, 0), fov_deg=2 * np.degrees(np.arctan(1 / 6)))
+    assert_same_raster(rasterize(mesh, pcam, 64, 64), rasterize_reference(mesh, pcam, 64, 64))
+
+
+def test_equal_depth_goes_to_the_lowest_triangle_index():
+    """A farther triangle, then the same triangle twice: the first copy wins every pixel the copies
+    cover (bit-equal depths tie, the lower index wins). A copy with its corners rotated computes
+    its barycentrics in another order, so rounding -- exactly as in the reference -- decides."""
+    pos = np.array([[0.1, 0.1, 0.0], [0.9, 0.1, 0.0], [0.5, 0.9, 0.0], [0.0, 0.0, -0.5], [1.0, 0.0, -0.5],
+                    [0.5, 1.0, -0.5]])
+    faces = np.array([[3, 4, 5], [0, 1, 2], [0, 1, 2], [2, 0, 1]])
+    mesh = _raw_mesh(pos, faces)
+    for cam in (Camera(eye=(0.5, 0.5, 3.0), target=(0.5, 0.5, 0.0), up=(0, 1, 0), orthographic=True, ortho_height=1.0),
+                Camera(eye=(0.5, 0.5, 3.0), target=(0.5, 0.5, 0.0), up=(0, 1, 0), fov_deg=30)):
+        fast, ref = rasterize(mesh, cam, 37, 37), rasterize_reference(mesh, cam, 37, 37)
+        assert_same_raster(fast, ref)
+        assert 2 not in fast.tri
+        assert np.sum(fast.tri == 1) > 100
+        first_two = rasterize(_raw_mesh(pos, faces[:3]), cam, 37, 37)
+        assert set(np.unique(first_two.tri)) == {0, 1}
+
+
+def _raw_mesh(pos, faces):
+    pos = np.asarray(pos, dtype=np.float64)
+    n = len(pos)
+    z3 = np.zeros((n, 3))
+    return TriMesh(pos, pos[:, :2].copy(), np.asarray(faces, dtype=np.int64), z3, z3, z3 + (0, 0, 1), "raw")
+
+
+@pytest.mark.parametrize("size", [(1, 1), (3, 2), (2, 3), (7, 5), (5, 7), (33, 17), (1, 40), (40, 1)])
+@pytest.mark.parametrize("mesh_name", ["sphere", "plane"])
+@pytest.mark.parametrize("camera_name", ["default", "top"])
+def test_small_and_odd_sizes(size, mesh_name, camera_name):
+    mesh = MESHES[mesh_name]
+    cam = _cameras(mesh_name)[camera_name]
+    assert_same_raster(rasterize(mesh, cam, *size), rasterize_reference(mesh, cam, *size))
+
+
+def test_camera_looking_away_gives_an_empty_raster():
+    mesh = MESHES["sphere"]
+    cam = Camera(eye=(0.0, 0.0, 5.0), target=(0.0, 0.0, 10.0), up=(0, 1, 0))
+    fast, ref = rasterize(mesh, cam, 64, 48), rasterize_reference(mesh, cam, 64, 48)
+    assert len(ref.index) == 0
+    assert_same_raster(fast, ref)
+    assert fast.bary.shape == (0, 3) and not fast.mask.any()
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered in cast:RuntimeWarning")  # the reference, on NaN
+def test_degenerate_mesh():
+    """Repeated corners, collinear corners, a sliver, a corner behind the eye, a NaN corner, plus a
+    sound triangle (and its mirror image): only what the reference keeps is kept."""
+    pos = np.array([
+        [0.2, 0.2, 0.0], [0.8, 0.2, 0.0], [0.5, 0.8, 0.0],  # 0-2: a sound triangle
+        [0.1, 0.5, 0.0], [0.5, 0.5, 0.0], [0.9, 0.5, 0.0],  # 3-5: collinear
+        [0.1, 0.9, 0.0], [0.9, 0.9, 0.0], [0.5, 0.9 + 3e-14, 0.0],  # 6-8: a sliver of ~1e-10 pixel^2
+        [0.5, 0.5, 5.0],  # 9: behind the eye (eye at z = 3, looking down)
+        [np.nan, 0.5, 0.0],  # 10
+    ])
+    faces = np.array([[0, 0, 1], [1, 1, 1], [3, 4, 5], [6, 7, 8], [0, 1, 9], [10, 1, 2], [0, 1, 2], [2, 1, 0]])
+    mesh = _raw_mesh(pos, faces)
+    for cam in (Camera(eye=(0.5, 0.5, 3.0), target=(0.5, 0.5, 0.0), up=(0, 1, 0), fov_deg=30),
+                Camera(eye=(0.5, 0.5, 3.0), target=(0.5, 0.5, 0.0), up=(0, 1, 0), orthographic=True, ortho_height=1.0)):
+        fast, ref = rasterize(mesh, cam, 48, 40), rasterize_reference(mesh, cam, 48, 40)
+        assert_same_raster(fast, ref)
+        assert 6 in fast.tri and set(np.unique(fast.tri)) <= {3, 6, 7}
+    empty = _raw_mesh(pos, np.zeros((0, 3), dtype=np.int64))
+    cam = Camera(eye=(0.5, 0.5, 3.0), target=(0.5, 0.5, 0.0), up=(0, 1, 0))
+    assert_same_raster(rasterize(empty, cam, 16, 16), rasterize_reference(empty, cam, 16, 16))
+
+
+def test_parallel_and_serial_kernels_agree():
+    """The banded parallel path visits each pixel's triangles in the same ascending order."""
+    for mesh_name, cam_name in (("torus", "default"), ("plane", "top"), ("pebble", "zoomed")):
+        mesh, cam = MESHES[mesh_name], _cameras(mesh_name)[cam_name]
+        px, py, pz = cam.project(mesh.positions, 203, 157)
+        a = rasterize_fast(px, py, pz, mesh.faces, 203, 157, cam.orthographic, parallel=False)
+        b = rasterize_fast(px, py, pz, mesh.faces, 203, 157, cam.orthographic, parallel=True)
+        for x, y in zip(a, b):
+            assert np.array_equal(x, y)
+
+
+def test_compiled_matches_reference_bit_for_bit_on_the_default_view():
+    """Stronger than required: the kernel evaluates the reference's expressions in the same order,
+    so barycentrics and depth are the very same doubles."""
+    mesh = MESHES["sphere"]
+    for cam_name in ("default", "top"):
+        cam = _cameras("sphere")[cam_name]
+        fast, ref = rasterize(mesh, cam, 256, 256), rasterize_reference(mesh, cam, 256, 256)
+        assert np.array_equal(fast.bary, ref.bary) and np.array_equal(fast.depth, ref.depth)
