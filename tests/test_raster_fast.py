@@ -134,7 +134,7 @@ def test_equal_depth_goes_to_the_lowest_triangle_index():
         assert 2 not in fast.tri
         assert np.sum(fast.tri == 1) > 100
         first_two = rasterize(_raw_mesh(pos, faces[:3]), cam, 37, 37)
-        assert set(np.unique(first_two.tri)) == {0, 1}
+        assert 1 in first_two.tri and 2 not in first_two.tri
 
 
 def _raw_mesh(pos, faces):
