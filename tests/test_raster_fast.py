@@ -204,3 +204,29 @@ def test_compiled_matches_reference_bit_for_bit_on_the_default_view():
         cam = _cameras("sphere")[cam_name]
         fast, ref = rasterize(mesh, cam, 256, 256), rasterize_reference(mesh, cam, 256, 256)
         assert np.array_equal(fast.bary, ref.bary) and np.array_equal(fast.depth, ref.depth)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_soups(seed):
+    """Seeded random triangle soups: overlapping, interpenetrating and coplanar triangles (depths that
+    tie up to rounding), huge and tiny ones, corners behind the eye; random cameras and sizes."""
+    rng = np.random.default_rng(seed)
+    n = 300
+    centres = rng.uniform(-1, 1, (n, 1, 3))
+    scales = 10.0 ** rng.uniform(-2.5, 0.5, (n, 1, 1))
+    pos = centres + scales * rng.normal(size=(n, 3, 3))
+    # Coplanar copies: the same plane z = c, different corners, so depths differ by rounding only.
+    flat = rng.uniform(-1, 1, (60, 3, 3))
+    flat[:, :, 2] = 0.25
+    pos = np.concatenate((pos, flat)).reshape(-1, 3)
+    faces = np.arange(len(pos)).reshape(-1, 3)
+    faces = np.concatenate((faces, faces[rng.permutation(len(faces))[:40]][:, [1, 2, 0]]))  # rotated repeats
+    mesh = _raw_mesh(pos, faces)
+    for k in range(4):
+        eye = rng.normal(size=3)
+        eye *= rng.uniform(0.3, 4.0) / np.linalg.norm(eye)
+        cam = Camera(eye=tuple(eye), target=tuple(rng.uniform(-0.5, 0.5, 3)), up=(0, 0, 1),
+                     fov_deg=float(rng.uniform(10, 120)), orthographic=bool(k == 3),
+                     ortho_height=float(rng.uniform(0.5, 3)))
+        w, h = (int(v) for v in rng.integers(1, 90, 2))
+        assert_same_raster(rasterize(mesh, cam, w, h), rasterize_reference(mesh, cam, w, h))

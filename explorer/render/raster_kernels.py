@@ -38,12 +38,17 @@ environment pays the compile (``bump-explorer bench render`` reports it).
 
 from __future__ import annotations
 
+import threading
+
 import numba
 import numpy as np
 from numba import njit, prange
 
 BAND_ROWS = 8
 """Image rows per band: the unit of parallel work and of triangle binning."""
+
+SCRATCH_BYTES = 16 * 2**20
+"""Work arrays up to this size (each) are kept per thread between calls (the z-buffer of a 1024^2 image is 12 MiB)."""
 
 PARALLEL_PIXELS = 1024 * 1024
 """Images of at least this many pixels are rasterized on numba's threads (see :func:`rasterize_fast`)."""
@@ -55,6 +60,7 @@ _SURE = 1e-13  # margin of the division-free decisions, >= 30x their worst round
 _SPAN_EPS = 2e-9  # row-span tolerance (barycentric units), looser than -_EPS
 _SPAN_ERR = 1e-14  # ~90 ulp: 10x the rounding of an edge crossing, relative to its terms (see _edge_line)
 _HUGE = 1e300
+_SPAN_MIN = 4  # boxes at least this wide get per-row spans; narrower ones are scanned whole
 
 _JIT = dict(cache=True, error_model="numpy")  # numpy's division semantics, no ZeroDivisionError checks
 
@@ -83,8 +89,9 @@ def _edge_line(xa, ya, xb, yb, sgn, slack, q):
     k = ya - yb
     sk = sgn * k
     if sk != 0.0 and q < _HUGE and _SPAN_ERR * q <= 0.25 * abs(sk):
-        alpha = (-slack - sgn * (xa * yb - xb * ya)) / sk
-        beta = -(sgn * (xb - xa)) / sk
+        inv = 1.0 / sk
+        alpha = (-slack - sgn * (xa * yb - xb * ya)) * inv
+        beta = -(sgn * (xb - xa)) * inv
         return (1 if sk > 0.0 else -1), alpha, beta
     return 0, 0.0, 0.0
 
@@ -109,7 +116,7 @@ def _clip_span(kind, alpha, beta, sy, lo, hi):
 
 
 @njit(inline="always", **_JIT)
-def _exact(tx, ty, tz, area, f, sx, sy, orthographic):
+def _exact(px, py, pz, faces, area, f, sx, sy, orthographic):
     """The reference's numbers for triangle ``f`` at the pixel centre (sx, sy), bit for bit.
 
     Returns
@@ -119,50 +126,50 @@ def _exact(tx, ty, tz, area, f, sx, sy, orthographic):
         Barycentrics (perspective-correct unless ``orthographic``).
     depth : float
     """
-    x0, x1, x2 = tx[f, 0], tx[f, 1], tx[f, 2]
-    y0, y1, y2 = ty[f, 0], ty[f, 1], ty[f, 2]
+    i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    x0, x1, x2 = px[i0], px[i1], px[i2]
+    y0, y1, y2 = py[i0], py[i1], py[i2]
     a = area[f]
     b0 = ((x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)) / a
     b1 = ((x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)) / a
     b2 = 1.0 - b0 - b1
     inside = b0 >= _EPS and b1 >= _EPS and b2 >= _EPS
     if orthographic:  # np.sum(b * z, axis=1) adds left to right
-        return inside, b0, b1, b2, b0 * tz[f, 0] + b1 * tz[f, 1] + b2 * tz[f, 2]
-    p0 = b0 / tz[f, 0]
-    p1 = b1 / tz[f, 1]
-    p2 = b2 / tz[f, 2]
+        return inside, b0, b1, b2, b0 * pz[i0] + b1 * pz[i1] + b2 * pz[i2]
+    p0 = b0 / pz[i0]
+    p1 = b1 / pz[i1]
+    p2 = b2 / pz[i2]
     depth = 1.0 / (p0 + p1 + p2)
     return inside, p0 * depth, p1 * depth, p2 * depth, depth
 
 
 @njit(**_JIT)  # not inlined: the rare slow path must not crowd the registers of the scan loop
-def _exact_wins(tx, ty, tz, area, f, t, sx, sy, orthographic):
+def _exact_wins(px, py, pz, faces, area, f, t, sx, sy, orthographic):
     """The reference's decision: does triangle ``f`` replace ``t`` (-1: none) at pixel centre (sx, sy)?"""
-    r = _exact(tx, ty, tz, area, f, sx, sy, orthographic)
+    r = _exact(px, py, pz, faces, area, f, sx, sy, orthographic)
     if not r[0]:
         return False
     if t < 0:
         return r[4] < np.inf
-    return r[4] < _exact(tx, ty, tz, area, t, sx, sy, orthographic)[4]
+    return r[4] < _exact(px, py, pz, faces, area, t, sx, sy, orthographic)[4]
 
 
 @njit(inline="always", **_JIT)
-def _setup_one(f, px, py, pz, faces, fw, fh, tx, ty, tz, area, spread, box):
-    """Triangle ``f``: screen corners, signed doubled area, depth spread (max z / min z) and pixel box."""
+def _setup_one(f, px, py, pz, faces, fw, fh, area, box):
+    """Triangle ``f``: signed doubled area and pixel box (column0, column1, row0, row1, inclusive).
+
+    A dropped triangle gets row1 < row0: ``|area| <= 1e-12``, a corner at depth <= 1e-6, or
+    no pixel centre in its box.
+    """
     i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
     x0, x1, x2 = px[i0], px[i1], px[i2]
     y0, y1, y2 = py[i0], py[i1], py[i2]
     z0, z1, z2 = pz[i0], pz[i1], pz[i2]
-    tx[f, 0], tx[f, 1], tx[f, 2] = x0, x1, x2
-    ty[f, 0], ty[f, 1], ty[f, 2] = y0, y1, y2
-    tz[f, 0], tz[f, 1], tz[f, 2] = z0, z1, z2
     a = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
     area[f] = a
-    spread[f] = 1.0
     box[f, 0], box[f, 1], box[f, 2], box[f, 3] = 0, -1, 0, -1
     # NaN coordinates make the area NaN, and a NaN depth fails the comparisons: both dropped.
     if abs(a) > _MIN_AREA and z0 > _MIN_Z and z1 > _MIN_Z and z2 > _MIN_Z:
-        spread[f] = max(z0, max(z1, z2)) / min(z0, min(z1, z2))
         c0 = int(min(max(np.ceil(min(x0, min(x1, x2)) - 0.5), 0.0), fw))
         c1 = int(min(max(np.floor(max(x0, max(x1, x2)) - 0.5), -1.0), fw - 1.0))
         r0 = int(min(max(np.ceil(min(y0, min(y1, y2)) - 0.5), 0.0), fh))
@@ -171,58 +178,56 @@ def _setup_one(f, px, py, pz, faces, fw, fh, tx, ty, tz, area, spread, box):
             box[f, 0], box[f, 1], box[f, 2], box[f, 3] = c0, c1, r0, r1
 
 
-@njit(inline="always", **_JIT)
-def _setup_arrays(nf):
-    """(tx, ty, tz, area, spread, box) for nf triangles; box rows: column0, column1, row0, row1 (inclusive)."""
-    return (np.empty((nf, 3)), np.empty((nf, 3)), np.empty((nf, 3)), np.empty(nf), np.empty(nf),
-            np.empty((nf, 4), dtype=np.int64))
-
-
 @njit(**_JIT)
-def _setup_serial(px, py, pz, faces, width, height):
+def _setup_serial(px, py, pz, faces, width, height, area, box):
     """:func:`_setup_one` for every triangle."""
-    tx, ty, tz, area, spread, box = _setup_arrays(faces.shape[0])
     for f in range(faces.shape[0]):
-        _setup_one(f, px, py, pz, faces, float(width), float(height), tx, ty, tz, area, spread, box)
-    return tx, ty, tz, area, spread, box
+        _setup_one(f, px, py, pz, faces, float(width), float(height), area, box)
 
 
 @njit(parallel=True, **_JIT)
-def _setup_parallel(px, py, pz, faces, width, height):
+def _setup_parallel(px, py, pz, faces, width, height, area, box):
     """:func:`_setup_one` for every triangle, in parallel."""
-    tx, ty, tz, area, spread, box = _setup_arrays(faces.shape[0])
     for f in prange(faces.shape[0]):
-        _setup_one(f, px, py, pz, faces, float(width), float(height), tx, ty, tz, area, spread, box)
-    return tx, ty, tz, area, spread, box
+        _setup_one(f, px, py, pz, faces, float(width), float(height), area, box)
 
 
 @njit(**_JIT)
-def _bin(box, spread, nb):
-    """Live triangles listed per band of rows, ascending: (start (nb + 1,), listed, largest spread)."""
-    nf = box.shape[0]
+def _bin_count(box, pz, faces, nb):
+    """Triangles per band of rows, as offsets (nb + 1,), and the largest spread of a live triangle.
+
+    The spread of a triangle is max z / min z over its corners: it scales the rounding
+    of the depth keys of :func:`_scan_serial`.
+    """
     start = np.zeros(nb + 1, dtype=np.int64)
     max_spread = 1.0
-    for f in range(nf):
+    for f in range(box.shape[0]):
         if box[f, 3] >= box[f, 2]:
-            if not spread[f] <= max_spread:  # NaN too
-                max_spread = spread[f]
+            z0, z1, z2 = pz[faces[f, 0]], pz[faces[f, 1]], pz[faces[f, 2]]
+            spread = max(z0, max(z1, z2)) / min(z0, min(z1, z2))
+            if not spread <= max_spread:  # NaN too
+                max_spread = spread
             for b in range(box[f, 2] // BAND_ROWS, box[f, 3] // BAND_ROWS + 1):
                 start[b + 1] += 1
     for b in range(nb):
         start[b + 1] += start[b]
-    listed = np.empty(start[nb], dtype=np.int64)
-    fill = start[:nb].copy()
-    for f in range(nf):
+    return start, max_spread
+
+
+@njit(**_JIT)
+def _bin_fill(box, start, listed):
+    """``listed[start[b]:start[b + 1]]``: the live triangles touching band b, ascending."""
+    fill = start[:-1].copy()
+    for f in range(box.shape[0]):
         if box[f, 3] >= box[f, 2]:
             for b in range(box[f, 2] // BAND_ROWS, box[f, 3] // BAND_ROWS + 1):
                 listed[fill[b]] = f
                 fill[b] += 1
-    return start, listed, max_spread
 
 
 @njit(inline="always", **_JIT)
-def _scan_band(b, tx, ty, tz, area, box, start, listed, width, height, orthographic, key, best_tri, covered,
-               margin, fast, ks):
+def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
+               covered, margin, fast, ks):
     """Band ``b`` of :func:`_scan_serial`: its rows of ``best_tri`` and ``key``, and ``covered[b]``."""
     fw = float(width)
     fh = float(height)
@@ -233,26 +238,28 @@ def _scan_band(b, tx, ty, tz, area, box, start, listed, width, height, orthograp
         key[p] = 1.0  # never read while best_tri is -1
     for k in range(start[b], start[b + 1]):
         f = listed[k]
-        x0, x1, x2 = tx[f, 0], tx[f, 1], tx[f, 2]
-        y0, y1, y2 = ty[f, 0], ty[f, 1], ty[f, 2]
-        z0, z1, z2 = tz[f, 0], tz[f, 1], tz[f, 2]
+        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        x0, x1, x2 = px[i0], px[i1], px[i2]
+        y0, y1, y2 = py[i0], py[i1], py[i2]
+        w0, w1, w2 = pw[i0], pw[i1], pw[i2]  # key = w . q: 1 / depth (perspective) or -depth (orthographic)
         a = area[f]
         inv_a = 1.0 / a
-        if orthographic:  # key = -depth
-            w0, w1, w2 = -z0, -z1, -z2
-        else:  # key = 1 / depth
-            w0, w1, w2 = 1.0 / z0, 1.0 / z1, 1.0 / z2
         sgn = 1.0 if a > 0.0 else -1.0
         slack = _SPAN_EPS * abs(a)
         # The three edges as bounds on the columns of a row (edge 2 is the reference's
         # b2 = 1 - b0 - b1). Every product of coordinates, or of coordinates less a pixel
         # centre, that any of the roundings involve is at most mag.
-        mag = (abs(x0) + abs(x1) + abs(x2) + fw + 1.0) * (abs(y0) + abs(y1) + abs(y2) + fh + 1.0)
-        q = 4.0 * mag + abs(a) + slack
-        kd0, al0, be0 = _edge_line(x1, y1, x2, y2, sgn, slack, q)
-        kd1, al1, be1 = _edge_line(x2, y2, x0, y0, sgn, slack, q)
-        kd2, al2, be2 = _edge_line(x0, y0, x1, y1, sgn, slack, q)
         c0, c1 = box[f, 0], box[f, 1]
+        if c1 - c0 >= _SPAN_MIN - 1:
+            mag = (abs(x0) + abs(x1) + abs(x2) + fw + 1.0) * (abs(y0) + abs(y1) + abs(y2) + fh + 1.0)
+            q = 4.0 * mag + abs(a) + slack
+            kd0, al0, be0 = _edge_line(x1, y1, x2, y2, sgn, slack, q)
+            kd1, al1, be1 = _edge_line(x2, y2, x0, y0, sgn, slack, q)
+            kd2, al2, be2 = _edge_line(x0, y0, x1, y1, sgn, slack, q)
+        else:  # a box this narrow is scanned whole
+            kd0, al0, be0 = 0, 0.0, 0.0
+            kd1, al1, be1 = 0, 0.0, 0.0
+            kd2, al2, be2 = 0, 0.0, 0.0
         r0 = max(box[f, 2], row_a)
         r1 = min(box[f, 3], row_b - 1)
         for cy in range(r0, r1 + 1):
@@ -300,7 +307,7 @@ def _scan_band(b, tx, ty, tz, area, box, start, listed, width, height, orthograp
                     sx = cx + 0.5
                     p = np.uint64(row + cx)
                     t = best_tri[p]
-                    if _exact_wins(tx, ty, tz, area, f, t, sx, sy, orthographic):
+                    if _exact_wins(px, py, pz, faces, area, f, t, sx, sy, orthographic):
                         e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
                         e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
                         q0 = e0 * inv_a
@@ -326,8 +333,8 @@ def _scan_constants(max_spread, orthographic):
 
 
 @njit(**_JIT)
-def _scan_serial(tx, ty, tz, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri,
-                 covered):
+def _scan_serial(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key,
+                 best_tri, covered):
     """Visit each band's triangles in ascending order; fill the band's ``best_tri``, ``key``, ``covered[b]``.
 
     ``key`` is a division-free stand-in for the depth (1/depth for perspective, -depth
@@ -341,28 +348,28 @@ def _scan_serial(tx, ty, tz, area, max_spread, box, start, listed, width, height
     """
     margin, fast, ks = _scan_constants(max_spread, orthographic)
     for b in range(start.shape[0] - 1):
-        _scan_band(b, tx, ty, tz, area, box, start, listed, width, height, orthographic, key, best_tri, covered,
-                   margin, fast, ks)
+        _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
+                   covered, margin, fast, ks)
 
 
 @njit(parallel=True, **_JIT)
-def _scan_parallel(tx, ty, tz, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri,
-                   covered):
+def _scan_parallel(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key,
+                   best_tri, covered):
     """:func:`_scan_serial` with the bands in parallel (each pixel is still written by one band only)."""
     margin, fast, ks = _scan_constants(max_spread, orthographic)
     for b in prange(start.shape[0] - 1):
-        _scan_band(b, tx, ty, tz, area, box, start, listed, width, height, orthographic, key, best_tri, covered,
-                   margin, fast, ks)
+        _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
+                   covered, margin, fast, ks)
 
 
 @njit(inline="always", **_JIT)
-def _gather_band(b, tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
+def _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
     """Band ``b`` of :func:`_gather_serial`."""
     k = offsets[b]
     for p in range(b * BAND_ROWS * width, min((b + 1) * BAND_ROWS, height) * width):
         f = best_tri[p]
         if f >= 0:
-            _, w0, w1, w2, d = _exact(tx, ty, tz, area, f, (p % width) + 0.5, (p // width) + 0.5, orthographic)
+            _, w0, w1, w2, d = _exact(px, py, pz, faces, area, f, (p % width) + 0.5, (p // width) + 0.5, orthographic)
             index[k] = p
             tri[k] = f
             bary[k, 0], bary[k, 1], bary[k, 2] = w0, w1, w2
@@ -371,17 +378,37 @@ def _gather_band(b, tx, ty, tz, area, best_tri, width, height, orthographic, off
 
 
 @njit(**_JIT)
-def _gather_serial(tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
+def _gather_serial(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
     """Covered pixels in row-major order with the winners' exact barycentrics and depth."""
     for b in range(offsets.shape[0] - 1):
-        _gather_band(b, tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
+        _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
 
 
 @njit(parallel=True, **_JIT)
-def _gather_parallel(tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
+def _gather_parallel(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
     """:func:`_gather_serial` with the bands in parallel."""
     for b in prange(offsets.shape[0] - 1):
-        _gather_band(b, tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
+        _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
+
+
+_POOL = threading.local()
+
+
+def _scratch(name: str, n: int, dtype) -> np.ndarray:
+    """A length-n work array, kept for the next call on this thread while it is at most SCRATCH_BYTES.
+
+    Fresh memory costs a page fault per 4 KiB on first touch -- at 512^2 about as much as
+    the scan itself -- so the z-buffer and the per-triangle arrays are reused. Contents
+    are arbitrary: every stage writes what it reads later.
+    """
+    dtype = np.dtype(dtype)
+    if n * dtype.itemsize > SCRATCH_BYTES:
+        return np.empty(n, dtype)
+    pool = _POOL.__dict__.setdefault("arrays", {})
+    buf = pool.get(name)
+    if buf is None or len(buf) < n:
+        buf = pool[name] = np.empty(n, dtype)
+    return buf[:n]
 
 
 def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: bool, parallel: bool | None = None):
@@ -438,18 +465,32 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     setup, scan, gather = (_setup_parallel, _scan_parallel, _gather_parallel) if parallel else \
         (_setup_serial, _scan_serial, _gather_serial)
     nb = (height + BAND_ROWS - 1) // BAND_ROWS
-    tx, ty, tz, area, spread, box = setup(px, py, pz, faces, width, height)
-    start, listed, max_spread = _bin(box, spread, nb)
-    key = np.empty(width * height)
-    best_tri = np.empty(width * height, dtype=np.int32 if len(faces) < 2**31 else np.int64)
-    covered = np.zeros(nb, dtype=np.int64)
-    scan(tx, ty, tz, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri, covered)
+    nf = len(faces)
+    if nf >= 2**31:
+        raise ValueError(f"at most 2**31 - 1 triangles, got {nf}")
+    area = _scratch("area", nf, np.float64)
+    box = _scratch("box", 4 * nf, np.int32).reshape(nf, 4)
+    setup(px, py, pz, faces, width, height, area, box)
+    start, max_spread = _bin_count(box, pz, faces, nb)
+    listed = _scratch("listed", int(start[-1]), np.int64)
+    _bin_fill(box, start, listed)
+    pw = _scratch("pw", len(pz), np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):  # only live triangles' corners (z > 1e-6) are read
+        if orthographic:
+            np.negative(pz, out=pw)
+        else:
+            np.divide(1.0, pz, out=pw)
+    key = _scratch("key", width * height, np.float64)
+    best_tri = _scratch("best_tri", width * height, np.int32)
+    covered = np.empty(nb, dtype=np.int64)
+    scan(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri,
+         covered)
     offsets = np.zeros(nb + 1, dtype=np.int64)
     np.cumsum(covered, out=offsets[1:])
     n = int(offsets[-1])
-    index = np.empty(n, dtype=np.int64)
-    tri = np.empty(n, dtype=np.int64)
-    bary = np.empty((n, 3))
-    depth = np.empty(n)
-    gather(tx, ty, tz, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
+    # One block for the four results: one allocation, which the allocator recycles whole.
+    block = np.empty(6 * n)
+    index, tri = block[:n].view(np.int64), block[n:2 * n].view(np.int64)
+    bary, depth = block[2 * n:5 * n].reshape(n, 3), block[5 * n:]
+    gather(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
     return index, tri, bary, depth
