@@ -60,6 +60,8 @@ _SURE = 1e-13  # margin of the division-free decisions, >= 30x their worst round
 _SPAN_EPS = 2e-9  # row-span tolerance (barycentric units), looser than -_EPS
 _SPAN_ERR = 1e-14  # ~90 ulp: 10x the rounding of an edge crossing, relative to its terms (see _edge_line)
 _HUGE = 1e300
+_TINY_KEY = 1e-300  # trusted |key| range: a depth in it is finite and non-zero
+_BIG_KEY = 1e299
 _SPAN_MIN = 4  # boxes at least this wide get per-row spans; narrower ones are scanned whole
 
 _JIT = dict(cache=True, error_model="numpy")  # numpy's division semantics, no ZeroDivisionError checks
@@ -233,9 +235,10 @@ def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height
     fh = float(height)
     row_a = b * BAND_ROWS
     row_b = min(row_a + BAND_ROWS, height)  # exclusive
+    empty_key = -_HUGE if orthographic else 0.0  # farther than any trusted key
     for p in range(row_a * width, row_b * width):
         best_tri[p] = -1
-        key[p] = 1.0  # never read while best_tri is -1
+        key[p] = empty_key
     for k in range(start[b], start[b + 1]):
         f = listed[k]
         i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
@@ -284,21 +287,20 @@ def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height
                     p = np.uint64(row + cx)  # unsigned: no negative-index wraparound code
                     t = best_tri[p]
                     kt = key[p]
-                    # ~ 1/depth (perspective) or -depth (orthographic): larger is nearer. Both
-                    # are within ~1.2e-14 spread relative of the reference's; margin covers it.
+                    # ~ 1/depth (perspective) or -depth (orthographic): larger is nearer. Both are
+                    # within ~1.2e-14 spread relative of the reference's, which margin covers.
+                    # A stored key is trusted (sign ks, magnitude in (1e-300, 1e299)), the empty
+                    # key, or NaN, which no comparison passes: the exact path decides there.
                     kc = q0 * w0 + q1 * w1 + q2 * w2
-                    empty = t < 0
-                    nearer = empty | (kc > kt + margin * abs(kt))
-                    farther = (t >= 0) & (kc < kt - margin * abs(kt))
+                    nearer = kc > kt + margin * (ks * kt)
+                    farther = kc < kt - margin * (ks * kt)
                     outside = (q0 < _EPS - _SURE) | (q1 < _EPS - _SURE) | (q2 < _EPS - _SURE)
                     inside = (q0 >= _EPS + _SURE) & (q1 >= _EPS + _SURE) & (q2 >= _EPS + _SURE)
-                    # Keys are trusted with the expected sign and finite (so is a depth < inf,
-                    # which the reference requires to store a candidate); comparisons too close
-                    # to call, pixels on an edge and anything non-finite take the exact path.
-                    sane = ((kc * ks > 1.0 / _HUGE) & (kc * ks < _HUGE)
-                            & (empty | ((kt * ks > 1.0 / _HUGE) & (kt * ks < _HUGE))))
-                    if not (outside | (inside & fast & sane & (nearer | farther))):
-                        break
+                    # The candidate's key is trusted in the same range (then so is a depth < inf,
+                    # which the reference requires to store a candidate).
+                    trusted = (kc * ks > _TINY_KEY) & (kc * ks < _BIG_KEY)
+                    if not (outside | (inside & fast & trusted & (nearer | farther))):
+                        break  # on an edge, too close to call, or not finite
                     take = inside & nearer & (not farther)
                     key[p] = kc if take else kt  # unconditional stores: no unpredictable branch
                     best_tri[p] = f if take else t
@@ -312,7 +314,9 @@ def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height
                         e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
                         q0 = e0 * inv_a
                         q1 = e1 * inv_a
-                        key[p] = q0 * w0 + q1 * w1 + (1.0 - q0 - q1) * w2
+                        kc = q0 * w0 + q1 * w1 + (1.0 - q0 - q1) * w2
+                        trusted = (kc * ks > _TINY_KEY) & (kc * ks < _BIG_KEY)
+                        key[p] = kc if fast and trusted else np.nan  # NaN: later candidates go exact here
                         best_tri[p] = f
                     cx += 1
     n = 0
