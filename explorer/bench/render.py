@@ -127,15 +127,18 @@ def raster_report(repeats: int) -> None:
     print(f"rasterize sphere 96x48 at {n}², medians ms: reference (numpy) {ref_ms:.1f}, compiled {full_ms:.2f} "
           f"(projection included; {ref_ms / full_ms:.0f}x), kernel alone {serial_ms:.2f} serial, {par_ms:.2f} on "
           f"{numba.get_num_threads()} threads")
-    print("scaling with the image (sphere 96x48): size, pixels, median ms, ns per pixel")
+    threads = numba.get_num_threads()
+    print(f"scaling with the image (sphere 96x48): median ms serial and on {threads} threads, ns per pixel serial")
     for n in (128, 256, 512, 1024, 2048):
-        ms = _median_ms(compiled(mesh, n), repeats)
-        print(f"  {n:>5}² {n * n:>9} {ms:>8.2f} {1e6 * ms / (n * n):>6.1f}")
-    print("scaling with the tessellation (512²): cells, triangles, median ms")
+        ser = _median_ms(compiled(mesh, n, False), repeats)
+        par = _median_ms(compiled(mesh, n, True), repeats)
+        print(f"  {n:>5}² {n * n:>9} px {ser:>8.2f} {par:>8.2f} {1e6 * ser / (n * n):>6.1f}")
+    print(f"scaling with the tessellation (512²): median ms serial and on {threads} threads")
     for nu, nv in ((24, 12), (48, 24), (96, 48), (192, 96), (384, 192)):
         m = tessellate(surface, nu, nv)
-        ms = _median_ms(compiled(m, 512), repeats)
-        print(f"  {nu:>4}x{nv:<4} {len(m.faces):>7} {ms:>8.2f}")
+        ser = _median_ms(compiled(m, 512, False), repeats)
+        par = _median_ms(compiled(m, 512, True), repeats)
+        print(f"  {nu:>4}x{nv:<4} {len(m.faces):>7} triangles {ser:>8.2f} {par:>8.2f}")
 
 
 def run(args: argparse.Namespace) -> int:

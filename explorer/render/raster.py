@@ -2,11 +2,12 @@
 
 :func:`rasterize` runs the compiled kernel of :mod:`explorer.render.raster_kernels`
 (a few ms at 512^2); :func:`rasterize_reference`, the vectorized numpy version, is
-the definition it is tested against (identical covered pixels and triangles,
-barycentrics and depth to rounding). In the reference, for every triangle the pixels whose centres fall in its screen bounding box are
-enumerated at once (numpy ``repeat``, no loop over pixels), their edge functions
-give barycentrics, and the nearest candidate per pixel wins. Triangles are taken in
-chunks so memory stays bounded whatever the tessellation. Barycentrics are
+the reference it is tested against (identical covered pixels and triangles,
+barycentrics and depth to 1e-9). In the reference, for every triangle the pixels
+whose centres fall in its screen bounding box are enumerated at once (numpy
+``repeat``, no loop over pixels), their edge functions give barycentrics, and the
+nearest candidate per pixel wins. Triangles are taken in chunks so memory stays
+bounded whatever the tessellation. Barycentrics are
 perspective-correct (divided by view depth and renormalized) for perspective
 cameras, as GPUs interpolate varyings, and affine for orthographic ones.
 

@@ -1,39 +1,47 @@
 """Compiled z-buffer rasterization (numba): the fast path of :func:`explorer.render.raster.rasterize`.
 
-The numpy function :func:`explorer.render.raster.rasterize_reference` *defines* the
-rasterization; this kernel computes the same record with loops instead of whole-array
-temporaries, and tests assert the two agree exactly (same covered pixels, same
-triangle per pixel, barycentrics and depth to rounding). Only the vertex projection
-stays in numpy (per vertex, cheap); everything per triangle and per pixel is here.
+The numpy function :func:`explorer.render.raster.rasterize_reference` is the
+*reference*: it defines the rasterization (pixel centres at half-integers, boxes
+``ceil(min - 1/2) .. floor(max - 1/2)``, edge functions over the signed doubled area,
+``b2 = 1 - b0 - b1``, inside test ``b >= -1e-9``, both windings kept, triangles with
+``|area| <= 1e-12`` or a corner at depth ``<= 1e-6`` dropped, perspective-correct
+``b / z`` renormalized by ``depth = 1 / sum`` or affine for orthographic cameras,
+nearest depth wins and on equal depth the lowest triangle index). This module
+computes the same record with loops instead of whole-array temporaries; tests assert
+the same covered pixels and triangles, and barycentrics and depth to 1e-9 (they are
+in fact the same doubles). Only the vertex projection stays in numpy.
 
 Algorithm
 ---------
-1. *Triangle setup*, in parallel over triangles: screen corners, the signed doubled
-   area, and the pixel bounding box ``ceil(min - 1/2) .. floor(max - 1/2)`` clipped to
-   the image (pixel centres sit at half-integers). Triangles with ``|area| <= 1e-12``,
-   a corner at view depth ``<= 1e-6`` or an empty box are dropped. Both windings are
-   kept.
-2. *Binning*, serial: the image is cut into bands of :data:`BAND_ROWS` rows and each
-   live triangle is listed in every band its box touches, in ascending triangle order.
-3. *Scan*, in parallel over bands: each band owns its rows of the depth and triangle
-   buffers and visits its triangles in ascending index order, testing every pixel
-   centre of the (band-clipped) box with the edge functions; a candidate replaces the
-   stored one only if it is strictly nearer, so on equal depth the lowest triangle
-   index wins, as in the reference. No pixel is written by two bands, hence the
-   result does not depend on the number of threads.
-4. *Compaction*, in parallel over bands: the covered pixels are gathered in row-major
-   order and the winner's barycentrics recomputed (bit-identical to the values the
-   depth test saw) -- only winners pay for them, no per-pixel (H, W, 3) buffer.
+1. *Setup*, per triangle: the signed doubled area and the clipped pixel box, with the
+   reference's expressions; dropped triangles get an empty box.
+2. *Binning*: the image is cut into bands of :data:`BAND_ROWS` rows; every live
+   triangle is listed in each band its box touches, in ascending index order.
+3. *Scan*, band by band (in parallel over bands for large images: each band owns its
+   rows of the buffers and sees its triangles in ascending order, so the result does
+   not depend on the threads). Per triangle and row, a conservative span of columns
+   comes from the edges as lines (widened well beyond their rounding; boxes narrower
+   than :data:`_SPAN_MIN` are scanned whole). Per pixel centre the edge-function
+   numerators are the reference's, bit for bit, but are multiplied by ``1 / area``
+   instead of divided, and the depth test compares a division-free key (``w . q``,
+   ``w = 1/z`` or ``-z``: 1/depth or -depth, larger is nearer). Both are within a few
+   ulp of the reference's values, so a decision is *sure* when it clears the
+   threshold by a margin far above that rounding (``1e-13`` for the inside test,
+   ``2e-13`` times the largest depth spread max z / min z of a triangle for the depth
+   test). Anything closer -- a pixel centre within 1e-13 of an edge's threshold, two
+   depths tying up to rounding (shared edges, coplanar triangles), NaN or huge values --
+   takes the *exact path*: the reference's divisions for both triangles and its strict
+   ``<`` (lower index kept on equal depth). Every decision is therefore the
+   reference's. The z-buffer holds only the key and the triangle per pixel.
+4. *Gather*: the covered pixels in row-major order, with the winners' barycentrics and
+   depth computed once by the reference's expressions (the same operations in the same
+   order; numba neither reassociates nor fuses them without ``fastmath``).
 
-Every floating-point expression (area, edge functions ``b0``, ``b1``, ``b2 = 1 - b0 -
-b1``, the inside test with ``eps = -1e-9``, the perspective weights ``b / z``
-renormalized by ``depth = 1 / sum``, the affine ``depth = sum(b z)`` of orthographic
-cameras) is evaluated in the same order as in the numpy reference, and numba does not
-reassociate or fuse (no ``fastmath``), so pixels on edges and depth ties decide the
-same way. Cost is linear in the pixels tested plus the triangle count.
-
-Compiled code is cached on disk by numba (``cache=True``); the first call in a fresh
-environment pays the compile (``bump-explorer bench render`` reports it).
+Cost is linear in the pixels tested plus the triangle count. The z-buffer and the
+per-triangle arrays are reused between calls on a thread (fresh memory costs a page
+fault per 4 KiB, as much as the scan itself at 512^2), and the four results share one
+allocation. Compiled code is cached on disk by numba (``cache=True``); the first call
+in a fresh environment pays the compile, which ``bump-explorer bench render`` reports.
 """
 
 from __future__ import annotations
@@ -328,7 +336,7 @@ def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height
 
 @njit(inline="always", **_JIT)
 def _scan_constants(max_spread, orthographic):
-    margin = 2.0 * _SURE * max_spread  # both keys' rounding, 30x over
+    margin = 2.0 * _SURE * max_spread  # ~8x the two keys' rounding (each <= ~1.2e-14 spread, relative)
     # Else every depth comparison is exact (a wildly stretched triangle); below this the
     # depth of a candidate is surely positive, which the relative rounding bounds assume.
     fast = margin < 1e-5
@@ -342,13 +350,13 @@ def _scan_serial(px, py, pz, pw, faces, area, max_spread, box, start, listed, wi
     """Visit each band's triangles in ascending order; fill the band's ``best_tri``, ``key``, ``covered[b]``.
 
     ``key`` is a division-free stand-in for the depth (1/depth for perspective, -depth
-    for orthographic: larger is nearer) from ``q = e * (1/area)``, which is within 3.4e-16 |b| of the
-    reference's ``b = e / area`` (and |b| <= ~1 wherever the exact test can pass). Only
-    decisions closer than ``_SURE`` (inside test) or ``_SURE`` times the depth spreads
-    (depth test, ``max_spread`` the largest max z / min z of a live triangle) are too
-    close to call; those use :func:`_exact`, so every decision is the reference's.
-    Conditions are written so that NaN falls through to the exact path, and branch-free
-    on the common path.
+    for orthographic: larger is nearer) from ``q = e * (1/area)``, which is within
+    3.4e-16 |b| of the reference's ``b = e / area`` (and |b| <= ~1 wherever the exact
+    test can pass). Only decisions closer than ``_SURE`` (inside test) or ``2 _SURE``
+    times ``max_spread`` (depth test; the largest max z / min z of a live triangle) are
+    too close to call; those use :func:`_exact_wins`, so every decision is the
+    reference's. Conditions are written so that NaN falls through to the exact path,
+    and branch-free on the common path.
     """
     margin, fast, ks = _scan_constants(max_spread, orthographic)
     for b in range(start.shape[0] - 1):
