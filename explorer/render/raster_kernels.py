@@ -378,15 +378,18 @@ def _scan_parallel(px, py, pz, pw, faces, area, max_spread, box, start, listed, 
 def _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
     """Band ``b`` of :func:`_gather_serial`."""
     k = offsets[b]
-    for p in range(b * BAND_ROWS * width, min((b + 1) * BAND_ROWS, height) * width):
-        f = best_tri[p]
-        if f >= 0:
-            _, w0, w1, w2, d = _exact(px, py, pz, faces, area, f, (p % width) + 0.5, (p // width) + 0.5, orthographic)
-            index[k] = p
-            tri[k] = f
-            bary[k, 0], bary[k, 1], bary[k, 2] = w0, w1, w2
-            depth[k] = d
-            k += 1
+    for cy in range(b * BAND_ROWS, min((b + 1) * BAND_ROWS, height)):
+        sy = cy + 0.5
+        for cx in range(width):
+            p = cy * width + cx
+            f = best_tri[p]
+            if f >= 0:
+                _, w0, w1, w2, d = _exact(px, py, pz, faces, area, f, cx + 0.5, sy, orthographic)
+                index[k] = p
+                tri[k] = f
+                bary[k, 0], bary[k, 1], bary[k, 2] = w0, w1, w2
+                depth[k] = d
+                k += 1
 
 
 @njit(**_JIT)
