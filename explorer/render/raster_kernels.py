@@ -292,6 +292,9 @@ def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height
                     q0 = e0 * inv_a
                     q1 = e1 * inv_a
                     q2 = 1.0 - q0 - q1
+                    if (q0 < _EPS - _SURE) | (q1 < _EPS - _SURE) | (q2 < _EPS - _SURE):
+                        cx += 1  # surely outside (NaN is not: it goes on to the exact path)
+                        continue
                     p = np.uint64(row + cx)  # unsigned: no negative-index wraparound code
                     t = best_tri[p]
                     kt = key[p]
@@ -302,12 +305,11 @@ def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height
                     kc = q0 * w0 + q1 * w1 + q2 * w2
                     nearer = kc > kt + margin * (ks * kt)
                     farther = kc < kt - margin * (ks * kt)
-                    outside = (q0 < _EPS - _SURE) | (q1 < _EPS - _SURE) | (q2 < _EPS - _SURE)
                     inside = (q0 >= _EPS + _SURE) & (q1 >= _EPS + _SURE) & (q2 >= _EPS + _SURE)
                     # The candidate's key is trusted in the same range (then so is a depth < inf,
                     # which the reference requires to store a candidate).
                     trusted = (kc * ks > _TINY_KEY) & (kc * ks < _BIG_KEY)
-                    if not (outside | (inside & fast & trusted & (nearer | farther))):
+                    if not (inside & fast & trusted & (nearer | farther)):
                         break  # on an edge, too close to call, or not finite
                     take = inside & nearer & (not farther)
                     key[p] = kc if take else kt  # unconditional stores: no unpredictable branch
