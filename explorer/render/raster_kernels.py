@@ -82,7 +82,7 @@ def _edge_line(xa, ya, xb, yb, sgn, slack, q):
     The edge's numerator in the reference, ``e = (xa - sx)(yb - sy) - (xb - sx)(ya - sy)``,
     is in exact arithmetic ``c + d sy + k sx`` with ``c = xa yb - xb ya``, ``d = xb - xa``,
     ``k = ya - yb``, and a pixel can pass the exact test only if ``sgn e >= -1e-9 |area|``
-    up to rounding; ``slack`` is the looser ``2e-9 |area|``. ``q`` (see :func:`_scan`)
+    up to rounding; ``slack`` is the looser ``2e-9 |area|``. ``q`` (see :func:`_scan_band`)
     bounds the terms of every rounding involved -- the reference's edge functions at
     any pixel centre of the image, its area and ``b2 = 1 - b0 - b1``, and ``alpha``,
     ``beta`` here -- all below ``_SPAN_ERR q / 10``. The edge is used only if that moves
