@@ -398,14 +398,16 @@ def _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthograph
 def _gather_serial(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
     """Covered pixels in row-major order with the winners' exact barycentrics and depth."""
     for b in range(offsets.shape[0] - 1):
-        _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
+        _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary,
+                     depth)
 
 
 @njit(parallel=True, **_JIT)
 def _gather_parallel(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
     """:func:`_gather_serial` with the bands in parallel."""
     for b in prange(offsets.shape[0] - 1):
-        _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
+        _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary,
+                     depth)
 
 
 _POOL = threading.local()
