@@ -52,7 +52,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-BAND_ROWS = 8
+BAND_ROWS = 32
 """Image rows per band: the unit of parallel work and of triangle binning."""
 
 SCRATCH_BYTES = 16 * 2**20
