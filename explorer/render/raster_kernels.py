@@ -1,0 +1,515 @@
+"""Compiled z-buffer rasterization (numba): the fast path of :func:`explorer.render.raster.rasterize`.
+
+The numpy function :func:`explorer.render.raster.rasterize_reference` is the
+*reference*: it defines the rasterization (pixel centres at half-integers, boxes
+``ceil(min - 1/2) .. floor(max - 1/2)``, edge functions over the signed doubled area,
+``b2 = 1 - b0 - b1``, inside test ``b >= -1e-9``, both windings kept, triangles with
+``|area| <= 1e-12`` or a corner at depth ``<= 1e-6`` dropped, perspective-correct
+``b / z`` renormalized by ``depth = 1 / sum`` or affine for orthographic cameras,
+nearest depth wins and on equal depth the lowest triangle index). This module
+computes the same record with loops instead of whole-array temporaries; tests assert
+the same covered pixels and triangles, and barycentrics and depth to 1e-9 (they are
+in fact the same doubles). Only the vertex projection stays in numpy.
+
+Algorithm
+---------
+1. *Setup*, per triangle: the signed doubled area and the clipped pixel box, with the
+   reference's expressions; dropped triangles get an empty box.
+2. *Binning*: the image is cut into bands of :data:`BAND_ROWS` rows; every live
+   triangle is listed in each band its box touches, in ascending index order.
+3. *Scan*, band by band (in parallel over bands for large images: each band owns its
+   rows of the buffers and sees its triangles in ascending order, so the result does
+   not depend on the threads). Per triangle and row, a conservative span of columns
+   comes from the edges as lines (widened well beyond their rounding; boxes narrower
+   than :data:`_SPAN_MIN` are scanned whole). Per pixel centre the edge-function
+   numerators are the reference's, bit for bit, but are multiplied by ``1 / area``
+   instead of divided, and the depth test compares a division-free key (``w . q``,
+   ``w = 1/z`` or ``-z``: 1/depth or -depth, larger is nearer). Both are within a few
+   ulp of the reference's values, so a decision is *sure* when it clears the
+   threshold by a margin far above that rounding (``1e-13`` for the inside test,
+   ``2e-13`` times the largest depth spread max z / min z of a triangle for the depth
+   test). Anything closer -- a pixel centre within 1e-13 of an edge's threshold, two
+   depths tying up to rounding (shared edges, coplanar triangles), NaN or huge values --
+   takes the *exact path*: the reference's divisions for both triangles and its strict
+   ``<`` (lower index kept on equal depth). Every decision is therefore the
+   reference's. The z-buffer holds only the key and the triangle per pixel.
+4. *Gather*: the covered pixels in row-major order, with the winners' barycentrics and
+   depth computed once by the reference's expressions (the same operations in the same
+   order; numba neither reassociates nor fuses them without ``fastmath``).
+
+Cost is linear in the pixels tested plus the triangle count. The z-buffer and the
+per-triangle arrays are reused between calls on a thread (fresh memory costs a page
+fault per 4 KiB, as much as the scan itself at 512^2), and the four results share one
+allocation. Compiled code is cached on disk by numba (``cache=True``); the first call
+in a fresh environment pays the compile, which ``bump-explorer bench render`` reports.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+BAND_ROWS = 32
+"""Image rows per band: the unit of parallel work and of triangle binning."""
+
+SCRATCH_BYTES = 16 * 2**20
+"""Work arrays up to this size (each) are kept per thread between calls (the z-buffer of a 1024^2 image is 12 MiB)."""
+
+PARALLEL_PIXELS = 1024 * 1024
+"""Images of at least this many pixels are rasterized on numba's threads (see :func:`rasterize_fast`)."""
+
+_EPS = -1e-9  # inside-test tolerance, as in the reference
+_MIN_AREA = 1e-12  # |signed doubled area| at or below this: dropped
+_MIN_Z = 1e-6  # a corner at or nearer than this view depth: dropped
+_SURE = 1e-13  # margin of the division-free decisions, >= 30x their worst rounding error
+_SPAN_EPS = 2e-9  # row-span tolerance (barycentric units), looser than -_EPS
+_SPAN_ERR = 1e-14  # ~90 ulp: 10x the rounding of an edge crossing, relative to its terms (see _edge_line)
+_HUGE = 1e300
+_TINY_KEY = 1e-300  # trusted |key| range: a depth in it is finite and non-zero
+_BIG_KEY = 1e299
+_SPAN_MIN = 4  # boxes at least this wide get per-row spans; narrower ones are scanned whole
+
+_JIT = dict(cache=True, error_model="numpy")  # numpy's division semantics, no ZeroDivisionError checks
+
+
+@njit(inline="always", **_JIT)
+def _edge_line(xa, ya, xb, yb, sgn, slack, q):
+    """Where one edge lets a row's pixels in: ``sx >= t`` (kind +1) or ``sx <= t`` (kind -1), t = alpha + beta sy.
+
+    The edge's numerator in the reference, ``e = (xa - sx)(yb - sy) - (xb - sx)(ya - sy)``,
+    is in exact arithmetic ``c + d sy + k sx`` with ``c = xa yb - xb ya``, ``d = xb - xa``,
+    ``k = ya - yb``, and a pixel can pass the exact test only if ``sgn e >= -1e-9 |area|``
+    up to rounding; ``slack`` is the looser ``2e-9 |area|``. ``q`` (see :func:`_scan_band`)
+    bounds the terms of every rounding involved -- the reference's edge functions at
+    any pixel centre of the image, its area and ``b2 = 1 - b0 - b1``, and ``alpha``,
+    ``beta`` here -- all below ``_SPAN_ERR q / 10``. The edge is used only if that moves
+    the crossing by at most 1/40 pixel (``_SPAN_ERR q <= |k| / 4``); otherwise (an edge
+    nearly parallel to the rows, non-finite terms) kind is 0 and the exact test alone
+    decides.
+
+    Returns
+    -------
+    kind : int
+        +1, -1 or 0 (no constraint).
+    alpha, beta : float
+    """
+    k = ya - yb
+    sk = sgn * k
+    if sk != 0.0 and q < _HUGE and _SPAN_ERR * q <= 0.25 * abs(sk):
+        inv = 1.0 / sk
+        alpha = (-slack - sgn * (xa * yb - xb * ya)) * inv
+        beta = -(sgn * (xb - xa)) * inv
+        return (1 if sk > 0.0 else -1), alpha, beta
+    return 0, 0.0, 0.0
+
+
+@njit(inline="always", **_JIT)
+def _clip_span(kind, alpha, beta, sy, lo, hi):
+    """Apply one edge's bound at row centre ``sy`` to the columns [lo, hi], widened by 1/4 pixel.
+
+    ``sx = cx + 1/2 >= t`` needs ``cx >= t - 1/2``; the bound taken is ``ceil(t - 3/4)``
+    (and ``floor(t - 1/4)`` for ``sx <= t``): 10x the worst error of ``t`` (1/40 pixel,
+    see :func:`_edge_line`). A NaN bound changes nothing.
+    """
+    if kind > 0:
+        v = np.ceil(alpha + beta * sy - 0.75)
+        if v > lo:
+            lo = v
+    elif kind < 0:
+        v = np.floor(alpha + beta * sy - 0.25)
+        if v < hi:
+            hi = v
+    return lo, hi
+
+
+@njit(inline="always", **_JIT)
+def _exact(px, py, pz, faces, area, f, sx, sy, orthographic):
+    """The reference's numbers for triangle ``f`` at the pixel centre (sx, sy), bit for bit.
+
+    Returns
+    -------
+    inside : bool
+    w0, w1, w2 : float
+        Barycentrics (perspective-correct unless ``orthographic``).
+    depth : float
+    """
+    i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    x0, x1, x2 = px[i0], px[i1], px[i2]
+    y0, y1, y2 = py[i0], py[i1], py[i2]
+    a = area[f]
+    b0 = ((x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)) / a
+    b1 = ((x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)) / a
+    b2 = 1.0 - b0 - b1
+    inside = b0 >= _EPS and b1 >= _EPS and b2 >= _EPS
+    if orthographic:  # np.sum(b * z, axis=1) adds left to right
+        return inside, b0, b1, b2, b0 * pz[i0] + b1 * pz[i1] + b2 * pz[i2]
+    p0 = b0 / pz[i0]
+    p1 = b1 / pz[i1]
+    p2 = b2 / pz[i2]
+    depth = 1.0 / (p0 + p1 + p2)
+    return inside, p0 * depth, p1 * depth, p2 * depth, depth
+
+
+@njit(**_JIT)  # not inlined: the rare slow path must not crowd the registers of the scan loop
+def _exact_wins(px, py, pz, faces, area, f, t, sx, sy, orthographic):
+    """The reference's decision: does triangle ``f`` replace ``t`` (-1: none) at pixel centre (sx, sy)?"""
+    r = _exact(px, py, pz, faces, area, f, sx, sy, orthographic)
+    if not r[0]:
+        return False
+    if t < 0:
+        return r[4] < np.inf
+    return r[4] < _exact(px, py, pz, faces, area, t, sx, sy, orthographic)[4]
+
+
+@njit(inline="always", **_JIT)
+def _setup_one(f, px, py, pz, faces, fw, fh, area, box):
+    """Triangle ``f``: signed doubled area and pixel box (column0, column1, row0, row1, inclusive).
+
+    A dropped triangle gets row1 < row0: ``|area| <= 1e-12``, a corner at depth <= 1e-6, or
+    no pixel centre in its box.
+    """
+    i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    x0, x1, x2 = px[i0], px[i1], px[i2]
+    y0, y1, y2 = py[i0], py[i1], py[i2]
+    z0, z1, z2 = pz[i0], pz[i1], pz[i2]
+    a = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
+    area[f] = a
+    box[f, 0], box[f, 1], box[f, 2], box[f, 3] = 0, -1, 0, -1
+    # NaN coordinates make the area NaN, and a NaN depth fails the comparisons: both dropped.
+    if abs(a) > _MIN_AREA and z0 > _MIN_Z and z1 > _MIN_Z and z2 > _MIN_Z:
+        c0 = int(min(max(np.ceil(min(x0, min(x1, x2)) - 0.5), 0.0), fw))
+        c1 = int(min(max(np.floor(max(x0, max(x1, x2)) - 0.5), -1.0), fw - 1.0))
+        r0 = int(min(max(np.ceil(min(y0, min(y1, y2)) - 0.5), 0.0), fh))
+        r1 = int(min(max(np.floor(max(y0, max(y1, y2)) - 0.5), -1.0), fh - 1.0))
+        if c1 >= c0 and r1 >= r0:
+            box[f, 0], box[f, 1], box[f, 2], box[f, 3] = c0, c1, r0, r1
+
+
+@njit(**_JIT)
+def _setup_serial(px, py, pz, faces, width, height, area, box):
+    """:func:`_setup_one` for every triangle."""
+    for f in range(faces.shape[0]):
+        _setup_one(f, px, py, pz, faces, float(width), float(height), area, box)
+
+
+@njit(parallel=True, **_JIT)
+def _setup_parallel(px, py, pz, faces, width, height, area, box):
+    """:func:`_setup_one` for every triangle, in parallel."""
+    for f in prange(faces.shape[0]):
+        _setup_one(f, px, py, pz, faces, float(width), float(height), area, box)
+
+
+@njit(**_JIT)
+def _bin_count(box, pz, faces, nb):
+    """Triangles per band of rows, as offsets (nb + 1,), and the largest spread of a live triangle.
+
+    The spread of a triangle is max z / min z over its corners: it scales the rounding
+    of the depth keys of :func:`_scan_serial`.
+    """
+    start = np.zeros(nb + 1, dtype=np.int64)
+    max_spread = 1.0
+    for f in range(box.shape[0]):
+        if box[f, 3] >= box[f, 2]:
+            z0, z1, z2 = pz[faces[f, 0]], pz[faces[f, 1]], pz[faces[f, 2]]
+            spread = max(z0, max(z1, z2)) / min(z0, min(z1, z2))
+            if not spread <= max_spread:  # NaN too
+                max_spread = spread
+            for b in range(box[f, 2] // BAND_ROWS, box[f, 3] // BAND_ROWS + 1):
+                start[b + 1] += 1
+    for b in range(nb):
+        start[b + 1] += start[b]
+    return start, max_spread
+
+
+@njit(**_JIT)
+def _bin_fill(box, start, listed):
+    """``listed[start[b]:start[b + 1]]``: the live triangles touching band b, ascending."""
+    fill = start[:-1].copy()
+    for f in range(box.shape[0]):
+        if box[f, 3] >= box[f, 2]:
+            for b in range(box[f, 2] // BAND_ROWS, box[f, 3] // BAND_ROWS + 1):
+                listed[fill[b]] = f
+                fill[b] += 1
+
+
+@njit(inline="always", **_JIT)
+def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
+               covered, margin, fast, ks):
+    """Band ``b`` of :func:`_scan_serial`: its rows of ``best_tri`` and ``key``, and ``covered[b]``."""
+    fw = float(width)
+    fh = float(height)
+    row_a = b * BAND_ROWS
+    row_b = min(row_a + BAND_ROWS, height)  # exclusive
+    empty_key = -_HUGE if orthographic else 0.0  # farther than any trusted key
+    for p in range(row_a * width, row_b * width):
+        best_tri[p] = -1
+        key[p] = empty_key
+    for k in range(start[b], start[b + 1]):
+        f = listed[k]
+        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        x0, x1, x2 = px[i0], px[i1], px[i2]
+        y0, y1, y2 = py[i0], py[i1], py[i2]
+        w0, w1, w2 = pw[i0], pw[i1], pw[i2]  # key = w . q: 1 / depth (perspective) or -depth (orthographic)
+        a = area[f]
+        inv_a = 1.0 / a
+        sgn = 1.0 if a > 0.0 else -1.0
+        slack = _SPAN_EPS * abs(a)
+        # The three edges as bounds on the columns of a row (edge 2 is the reference's
+        # b2 = 1 - b0 - b1). Every product of coordinates, or of coordinates less a pixel
+        # centre, that any of the roundings involve is at most mag.
+        c0, c1 = box[f, 0], box[f, 1]
+        if c1 - c0 >= _SPAN_MIN - 1:
+            mag = (abs(x0) + abs(x1) + abs(x2) + fw + 1.0) * (abs(y0) + abs(y1) + abs(y2) + fh + 1.0)
+            q = 4.0 * mag + abs(a) + slack
+            kd0, al0, be0 = _edge_line(x1, y1, x2, y2, sgn, slack, q)
+            kd1, al1, be1 = _edge_line(x2, y2, x0, y0, sgn, slack, q)
+            kd2, al2, be2 = _edge_line(x0, y0, x1, y1, sgn, slack, q)
+        else:  # a box this narrow is scanned whole
+            kd0, al0, be0 = 0, 0.0, 0.0
+            kd1, al1, be1 = 0, 0.0, 0.0
+            kd2, al2, be2 = 0, 0.0, 0.0
+        r0 = max(box[f, 2], row_a)
+        r1 = min(box[f, 3], row_b - 1)
+        for cy in range(r0, r1 + 1):
+            sy = cy + 0.5
+            row = cy * width
+            flo, fhi = float(c0), float(c1)
+            flo, fhi = _clip_span(kd0, al0, be0, sy, flo, fhi)
+            flo, fhi = _clip_span(kd1, al1, be1, sy, flo, fhi)
+            flo, fhi = _clip_span(kd2, al2, be2, sy, flo, fhi)
+            lo, hi = int(flo), int(fhi)
+            cx = lo
+            while cx <= hi:
+                # The common path: a tight loop that leaves at a decision too close to call.
+                while cx <= hi:
+                    sx = cx + 0.5
+                    # The reference's edge-function numerators, bit for bit, times 1/a.
+                    e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
+                    e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
+                    q0 = e0 * inv_a
+                    q1 = e1 * inv_a
+                    q2 = 1.0 - q0 - q1
+                    if (q0 < _EPS - _SURE) | (q1 < _EPS - _SURE) | (q2 < _EPS - _SURE):
+                        cx += 1  # surely outside (NaN is not: it goes on to the exact path)
+                        continue
+                    p = np.uint64(row + cx)  # unsigned: no negative-index wraparound code
+                    t = best_tri[p]
+                    kt = key[p]
+                    # ~ 1/depth (perspective) or -depth (orthographic): larger is nearer. Both are
+                    # within ~1.2e-14 spread relative of the reference's, which margin covers.
+                    # A stored key is trusted (sign ks, magnitude in (1e-300, 1e299)), the empty
+                    # key, or NaN, which no comparison passes: the exact path decides there.
+                    kc = q0 * w0 + q1 * w1 + q2 * w2
+                    nearer = kc > kt + margin * (ks * kt)
+                    farther = kc < kt - margin * (ks * kt)
+                    inside = (q0 >= _EPS + _SURE) & (q1 >= _EPS + _SURE) & (q2 >= _EPS + _SURE)
+                    # The candidate's key is trusted in the same range (then so is a depth < inf,
+                    # which the reference requires to store a candidate).
+                    trusted = (kc * ks > _TINY_KEY) & (kc * ks < _BIG_KEY)
+                    if not (inside & fast & trusted & (nearer | farther)):
+                        break  # on an edge, too close to call, or not finite
+                    take = inside & nearer & (not farther)
+                    key[p] = kc if take else kt  # unconditional stores: no unpredictable branch
+                    best_tri[p] = f if take else t
+                    cx += 1
+                if cx <= hi:  # the exact path, rare
+                    sx = cx + 0.5
+                    p = np.uint64(row + cx)
+                    t = best_tri[p]
+                    if _exact_wins(px, py, pz, faces, area, f, t, sx, sy, orthographic):
+                        e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
+                        e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
+                        q0 = e0 * inv_a
+                        q1 = e1 * inv_a
+                        kc = q0 * w0 + q1 * w1 + (1.0 - q0 - q1) * w2
+                        trusted = (kc * ks > _TINY_KEY) & (kc * ks < _BIG_KEY)
+                        key[p] = kc if fast and trusted else np.nan  # NaN: later candidates go exact here
+                        best_tri[p] = f
+                    cx += 1
+    n = 0
+    for p in range(row_a * width, row_b * width):
+        if best_tri[p] >= 0:
+            n += 1
+    covered[b] = n
+
+
+@njit(inline="always", **_JIT)
+def _scan_constants(max_spread, orthographic):
+    margin = 2.0 * _SURE * max_spread  # ~8x the two keys' rounding (each <= ~1.2e-14 spread, relative)
+    # Else every depth comparison is exact (a wildly stretched triangle); below this the
+    # depth of a candidate is surely positive, which the relative rounding bounds assume.
+    fast = margin < 1e-5
+    ks = -1.0 if orthographic else 1.0  # the sign of a key
+    return margin, fast, ks
+
+
+@njit(**_JIT)
+def _scan_serial(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key,
+                 best_tri, covered):
+    """Visit each band's triangles in ascending order; fill the band's ``best_tri``, ``key``, ``covered[b]``.
+
+    ``key`` is a division-free stand-in for the depth (1/depth for perspective, -depth
+    for orthographic: larger is nearer) from ``q = e * (1/area)``, which is within
+    3.4e-16 |b| of the reference's ``b = e / area`` (and |b| <= ~1 wherever the exact
+    test can pass). Only decisions closer than ``_SURE`` (inside test) or ``2 _SURE``
+    times ``max_spread`` (depth test; the largest max z / min z of a live triangle) are
+    too close to call; those use :func:`_exact_wins`, so every decision is the
+    reference's. Conditions are written so that NaN falls through to the exact path,
+    and branch-free on the common path.
+    """
+    margin, fast, ks = _scan_constants(max_spread, orthographic)
+    for b in range(start.shape[0] - 1):
+        _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
+                   covered, margin, fast, ks)
+
+
+@njit(parallel=True, **_JIT)
+def _scan_parallel(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key,
+                   best_tri, covered):
+    """:func:`_scan_serial` with the bands in parallel (each pixel is still written by one band only)."""
+    margin, fast, ks = _scan_constants(max_spread, orthographic)
+    for b in prange(start.shape[0] - 1):
+        _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
+                   covered, margin, fast, ks)
+
+
+@njit(inline="always", **_JIT)
+def _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
+    """Band ``b`` of :func:`_gather_serial`."""
+    k = offsets[b]
+    for cy in range(b * BAND_ROWS, min((b + 1) * BAND_ROWS, height)):
+        sy = cy + 0.5
+        for cx in range(width):
+            p = cy * width + cx
+            f = best_tri[p]
+            if f >= 0:
+                _, w0, w1, w2, d = _exact(px, py, pz, faces, area, f, cx + 0.5, sy, orthographic)
+                index[k] = p
+                tri[k] = f
+                bary[k, 0], bary[k, 1], bary[k, 2] = w0, w1, w2
+                depth[k] = d
+                k += 1
+
+
+@njit(**_JIT)
+def _gather_serial(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
+    """Covered pixels in row-major order with the winners' exact barycentrics and depth."""
+    for b in range(offsets.shape[0] - 1):
+        _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary,
+                     depth)
+
+
+@njit(parallel=True, **_JIT)
+def _gather_parallel(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
+    """:func:`_gather_serial` with the bands in parallel."""
+    for b in prange(offsets.shape[0] - 1):
+        _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary,
+                     depth)
+
+
+_POOL = threading.local()
+
+
+def _scratch(name: str, n: int, dtype) -> np.ndarray:
+    """A length-n work array, kept for the next call on this thread while it is at most SCRATCH_BYTES.
+
+    Fresh memory costs a page fault per 4 KiB on first touch -- at 512^2 about as much as
+    the scan itself -- so the z-buffer and the per-triangle arrays are reused. Contents
+    are arbitrary: every stage writes what it reads later.
+    """
+    dtype = np.dtype(dtype)
+    if n * dtype.itemsize > SCRATCH_BYTES:
+        return np.empty(n, dtype)
+    pool = _POOL.__dict__.setdefault("arrays", {})
+    buf = pool.get(name)
+    if buf is None or len(buf) < n:
+        buf = pool[name] = np.empty(n, dtype)
+    return buf[:n]
+
+
+def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: bool, parallel: bool | None = None):
+    """Z-buffer rasterization of projected triangles into covered-pixel arrays.
+
+    Drives the compiled stages (setup, binning, scan, gather); the per-pixel buffers
+    and the results are allocated here with numpy.
+
+    Parameters
+    ----------
+    px, py, pz : (V,) float64
+        Pixel x, pixel y and view depth of every vertex (``Camera.project``).
+    faces : (F, 3) int64
+        Vertex indices of the triangles.
+    width, height : int
+        Image size in pixels.
+    orthographic : bool
+        Affine barycentrics and depth if True, perspective-correct otherwise.
+    parallel : bool, optional
+        Run setup, scan and gather on numba's threads. The result is the same either
+        way. Default: only from :data:`PARALLEL_PIXELS` pixels up and with more than
+        one numba thread -- below that a fork-join costs more than it saves, and far
+        more on a loaded machine, where a thread waiting at the barrier can lose a
+        whole scheduler slice.
+
+    Returns
+    -------
+    index : (P,) int64
+        Flat pixel index (row * width + column) of each covered pixel, ascending.
+    tri : (P,) int64
+        Triangle seen: the nearest; on equal depth the lowest index.
+    bary : (P, 3) float64
+        Barycentrics of the triangle's corners (perspective-correct for a
+        perspective camera).
+    depth : (P,) float64
+        View depth.
+
+    Notes
+    -----
+    Equal to :func:`explorer.render.raster.rasterize_reference`: same pixels, same
+    triangles, and barycentrics and depth computed by the same expressions (see the
+    module docstring).
+    """
+    width, height = int(width), int(height)
+    if width < 0 or height < 0:
+        raise ValueError(f"image size must not be negative, got {width}x{height}")
+    px = np.ascontiguousarray(px, dtype=np.float64)
+    py = np.ascontiguousarray(py, dtype=np.float64)
+    pz = np.ascontiguousarray(pz, dtype=np.float64)
+    faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
+    orthographic = bool(orthographic)
+    if parallel is None:
+        parallel = width * height >= PARALLEL_PIXELS and numba.get_num_threads() > 1
+    setup, scan, gather = (_setup_parallel, _scan_parallel, _gather_parallel) if parallel else \
+        (_setup_serial, _scan_serial, _gather_serial)
+    nb = (height + BAND_ROWS - 1) // BAND_ROWS
+    nf = len(faces)
+    if nf >= 2**31:
+        raise ValueError(f"at most 2**31 - 1 triangles, got {nf}")
+    area = _scratch("area", nf, np.float64)
+    box = _scratch("box", 4 * nf, np.int32).reshape(nf, 4)
+    setup(px, py, pz, faces, width, height, area, box)
+    start, max_spread = _bin_count(box, pz, faces, nb)
+    listed = _scratch("listed", int(start[-1]), np.int64)
+    _bin_fill(box, start, listed)
+    pw = _scratch("pw", len(pz), np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):  # only live triangles' corners (z > 1e-6) are read
+        if orthographic:
+            np.negative(pz, out=pw)
+        else:
+            np.divide(1.0, pz, out=pw)
+    key = _scratch("key", width * height, np.float64)
+    best_tri = _scratch("best_tri", width * height, np.int32)
+    covered = np.empty(nb, dtype=np.int64)
+    scan(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri,
+         covered)
+    offsets = np.zeros(nb + 1, dtype=np.int64)
+    np.cumsum(covered, out=offsets[1:])
+    n = int(offsets[-1])
+    # One block for the four results: one allocation, which the allocator recycles whole.
+    block = np.empty(6 * n)
+    index, tri = block[:n].view(np.int64), block[n:2 * n].view(np.int64)
+    bary, depth = block[2 * n:5 * n].reshape(n, 3), block[5 * n:]
+    gather(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
+    return index, tri, bary, depth
