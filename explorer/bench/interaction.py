@@ -63,3 +63,21 @@ def interaction_costs(renderer, scene, repeats: int) -> dict[str, float]:
         "height": lambda: renderer.render(next(pair_h)),
     }
     return {name: median_ms(fn, repeats) for name, fn in changes.items()}
+
+
+def startup_seconds(repeats: int = 5) -> tuple[float, float]:
+    """Median wall seconds of ``bump-explorer render --size 256`` and of ``python -c "import pyvista"``, fresh processes."""
+    import subprocess
+    import sys
+    import tempfile
+
+    def run(args) -> float:
+        t = time.perf_counter()
+        subprocess.run(args, check=True, capture_output=True)
+        return time.perf_counter() - t
+
+    with tempfile.TemporaryDirectory() as tmp:
+        render = [sys.executable, "-m", "explorer.cli", "render", "--size", "256", "-o", f"{tmp}/startup.png"]
+        ours = [run(render) for _ in range(repeats)]
+        pyvista = [run([sys.executable, "-c", "import pyvista"]) for _ in range(repeats)]
+    return statistics.median(ours), statistics.median(pyvista)

@@ -28,7 +28,7 @@ from ..texture import bilinear_stencil
 from ..vecmath import normalize
 from .camera import Camera, preset_camera
 from .mesh import load_mesh, mesh_geometry, tessellate
-from .raster import Raster, rasterize
+from .raster import Raster, rasterize, rasterize_reference
 
 QUANTITIES = Registry("render")
 ONE_SHOT_PIXELS = 1024 * 1024  # below this, one picture by numpy takes less than starting the compiled kernels
@@ -128,10 +128,15 @@ def mesh(q):
     return tessellate(q.surface, *q.scene.effective_tessellation)
 
 
+def rasterizer(options):
+    """The compiled rasterizer, or the numpy reference (same result, see tests/test_raster_fast.py)."""
+    return rasterize if options.compiled else rasterize_reference
+
+
 @derived(reads=("view.size",), uses=("mesh", "camera"))
 def raster(q) -> Raster:
     w, h = q.scene.size
-    return rasterize(q.mesh, q.camera, w, h)
+    return rasterizer(q.options)(q.mesh, q.camera, w, h)
 
 
 @derived(reads=("view.size",))

@@ -16,6 +16,7 @@ render many frames and use the kernels.
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import Callable
 
@@ -62,6 +63,10 @@ def compile_all() -> None:
     global _READY
     if _READY:
         return
+    # Threads that wait for work sleep rather than spin: with libgomp's default (spinning), a
+    # parallel kernel on a machine shared with other work loses whole scheduler slices at each
+    # barrier (measured: a light change 7.8 ms, against 1.7 ms passive and 2.9 ms on one thread).
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
     import numba
 
     for kernel in _DECLARED:

@@ -48,9 +48,9 @@ from __future__ import annotations
 
 import threading
 
-import numba
 import numpy as np
-from numba import njit, prange
+
+from .jit import njit, prange
 
 BAND_ROWS = 32
 """Image rows per band: the unit of parallel work and of triangle binning."""
@@ -480,6 +480,8 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
     orthographic = bool(orthographic)
     if parallel is None:
+        import numba  # the kernels below import it on their first call anyway
+
         parallel = width * height >= PARALLEL_PIXELS and numba.get_num_threads() > 1
     setup, scan, gather = (_setup_parallel, _scan_parallel, _gather_parallel) if parallel else \
         (_setup_serial, _scan_serial, _gather_serial)

@@ -17,9 +17,8 @@ from ..jit import njit, prange
 from ...lighting import diffuse_specular, half_vector
 from ...vecmath import dot, normalize
 from .. import kernels
-from ..context import derived
+from ..context import derived, rasterizer
 from ..mesh import displacement_at_vertices, displacement_grid
-from ..raster import rasterize
 from .base import Shading, Technique
 
 
@@ -40,7 +39,7 @@ def displaced_mesh(q):
 @derived(reads=("view.size",), uses=("displaced_mesh", "camera"))
 def displaced_raster(q):
     w, h = q.scene.size
-    return rasterize(q.displaced_mesh, q.camera, w, h)
+    return rasterizer(q.options)(q.displaced_mesh, q.camera, w, h)
 
 
 def shade(ctx) -> Shading:

@@ -37,9 +37,8 @@ from ...texture import TextureMap, texel_centres
 from ...vecmath import dot, normalize
 from .. import kernels
 from ..camera import Camera
-from ..context import derived
+from ..context import derived, rasterizer
 from ..mesh import TriMesh, mesh_geometry
-from ..raster import rasterize
 from .base import Shading, Technique
 
 # Looks at the unit uv square from +z: pixel rows run from v = 1 down, as texel rows do.
@@ -62,7 +61,7 @@ def texel_terms(q):
         return tangent_terms(q.surface, q.height, texel_centres(w, h))
     m = q.loaded_mesh
     uv_mesh = TriMesh(np.column_stack((m.uv, np.zeros(len(m.uv)))), m.uv, m.faces, m.ou, m.ov, m.normals, "uv")
-    r = rasterize(uv_mesh, UV_CAMERA, w, h)
+    r = rasterizer(q.options)(uv_mesh, UV_CAMERA, w, h)
     terms = tangent_terms_at(mesh_geometry(m, r.tri, r.bary), q.height)
     base = np.zeros((h * w, 3))
     base[:, 2] = 1.0
