@@ -42,6 +42,22 @@ def _split(uv):
     return uv[..., 0], uv[..., 1], uv.dtype
 
 
+def _reuse(surface, uv, compute):
+    """``compute(uv)``, reused while the very same read-only ``uv`` array comes back.
+
+    ``point``, ``tangents`` and ``unit_normal`` at one set of points (the pixels of a
+    frame) need the same sines and cosines: a read-only array cannot change, so the
+    last one's angles are kept on the surface and computed once, not three times.
+    """
+    memo = surface.__dict__.get("_reused")
+    if memo is not None and memo[0] is uv:
+        return memo[1]
+    result = compute(uv)
+    if isinstance(uv, np.ndarray) and not uv.flags.writeable:
+        surface.__dict__["_reused"] = (uv, result)
+    return result
+
+
 def _vec(x, y, z, dtype):
     x, y, z = np.broadcast_arrays(x, y, z)
     return np.stack((x, y, z), axis=-1).astype(dtype, copy=False)
@@ -142,8 +158,11 @@ class Sphere(Surface):
     def scale(self):
         return float(self.radius)
 
+    def _angles(self, uv):
+        return _reuse(self, uv, self._compute_angles)
+
     @staticmethod
-    def _angles(uv):
+    def _compute_angles(uv):
         u, v, dt = _split(uv)
         # Angles in float64 even for float32 uv (results are cast back by _vec): in float32,
         # pi*1 - pi/2 rounds above pi/2 and cos(lat) comes out -4e-8 at both poles, which
@@ -194,8 +213,11 @@ class Torus(Surface):
     def scale(self):
         return float(self.major + self.minor)
 
+    def _angles(self, uv):
+        return _reuse(self, uv, self._compute_angles)
+
     @staticmethod
-    def _angles(uv):
+    def _compute_angles(uv):
         u, v, dt = _split(uv)
         phi, th = TWO_PI * u, TWO_PI * v
         return np.cos(phi), np.sin(phi), np.cos(th), np.sin(th), dt

@@ -1,16 +1,17 @@
-"""``bump-explorer bench render``: rasterization and re-shading times per technique.
+"""``bump-explorer bench render``: what every interaction costs the CPU image, against VTK's own frame.
 
-For each image size and technique it prints the median of ``--repeats`` runs of
+First the same-machine peer (:mod:`explorer.bench.peer`): VTK's normal-mapped sphere
+frame under the same OpenGL (Mesa's llvmpipe here), timed in the same run before and
+after the table; every figure is printed in milliseconds and as a ratio to it. Then
+the start-up of a one-shot render against ``import pyvista``, the rasterizer, and for
+each image size and technique the median of ``--repeats`` full renders after
 
-* raster: the first pass alone (tessellation cached), which only a camera, surface
-  or size change re-runs;
-* re-shade: a full ``Renderer.render`` after the light moved, on a warm cache (what a
-  light slider costs), and after the amplitude changed;
-* floor: copying the re-shade's per-pixel input arrays once (the memory floor any
-  re-shade must pay), and the ratio re-shade / floor.
+* a camera step (an orbit: re-rasterize and recompute every per-pixel input),
+* a light step, an amplitude step (re-bakes the maps, re-displaces),
+* a technique switch and a height-map switch (both choices cached once),
 
-It also reports the one-off costs of the numba kernels: import time, and the first
-call in a fresh process (a compile, or a load from numba's on-disk cache).
+with the memory floor of the light step (copying its per-pixel inputs once), and
+the goals of the "everything live" issue checked at 512^2.
 
 Before the table it times the compiled rasterizer (:mod:`explorer.render.raster_kernels`)
 against the numpy reference at 512^2, and checks how it scales: with the image size
@@ -34,7 +35,7 @@ from ..scene import TECHNIQUE_NAMES
 
 
 def configure(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--sizes", default="256,512,1024", help="comma-separated square image sizes (default 256,512,1024)")
+    p.add_argument("--sizes", default="512", help="comma-separated square image sizes (default 512, where the goals are)")
     p.add_argument("--techniques", default=",".join(TECHNIQUE_NAMES), help="comma-separated techniques (default all)")
     p.add_argument("--repeats", type=int, default=7, help="runs per figure; the median is printed (default 7)")
     p.add_argument("--surface", default="sphere", help="surface (default sphere)")
@@ -133,11 +134,20 @@ def raster_report(repeats: int) -> None:
         print(f"  {nu:>4}x{nv:<4} {len(m.faces):>7} triangles {ser:>8.2f} {par:>8.2f}")
 
 
+GOALS = {"camera": 0.5, "light": 0.25, "amplitude": 0.5, "technique": 1.0, "height": 1.0}  # x the peer frame
+GOAL_AMPLITUDE_DISPLACEMENT = 1.0  # it re-displaces and re-rasterizes
+GOAL_FLOOR = 3.0  # blinn's light change within 3x its memory floor
+
+
 def run(args: argparse.Namespace) -> int:
-    from ..lighting import Light
+    import os
+
+    from ..memo import Memo
     from ..options import UsageError
     from ..render import Renderer
     from ..scene import Scene
+    from .interaction import INTERACTIONS, interaction_costs, startup_seconds
+    from .peer import peer_frame_ms
 
     try:
         sizes = [int(x) for x in args.sizes.split(",")]
@@ -150,46 +160,53 @@ def run(args: argparse.Namespace) -> int:
     if args.repeats < 1:
         raise UsageError("--repeats must be at least 1")
 
+    print(f"machine: {os.cpu_count()} cores, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    peer_before = peer_frame_ms(512)
+    print(f"peer: VTK's normal-mapped UV sphere (128x64 quads, 2048x1024 normal texture), 512x512, light moved: "
+          f"{peer_before:.1f} ms a frame (median of 30)")
     import_ms, first_ms = _cold_start()
-    print(f"numba kernels: import {import_ms:.0f} ms, first render in a fresh process {first_ms:.0f} ms "
-          "(compile, or load from numba's on-disk cache)")
+    ours, pyvista = startup_seconds()
+    print(f"start-up: `render --size 256` {ours:.2f} s, `python -c 'import pyvista'` {pyvista:.2f} s: "
+          f"{ours / pyvista:.2f}x (goal <= 1.5x); numba import {import_ms:.0f} ms and first compiled render "
+          f"{first_ms:.0f} ms in a process that renders many frames")
     raster_report(args.repeats)
-    print(f"surface {args.surface}, height {args.height}; medians of {args.repeats} runs, ms")
-    header = f"{'size':>6} {'technique':<13} {'pixels':>8} {'raster':>8} {'shade(L)':>9} {'shade(a)':>9} {'floor':>7} {'ratio':>6}"
+    print(f"\ninteraction costs, {args.surface}, {args.height}: a full render after each change on a warm cache, "
+          f"medians of {args.repeats}, ms (x the peer frame)")
+    header = (f"{'size':>6} {'technique':<13}" + "".join(f"{name:>16}" for name in INTERACTIONS)
+              + f" {'floor':>6} {'L/floor':>7}")
     print(header)
     print("-" * len(header))
+    worst: dict[str, float] = {}
+    rows = []
     for n in sizes:
         base = Scene(surface=args.surface, height=args.height, size=(n, n))
-        raster_ms = None
         for t in techniques:
-            renderer = Renderer()
+            renderer = Renderer(Memo(capacity=8))
             scene = base.replace(technique=t)
-            ctx = renderer.context(scene)
-            if raster_ms is None:
-                mesh = ctx.mesh
-                from ..render.raster import rasterize
-
-                raster_ms = _median_ms(lambda: rasterize(mesh, ctx.camera, n, n), max(1, args.repeats // 2))
-            renderer.render(scene)  # warm every cache this technique reads
-            lights = iter(range(10**6))
-
-            def reshade_light():
-                i = next(lights)
-                renderer.render(scene.replace(light=Light.from_angles(-60.0 + (i % 7), 35.0)))
-
-            amps = iter(range(10**6))
-            a0 = scene.effective_amplitude
-
-            def reshade_amp():
-                renderer.render(scene.replace(amplitude=a0 * (1.0 + 0.01 * (next(amps) % 5 + 1))))
-
-            shade_l = _median_ms(reshade_light, args.repeats)
-            shade_a = _median_ms(reshade_amp, max(1, args.repeats // 2))
+            costs = interaction_costs(renderer, scene, args.repeats)
             arrays = reshade_inputs(renderer.context(scene))
             floor = _median_ms(lambda: [a.copy() for a in arrays], args.repeats)
-            pixels = len(ctx.raster.index)
-            print(f"{n:>5}² {t:<13} {pixels:>8} {raster_ms:>8.1f} {shade_l:>9.1f} {shade_a:>9.1f} {floor:>7.2f} "
-                  f"{shade_l / floor:>6.1f}")
-    print("shade(L): re-shade after a light change; shade(a): after an amplitude change (re-bakes maps);"
-          " floor: copy of the re-shade's inputs once; ratio = shade(L) / floor")
+            rows.append((n, t, costs, floor))
+    peer_after = peer_frame_ms(512)
+    peer = 0.5 * (peer_before + peer_after)
+    for n, t, costs, floor in rows:
+        cells = "".join(f"{costs[k]:>8.1f} ({costs[k] / peer:4.2f}x)" for k in INTERACTIONS)
+        print(f"{n:>5}² {t:<13}{cells} {floor:>6.2f} {costs['light'] / floor:>7.1f}")
+        if n == 512:
+            for k in INTERACTIONS:
+                key = "amplitude (displacement)" if (k == "amplitude" and t == "displacement") else k
+                worst[key] = max(worst.get(key, 0.0), costs[k] / peer)
+            if t == "blinn":
+                worst["blinn light / floor"] = costs["light"] / floor
+    print(f"peer frame {peer_before:.1f} ms before the table, {peer_after:.1f} ms after; ratios use their mean "
+          f"{peer:.1f} ms")
+    print("camera: an orbit step (re-rasterize, every per-pixel input, shade); light, amplitude: a slider step; "
+          "technique, height: a switch with both choices cached once; floor: copying the light change's inputs once")
+    if worst:
+        goals = {**GOALS, "amplitude (displacement)": GOAL_AMPLITUDE_DISPLACEMENT}
+        verdicts = []
+        for key, value in worst.items():
+            goal = GOAL_FLOOR if key == "blinn light / floor" else goals[key]
+            verdicts.append(f"{key} {value:.2f}x (goal <= {goal:g}x{'' if value <= goal else ', MISSED'})")
+        print("goals at 512², worst technique: " + "; ".join(verdicts))
     return 0
