@@ -23,14 +23,13 @@ a fresh process with an empty numba cache) and load time (with a warm one).
 from __future__ import annotations
 
 import argparse
-import statistics
 import subprocess
 import sys
-import time
 
 import numpy as np
 
 from ..scene import TECHNIQUE_NAMES
+from .interaction import median_ms as _median_ms
 
 
 
@@ -40,15 +39,6 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--repeats", type=int, default=7, help="runs per figure; the median is printed (default 7)")
     p.add_argument("--surface", default="sphere", help="surface (default sphere)")
     p.add_argument("--height", default="brick", help="height field (default brick)")
-
-
-def _median_ms(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return 1e3 * statistics.median(times)
 
 
 def reshade_inputs(ctx) -> list[np.ndarray]:

@@ -48,25 +48,11 @@ def _pow(x, s):
 
 
 @njit(cache=True, inline="always")
-def lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, k):
-    """Blinn-Phong of one pixel into out[k]: see explorer.lighting.combine."""
-    ndl = nx * lx + ny * ly + nz * lz
-    diff = ndl if ndl > 0.0 else 0.0
-    spec = 0.0
-    if ndl > 0.0:
-        ndh = nx * hx + ny * hy + nz * hz
-        if ndh > 0.0:
-            spec = _pow(ndh, shin)
-        elif shin == 0.0:
-            spec = 1.0  # 0 ** 0, as numpy computes it
-    for c in range(3):
-        v = (ka + kd * diff) * albedo[c] * lc[c] + ks * spec * lc[c]
-        out[k, c] = 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
+def lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out, k):
+    """Blinn-Phong of one pixel into out[k], ``extra`` added to the diffuse intensity (emboss; 0 elsewhere).
 
-
-@njit(cache=True, inline="always")
-def lit_extra(nx, ny, nz, lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out, k):
-    """:func:`lit` with ``extra`` added to the diffuse intensity (emboss): see explorer.lighting.combine."""
+    See explorer.lighting.combine: (ka + kd max(0, N.L) + extra) albedo light + ks (N.H)^s light, clamped.
+    """
     ndl = nx * lx + ny * ly + nz * lz
     diff = ndl if ndl > 0.0 else 0.0
     spec = 0.0
@@ -257,7 +243,7 @@ def shade_world(base, bump, amplitude, fallback, points, light, point_light, vie
         else:
             lx, ly, lz = lx0, ly0, lz0
         hx, hy, hz = unit(lx + view[k, 0], ly + view[k, 1], lz + view[k, 2], lx, ly, lz)
-        lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, index[k])
+        lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[k])
 
 
 def material_args(material, light):

@@ -72,7 +72,7 @@ def _shade(tri, bary, faces, positions, normals, eye, forward, orthographic, lig
         else:
             vx, vy, vz = kernels.unit(eye[0] - px, eye[1] - py, eye[2] - pz, 0.0, 0.0, 1.0)
         lx, ly, lz, hx, hy, hz = kernels.light_and_half(px, py, pz, light, point_light, vx, vy, vz)
-        kernels.lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out, index[p])
+        kernels.lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[p])
 
 
 def fast(ctx, out) -> None:

@@ -75,7 +75,7 @@ def _shade(n, points, view, light, point_light, b0, b1, weight, kd_scale, ka, kd
         lx, ly, lz, hx, hy, hz = kernels.light_and_half(points[p, 0], points[p, 1], points[p, 2], light, point_light,
                                                         view[p, 0], view[p, 1], view[p, 2])
         extra = kd_scale * weight[p] * (b0[p] - b1[p])
-        kernels.lit_extra(n[p, 0], n[p, 1], n[p, 2], lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out,
+        kernels.lit(n[p, 0], n[p, 1], n[p, 2], lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out,
                           index[p])
 
 

@@ -226,7 +226,7 @@ def shade_dot3(n_ts, tri, bary, faces, l_v, h_v, mode, cube_size, ka, kd, ks, sh
         elif mode == 2:
             lx, ly, lz = _cube(lx, ly, lz, cube_size)
             hx, hy, hz = _cube(hx, hy, hz, cube_size)
-        kernels.lit(n_ts[k, 0], n_ts[k, 1], n_ts[k, 2], lx, ly, lz, hx, hy, hz, ka, kd, ks, shin, albedo, lc, out,
+        kernels.lit(n_ts[k, 0], n_ts[k, 1], n_ts[k, 2], lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out,
                     index[k])
 
 
