@@ -210,7 +210,32 @@ def load_mesh(path) -> TriMesh:
         raise ValueError(f"mesh {str(p)!r} has non-finite vertices or uv")
     normals = normalize(np.asarray(m.vertex_normals, dtype=np.float64))
     ou, ov = uv_tangents(pos, uv, faces)
+    normals, ou, ov = weld_seams(pos, normals, ou, ov)
     return TriMesh(pos, uv, faces, ou, ov, normals, label=p.name)
+
+
+def weld_seams(positions, normals, ou, ov):
+    """Average the frames of vertices that share a position (a uv seam splits them), so no crease shows there.
+
+    Each vertex of a seam (or a pole) sees only the triangles on its side; the normal
+    is averaged over every vertex at the same position (the surface is taken to be
+    smooth, as bump mapping assumes). A tangent is averaged only with the copies that
+    point the same way (cosine to the group's mean > 0.5): across a mirrored uv seam or
+    at a pole, where the copies' Ou point apart, each keeps its own.
+    """
+    _, group = np.unique(np.round(positions, 9), axis=0, return_inverse=True)
+    group = group.ravel()
+    out = []
+    for vec, always in ((normals, True), (ou, False), (ov, False)):
+        total = np.zeros((group.max() + 1, 3))
+        np.add.at(total, group, vec)
+        mean = total[group] / np.bincount(group)[group][:, None]
+        if always:
+            out.append(normalize(mean, fallback=vec))
+            continue
+        cos = np.sum(vec * mean, axis=1) / np.maximum(np.linalg.norm(vec, axis=1) * np.linalg.norm(mean, axis=1), 1e-300)
+        out.append(np.where((cos > 0.5)[:, None], mean, vec))
+    return tuple(out)
 
 
 def mesh_geometry(mesh: TriMesh, tri, bary) -> SurfaceSample:
