@@ -92,7 +92,8 @@ class Material:
     shininess : float
         The specular exponent s (the lecture's 8).
     albedo : (float, float, float)
-        Surface colour, multiplies ambient and diffuse.
+        Surface colour, linear RGB in [0, 1], multiplies ambient and diffuse. Every image
+        is written as these linear values (no gamma encoding).
     """
 
     ambient: float = 0.12
@@ -106,6 +107,10 @@ class Material:
             x = getattr(self, name)
             if not (np.isfinite(x) and x >= 0):
                 raise ValueError(f"material {name} must be finite and >= 0, got {x}")
+        albedo = np.asarray(self.albedo, dtype=np.float64)
+        if albedo.shape != (3,) or not np.all((albedo >= 0) & (albedo <= 1)):  # NaN fails too
+            raise ValueError(f"albedo must be three numbers in [0, 1] (linear R, G, B), got {self.albedo}")
+        object.__setattr__(self, "albedo", tuple(float(x) for x in albedo))
 
 
 def half_vector(l, v) -> np.ndarray:

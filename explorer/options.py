@@ -27,11 +27,47 @@ class UsageError(Exception):
     """Bad input from the user: reported as one line, exit status 2."""
 
 
-def check_output(path, suffixes: tuple[str, ...], what: str) -> Path:
-    """An output file path checked before any work is done: its suffix, not a folder, a writable folder.
+def check_folder(folder, what: str = "output folder") -> Path:
+    """An output folder checked before any work: an existing writable folder, or one that can be created.
 
-    The folder is probed by creating (and at once removing) a temporary file in it, so a
-    folder that refuses new files (``/proc``, a read-only mount) fails here, up front.
+    Every command creates a missing output folder (and its missing parents) when it
+    writes, never before: here only the nearest existing ancestor is checked, by
+    creating (and at once removing) a temporary file in it, so a folder that refuses new
+    files (``/proc``, a read-only mount) fails up front and a failed command leaves no
+    empty folder behind (:func:`explorer.outputs.write_files`).
+
+    Raises
+    ------
+    UsageError
+        One line naming the problem.
+    """
+    folder = Path(folder) if str(folder) else Path(".")
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"{what} {str(folder)!r} is a file, not a folder")
+    base = folder
+    while not base.exists():
+        if base.is_symlink() or base.parent == base:
+            raise UsageError(f"cannot create {what} {str(folder)!r}")
+        base = base.parent
+    if not base.is_dir():
+        raise UsageError(f"cannot create {what} {str(folder)!r}: {str(base)!r} is a file")
+    where = f"{what} {str(folder)!r}" if base == folder else f"cannot create {what} {str(folder)!r}: {str(base)!r}"
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise UsageError(f"{where} is not writable")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".bump-explorer-", suffix=".probe", dir=base)
+    except OSError as exc:
+        raise UsageError(f"{where} is not writable: {exc.strerror or exc}") from None
+    os.close(fd)
+    os.unlink(probe)
+    return folder
+
+
+def check_output(path, suffixes: tuple[str, ...], what: str) -> Path:
+    """An output file path checked before any work is done: its suffix, not a folder, a folder it can go in.
+
+    A missing folder is fine if it can be created (:func:`check_folder`); it is created
+    only when the file is written.
 
     Raises
     ------
@@ -41,21 +77,11 @@ def check_output(path, suffixes: tuple[str, ...], what: str) -> Path:
     p = Path(path)
     if p.suffix.lower() not in suffixes:
         raise UsageError(f"{what} {str(path)!r} must end in {' or '.join(suffixes)}")
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise UsageError(f"output folder {str(parent)!r} does not exist")
     if p.is_dir():
         raise UsageError(f"{what} {str(path)!r} is a folder, not a file")
     if p.exists() and not p.is_file():
         raise UsageError(f"{what} {str(path)!r} exists and is not a regular file")
-    if not os.access(parent, os.W_OK):
-        raise UsageError(f"output folder {str(parent)!r} is not writable")
-    try:
-        fd, probe = tempfile.mkstemp(prefix=".bump-explorer-", suffix=".probe", dir=parent)
-    except OSError as exc:
-        raise UsageError(f"cannot write {what} {str(path)!r}: {exc.strerror or exc}") from None
-    os.close(fd)
-    os.unlink(probe)
+    check_folder(p.parent if str(p.parent) else Path("."))
     return p
 
 
@@ -126,9 +152,12 @@ def _vec3(text: str) -> tuple[float, float, float]:
 def add_scene_options(p: argparse.ArgumentParser) -> None:
     """Declare the scene options (defaults None: the Scene's or preset's default applies)."""
     g = p.add_argument_group("scene")
-    g.add_argument("--preset", metavar="FILE.toml", help="read scene settings from a TOML file (options given here override it)")
+    g.add_argument("--preset", metavar="FILE.toml|NAME",
+                   help="read scene settings from a TOML file, or a bundled preset by name: "
+                        "classroom, pebble, dot3-coarse (options given here override it)")
     g.add_argument("--surface", help=f"surface: {', '.join((*SURFACES, 'mesh'))} (default sphere)")
-    g.add_argument("--mesh", dest="mesh_path", metavar="FILE", help="a UV-mapped OBJ/PLY mesh (implies --surface mesh)")
+    g.add_argument("--mesh", dest="mesh_path", metavar="FILE|NAME",
+                   help="a UV-mapped OBJ/PLY mesh, or a bundled one by name: pebble (implies --surface mesh)")
     g.add_argument("--height", help=f"height field: {', '.join(HEIGHT_NAMES)}, or an image file (default brick)")
     g.add_argument("--k", type=int, help="frequency of waves / ripples / dimples")
     g.add_argument("--amplitude", type=float, help="bump amplitude a (world units); default depends on the height")
@@ -143,6 +172,8 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--eye", type=_vec3, metavar="X,Y,Z", help="look-at camera: eye position")
     g.add_argument("--target", type=_vec3, metavar="X,Y,Z", help="look-at camera: target (default origin)")
     g.add_argument("--up", type=_vec3, metavar="X,Y,Z", help="look-at camera: up vector (default +z)")
+    g.add_argument("--ortho", type=float, metavar="HEIGHT",
+                   help="look-at camera: orthographic, showing HEIGHT world units top to bottom (default: perspective)")
     g.add_argument("--size", type=_size, metavar="N|WxH", help="image size in pixels (default 512)")
     g = p.add_argument_group("technique options")
     g.add_argument("--renorm", help=f"Dot3 renormalization of the interpolated light: {', '.join(RENORM_MODES)} (default normalize)")
@@ -160,17 +191,29 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--ambient", type=float, help="ambient weight (default 0.12)")
     g.add_argument("--diffuse", type=float, help="diffuse weight (default 0.8)")
     g.add_argument("--specular", type=float, help="specular weight (default 0.35)")
+    g.add_argument("--albedo", type=_vec3, metavar="R,G,B",
+                   help="diffuse colour, each in [0, 1], linear (default 0.93,0.72,0.50; images are not gamma-encoded)")
 
 
 _SCENE_KEYS = ("surface", "mesh_path", "height", "k", "amplitude", "technique", "mistake", "camera", "size", "renorm",
                "cube_size", "vertex_8bit", "normal_bits", "green", "map_size", "emboss_shift", "tessellation",
                "tangent_step", "float32")
-_MATERIAL_KEYS = ("shininess", "ambient", "diffuse", "specular")
+_MATERIAL_KEYS = ("shininess", "ambient", "diffuse", "specular")  # numbers; the albedo is a vector
+_CAMERA_KEYS = ("eye", "target", "up", "ortho")
 
 
 def read_preset(path) -> dict:
-    """Settings from a TOML preset: the option names with ``_`` or ``-``, flat or under [scene]."""
-    p = Path(path)
+    """Settings from a TOML preset: the option names with ``_`` or ``-``, flat or under [scene].
+
+    ``path`` is a file or a bundled preset's name (:func:`explorer.resources.resolve_preset`);
+    ``mesh`` is accepted for ``mesh_path``, as on the command line.
+    """
+    from .resources import resolve_preset
+
+    try:
+        p = resolve_preset(path)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
     try:
         data = tomllib.loads(p.read_text())
     except FileNotFoundError:
@@ -178,16 +221,20 @@ def read_preset(path) -> dict:
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise UsageError(f"cannot read preset {str(p)!r}: {exc}".splitlines()[0]) from None
     data = data.get("scene", data)
-    return {k.replace("-", "_"): v for k, v in data.items()}
+    out = {k.replace("-", "_"): v for k, v in data.items()}
+    if "mesh" in out:
+        out.setdefault("mesh_path", out.pop("mesh"))
+    return out
 
 
 _PRESET_TYPES = {
     **dict.fromkeys(("surface", "mesh_path", "height", "technique", "camera", "renorm", "green"), "text"),
     **dict.fromkeys(("k", "cube_size", "normal_bits", "map_size"), "integer"),
-    **dict.fromkeys(("amplitude", "emboss_shift", "tangent_step", "azimuth", "elevation", *_MATERIAL_KEYS), "number"),
+    **dict.fromkeys(("amplitude", "emboss_shift", "tangent_step", "azimuth", "elevation", "ortho", *_MATERIAL_KEYS),
+                    "number"),
     **dict.fromkeys(("mistake", "vertex_8bit", "float32"), "true or false"),
     **dict.fromkeys(("size", "tessellation"), "size"),
-    **dict.fromkeys(("light", "point_light", "eye", "target", "up"), "vector"),
+    **dict.fromkeys(("light", "point_light", "eye", "target", "up", "albedo"), "vector"),
 }
 
 
@@ -227,7 +274,8 @@ def check_preset_value(key: str, value) -> None:
 def scene_from_args(args: argparse.Namespace, base: Scene | None = None) -> Scene:
     """A validated Scene from options, over ``--preset`` values, over ``base`` (or the defaults)."""
     preset = read_preset(args.preset) if getattr(args, "preset", None) else {}
-    known = set(_SCENE_KEYS) | set(_MATERIAL_KEYS) | {"azimuth", "elevation", "light", "point_light", "eye", "target", "up"}
+    known = set(_SCENE_KEYS) | set(_MATERIAL_KEYS) | set(_CAMERA_KEYS) | {"azimuth", "elevation", "light", "point_light",
+                                                                         "albedo"}
     unknown = sorted(k for k in preset if k not in known)
     settings = dict(preset)
     for k, v in vars(args).items():
@@ -244,15 +292,21 @@ def scene_from_args(args: argparse.Namespace, base: Scene | None = None) -> Scen
             if k in kw:
                 kw[k] = tuple(int(x) for x in (kw[k] if isinstance(kw[k], (list, tuple)) else (kw[k], kw[k])))
         if settings.get("mesh_path"):
+            from .resources import resolve_mesh
+
             kw["surface"] = "mesh"
-        if any(k in settings for k in _MATERIAL_KEYS):
-            m = scene.material
-            kw["material"] = Material(**{**m.__dict__, **{k: float(settings[k]) for k in _MATERIAL_KEYS if k in settings}})
+            kw["mesh_path"] = str(resolve_mesh(settings["mesh_path"]))
+        if any(k in settings for k in (*_MATERIAL_KEYS, "albedo")):
+            changes = {k: float(settings[k]) for k in _MATERIAL_KEYS if k in settings}
+            if "albedo" in settings:
+                changes["albedo"] = tuple(float(x) for x in settings["albedo"])
+            kw["material"] = Material(**{**scene.material.__dict__, **changes})
         kw["light"] = _light(settings, scene.light)
-        if any(k in settings for k in ("eye", "target", "up")):
+        if any(k in settings for k in _CAMERA_KEYS):
             if "eye" not in settings:
-                raise UsageError("a look-at camera needs --eye")
+                raise UsageError("a look-at camera (--target, --up, --ortho) needs --eye")
             kw["look_at"] = (tuple(settings["eye"]), tuple(settings.get("target", (0, 0, 0))), tuple(settings.get("up", (0, 0, 1))))
+            kw["ortho_height"] = float(settings["ortho"]) if "ortho" in settings else None
         scene = scene.replace(**kw)
         check_height_file(scene)
         return scene

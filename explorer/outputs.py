@@ -1,10 +1,10 @@
 """Writing all the output files of one command together: every one of them, or none.
 
 A command computes each file's bytes in memory first, then :func:`write_files`
-stages them as temporary files beside their targets and renames them into place
-only when every one has been staged. A failure while staging (a full disk, a
-folder that refuses files) removes the staged files and leaves every target as it
-was; an interrupt (Ctrl-C, SIGTERM) is held back while the files are renamed.
+creates any missing folder, stages the files as temporary files beside their
+targets and renames them into place only when every one has been staged. A failure while staging (a full disk, a
+folder that refuses files) removes the staged files and the folders it created and
+leaves every target as it was; an interrupt (Ctrl-C, SIGTERM) is held back while the files are renamed.
 Pure Python: no numpy, no VTK.
 """
 
@@ -43,11 +43,14 @@ def write_files(files: dict) -> list[Path]:
         From the first file that cannot be staged; no target has been touched then.
     """
     staged: list[tuple[str, Path]] = []
+    created: list[Path] = []
     mode = 0o666 & ~_umask()  # mkstemp makes 0600; give the files ordinary permissions
+    done = False
     try:
         for path, data in files.items():
             path = Path(path)
             parent = path.parent if str(path.parent) else Path(".")
+            created += make_folders(parent)
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=parent)
             staged.append((tmp, path))
             with os.fdopen(fd, "wb") as f:
@@ -58,10 +61,48 @@ def write_files(files: dict) -> list[Path]:
                 tmp, path = staged[0]
                 os.replace(tmp, path)
                 staged.pop(0)
+        done = True
     finally:
         for tmp, _ in staged:
             Path(tmp).unlink(missing_ok=True)
+        if not done:
+            remove_folders(created)
     return [Path(p) for p in files]
+
+
+def make_folders(folder) -> list[Path]:
+    """Create ``folder`` and its missing parents; returns the folders created, outermost first.
+
+    Raises
+    ------
+    OSError
+        If one cannot be created (those created before it are removed again).
+    """
+    missing = []
+    folder = Path(folder)
+    while not folder.exists():
+        missing.append(folder)
+        if folder.parent == folder:
+            break
+        folder = folder.parent
+    created: list[Path] = []
+    try:
+        for f in reversed(missing):
+            f.mkdir()
+            created.append(f)
+    except OSError:
+        remove_folders(created)
+        raise
+    return created
+
+
+def remove_folders(created) -> None:
+    """Remove folders made by :func:`make_folders` (innermost first), where they are still empty."""
+    for f in reversed(list(created)):
+        try:
+            Path(f).rmdir()
+        except OSError:
+            pass
 
 
 def npz_bytes(**arrays) -> bytes:

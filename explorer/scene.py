@@ -19,7 +19,7 @@ part           fields
 ``emboss``     emboss_shift
 ``light``      a :class:`~explorer.lighting.Light`
 ``material``   a :class:`~explorer.lighting.Material`
-``view``       camera, look_at, size
+``view``       camera, look_at, size, ortho_height
 ``technique``  the technique's name
 ``float32``    shade in float32
 =============  ====================================================================
@@ -226,14 +226,19 @@ class View:
     camera : str
         A camera preset (``default``, ``top``, ``front``); ``look_at`` overrides it.
     look_at : tuple or None
-        (eye, target, up) triples, perspective, for a custom camera.
+        (eye, target, up) triples for a custom camera.
     size : (int, int)
         Image width and height in pixels.
+    ortho_height : float or None
+        With ``look_at``: an orthographic camera showing this many world units from the
+        image's top to its bottom; None: perspective (30 degrees vertical field of view).
+        Without ``look_at`` the preset camera applies and this is not read.
     """
 
     camera: str = "default"
     look_at: tuple | None = None
     size: tuple[int, int] = (512, 512)
+    ortho_height: float | None = None
 
     def __post_init__(self):
         w, h = self.size
@@ -242,6 +247,8 @@ class View:
         if w * h > MAX_PIXELS:
             raise ValueError(f"image size {w}x{h} exceeds the memory budget of {MAX_PIXELS} pixels (4096x4096)")
         object.__setattr__(self, "size", (int(w), int(h)))
+        if self.ortho_height is not None and not (np.isfinite(self.ortho_height) and self.ortho_height > 0):
+            raise ValueError(f"orthographic height must be positive and finite, got {self.ortho_height}")
 
 
 # part name -> the part's class (None: the part is a plain value, not a group of fields)

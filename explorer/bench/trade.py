@@ -50,6 +50,8 @@ from pathlib import Path
 import numpy as np
 
 from ..scene import TECHNIQUE_NAMES
+from ..options import check_folder
+from ..outputs import make_folders
 
 # Amplitudes are relative to this radius of curvature of each surface.
 RADIUS = {"sphere": 1.0, "torus": 0.4}
@@ -326,10 +328,7 @@ def run(args: argparse.Namespace) -> int:
         if args.repeats < 1:
             raise UsageError("--repeats must be at least 1")
         plan = replace(plan, repeats_full=args.repeats, repeats_reshade=4 * args.repeats + 1)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"--out {str(out)!r} exists and is not a folder")
-    out.mkdir(parents=True, exist_ok=True)
+    out = check_folder(args.out)  # created when the tables are written, as every command's output folder
 
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="bump-trade-") as tmp:
@@ -342,6 +341,7 @@ def run(args: argparse.Namespace) -> int:
                    f"numpy {np.__version__}",
         "option_amplitude": plan.option_amplitude, "scale_repeats": plan.scale_repeats,
     }
+    make_folders(out)
     paths = write_outputs(out, rows, srows, fits, meta)
     _print_summary(rows, fits, meta, paths)
     return 0

@@ -29,7 +29,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     sub.add_parser("list", help="list the lessons in the lecture's order")
     r = sub.add_parser("run", help="render lessons headless to PNG screenshots with an index")
     r.add_argument("names", nargs="+", metavar="NAME|all", help="lesson names or numbers, or all")
-    r.add_argument("--out", required=True, metavar="DIR", help="output folder (must exist and be writable)")
+    r.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
     r.add_argument("--size", type=_size, metavar="W|WxH",
                    help="screenshot size (default 1280, i.e. 1280x720; W alone gives 16:9)")
     r.add_argument("--index", choices=("md", "html"), default="md", help="index format: Markdown (default) or HTML")

@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from ..interrupts import deferred_interrupts
-from ..options import UsageError
+from ..options import UsageError, check_folder
+from ..outputs import make_folders, remove_folders
 from .base import Lesson
 
 ENV_FOLDER = "BUMP_EXPLORER_LESSONS"
@@ -185,14 +186,8 @@ def render_lesson(cls: type[Lesson], size=None, views=None, only_key: bool = Fal
 
 
 def check_out_dir(out) -> Path:
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"output folder {str(out)!r} is a file, not a folder")
-    if not out.is_dir():
-        raise UsageError(f"output folder {str(out)!r} does not exist")
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise UsageError(f"output folder {str(out)!r} is not writable")
-    return out
+    """The output folder, checked up front: existing and writable, or creatable (:func:`~explorer.options.check_folder`)."""
+    return check_folder(out)
 
 
 def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", progress: bool = True,
@@ -207,8 +202,11 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
     w, h = snapshot_size(size)
     shots: list[Shot] = []
     tmp = None
+    created: list[Path] = []
+    done = False
     try:
         try:
+            created = make_folders(out)  # a missing --out is created, and removed again if the run fails
             tmp = Path(tempfile.mkdtemp(prefix=".lessons-", dir=out))
         except OSError as exc:
             raise UsageError(f"output folder {str(out)!r} is not writable: {exc.strerror or exc}") from None
@@ -243,9 +241,12 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
                 os.replace(tmp / shot.relpath, out / shot.relpath)
             os.replace(tmp / f"index.{index}", out / f"index.{index}")
         bar.close()
+        done = True
     finally:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
+        if not done:
+            remove_folders(created)
     return shots
 
 

@@ -53,7 +53,9 @@ def scene_camera(scene) -> Camera:
     """The camera of a scene: its look-at triple, or its preset framed on the surface's size."""
     if scene.look_at is not None:
         eye, target, up = scene.look_at
-        return Camera(eye=tuple(eye), target=tuple(target), up=tuple(up))
+        ortho = getattr(scene, "ortho_height", None)  # a ScopedScene reading "view" has it too
+        return Camera(eye=tuple(eye), target=tuple(target), up=tuple(up), orthographic=ortho is not None,
+                      ortho_height=ortho or 2.0)
     scale = 1.0 if scene.surface == "mesh" else make_surface(scene.surface).scale
     return preset_camera(scene.camera, "plane" if scene.surface == "plane" else "solid", scale)
 

@@ -37,11 +37,13 @@ def font(size: int):
 
 
 def heatmap(values_image, mask, vmin: float, vmax: float, title: str, font_px: int, bar_width: int,
-            bar_top: float = 0.08, text=(235, 235, 235), background=BACKGROUND, typeface=None) -> np.ndarray:
+            bar_top: float = 0.08, text=(235, 235, 235), background=BACKGROUND, typeface=None,
+            top_note: str | None = None) -> np.ndarray:
     """An (H, W + bar_width, 3) uint8 image: scalars through :func:`colormap`, with a labelled colour bar.
 
     Values outside [vmin, vmax] saturate; pixels outside ``mask`` get ``background``.
-    The bar is labelled at vmin, the middle and vmax, with ``title`` above it, in
+    The bar is labelled at vmin, the middle and vmax, with ``title`` (one line per
+    ``\\n``) above it and ``top_note`` (what vmax is, e.g. ``p99``) under the vmax label, in
     ``typeface`` (a PIL font; Pillow's own at ``font_px`` by default).
     """
     from PIL import Image, ImageDraw
@@ -53,7 +55,8 @@ def heatmap(values_image, mask, vmin: float, vmax: float, title: str, font_px: i
     canvas = np.empty((h, w + bar_width, 3))
     canvas[:, :w] = img
     canvas[:, w:] = background
-    y0 = min(max(int(bar_top * h), int(2.2 * font_px) + 1), h // 2)  # room for the title above the bar
+    titles = title.split("\n")
+    y0 = min(max(int(bar_top * h), int((1.2 * len(titles) + 1.0) * font_px) + 1), h // 2)  # room for the title
     y1 = max(int(0.92 * h), y0 + 1)
     x0 = w + max(4, bar_width // 9)
     bw = max(5, bar_width // 7)
@@ -65,7 +68,10 @@ def heatmap(values_image, mask, vmin: float, vmax: float, title: str, font_px: i
     for frac in (0.0, 0.5, 1.0):
         y = y1 - frac * (y1 - y0)
         d.text((x0 + bw + 3, y - font_px * 0.55), f"{vmin + frac * span:.3g}", fill=text, font=f)
-    d.text((w + 3, max(1, y0 - font_px * 2.1)), title, fill=text, font=f)
+    if top_note:
+        d.text((x0 + bw + 3, y0 + font_px * 0.6), top_note, fill=text, font=f)
+    for k, line in enumerate(titles):
+        d.text((w + 3, max(1, y0 - font_px * (1.2 * (len(titles) - k) + 0.9))), line, fill=text, font=f)
     return np.asarray(pil)
 
 
@@ -73,14 +79,20 @@ def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=B
     """An (H, W + bar, 3) float image: the angle error as colours, with a labelled colour bar in degrees.
 
     ``vmax`` defaults to the 99th percentile of the error (at least 0.01 degree), so a
-    few outliers do not wash out the picture; values above it saturate.
+    few outliers do not wash out the picture; values above it saturate. The bar says
+    so: its top is labelled ``p99`` (when it is the percentile), and the largest error
+    is written under the title, ``max ...``.
     """
     err = np.where(mask, np.nan_to_num(error_deg_image), 0.0)
+    note = None
     if vmax is None:
         vmax = float(np.percentile(err[mask], 99)) if mask.any() else 1.0
         vmax = max(vmax, 0.01)
+        note = "p99"
+    top = float(err[mask].max()) if mask.any() else 0.0
     h, w = err.shape
-    img = heatmap(err, mask, 0.0, vmax, "error, deg", max(9, h // 28), max(60, w // 6), background=background)
+    img = heatmap(err, mask, 0.0, vmax, f"error, deg\nmax {top:.3g}", max(9, h // 28), max(60, w // 6),
+                  background=background, top_note=note)
     return img.astype(np.float64) / 255.0
 
 
@@ -127,8 +139,5 @@ def write_png(path, image) -> Path:
     from ..outputs import write_files
 
     path = Path(path)
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise ValueError(f"output folder {str(parent)!r} does not exist")
-    write_files({path: png_bytes(image)})
+    write_files({path: png_bytes(image)})  # a missing folder is created (and removed again on failure)
     return path
