@@ -4,6 +4,7 @@ Examples::
 
     bump-explorer lesson list
     bump-explorer lesson run all --out slides/            # 1280x720 PNGs and slides/index.md
+    bump-explorer lesson run all --out slides/ --deck pdf --deck html   # and slides/deck.pdf, slides/deck.html
     bump-explorer lesson run new-normal emboss --out /tmp/l --size 640 --index html
     bump-explorer lesson show emboss                      # live in the app: n next step, b back
     bump-explorer lesson show emboss --step 3 --screenshot emboss3.png   # headless
@@ -33,6 +34,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     r.add_argument("--size", type=_size, metavar="W|WxH",
                    help="screenshot size (default 1280, i.e. 1280x720; W alone gives 16:9)")
     r.add_argument("--index", choices=("md", "html"), default="md", help="index format: Markdown (default) or HTML")
+    r.add_argument("--deck", choices=("pdf", "html"), action="append", default=[],
+                   help="also write a slide deck: DIR/deck.pdf (a page per snapshot) or DIR/deck.html "
+                        "(arrow keys step; works offline); give it twice for both")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     s = sub.add_parser("show", help="step through a lesson live in the app (n: next, b: back)")
     s.add_argument("name", metavar="NAME", help="lesson name or number")
@@ -55,10 +59,13 @@ def run(args: argparse.Namespace) -> int:
         return show(args)
     classes = select(args.names)
     with terminate_as_interrupt():  # SIGTERM like Ctrl-C: run_lessons removes its temporary folder on both
-        shots = run_lessons(classes, args.out, size=args.size, index=args.index, progress=not args.quiet)
+        shots = run_lessons(classes, args.out, size=args.size, index=args.index, progress=not args.quiet,
+                            deck=args.deck)
     if not shots:
         raise UsageError("no snapshots were rendered")
-    print(f"wrote {len(shots)} screenshots of {len(classes)} lesson(s) and {args.out.rstrip('/')}/index.{args.index}",
+    out = args.out.rstrip("/") or "/"
+    decks = "".join(f", {out}/deck.{fmt}" for fmt in dict.fromkeys(args.deck))
+    print(f"wrote {len(shots)} screenshots of {len(classes)} lesson(s) and {out}/index.{args.index}{decks}",
           file=sys.stdout)
     return 0
 

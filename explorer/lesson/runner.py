@@ -37,13 +37,13 @@ DEFAULT_WIDTH = 1280
 
 
 def lessons_dir() -> Path:
-    """The lessons folder: ``$BUMP_EXPLORER_LESSONS`` or ``<repo>/lessons``."""
+    """The lessons folder: ``$BUMP_EXPLORER_LESSONS``, or the bundled ``lessons/`` (installed as ``explorer._lessons``)."""
     env = os.environ.get(ENV_FOLDER)
     if env:
         return Path(env)
-    import explorer
+    import importlib.resources
 
-    return Path(explorer.__file__).resolve().parent.parent / "lessons"
+    return Path(str(importlib.resources.files("explorer._lessons")))
 
 
 def _load_file(path: Path) -> type[Lesson]:
@@ -191,14 +191,24 @@ def check_out_dir(out) -> Path:
 
 
 def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", progress: bool = True,
-                stream=None) -> list[Shot]:
-    """Render ``classes`` into ``out/NN-name/KK-step.png`` and write ``out/index.md`` (or ``index.html``)."""
+                stream=None, deck=()) -> list[Shot]:
+    """Render ``classes`` into ``out/NN-name/KK-step.png`` and write ``out/index.md`` (or ``index.html``).
+
+    ``deck`` names slide decks to write beside them (:mod:`explorer.lesson.deck`):
+    ``"pdf"`` gives ``out/deck.pdf``, ``"html"`` gives ``out/deck.html``. A missing
+    ``out`` is created (and removed again if the run fails).
+    """
     from ..render.image import write_png
+    from .deck import DECK_FORMATS, DECK_NAMES, html_deck, pdf_deck
     from .views import Views
 
     out = check_out_dir(out)
     if index not in ("md", "html"):
         raise UsageError(f"index format must be md or html, got {index!r}")
+    deck = tuple(dict.fromkeys(deck))
+    for fmt in deck:
+        if fmt not in DECK_FORMATS:
+            raise UsageError(f"deck format must be pdf or html, got {fmt!r}")
     w, h = snapshot_size(size)
     shots: list[Shot] = []
     tmp = None
@@ -233,12 +243,18 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
         write_index = index_html if index == "html" else index_markdown
         text = write_index(shots, (w, h), views.vtk_source)
         (tmp / f"index.{index}").write_text(text, encoding="utf-8")
+        for fmt in deck:
+            with deferred_interrupts():
+                data = pdf_deck(tmp, shots, (w, h)) if fmt == "pdf" else html_deck(shots, (w, h)).encode("utf-8")
+            (tmp / DECK_NAMES[fmt]).write_bytes(data)
         # Commit: move every file into place, the index last; an interrupt waits until it is done.
         with deferred_interrupts():
             for lesson, _ in plans:
                 (out / lesson.slug()).mkdir(exist_ok=True)
             for shot in shots:
                 os.replace(tmp / shot.relpath, out / shot.relpath)
+            for fmt in deck:
+                os.replace(tmp / DECK_NAMES[fmt], out / DECK_NAMES[fmt])
             os.replace(tmp / f"index.{index}", out / f"index.{index}")
         bar.close()
         done = True
