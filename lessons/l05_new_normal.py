@@ -52,9 +52,11 @@ class NewNormal(Lesson):
     def story(self):
         self.set(surface="sphere", height="brick", technique="blinn", amplitude=0.03, probe=(0.769, 0.63))
         self.snap("glyphs", vtk(panes="both", side=True),
-                  formula=r"$N' = N + B_u\,(N \times O_v) - B_v\,(N \times O_u) = N + D$",
+                  formula=r"$N' = N + D, \quad D = a\,[B_u\,(n \times O_v) - B_v\,(n \times O_u)], \quad "
+                          r"n = N / \Vert N \Vert$",
                   caption="At the probe on a brick's edge: D (yellow) lies in the tangent plane, drawn from the tip of "
-                          "N; N' = N + D (magenta) leans away from the rising height. N, D, N' share one scale.")
+                          "N = Ou x Ov; N' = N + D (magenta) leans away from the rising height. D uses the unit n, "
+                          "because the height displaces along n (O' = O + a B n): the lecture's 'N = N / |N|'.")
         self.snap("derivation", equations(DERIVATION), vtk(panes="scene"),
                   formula=r"$\mathrm{if\ } B \mathrm{\ is\ small:\ drop\ } B\,n_u,\ B\,n_v$",
                   caption="Differentiate the displaced surface, drop the two terms that carry B itself (the bending "

@@ -16,9 +16,10 @@ import numpy as np
 
 from explorer.lesson import Lesson, cpu, plot, table
 from explorer.render import Renderer
+from explorer.resources import asset
 from explorer.scene import TECHNIQUE_NAMES, Scene
 
-TRADE_CSV = Path(__file__).resolve().parent.parent / "assets" / "trade" / "trade.csv"
+TRADE_CSV = asset("trade/trade.csv")  # the bundled benchmark table (explorer.resources)
 COLOURS = {"none": "#8a8f9a", "blinn": "#5a96ff", "offset-map": "#40c8d8", "normal-map": "#eb5550",
            "rotation": "#c080ff", "emboss": "#f0b060", "displacement": "#6ecd78"}
 STORAGE = {"none": "-", "blinn": "B: 1/texel", "offset-map": "Bu,Bv: 2", "normal-map": "N': 3 (8-bit)",
@@ -128,9 +129,11 @@ class Choosing(Lesson):
                   formula=r"$\mathrm{same\ scene,\ seven\ techniques}$",
                   caption="Every technique of the lecture on one scene. All but emboss shade with a normal; all but "
                           "displacement keep the smooth silhouette; the stored data grows from 1 to 4 numbers a texel.")
+        where = ("Measured just now on this machine" if measured else
+                 "Measured by bump-explorer bench trade (its table assets/trade/trade.csv, 256 x 256)")
         self.snap("trade", plot(trade_plot), measured=measured,
                   formula=r"$\mathrm{cost\ per\ frame\quad vs\quad angle\ to\ the\ exact\ normal}$",
-                  caption="Measured on this machine (read the ranking, not the digits): left is faster, low is more "
+                  caption=f"{where} (read the ranking, not the digits): left is faster, low is more "
                           "accurate. Displacement pays for its geometry and is only as exact as its mesh; emboss has no "
                           "normal to measure; 'none' shows how far the bumps tilt the normal at all.")
         self.snap("table", table(trade_rows), measured=measured,

@@ -78,7 +78,7 @@ def test_plane_blinn_equals_exact_for_every_amplitude(a, height):
 
 
 @pytest.mark.parametrize("surface", [Sphere(), Torus()], ids=["sphere", "torus"])
-def test_curved_blinn_error_vanishes_as_amplitude_shrinks(surface, capsys):
+def test_curved_blinn_error_vanishes_as_amplitude_shrinks(surface):
     """The mean angle between Blinn's N' and the exact normal falls to zero with a.
 
     The dropped a B dn/du, a B dn/dv terms lie in the tangent plane, so alone they only
@@ -99,8 +99,7 @@ def test_curved_blinn_error_vanishes_as_amplitude_shrinks(surface, capsys):
     lines += [f"  {a:9.1e}  {e:12.4e}  {e / a:8.3e}  {e / a**2:8.3f}" for a, e in zip(amps, errs)]
     lines.append(f"  fitted order {slope:.3f}")
     table = "\n".join(lines)
-    with capsys.disabled():
-        print("\n" + table)
+    print("\n" + table)  # shown with pytest -s (or on failure); the dots stay clean
     assert np.all(np.diff(errs) < 0), table
     assert errs[-1] < 1e-6, table
     assert abs(slope - 2.0) < 0.2, table

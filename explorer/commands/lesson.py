@@ -5,7 +5,7 @@ Examples::
     bump-explorer lesson list
     bump-explorer lesson run all --out slides/            # 1280x720 PNGs and slides/index.md
     bump-explorer lesson run all --out slides/ --deck pdf --deck html   # and slides/deck.pdf, slides/deck.html
-    bump-explorer lesson run new-normal emboss --out /tmp/l --size 640 --index html
+    bump-explorer lesson run new-normal emboss --out handout --size 640 --index html
     bump-explorer lesson show emboss                      # live in the app: n next step, b back
     bump-explorer lesson show emboss --step 3 --screenshot emboss3.png   # headless
 

@@ -4,7 +4,10 @@ Examples::
 
     bump-explorer render                                   # a good-looking default picture
     bump-explorer render --surface plane --camera top --height waves --k 4 --technique normal-map -o nm.png
-    bump-explorer render --technique emboss --elevation 80 --error-map -o emboss.png
+    bump-explorer render --technique emboss --elevation 80 -o emboss.png
+    bump-explorer render --technique normal-map --error-map -o nm-error.png   # angle error, bar up to p99
+    bump-explorer render --mesh pebble --height gravel -o pebble.png          # the bundled mesh, by name
+    bump-explorer render --preset classroom -o classroom.png                  # a bundled preset, by name
 """
 
 from __future__ import annotations

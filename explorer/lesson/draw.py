@@ -33,6 +33,7 @@ DIM = (150, 156, 168)
 WRONG = (240, 96, 86)
 RIGHT = (110, 205, 120)
 ACCENT = (250, 200, 90)
+MIN_TEXT_PX = 11  # no text on a slide is smaller than this (pixels): the layout gives text its room first
 
 
 # ------------------------------------------------------------------ fonts and text
@@ -54,7 +55,7 @@ def _font_path(mono: bool, bold: bool) -> str | None:
 def font(size: int, mono: bool = False, bold: bool = False):
     from PIL import ImageFont
 
-    size = max(6, int(size))
+    size = max(MIN_TEXT_PX, int(size))
     path = _font_path(mono, bold)
     if path:
         return ImageFont.truetype(path, size)
@@ -80,7 +81,7 @@ def wrap(text: str, f, width: int) -> list[str]:
     return lines
 
 
-def fit_lines(text: str, width: int, height: int, size: int, mono: bool = False, min_size: int = 6):
+def fit_lines(text: str, width: int, height: int, size: int, mono: bool = False, min_size: int = MIN_TEXT_PX):
     """The largest font size <= ``size`` at which ``text`` wraps into ``height`` pixels; (font, lines, line height)."""
     s = size
     while True:
@@ -155,7 +156,7 @@ def text_panel(rows, width: int, height: int, size: int) -> np.ndarray:
     d = ImageDraw.Draw(img)
     pad = max(4, size // 2)
     s = size
-    while s > 6:
+    while s > MIN_TEXT_PX:
         f = font(s, mono=True)
         lh = int(round(s * 1.3))
         widest = max((f.getlength(r) for r in rows), default=0)
@@ -181,7 +182,8 @@ class Layout:
         self.width, self.height, self.n = width, height, n
         self.cols = max(1, min(n, columns or n))
         self.rows = -(-n // self.cols)
-        self.unit = max(6, width // 64)  # base text size
+        # base text size; the smallest text drawn is 0.85 unit (labels, legends), so unit >= 13 keeps it >= 11 px
+        self.unit = max(13, width // 64)
         self.title_h = int(self.unit * 1.9)
         self.label_h = int(self.unit * 1.5)
         self.formula_h = int(self.unit * 2.9)
@@ -277,7 +279,7 @@ def plot_image(draw, width: int, height: int, unit: int, figure: bool = False) -
     from matplotlib.figure import Figure
 
     dpi = 100
-    fs = max(5.0, unit * 0.72 * 72 / dpi)
+    fs = max(MIN_TEXT_PX / 0.85, unit * 0.72) * 72 / dpi  # points; the legend (0.85 fs) stays >= MIN_TEXT_PX
     rc = {
         "font.family": "DejaVu Sans", "font.size": fs, "axes.titlesize": fs * 1.05, "axes.labelsize": fs,
         "xtick.labelsize": fs * 0.9, "ytick.labelsize": fs * 0.9, "legend.fontsize": fs * 0.85,
@@ -312,7 +314,7 @@ def heat_map(values_image, mask, vmin: float, vmax: float, title: str, unit: int
 
     w = values_image.shape[1]
     bar_w = max(48, w // 5)
-    font_px = max(7, int(unit * 0.75))
+    font_px = max(MIN_TEXT_PX, int(unit * 0.75))
     f = font(font_px)
     return heatmap(values_image, mask, vmin, vmax, _clip(title, f, bar_w - 4), font_px, bar_w,
                    bar_top=0.12, text=TEXT, background=background, typeface=f)

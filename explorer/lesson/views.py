@@ -81,12 +81,13 @@ class Views:
         return img
 
     def error_image(self, scene: Scene, w: int, h: int, vmax, unit: int) -> np.ndarray:
-        bar = max(60, w // 7)
+        bar = max(60, w // 7, 6 * draw.MIN_TEXT_PX)  # room for the bar's labels at the smallest text size
         s = max(16, min(h, w - bar))
         f = self.frame(scene, s)
         if f.error_deg is None:
             return draw.text_panel([f"{scene.technique}:", "no normal,", "no error map"], s, s, unit)
-        return draw.to_uint8(error_heatmap(f.raster.scatter(f.error_deg), f.mask, vmax=vmax))
+        return draw.to_uint8(error_heatmap(f.raster.scatter(f.error_deg), f.mask, vmax=vmax,
+                                           font_px=max(draw.MIN_TEXT_PX, s // 28)))
 
     def pixels_image(self, panel: Panel, w: int, h: int, unit: int) -> np.ndarray:
         o = panel.options
@@ -143,7 +144,7 @@ def overlay_marks(img: np.ndarray, scene: Scene, marks, unit: int) -> np.ndarray
     cam = scene_camera(scene)
     out = Image.fromarray(np.ascontiguousarray(img))
     d = ImageDraw.Draw(out)
-    f = draw.font(max(9, int(unit * 0.9)), bold=True)
+    f = draw.font(max(draw.MIN_TEXT_PX, int(unit * 0.9)), bold=True)
     width = max(2, s // 150)
     for label, origin, vector, rgb in marks:
         a, b = np.asarray(origin, dtype=np.float64), np.asarray(origin, dtype=np.float64) + np.asarray(vector)

@@ -75,7 +75,8 @@ def heatmap(values_image, mask, vmin: float, vmax: float, title: str, font_px: i
     return np.asarray(pil)
 
 
-def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=BACKGROUND) -> np.ndarray:
+def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=BACKGROUND,
+                  font_px: int | None = None) -> np.ndarray:
     """An (H, W + bar, 3) float image: the angle error as colours, with a labelled colour bar in degrees.
 
     ``vmax`` defaults to the 99th percentile of the error (at least 0.01 degree), so a
@@ -91,7 +92,8 @@ def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=B
         note = "p99"
     top = float(err[mask].max()) if mask.any() else 0.0
     h, w = err.shape
-    img = heatmap(err, mask, 0.0, vmax, f"error, deg\nmax {top:.3g}", max(9, h // 28), max(60, w // 6),
+    font_px = font_px or max(9, h // 28)
+    img = heatmap(err, mask, 0.0, vmax, f"error, deg\nmax {top:.3g}", font_px, max(60, w // 6, int(5.5 * font_px)),
                   background=background, top_note=note)
     return img.astype(np.float64) / 255.0
 
