@@ -19,6 +19,7 @@ step at the same size gives the same bytes.
 
 from __future__ import annotations
 
+import warnings
 from functools import lru_cache
 from pathlib import Path
 
@@ -298,8 +299,10 @@ def plot_image(draw, width: int, height: int, unit: int, figure: bool = False) -
             ax.grid(True, linewidth=0.5)
             draw(ax)
         try:
-            fig.tight_layout(pad=0.4)
-        except Exception:  # noqa: BLE001 - a too-small figure cannot be laid out; draw it as it is
+            with warnings.catch_warnings():  # a too-small figure cannot be laid out; draw it as it is
+                warnings.simplefilter("ignore", UserWarning)
+                fig.tight_layout(pad=0.4)
+        except Exception:  # noqa: BLE001 - as above
             pass
         canvas.draw()
         return np.asarray(canvas.buffer_rgba())[..., :3].copy()
