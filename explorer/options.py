@@ -81,7 +81,10 @@ def check_output(path, suffixes: tuple[str, ...], what: str) -> Path:
         raise UsageError(f"{what} {str(path)!r} is a folder, not a file")
     if p.exists() and not p.is_file():
         raise UsageError(f"{what} {str(path)!r} exists and is not a regular file")
-    check_folder(p.parent if str(p.parent) else Path("."))
+    try:
+        check_folder(p.parent if str(p.parent) else Path("."))
+    except UsageError as exc:
+        raise UsageError(f"cannot write {what} {str(path)!r}: {exc}") from None
     return p
 
 

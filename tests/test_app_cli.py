@@ -53,7 +53,7 @@ def test_explore_screenshot_renders_the_window_at_the_chosen_size(tmp_path, caps
 @pytest.mark.parametrize("args, message", [
     (["--window-size", "12x5"], "window size"),
     (["--screenshot", "out.jpg"], ".png"),
-    (["--screenshot", "/no/such/dir/out.png"], "does not exist"),
+    (["--screenshot", "/proc/no/such/dir/out.png"], "cannot create output folder"),
     (["--probe", "2,0"], "probe"),
     (["--mesh", "x.obj", "--screenshot", "x.png"], ""),
 ])

@@ -118,6 +118,7 @@ def run_cli(argv) -> int:
         return exc.code
 
 
-def test_output_folder_missing_is_exit_2(capsys):
-    assert main(["render", "--size", "16", "-o", "/nonexistent/dir/x.png"]) == 2
-    assert "does not exist" in capsys.readouterr().err
+def test_output_folder_that_cannot_be_created_is_exit_2(tmp_path, capsys):
+    (tmp_path / "file").write_text("not a folder")
+    assert main(["render", "--size", "16", "-o", str(tmp_path / "file" / "dir" / "x.png")]) == 2
+    assert "cannot create output folder" in capsys.readouterr().err

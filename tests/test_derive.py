@@ -32,7 +32,7 @@ OTHER = {
     "displace_tessellation": (40, 20), "height": "ripples", "k": 3, "amplitude": 0.02, "mistake": True,
     "map_size": 8, "normal_bits": 8, "green": "directx", "renorm": "cube", "cube_size": 8, "vertex_8bit": True,
     "emboss_shift": 2.0, "camera": "top", "look_at": ((3.0, -2.0, 1.5), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
-    "size": (24, 20), "light": Light.from_angles(30.0, 60.0), "material": Material(shininess=16.0),
+    "size": (24, 20), "ortho_height": 3.0, "light": Light.from_angles(30.0, 60.0), "material": Material(shininess=16.0),
     "technique": "none", "float32": True,
 }
 CHANGES = [name for name in OTHER]  # every flat field and every plain part

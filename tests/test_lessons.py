@@ -236,9 +236,22 @@ def test_unknown_lesson_is_one_line_and_status_2(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_missing_output_folder_is_one_line_and_status_2(tmp_path):
-    code, err = run_cli(["lesson", "run", "bumps", "--out", str(tmp_path / "nope")])
-    assert code == 2 and err.count("\n") == 1 and "does not exist" in err
+def test_output_folder_that_cannot_be_created_is_one_line_and_status_2(tmp_path):
+    (tmp_path / "file").write_text("not a folder")
+    code, err = run_cli(["lesson", "run", "bumps", "--out", str(tmp_path / "file" / "nope")])
+    assert code == 2 and err.count("\n") == 1 and "cannot create output folder" in err
+
+
+def test_a_missing_output_folder_is_created_and_removed_again_on_failure(tmp_path, monkeypatch):
+    import explorer.lesson.views as views
+
+    def boom(*a, **k):
+        raise UsageError("a snapshot failed")
+
+    monkeypatch.setattr(views.Views, "render_step", boom)
+    code, err = run_cli(["lesson", "run", "bumps", "--out", str(tmp_path / "new" / "slides")])
+    assert code == 2 and "a snapshot failed" in err
+    assert list(tmp_path.iterdir()) == []  # the folders it created are gone again
 
 
 def test_unwritable_output_folder_is_one_line_and_status_2(tmp_path, monkeypatch):
