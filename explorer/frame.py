@@ -50,20 +50,27 @@ class TangentFrame:
     w: np.ndarray | float = 1.0
 
     @classmethod
-    def from_tangents(cls, ou, ov, n) -> "TangentFrame":
+    def from_tangents(cls, ou, ov, n, w=None) -> "TangentFrame":
         """Build (t, b, n) from Ou, Ov and the unit normal.
 
-        t = normalize(Ou - (Ou.n) n), b = w (n x t) with w = :func:`handedness`. Where Ou vanishes (the sphere's poles), t is
-        taken from Ov x n instead (the direction Ou would have next to the pole), and
-        failing that any vector perpendicular to n. Never NaN.
+        t = normalize(Ou - (Ou.n) n), b = w (n x t) with w = :func:`handedness` (or the
+        ``w`` given, when the caller knows it). Where Ou vanishes (the sphere's poles), t
+        is taken from Ov x n instead (the direction Ou would have next to the pole), and
+        failing that any vector perpendicular to n. Never NaN. The fallbacks are
+        computed only at the points that need them.
         """
         ou = np.asarray(ou)
+        ov = np.asarray(ov)
         n = np.asarray(n)
         t_ou = ou - dot(ou, n)[..., None] * n
-        t_ov = cross(ov, n)
-        fallback = normalize(t_ov, fallback=any_perpendicular(n))
-        t = normalize(t_ou, fallback=fallback)
-        w = handedness(ou, ov, n)
+        nan = np.full(3, np.nan, dtype=t_ou.dtype)
+        t = normalize(t_ou, fallback=nan)  # NaN marks the points where Ou has no direction off n
+        lost = np.isnan(t[..., 0])
+        if np.any(lost):
+            n_lost = np.broadcast_to(n, t.shape)[lost]
+            t_ov = cross(np.broadcast_to(ov, t.shape)[lost], n_lost)
+            t[lost] = normalize(t_ov, fallback=any_perpendicular(n_lost))
+        w = handedness(ou, ov, n) if w is None else np.asarray(w, dtype=t.dtype)
         b = cross(n, t)
         if np.any(w < 0):
             b = w[..., None] * b

@@ -194,8 +194,10 @@ def geometry(q):
 
 @derived(uses=("geometry",))
 def frame(q) -> TangentFrame:
+    """The tangent frame (t, b, n) at each covered pixel, with the sample's own bitangent sign."""
     g = q.geometry
-    return TangentFrame.from_tangents(g.ou, g.ov, g.n)
+    w = g.handedness
+    return TangentFrame.from_tangents(g.ou, g.ov, g.n, np.ones(len(g.n), dtype=g.n.dtype) if w is None else w[:, 0])
 
 
 def _image_values(q):
