@@ -24,7 +24,7 @@ from ..lighting import BACKGROUND, half_vector
 from ..representations import range_compress_8bit
 from ..scene import Scene, ScopedScene
 from ..surfaces import make_surface
-from ..texture import bilinear_stencil
+from ..texture import Stencil, bilinear_stencil
 from ..vecmath import normalize
 from .camera import Camera, preset_camera
 from .mesh import load_mesh, mesh_geometry, tessellate
@@ -325,4 +325,11 @@ def map_resolution(q) -> tuple[int, int]:
 def map_stencil(q):
     """Where bilinear lookups in the baked maps read, per covered pixel (amplitude-free)."""
     w, h = q.map_resolution
-    return bilinear_stencil(q.uv, w, h, (True, True))
+    uv = q.uv
+    if not (q.options.compiled and uv.dtype == np.float64):
+        return bilinear_stencil(uv, w, h, (True, True))
+    from . import kernels
+
+    index, weight = np.empty((4, len(uv)), dtype=np.intp), np.empty((4, len(uv)))
+    kernels.stencil(uv, w, h, True, True, index, weight)
+    return Stencil(index, weight, w, h, (True, True))

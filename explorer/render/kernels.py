@@ -124,6 +124,47 @@ def _bilinear_at(values, u, v, wrap_u, wrap_v):
 
 
 @njit(cache=True, parallel=True)
+def stencil(uv, width, height, wrap_u, wrap_v, index, weight):
+    """The twin of explorer.texture.bilinear_stencil for float64 (P, 2) uv: index, weight (4, P)."""
+    for p in prange(uv.shape[0]):
+        x = uv[p, 0] * width - 0.5
+        y = (1.0 - uv[p, 1]) * height - 0.5
+        x0, y0 = math.floor(x), math.floor(y)
+        fx, fy = x - x0, y - y0
+        i0, j0 = int(x0), int(y0)
+        if wrap_u:
+            xa, xb = i0 % width, (i0 + 1) % width
+        else:
+            xa, xb = min(max(i0, 0), width - 1), min(max(i0 + 1, 0), width - 1)
+        if wrap_v:
+            ya, yb = j0 % height, (j0 + 1) % height
+        else:
+            ya, yb = min(max(j0, 0), height - 1), min(max(j0 + 1, 0), height - 1)
+        index[0, p], index[1, p] = ya * width + xa, ya * width + xb
+        index[2, p], index[3, p] = yb * width + xa, yb * width + xb
+        weight[0, p], weight[1, p] = (1 - fx) * (1 - fy), fx * (1 - fy)
+        weight[2, p], weight[3, p] = (1 - fx) * fy, fx * fy
+
+
+@njit(cache=True, parallel=True)
+def stencil_blinn(texels, index, weight, n_x_ov, n_x_ou, g):
+    """G = Bu (n x Ov) - Bv (n x Ou) with (Bu, Bv) a bilinear lookup of a (T, 2) offset map (explorer.bump.blinn_terms)."""
+    for p in prange(g.shape[0]):
+        i0, i1, i2, i3 = index[0, p], index[1, p], index[2, p], index[3, p]
+        w0, w1, w2, w3 = weight[0, p], weight[1, p], weight[2, p], weight[3, p]
+        bu = w0 * texels[i0, 0]
+        bu += w1 * texels[i1, 0]
+        bu += w2 * texels[i2, 0]
+        bu += w3 * texels[i3, 0]
+        bv = w0 * texels[i0, 1]
+        bv += w1 * texels[i1, 1]
+        bv += w2 * texels[i2, 1]
+        bv += w3 * texels[i3, 1]
+        for c in range(3):
+            g[p, c] = bu * n_x_ov[p, c] - bv * n_x_ou[p, c]
+
+
+@njit(cache=True, parallel=True)
 def image_gradient(values, uv, wrap_u, wrap_v, bu, bv):
     """(Bu, Bv) of a (H, W) height image at (P, 2) uv: the twin of explorer.heights.ImageHeight.gradient.
 

@@ -10,7 +10,9 @@ the differences.
 
 from __future__ import annotations
 
-from ...bump import blinn_terms
+import numpy as np
+
+from ...bump import BlinnTerms, blinn_terms
 from ...representations import offset_map as bake_offset_map
 from ..context import derived
 from .base import blinn_technique
@@ -25,9 +27,22 @@ def offset_map(q):
 
 @derived(uses=("offset_map", "map_stencil", "geometry", "dtype"))
 def offset_blinn(q):
-    """Blinn's terms at each pixel with (Bu, Bv) fetched bilinearly from the offset map."""
-    buv = q.offset_map.sample(None, q.map_stencil).astype(q.dtype)
-    return blinn_terms(q.geometry, buv[:, 0], buv[:, 1])
+    """Blinn's terms at each pixel with (Bu, Bv) fetched bilinearly from the offset map.
+
+    Compiled (:func:`explorer.render.kernels.stencil_blinn`) in float64: the same numbers
+    as the lookup followed by :func:`explorer.bump.blinn_terms`.
+    """
+    g, st = q.geometry, q.map_stencil
+    if not (q.options.compiled and g.n.dtype == np.float64):
+        buv = q.offset_map.sample(None, st).astype(q.dtype)
+        return blinn_terms(g, buv[:, 0], buv[:, 1])
+    from .. import kernels
+
+    out = np.empty_like(g.n)
+    kernels.stencil_blinn(q.offset_map.texels.reshape(-1, 2), st.index, st.weight, g.n_cross_ov, g.n_cross_ou, out)
+    if g.handedness is not None:  # as blinn_terms does on mirrored charts
+        return BlinnTerms(g.handedness * g.normal, g.n, g.handedness * out)
+    return BlinnTerms(g.normal, g.n, out)
 
 
 TECHNIQUE = blinn_technique("offset-map", "Bump Mapping Representation", "N' from a stored (Bu, Bv) offset-vector map",
