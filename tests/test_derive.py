@@ -113,17 +113,19 @@ def test_every_declared_input_is_read():
     Derived.trace = trace
     try:
         r = Renderer(Memo(capacity=64))
-        scenes = [Scene(**BASE, technique=t) for t in TECHNIQUE_NAMES]
+        scenes = [Scene(**BASE, technique=t, float32=f32) for t in TECHNIQUE_NAMES for f32 in (False, True)]
         scenes += [Scene(**{**BASE, "height": "brick"}, technique="normal-map", normal_bits=8),
                    Scene(**{**BASE, "surface": "mesh"}, mesh_path="assets/pebble.obj", technique="displacement"),
                    Scene(**{**BASE, "surface": "mesh"}, mesh_path="assets/pebble.obj", technique="rotation"),
                    Scene(**BASE, technique="normal-map", vertex_8bit=True)]
+        numpy_path = Renderer(Memo(capacity=64), compiled=False)  # the reference paths read what they declare too
         for scene in scenes:
             f = r.render(scene)
             f.shading, f.error_deg
-            ctx = r.context(scene)
-            for name in QUANTITIES.quantities:
-                getattr(ctx, name)
+            for renderer in (r, numpy_path):
+                ctx = renderer.context(scene)
+                for name in QUANTITIES.quantities:
+                    getattr(ctx, name)
             app = AppContext(AppState(scene=scene), Memo(), r) if scene.surface != "mesh" else None
             for name in APP_QUANTITIES.quantities if app else ():
                 getattr(app, name)
