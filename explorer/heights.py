@@ -17,7 +17,9 @@ names: :data:`PROCEDURAL`, :data:`BUNDLED_IMAGES`, :data:`HEIGHT_NAMES`.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import ClassVar
 
@@ -29,6 +31,16 @@ from .texture import check_map, sample_bilinear, texel_centres, uv_components as
 from .vecmath import as_float
 
 TWO_PI = 2.0 * np.pi
+# Gradient operators for image heights: the cross-smoothing weights s of each (normalized to sum 1); every
+# one differentiates with the central difference d = [-1, 0, 1] / 2 per texel (see ImageHeight).
+GRADIENT_OPERATORS: dict[str, tuple[float, ...]] = {
+    "central": (1.0,),
+    "sobel": (1 / 4, 2 / 4, 1 / 4),
+    "scharr": (3 / 16, 10 / 16, 3 / 16),
+    "prewitt": (1 / 3, 1 / 3, 1 / 3),
+}
+GRADIENT_NAMES = tuple(GRADIENT_OPERATORS)
+MAX_BLUR = 64.0  # texels: a wider gaussian than this flattens any image we ship
 BUNDLED_IMAGES = ("brick", "gravel", "grass")
 IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".jpg", ".jpeg", ".bmp")
 
@@ -152,28 +164,62 @@ class Dimples(HeightField):
 class ImageHeight(ContentKeyed, HeightField):
     """A height field stored as an image of texels (slide "Bump Mapping Representation").
 
-    Heights are sampled bilinearly. The gradient is the lecture's central difference
-    of one texel, scaled to (u, v) units by the resolution:
-    Bu ~ (B(u + 1/W, v) - B(u - 1/W, v)) W / 2 and Bv likewise with H, evaluated on the
-    bilinear height at the sample point itself (so it is per-pixel, not a stored map;
-    :func:`explorer.representations.offset_map` stores it).
-
+    Heights are sampled bilinearly. The gradient is, by default (``operator="central"``,
+    ``blur=0``), the lecture's central difference of one texel, scaled to (u, v) units
+    by the resolution: Bu ~ (B(u + 1/W, v) - B(u - 1/W, v)) W / 2 and Bv likewise with
+    H, evaluated on the bilinear height at the sample point itself (so it is per-pixel,
+    not a stored map; :func:`explorer.representations.offset_map` stores it).
     Approximation: O(1/W^2) truncation error for smooth heights, plus 8-bit terracing
     when the image is 8-bit.
+
+    **Other operators** (issue 14; what normal-map tools use). The image is first
+    blurred by a gaussian of ``blur`` texels (0: none), then at every texel centre
+
+        Bu = W * sum_k s_k (B[i+k, j+1] - B[i+k, j-1]) / 2,
+        Bv = -H * sum_k s_k (B[i+1, j+k] - B[i-1, j+k]) / 2      (row 0 is v = 1),
+
+    with the cross-smoothing weights s of :data:`GRADIENT_OPERATORS` normalized to sum 1:
+    Sobel [1 2 1]/4, Scharr [3 10 3]/16, Prewitt [1 1 1]/3, central [1]. So Sobel's
+    kernel [1 2 1] x [-1 0 1] (8 differences' worth of weight, each across 2 texels) is
+    divided by 8 and multiplied by the texel count per unit, W: every operator returns
+    the same dB/du for a linear ramp, exactly. These maps of derivatives are then
+    sampled bilinearly at the point (for the central difference this is the same
+    number as the per-pixel formula above: the difference of two bilinear lookups one
+    texel apart is the bilinear blend of the texel-centre differences).
+
+    Order of accuracy: on B = sin(w u) sin(w v) sampled at spacing h = 1/W, the central
+    difference returns Bu times sin(w h)/(w h) ~ 1 - (wh)^2/6, and the cross smoothing
+    multiplies by its transfer s(wh): Sobel (1 + cos wh)/2 ~ 1 - (wh)^2/4, Scharr
+    (10 + 6 cos wh)/16 ~ 1 - 3(wh)^2/16, Prewitt (1 + 2 cos wh)/3 ~ 1 - (wh)^2/3. Every
+    operator is second order; at texel centres the relative error constants are 1/6,
+    0.354, 0.417 and 0.5 (central, Scharr, Sobel, Prewitt); the bilinear blend between
+    centres adds the same O(h^2) for all. The smoothing pays off on noise: white noise
+    of deviation sigma per texel gives Bu noise of sigma W / sqrt(2) times
+    sqrt(sum s_k^2): 1 (central), 0.68 (Scharr), 0.61 (Sobel), 0.58 (Prewitt). A blur
+    of sigma_b texels multiplies the wave's derivative by exp(-(w h sigma_b)^2 / 2):
+    the detail it costs. The heights themselves (``height``) are never blurred: the
+    operator and the blur are how Bu, Bv are *estimated*.
 
     Parameters
     ----------
     values : ndarray, shape (H, W)
         Heights, row 0 at v = 1. Must be finite and non-empty.
     wrap : (bool, bool)
-        Wrap (periodic) or clamp per direction (u, v).
+        Wrap (periodic) or clamp per direction (u, v); the operators and the blur read
+        across the border the same way (scipy's ``wrap`` or ``nearest`` mode).
     label : str
         Where the map came from, for display.
+    operator : str
+        ``central``, ``sobel``, ``scharr`` or ``prewitt``.
+    blur : float
+        Standard deviation of the gaussian applied before the operator, in texels.
     """
 
     values: np.ndarray
     wrap: tuple[bool, bool] = (True, True)
     label: str = "image"
+    operator: str = "central"
+    blur: float = 0.0
     name: ClassVar[str] = "image"
 
     def __post_init__(self):
@@ -185,26 +231,85 @@ class ImageHeight(ContentKeyed, HeightField):
         vals.setflags(write=False)
         object.__setattr__(self, "values", vals)
         object.__setattr__(self, "wrap", (bool(self.wrap[0]), bool(self.wrap[1])))
+        check_gradient(self.operator, self.blur)
+        object.__setattr__(self, "blur", float(self.blur))
 
     def _content(self) -> tuple:
-        return (self.label, self.wrap, array_key(self.values))
+        return (self.label, self.wrap, self.operator, self.blur, array_key(self.values))
 
     @property
     def resolution(self) -> tuple[int, int]:
         """(W, H) in texels."""
         return self.values.shape[1], self.values.shape[0]
 
+    @property
+    def filtered(self) -> bool:
+        """Whether the gradient comes from :attr:`derivative_maps` (any operator but the plain central difference)."""
+        return self.operator != "central" or self.blur > 0
+
+    def with_gradient(self, operator: str = "central", blur: float = 0.0) -> "ImageHeight":
+        """The same texels with another gradient operator and blur (the heights are unchanged)."""
+        if (operator, float(blur)) == (self.operator, self.blur):
+            return self
+        return dataclasses.replace(self, operator=operator, blur=float(blur))
+
+    @cached_property
+    def derivative_maps(self) -> tuple[np.ndarray, np.ndarray]:
+        """(Bu, Bv) at the texel centres by :attr:`operator` after :attr:`blur`, each (H, W) float64, read-only."""
+        bu, bv = derivative_maps(np.asarray(self.values, dtype=np.float64), self.operator, self.blur, self.wrap)
+        bu.setflags(write=False)
+        bv.setflags(write=False)
+        return bu, bv
+
     def height(self, uv):
         return sample_bilinear(self.values, uv, self.wrap)
 
     def gradient(self, uv):
         uv = as_float(uv)
+        if self.filtered:
+            bu, bv = self.derivative_maps
+            return (sample_bilinear(bu, uv, self.wrap).astype(uv.dtype, copy=False),
+                    sample_bilinear(bv, uv, self.wrap).astype(uv.dtype, copy=False))
         w, h = self.resolution
         du = np.array([1.0 / w, 0.0], dtype=uv.dtype)
         dv = np.array([0.0, 1.0 / h], dtype=uv.dtype)
         bu = (self.height(uv + du) - self.height(uv - du)) * (w / 2.0)
         bv = (self.height(uv + dv) - self.height(uv - dv)) * (h / 2.0)
         return bu, bv
+
+
+def check_gradient(operator: str, blur: float) -> None:
+    """Refuse an unknown operator or a blur outside [0, MAX_BLUR] texels (one clear message)."""
+    if operator not in GRADIENT_OPERATORS:
+        raise ValueError(f"unknown gradient operator {operator!r}; choose one of {', '.join(GRADIENT_NAMES)}")
+    if isinstance(blur, bool) or not isinstance(blur, (int, float, np.floating, np.integer)) \
+            or not (np.isfinite(blur) and 0 <= blur <= MAX_BLUR):
+        raise ValueError(f"blur must be a number of texels in 0..{MAX_BLUR:g}, got {blur}")
+
+
+def derivative_maps(values: np.ndarray, operator: str = "central", blur: float = 0.0, wrap=(True, True)):
+    """(Bu, Bv) in (u, v) units at the texel centres of a (H, W) height image (formula: :class:`ImageHeight`).
+
+    Separable: the gaussian (``blur`` texels, scipy.ndimage), then the cross smoothing
+    s across and the central difference [-1, 0, 1] / 2 along each direction, scaled by
+    W (columns per unit u) and -H (rows run against v). Borders wrap or clamp per
+    direction as ``wrap`` says. Returns two float64 (H, W) arrays.
+    """
+    from scipy import ndimage
+
+    check_gradient(operator, blur)
+    img = np.asarray(values, dtype=np.float64)
+    h, w = img.shape
+    mode_u, mode_v = ("wrap" if wrap[0] else "nearest"), ("wrap" if wrap[1] else "nearest")
+    if blur > 0:
+        img = ndimage.gaussian_filter(img, sigma=float(blur), mode=(mode_v, mode_u))
+    s = np.asarray(GRADIENT_OPERATORS[operator])
+    d = np.array([-0.5, 0.0, 0.5])
+    across_v = ndimage.correlate1d(img, s, axis=0, mode=mode_v) if len(s) > 1 else img
+    bu = ndimage.correlate1d(across_v, d, axis=1, mode=mode_u) * w
+    across_u = ndimage.correlate1d(img, s, axis=1, mode=mode_u) if len(s) > 1 else img
+    bv = ndimage.correlate1d(across_u, d, axis=0, mode=mode_v) * (-h)
+    return bu, bv
 
 
 def rasterize_height(field_: HeightField, width: int, height: int | None = None, wrap=(True, True)) -> ImageHeight:

@@ -144,6 +144,8 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--target", type=_vec3, metavar="X,Y,Z", help="look-at camera: target (default origin)")
     g.add_argument("--up", type=_vec3, metavar="X,Y,Z", help="look-at camera: up vector (default +z)")
     g.add_argument("--size", type=_size, metavar="N|WxH", help="image size in pixels (default 512)")
+    g.add_argument("--samples", type=int, metavar="N",
+                   help="N x N stratified samples per pixel, colours box-averaged (1..8, default 1: the pixel centre)")
     g = p.add_argument_group("technique options")
     g.add_argument("--renorm", help=f"Dot3 renormalization of the interpolated light: {', '.join(RENORM_MODES)} (default normalize)")
     g.add_argument("--cube-size", type=int, help="normalization cube map edge in texels (default 16)")
@@ -153,6 +155,10 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--map-size", type=int, help="baked map resolution for procedural heights (default 512)")
     g.add_argument("--emboss-shift", type=float, help="emboss shift in texels (default 1)")
     g.add_argument("--tessellation", type=_size, metavar="NU[xNV]", help="surface grid cells for rasterization")
+    g.add_argument("--gradient", help="Bu, Bv of an image height by the operator: central, sobel, scharr, prewitt "
+                                      "(default central; analytic heights ignore it)")
+    g.add_argument("--blur", type=float, metavar="SIGMA",
+                   help="gaussian blur of an image height before its gradient, in texels (default 0)")
     g.add_argument("--tangent-step", type=float, help="central-difference step h for Ou, Ov (default: analytic)")
     g.add_argument("--float32", action="store_true", default=None, help="shade in float32")
     g = p.add_argument_group("lighting")
@@ -164,7 +170,7 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
 
 _SCENE_KEYS = ("surface", "mesh_path", "height", "k", "amplitude", "technique", "mistake", "camera", "size", "renorm",
                "cube_size", "vertex_8bit", "normal_bits", "green", "map_size", "emboss_shift", "tessellation",
-               "tangent_step", "float32")
+               "tangent_step", "float32", "samples", "gradient", "blur")
 _MATERIAL_KEYS = ("shininess", "ambient", "diffuse", "specular")
 
 
@@ -182,9 +188,9 @@ def read_preset(path) -> dict:
 
 
 _PRESET_TYPES = {
-    **dict.fromkeys(("surface", "mesh_path", "height", "technique", "camera", "renorm", "green"), "text"),
-    **dict.fromkeys(("k", "cube_size", "normal_bits", "map_size"), "integer"),
-    **dict.fromkeys(("amplitude", "emboss_shift", "tangent_step", "azimuth", "elevation", *_MATERIAL_KEYS), "number"),
+    **dict.fromkeys(("surface", "mesh_path", "height", "technique", "camera", "renorm", "green", "gradient"), "text"),
+    **dict.fromkeys(("k", "cube_size", "normal_bits", "map_size", "samples"), "integer"),
+    **dict.fromkeys(("amplitude", "emboss_shift", "tangent_step", "blur", "azimuth", "elevation", *_MATERIAL_KEYS), "number"),
     **dict.fromkeys(("mistake", "vertex_8bit", "float32"), "true or false"),
     **dict.fromkeys(("size", "tessellation"), "size"),
     **dict.fromkeys(("light", "point_light", "eye", "target", "up"), "vector"),

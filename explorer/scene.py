@@ -13,13 +13,13 @@ either reads or does not:
 part           fields
 =============  ====================================================================
 ``shape``      surface, mesh_path, tessellation, tangent_step, displace_tessellation
-``bump``       height, k, amplitude, mistake
+``bump``       height, k, amplitude, mistake, gradient, blur
 ``maps``       map_size, normal_bits, green
 ``dot3``       renorm, cube_size, vertex_8bit
 ``emboss``     emboss_shift
 ``light``      a :class:`~explorer.lighting.Light`
 ``material``   a :class:`~explorer.lighting.Material`
-``view``       camera, look_at, size
+``view``       camera, look_at, size, samples
 ``technique``  the technique's name
 ``float32``    shade in float32
 =============  ====================================================================
@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .heights import HEIGHT_NAMES, IMAGE_SUFFIXES, PROCEDURAL
+from .heights import HEIGHT_NAMES, IMAGE_SUFFIXES, PROCEDURAL, check_gradient
 from .lighting import Light, Material
 from .limits import check_scene_range
 from .representations import NORMAL_CONVENTIONS
@@ -47,6 +47,7 @@ from .surfaces import SURFACES
 TECHNIQUE_NAMES = ("none", "blinn", "offset-map", "normal-map", "rotation", "emboss", "displacement")
 RENORM_MODES = ("none", "normalize", "cube")
 MAX_PIXELS = 4096 * 4096  # memory budget of one render: about 3 GiB of float64 buffers at most
+MAX_SAMPLES = 8  # samples per pixel along each axis (N x N per pixel)
 DEFAULT_TESSELLATION = {"plane": (32, 32), "sphere": (96, 48), "torus": (96, 48), "cylinder": (96, 24), "mesh": (0, 0)}
 DEFAULT_LIGHT_ANGLES = (-60.0, 35.0)  # azimuth, elevation in degrees: the one default light
 
@@ -134,18 +135,30 @@ class Bump:
     mistake : bool
         Use the classic unit-n + D instead of Blinn's (Ou x Ov) + D, in every technique
         that builds N' from D (``blinn``, ``offset-map`` and the baked maps).
+    gradient : str
+        How Bu, Bv are estimated from an *image* height: ``central`` (the lecture's),
+        ``sobel``, ``scharr`` or ``prewitt``, all scaled to the same dB/du
+        (:class:`explorer.heights.ImageHeight`). Analytic heights keep their exact
+        derivatives whatever this says.
+    blur : float
+        Gaussian blur of an image height before its gradient, in texels (0: none);
+        ignored by analytic heights.
     """
 
     height: str = "brick"
     k: int | None = None
     amplitude: float | None = None
     mistake: bool = False
+    gradient: str = "central"
+    blur: float = 0.0
 
     def __post_init__(self):
         if self.height not in HEIGHT_NAMES and not self.height.lower().endswith(IMAGE_SUFFIXES):
             raise ValueError(f"unknown height {self.height!r}; choose one of {', '.join(HEIGHT_NAMES)}, or give an image file")
         if self.amplitude is not None and not np.isfinite(self.amplitude):
             raise ValueError(f"amplitude must be finite, got {self.amplitude}")
+        check_gradient(self.gradient, self.blur)
+        object.__setattr__(self, "blur", float(self.blur))
 
     @property
     def is_image_height(self) -> bool:
@@ -229,11 +242,17 @@ class View:
         (eye, target, up) triples, perspective, for a custom camera.
     size : (int, int)
         Image width and height in pixels.
+    samples : int
+        N: every pixel is shaded at N x N stratified sample points (the centres of an
+        N x N grid of sub-pixels) and their colours box-averaged; 1 shades the pixel
+        centre only (see :meth:`explorer.render.Renderer.render`). In 1..MAX_SAMPLES;
+        the size times N^2 must fit the memory budget MAX_PIXELS.
     """
 
     camera: str = "default"
     look_at: tuple | None = None
     size: tuple[int, int] = (512, 512)
+    samples: int = 1
 
     def __post_init__(self):
         w, h = self.size
@@ -241,7 +260,14 @@ class View:
             raise ValueError(f"image size must be two positive integers, got {self.size}")
         if w * h > MAX_PIXELS:
             raise ValueError(f"image size {w}x{h} exceeds the memory budget of {MAX_PIXELS} pixels (4096x4096)")
+        n = self.samples
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_SAMPLES:
+            raise ValueError(f"samples per pixel must be an integer in 1..{MAX_SAMPLES}, got {n}")
+        if w * h * n * n > MAX_PIXELS:
+            raise ValueError(f"image size {w}x{h} at {n}x{n} samples per pixel exceeds the memory budget of "
+                             f"{MAX_PIXELS} samples (4096x4096)")
         object.__setattr__(self, "size", (int(w), int(h)))
+        object.__setattr__(self, "samples", int(n))
 
 
 # part name -> the part's class (None: the part is a plain value, not a group of fields)

@@ -54,7 +54,8 @@ def _summary(scene, frame) -> str:
         tail = ""
     else:
         tail = f", error mean {float(np.mean(err)):.3f} deg, max {float(np.max(err)):.2f} deg"
-    return (f"{scene.size[0]}x{scene.size[1]}, {scene.surface}, {scene.height}, {scene.technique}, "
+    spp = f", {scene.samples}x{scene.samples} samples" if scene.samples > 1 else ""
+    return (f"{scene.size[0]}x{scene.size[1]}{spp}, {scene.surface}, {scene.height}, {scene.technique}, "
             f"a={scene.effective_amplitude:g}{tail}")
 
 
@@ -91,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     outputs = _check_outputs(args)
     with terminate_as_interrupt():
         # One picture: below ONE_SHOT_PIXELS numpy draws it sooner than numba starts up.
-        compiled = scene.size[0] * scene.size[1] > ONE_SHOT_PIXELS
+        compiled = scene.size[0] * scene.size[1] * scene.samples ** 2 > ONE_SHOT_PIXELS  # samples are pixels
         frame = Renderer(compiled=compiled).render(scene)  # every input error surfaces here, before anything is written
         if args.error_map:
             if frame.error_deg is None:

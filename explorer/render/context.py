@@ -19,7 +19,7 @@ from ..bump import (SurfaceSample, angle_between, blinn_terms, bump_vectors, exa
                     surface_tangents)
 from ..derive import Derived, Registry
 from ..frame import TangentFrame
-from ..heights import make_height
+from ..heights import ImageHeight, make_height
 from ..lighting import BACKGROUND, half_vector
 from ..representations import range_compress_8bit
 from ..scene import Scene, ScopedScene
@@ -100,6 +100,17 @@ def surface(q):
 @derived(reads=("bump.height", "bump.k"))
 def height(q):
     return make_height(q.scene.height, q.scene.k)
+
+
+@derived(reads=("bump.gradient", "bump.blur"), uses=("height",))
+def bump_field(q):
+    """The height field whose Bu, Bv the bump techniques use: an image height with the scene's gradient
+    operator and blur (:class:`explorer.heights.ImageHeight`), or the height itself (analytic heights, and
+    images at the default central difference without blur). The exact reference keeps ``height``."""
+    h = q.height
+    if isinstance(h, ImageHeight):
+        return h.with_gradient(q.scene.gradient, q.scene.blur)
+    return h
 
 
 @derived(reads=("bump.amplitude", "bump.height", "shape.surface"), cached=False)
@@ -212,17 +223,30 @@ def heights(q) -> np.ndarray:
     return out
 
 
-@derived(uses=("height", "uv", "dtype"))
+@derived(uses=("bump_field", "uv", "dtype"))
 def gradient(q) -> tuple[np.ndarray, np.ndarray]:
-    """(Bu, Bv) at each covered pixel, from the height field itself (image heights: compiled twin)."""
-    values = _image_values(q)
-    if values is None:
-        bu, bv = q.height.gradient(q.uv)
+    """(Bu, Bv) at each covered pixel, from the bump field (:data:`bump_field`).
+
+    Image heights have compiled twins: the per-pixel central difference
+    (:func:`explorer.render.kernels.image_gradient`) at the default operator, and
+    bilinear lookups of the operator's texel-centre derivative maps otherwise
+    (:func:`explorer.render.kernels.bilinear`, the twin of ``sample_bilinear``).
+    """
+    f = q.bump_field
+    values = getattr(f, "values", None)
+    compiled = q.options.compiled and values is not None and values.dtype == np.float64 and q.uv.dtype == np.float64
+    if not compiled:
+        bu, bv = f.gradient(q.uv)
         return bu.astype(q.dtype), bv.astype(q.dtype)
     from . import kernels
 
     bu, bv = np.empty(len(q.uv)), np.empty(len(q.uv))
-    kernels.image_gradient(values, q.uv, *q.height.wrap, bu, bv)
+    if f.filtered:  # the operator's maps, read bilinearly (never the central-difference kernel)
+        mu, mv = f.derivative_maps
+        kernels.bilinear(mu, q.uv, *f.wrap, bu)
+        kernels.bilinear(mv, q.uv, *f.wrap, bv)
+    else:
+        kernels.image_gradient(values, q.uv, *f.wrap, bu, bv)
     return bu, bv
 
 

@@ -6,6 +6,13 @@ from :data:`~explorer.render.techniques.TECHNIQUES` over the covered pixels (thi
 module names none of them). Both passes read the scene through a cached
 :class:`~explorer.render.context.ShadeContext`, so moving the light re-runs only
 the lighting, and changing the amplitude only the normals.
+
+Pixel filtering (``view.samples`` = N > 1): the scene is rendered at N W x N H
+pixels with the same camera, so its pixel centres are the N x N stratified
+sub-pixel centres of each pixel, x + (i + 1/2)/N; the colours are box-averaged per
+pixel, the background counted where a sample misses the surface
+(:class:`FilteredFrame`). With N = 1 nothing of this runs: the picture is the
+pixel-centre one, bit for bit.
 """
 
 from __future__ import annotations
@@ -86,6 +93,118 @@ class Frame:
         return out
 
 
+def pixel_of_samples(fine: Raster, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """For every covered sample of ``fine`` (an N W x N H raster): its pixel's flat index in the W x H image,
+    and its squared distance from the pixel centre in pixels (to pick a representative sample)."""
+    fy, fx = np.divmod(fine.index, fine.width)
+    w = fine.width // n
+    pixel = (fy // n) * w + fx // n
+    dx = ((fx % n) + 0.5) / n - 0.5
+    dy = ((fy % n) + 0.5) / n - 0.5
+    return pixel, dx * dx + dy * dy
+
+
+def box_average(image: np.ndarray, n: int) -> np.ndarray:
+    """Mean over each n x n block of an (n H, n W, ...) image: (H, W, ...), summed in float64."""
+    nh, nw = image.shape[:2]
+    blocks = np.asarray(image, dtype=np.float64).reshape(nh // n, n, nw // n, n, *image.shape[2:])
+    return blocks.mean(axis=(1, 3))
+
+
+@dataclass(frozen=True)
+class FilteredFrame(Frame):
+    """A picture shaded at N x N samples per pixel (``scene.samples`` = N > 1), box-filtered.
+
+    Attributes
+    ----------
+    fine : Frame
+        The picture at N W x N H pixels (``samples`` 1), whose pixels are the samples.
+    raster : Raster
+        The W x H pixels with at least one covered sample; each records the covered
+        sample nearest its centre (its triangle, barycentrics, depth), so ``raster.uv``
+        is a point the pixel sees.
+    rgb : (H, W, 3) float32
+        The box-filtered colours: the mean of the N^2 sample colours, background included.
+
+    Per-pixel values over covered samples are *means over the covered samples*:
+    :attr:`shading` (diffuse, specular, N.L, extra; the normal is the renormalized mean
+    normal), :attr:`error_deg` (the mean of the per-sample angle errors, not the error
+    of the mean normal) and :attr:`coverage` (covered samples / N^2).
+    """
+
+    fine: "Frame | None" = None
+
+    @property
+    def samples(self) -> int:
+        return self.scene.samples
+
+    @cached_property
+    def _groups(self):
+        pixel, dist = pixel_of_samples(self.fine.raster, self.samples)
+        index, inverse, counts = np.unique(pixel, return_inverse=True, return_counts=True)
+        return index, inverse, counts
+
+    def _mean(self, values) -> np.ndarray:
+        """Per-pixel mean over the covered samples of per-sample values (S, ...) -> (P, ...)."""
+        index, inverse, counts = self._groups
+        v = np.asarray(values, dtype=np.float64)
+        flat = v.reshape(len(v), -1)
+        out = np.empty((len(index), flat.shape[1]))
+        for c in range(flat.shape[1]):
+            out[:, c] = np.bincount(inverse, weights=flat[:, c], minlength=len(index))
+        out /= counts[:, None]
+        return out.reshape((len(index),) + v.shape[1:])
+
+    @cached_property
+    def coverage(self) -> np.ndarray:
+        """(H, W) fraction of each pixel's N^2 samples that hit the surface."""
+        index, _, counts = self._groups
+        c = np.zeros(self.raster.width * self.raster.height)
+        c[index] = counts / self.samples ** 2
+        return c.reshape(self.raster.height, self.raster.width)
+
+    @cached_property
+    def shading(self) -> Shading:
+        f = self.fine.shading
+        normal = None
+        if f.normal is not None:
+            from ..vecmath import normalize
+
+            normal = normalize(self._mean(f.normal))
+        extra = self._mean(f.extra) if np.ndim(f.extra) else f.extra
+        return Shading(self._mean(f.diffuse), self._mean(f.specular), normal, self._mean(f.n_dot_l), extra)
+
+    @cached_property
+    def error_deg(self) -> np.ndarray | None:
+        """Per pixel, the mean over its covered samples of the per-sample angle error (degrees); None as for Frame."""
+        e = self.fine.error_deg
+        return None if e is None else self._mean(e)
+
+    def buffers(self) -> dict[str, np.ndarray]:
+        """Per-pixel means over covered samples (u, v, N.L, N', error) with mask, coverage and rgb."""
+        out = super().buffers()
+        out.pop("N", None)
+        uv = self._mean(self.fine.raster.uv)
+        out["u"], out["v"] = (self.raster.scatter(uv[:, i], np.nan) for i in (0, 1))
+        out["coverage"] = self.coverage
+        return out
+
+
+def filtered(fine: Frame, scene: Scene) -> FilteredFrame:
+    """The N x N box filter of ``fine`` (rendered at N W x N H) as the picture of ``scene`` (N = scene.samples)."""
+    n = scene.samples
+    r = fine.raster
+    w, h = scene.size
+    pixel, dist = pixel_of_samples(r, n)
+    order = np.lexsort((dist, pixel))  # per pixel, the covered sample nearest its centre first
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = pixel[order][1:] != pixel[order][:-1]
+    pick = order[first]
+    raster = Raster(w, h, pixel[pick], r.tri[pick], r.bary[pick], r.depth[pick], r.mesh)
+    rgb = box_average(fine.rgb, n).astype(np.float32)
+    return FilteredFrame(scene, raster, rgb, fine.context, fine)
+
+
 class Renderer:
     """Renders scenes, caching every intermediate on the scene fields it reads.
 
@@ -110,7 +229,13 @@ class Renderer:
 
         The technique's compiled path writes the image when it has one; otherwise its
         numpy ``shade`` runs and :func:`explorer.lighting.combine` colours the pixels.
+        With ``scene.samples`` = N > 1 the scene is rendered at N W x N H (cached like
+        any scene) and box-filtered: a :class:`FilteredFrame`.
         """
+        if scene.samples > 1:
+            w, h = scene.size
+            n = scene.samples
+            return filtered(self.render(scene.replace(size=(n * w, n * h), samples=1)), scene)
         ctx = self.context(scene)
         technique = TECHNIQUES[scene.technique]
         raster = technique.pixels(ctx)

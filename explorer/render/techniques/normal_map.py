@@ -50,20 +50,23 @@ RENORM_CODES = {"none": 0, "normalize": 1, "cube": 2}
 # ------------------------------------------------------------ the map
 
 
-@derived(uses=("surface", "loaded_mesh", "height", "map_resolution"))
+@derived(uses=("surface", "loaded_mesh", "bump_field", "map_resolution"))
 def texel_terms(q):
     """Blinn's terms at the W x H texel centres, in each texel's tangent frame (amplitude-free).
+
+    Bu, Bv come from the bump field (:data:`explorer.render.context.bump_field`): an image
+    height's gradient operator and blur apply to the baked maps too.
 
     Analytic on a surface; on a mesh, by rasterizing the mesh in uv space (texels no
     triangle covers stay flat, +z).
     """
     w, h = q.map_resolution
     if q.surface is not None:
-        return tangent_terms(q.surface, q.height, texel_centres(w, h))
+        return tangent_terms(q.surface, q.bump_field, texel_centres(w, h))
     m = q.loaded_mesh
     uv_mesh = TriMesh(np.column_stack((m.uv, np.zeros(len(m.uv)))), m.uv, m.faces, m.ou, m.ov, m.normals, "uv")
     r = rasterize(uv_mesh, UV_CAMERA, w, h)
-    terms = tangent_terms_at(mesh_geometry(m, r.tri, r.bary), q.height)
+    terms = tangent_terms_at(mesh_geometry(m, r.tri, r.bary), q.bump_field)
     base = np.zeros((h * w, 3))
     base[:, 2] = 1.0
     g = np.zeros_like(base)

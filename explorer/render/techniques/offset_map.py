@@ -16,11 +16,11 @@ from ..context import derived
 from .base import blinn_technique
 
 
-@derived(uses=("height", "map_resolution"))
+@derived(uses=("bump_field", "map_resolution"))
 def offset_map(q):
-    """The (Bu, Bv) texture, one texel per map texel."""
+    """The (Bu, Bv) texture, one texel per map texel (image heights: by the scene's gradient operator)."""
     w, h = q.map_resolution
-    return bake_offset_map(q.height, w, h)
+    return bake_offset_map(q.bump_field, w, h)
 
 
 @derived(uses=("offset_map", "map_stencil", "geometry", "dtype"))
