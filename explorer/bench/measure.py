@@ -187,6 +187,53 @@ def frame_errors(frame, reference: HeightField | None = None) -> Errors:
     return Errors(angle, image, len(r.index))
 
 
+# ----------------------------------------------------------------------------- pixel filtering
+
+
+REFERENCE_SAMPLES = 16  # N x N samples per pixel of the filtered reference
+
+
+def filtered_reference(scene: Scene, reference: HeightField | None = None, samples: int = REFERENCE_SAMPLES,
+                       compiled: bool = True) -> np.ndarray:
+    """The box-filtered reference picture of ``scene``: (H, W, 3) float64.
+
+    The exact displaced normal of ``reference`` (default: the scene's own field) lit like
+    the scene (:func:`reference_colours`) at ``samples`` x ``samples`` stratified samples
+    per pixel (the scene rendered at N W x N H, its pixel centres being the samples),
+    the background where a sample misses, averaged per pixel. Its silhouette is the
+    scene's tessellated surface seen at the samples. Techniques, the option fields and
+    the scene's own ``samples`` do not enter it.
+    """
+    from ..lighting import BACKGROUND
+    from ..render import Renderer
+    from ..render.renderer import box_average
+
+    w, h = scene.size
+    fine = scene.replace(size=(samples * w, samples * h), samples=1, technique="none")
+    ctx = Renderer(compiled=compiled).context(fine)
+    r = ctx.raster
+    field_ = ctx.height if reference is None else reference
+    n_ref = reference_normals(ctx.surface, field_, ctx.amplitude, r.uv)
+    points = ctx.surface.point(r.uv)
+    l = fine.light.direction_to(points)
+    hv = half_vector(l, ctx.camera.view_vectors(points))
+    d, sp = diffuse_specular(n_ref, l, hv, fine.material.shininess)
+    rgb = r.scatter(combine(d, sp, fine.material, fine.light), np.asarray(BACKGROUND, dtype=np.float64))
+    return box_average(rgb, samples)
+
+
+def filtered_image_errors(rgb, reference_rgb) -> tuple[float, float, float]:
+    """(mean, p99, max) over the pixels where either picture is not background of the largest channel
+    |rgb - reference| x 255: what aliasing (and the technique) costs against the filtered reference."""
+    from ..lighting import BACKGROUND
+
+    a = np.asarray(rgb, dtype=np.float64)
+    b = np.asarray(reference_rgb, dtype=np.float64)
+    bg = np.asarray(BACKGROUND, dtype=np.float64)
+    seen = np.any(np.abs(a - bg) > 1e-6, axis=-1) | np.any(np.abs(b - bg) > 1e-6, axis=-1)
+    return stats(255.0 * np.max(np.abs(a - b), axis=-1)[seen])
+
+
 # ----------------------------------------------------------------------------- height files
 
 
