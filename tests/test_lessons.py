@@ -39,7 +39,7 @@ MEAN_TOL = 1.0  # mean |difference|, in 1/255
 OUTLIER_LEVEL, OUTLIER_SHARE = 32, 0.005
 
 LESSON_NAMES = ["bumps", "parametrization", "original-normal", "displacement", "new-normal", "representations",
-                "rotation", "dot3", "emboss", "choosing"]
+                "rotation", "dot3", "emboss", "choosing", "filtering"]
 
 
 @pytest.fixture(scope="session")
@@ -82,7 +82,7 @@ def read_png(path) -> np.ndarray:
 def test_every_idea_of_the_lecture_has_a_lesson_in_order():
     classes = discover()
     assert [c.name for c in classes] == LESSON_NAMES
-    assert [c.number for c in classes] == list(range(1, 11))
+    assert [c.number for c in classes] == list(range(1, 12))
     for c in classes:
         assert c.title and c.slide, c.name
         steps = c().steps()
@@ -95,7 +95,7 @@ def test_every_idea_of_the_lecture_has_a_lesson_in_order():
 def test_pitfall_lessons_show_the_mistake_next_to_the_right_picture():
     """Unit-N + D, no renormalization, the wrong green channel and emboss with the light overhead."""
     wanted = {"new-normal": {"mistake": True}, "dot3": {"renorm": "none"}, "representations": {"green": "directx"},
-              "emboss": {"elevation": 90}}
+              "emboss": {"elevation": 90}, "filtering": {"samples": 1}}
     for cls in discover():
         if cls.name not in wanted:
             continue

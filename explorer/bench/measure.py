@@ -174,7 +174,11 @@ class Errors:
 
 
 def frame_errors(frame, reference: HeightField | None = None) -> Errors:
-    """Errors of ``frame`` against the exact displaced normal of ``reference`` (default: the scene's own field)."""
+    """Errors of ``frame`` against the exact displaced normal of ``reference`` (default: the scene's own field).
+
+    A box-filtered frame (samples > 1) is measured per *sample*, on its fine picture; what
+    the filter itself gains is :func:`filtered_image_errors`' figure."""
+    frame = getattr(frame, "fine", None) or frame
     ctx = frame.context
     field_ = ctx.height if reference is None else reference
     r = frame.raster
@@ -304,8 +308,11 @@ class Measurement:
 
 
 def measure(scene: Scene, reference: HeightField | None = None, repeats_full: int = 3, repeats_reshade: int = 7,
-            memory: bool = True, errors: bool = True) -> Measurement:
-    """Time, trace and check one scene (see the module docstring for what each figure means)."""
+            memory: bool = True, errors: bool = True, filtered_reference=None) -> Measurement:
+    """Time, trace and check one scene (see the module docstring for what each figure means).
+
+    With ``filtered_reference`` (an (H, W, 3) picture, :func:`filtered_reference`), ``extra["aa"]``
+    holds :func:`filtered_image_errors` of the frame against it."""
     from ..render import Renderer
 
     state = {}
@@ -327,4 +334,6 @@ def measure(scene: Scene, reference: HeightField | None = None, repeats_full: in
     peak_full = traced_peak_mb(lambda: Renderer().render(scene)) if memory else math.nan
     peak_reshade = traced_peak_mb(reshade) if memory else math.nan
     err = frame_errors(frame, reference) if errors else Errors((math.nan,) * 3, (math.nan,) * 3, len(frame.raster.index))
-    return Measurement(1e3 * full_s, 1e3 * reshade_s, peak_full, peak_reshade, err, int(len(frame.raster.mesh.faces)))
+    extra = {} if filtered_reference is None else {"aa": filtered_image_errors(frame.rgb, filtered_reference)}
+    return Measurement(1e3 * full_s, 1e3 * reshade_s, peak_full, peak_reshade, err, int(len(frame.raster.mesh.faces)),
+                       extra)

@@ -10,6 +10,11 @@ normal alone, so they appear only in the image panels. The Pareto front of each
 panel (no other point both faster and more accurate, errors within 2% counting as
 equal) is joined by a line, its points ringed and their labels bold. Points that
 coincide are labelled once, with the number of others under the same label.
+
+A third row shows the samples-per-pixel axis (its own scene, the sphere with bricks): the
+filtered image error against the 16 x 16 filtered reference against the full-render
+time and against the peak memory, one line per technique through N = 1 ... 8, with the
+Pareto front across every technique and N.
 """
 
 from __future__ import annotations
@@ -26,8 +31,9 @@ from .measure import pareto_front
 TRADE_COLUMNS = ("id", "group", "label", "surface", "height", "reference", "amp_rel", "amplitude", "technique", "options",
                  "option_scene", "size", "tessellation", "displace_tessellation", "pixels", "triangles", "full_ms",
                  "reshade_ms", "peak_full_mb", "peak_reshade_mb", "err_mean_deg", "err_p99_deg", "err_max_deg",
-                 "img_mean", "img_p99", "img_max", "pareto_angle", "pareto_image", "pareto_angle_full",
-                 "pareto_image_full")
+                 "img_mean", "img_p99", "img_max", "samples", "gradient", "blur", "aa_mean", "aa_p99", "aa_max",
+                 "pareto_angle", "pareto_image", "pareto_angle_full",
+                 "pareto_image_full", "pareto_filtered")
 SCALING_COLUMNS = ("kind", "technique", "size", "pixels", "covered", "tessellation", "displace_tessellation", "triangles",
                    "full_ms", "reshade_ms", "peak_full_mb", "peak_reshade_mb")
 DPI = 96
@@ -86,6 +92,63 @@ def mark_pareto(rows: list[dict]) -> None:
                 r[key] = 1 if r["id"] in on and (r["group"] not in ANGLE_ONLY_NORMAL or error != "err_p99_deg") else 0
                 if r["id"] not in shown:
                     r[key] = 0
+
+
+def mark_pareto_filtered(rows: list[dict]) -> None:
+    """``pareto_filtered``: 1 on the front of filtered image error against full-render time (samples rows)."""
+    pts = [r for r in rows if r["group"] == "samples" and _finite(r.get("aa_mean"))]
+    front = pareto_front([r["full_ms"] for r in pts], [r["aa_mean"] for r in pts]) if pts else []
+    on = {id(r) for r, f in zip(pts, front) if f}
+    for r in rows:
+        r["pareto_filtered"] = (1 if id(r) in on else 0) if r["group"] == "samples" else ""
+
+
+def convergence_rates(rows: list[dict]) -> dict:
+    """Per technique of the samples group: the exponent p of aa_mean = c N^-p (least squares on log-log, N < 16)."""
+    from .measure import fit_exponent
+
+    out = {}
+    for t in dict.fromkeys(r["technique"] for r in rows if r["group"] == "samples"):
+        rs = [r for r in rows if r["group"] == "samples" and r["technique"] == t and _finite(r["aa_mean"])
+              and r["aa_mean"] > 0]
+        if len(rs) >= 2:
+            out[t] = -fit_exponent([r["samples"] for r in rs], [r["aa_mean"] for r in rs])[0]
+    return out
+
+
+def samples_table(rows) -> list[str]:
+    rs = [r for r in rows if r["group"] == "samples"]
+    ns = sorted({r["samples"] for r in rs})
+    body = []
+    for t in dict.fromkeys(r["technique"] for r in rs):
+        cells = []
+        for n in ns:
+            m = [r for r in rs if r["technique"] == t and r["samples"] == n]
+            cells.append(f"{_g(m[0]['aa_mean'])} ({_g(m[0]['full_ms'])} ms, {_g(m[0]['peak_full_mb'])} MB)"
+                         + (" *" if m[0].get("pareto_filtered") == 1 else "") if m else "")
+        rate = convergence_rates(rows).get(t, math.nan)
+        body.append([f"`{t}`"] + cells + [_g(rate)])
+    return _table(["technique"] + [f"N = {n}" for n in ns] + ["rate p (err ~ N^-p)"], body)
+
+
+def operator_table(orows) -> list[str]:
+    """Relative RMS gradient error per (height, texels, noise) row and (operator, blur) column; best in bold."""
+    from .operators import winners
+
+    cols = list(dict.fromkeys((r["operator"], r["blur"]) for r in orows))
+    keys = list(dict.fromkeys((r["height"], r["texels"], r["noise"]) for r in orows))
+    best = winners(orows)
+    body = []
+    for k in keys:
+        cells = []
+        for op, b in cols:
+            m = [r for r in orows if (r["height"], r["texels"], r["noise"], r["operator"], r["blur"]) == (*k, op, b)]
+            v = _g(m[0]["rel_err"]) if m else ""
+            if m and best[k] is m[0]:
+                v = f"**{v}**"
+            cells.append(v)
+        body.append([k[0], f"{k[1]}²", _g(k[2])] + cells)
+    return _table(["height", "texels", "noise σ"] + [f"{op}{f' b{b:g}' if b else ''}" for op, b in cols], body)
 
 
 def plot_points(rows: list[dict]) -> list[dict]:
@@ -183,7 +246,7 @@ def scaling_tables(srows, fits) -> list[str]:
     return out
 
 
-def markdown(rows, srows, fits, meta) -> str:
+def markdown(rows, srows, fits, meta, orows=()) -> str:
     lines = [
         f"# Speed and accuracy: `bump-explorer bench trade` ({meta['mode']})",
         "",
@@ -224,6 +287,31 @@ def markdown(rows, srows, fits, meta) -> str:
         *scaling_tables(srows, fits),
         "",
     ]
+    if any(r["group"] == "samples" for r in rows):
+        lines += [
+            "## Samples per pixel (sphere, bricks, its own size)",
+            "",
+            "Filtered image error (mean over the pixels either picture covers, 1/255): the picture at N x N "
+            "stratified samples per pixel, box-filtered, against the exact displaced normal lit at 16 x 16 samples "
+            "and box-filtered; in brackets the full-render time and peak memory; * on the Pareto front of filtered "
+            "error against full-render time across every technique and N. The rate p is fitted over the N measured "
+            "(the reference's own 16 x 16 sampling error is not removed, so the last N flatter).",
+            "",
+            *samples_table(rows),
+            "",
+        ]
+    if orows:
+        lines += [
+            "## Gradient operators (no rendering)",
+            "",
+            "Relative RMS error of (Bu, Bv) at 4000 random points: the waves (k = 4) as an n² image with gaussian "
+            "noise σ on the heights, against the analytic gradient; the brick averaged down to n², against the "
+            "central difference of the full 512² image. Columns: operator, `b` = gaussian blur in texels before it; "
+            "the smallest error of each row in bold.",
+            "",
+            *operator_table(orows),
+            "",
+        ]
     return "\n".join(lines)
 
 
@@ -237,7 +325,9 @@ def plot(path: Path, rows: list[dict], meta) -> Path:
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
 
-    fig, axes = plt.subplots(2, 2, figsize=(15, 13), dpi=DPI)
+    has_samples = any(r["group"] == "samples" and _finite(r.get("aa_mean")) for r in rows)
+    fig, axes = plt.subplots(3 if has_samples else 2, 2, figsize=(15, 19.5 if has_samples else 13), dpi=DPI,
+                             squeeze=False)
     ylabels = {"err_p99_deg": "p99 angle error vs exact displaced normal (°)",
                "img_mean": "mean image difference vs reference shading (1/255)"}
     xlabels = {"reshade_ms": "median re-shade time, ms (light moved, warm cache)",
@@ -260,18 +350,49 @@ def plot(path: Path, rows: list[dict], meta) -> Path:
         ax.grid(True, which="major", alpha=0.3)
         ax.grid(True, which="minor", alpha=0.08)
         _labels(fig, ax, t, e, sel, colours, front)
+    if has_samples:
+        _plot_samples(axes[2], rows)
     handles = [Line2D([], [], ls="", marker="o", color=c, label=tech) for tech, c in COLOURS.items()]
     handles.append(Line2D([], [], ls="-", marker="o", color="black", mfc="none", ms=9, alpha=0.7,
                           label="Pareto front (nothing both faster and more accurate)"))
     fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=11, frameon=False)
     fig.suptitle(f"Speed against accuracy: every configuration on a sphere with waves, a = {meta['option_amplitude']:g}, "
                  f"{meta['size']}² pixels ({meta['mode']} run; +n: n more configurations at the same spot)", fontsize=12)
-    fig.tight_layout(rect=(0, 0.025, 1, 1))
+    fig.tight_layout(rect=(0, 0.025 if not has_samples else 0.017, 1, 1))
     buf = io.BytesIO()
     fig.savefig(buf, dpi=DPI, format="png")
     plt.close(fig)
     _write_small_png(path, buf)
     return path
+
+
+def _plot_samples(axes, rows) -> None:
+    """Filtered image error against full-render time and peak memory, a line per technique through N."""
+    rs = [r for r in rows if r["group"] == "samples" and _finite(r.get("aa_mean"))]
+    for ax, cost, xlabel in ((axes[0], "full_ms", "median full-render time, ms (samples rendered as pixels)"),
+                             (axes[1], "peak_full_mb", "peak memory of one full render, MB")):
+        for t in dict.fromkeys(r["technique"] for r in rs):
+            tr = sorted((r for r in rs if r["technique"] == t), key=lambda r: r["samples"])
+            x = [max(r[cost], 1e-6) for r in tr]
+            y = [max(r["aa_mean"], 1e-6) for r in tr]
+            ax.plot(x, y, "-o", color=COLOURS.get(t, "black"), ms=5, lw=1.2, label=t)
+            for r, xi, yi in zip(tr, x, y):
+                ax.annotate(f"{r['samples']}²", (xi, yi), xytext=(4, 3), textcoords="offset points", fontsize=8,
+                            color=COLOURS.get(t, "black"), fontweight="bold" if r.get("pareto_filtered") == 1 else "normal")
+        if cost == "full_ms":
+            front = [r for r in rs if r.get("pareto_filtered") == 1]
+            front.sort(key=lambda r: r[cost])
+            ax.step([r[cost] for r in front], [r["aa_mean"] for r in front], where="post", color="black", lw=1.0,
+                    alpha=0.5)
+            ax.scatter([r[cost] for r in front], [r["aa_mean"] for r in front], s=95, facecolors="none",
+                       edgecolors="black", linewidths=1.1, zorder=4)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(xlabel, fontsize=11)
+        ax.set_ylabel("filtered image error vs 16×16 reference (1/255)", fontsize=11)
+        ax.set_title(f"samples per pixel N×N: sphere with bricks, {rs[0]['size']}² pixels", fontsize=11)
+        ax.grid(True, which="major", alpha=0.3)
+        ax.grid(True, which="minor", alpha=0.08)
 
 
 def _write_small_png(path: Path, buf) -> None:
@@ -355,11 +476,17 @@ def _labels(fig, ax, t, e, sel, colours, front) -> None:
                     arrowprops=dict(arrowstyle="-", lw=0.4, color="0.6", shrinkA=0, shrinkB=3) if far else None)
 
 
-def write_outputs(out: Path, rows, srows, fits, meta) -> list[Path]:
+OPERATOR_COLUMNS = ("height", "texels", "noise", "operator", "blur", "rel_err")
+
+
+def write_outputs(out: Path, rows, srows, fits, meta, orows=()) -> list[Path]:
     mark_pareto(rows)
+    mark_pareto_filtered(rows)
     paths = [write_csv(out / "trade.csv", rows, TRADE_COLUMNS), write_csv(out / "scaling.csv", srows, SCALING_COLUMNS)]
+    if orows:
+        paths.append(write_csv(out / "operators.csv", list(orows), OPERATOR_COLUMNS))
     md = out / "trade.md"
-    md.write_text(markdown(rows, srows, fits, meta))
+    md.write_text(markdown(rows, srows, fits, meta, orows))
     paths.append(md)
     paths.append(plot(out / "trade.png", rows, meta))
     return paths

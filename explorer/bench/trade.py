@@ -25,7 +25,21 @@ The configurations
     light passed as an 8-bit vertex colour;
   - every technique in float32;
   - the emboss shift, 0.25 ... 8 texels;
-  - the tessellation of the displacement reference, 48 x 24 ... 1536 x 768 cells.
+  - the tessellation of the displacement reference, 48 x 24 ... 1536 x 768 cells;
+  - the **gradient operator** of an image height (central, Sobel, Scharr, Prewitt, and
+    central or Sobel after a gaussian blur) on the waves as an image of 32^2 ... 512^2
+    texels with gaussian noise of deviation 0, 0.01 and 0.03 added to the heights
+    (Blinn; error against the analytic waves).
+
+* **samples per pixel** (group ``samples``, its own scene: the sphere with the brick
+  image at 96^2 pixels): every technique at N x N = 1 ... 8 x 8 stratified samples per
+  pixel, with the *filtered image error* (``aa_*``): the box-filtered picture against
+  the exact displaced normal lit at 16 x 16 samples per pixel and box-filtered
+  (:func:`explorer.bench.measure.filtered_reference`), largest channel x 255, over the
+  pixels either covers. The angle error of these rows is per sample.
+* **operators** (no rendering, ``operators.csv``): the relative RMS gradient error of
+  every operator and blur on the noisy waves and on the brick downsampled, against the
+  analytic waves and the full 512^2 brick (:mod:`explorer.bench.operators`).
 
 * **scaling**: image sizes 128^2 ... 2048^2 for four techniques, the surface
   tessellation 24 x 12 ... 768 x 384 (Blinn, Dot3) and the displacement tessellation,
@@ -34,7 +48,8 @@ The configurations
 Sizes: the full run renders the trade scenes at 256^2 and takes medians of 5 full
 renders and 21 re-shades (scaling points: 3 and 11); it takes about 9 minutes on two
 cores. ``--quick`` runs the same machinery at 40^2, with 1 full render and 2 re-shades, fewer options
-and a 64^2 version of the brick image, in about 10 s, for CI.
+and a 64^2 version of the brick image, in about 10 s, for CI; the new axes add a few seconds
+(samples: 32^2 pixels, N = 1, 2, 4, two techniques; operators: 16^2 and 64^2 texels).
 """
 
 from __future__ import annotations
@@ -80,6 +95,13 @@ class Plan:
     scale_tess_size: int
     scale_repeats: tuple  # (full renders, re-shades) per scaling point
     brick_texels: int | None  # None: the bundled 512^2 brick itself
+    filter_size: int = 96
+    samples: tuple = (1, 2, 3, 4, 6, 8)
+    filter_techniques: tuple = TECHNIQUE_NAMES
+    grad_res: tuple = (32, 64, 128, 256, 512)
+    grad_noise: tuple = (0.0, 0.01, 0.03)
+    grad_blurs: tuple = (0.5, 1.0, 2.0)
+    brick_res: tuple = (64, 128, 256)
 
 
 FULL = Plan(
@@ -104,6 +126,8 @@ QUICK = Plan(
     scale_sizes=(32, 64, 128), scale_techniques=("blinn", "normal-map"),
     scale_tess=((12, 6), (48, 24), (192, 96)), scale_displace_tess=((48, 24), (192, 96)), scale_tess_size=64,
     scale_repeats=(1, 2), brick_texels=64,
+    filter_size=32, samples=(1, 2, 4), filter_techniques=("blinn", "normal-map"),
+    grad_res=(16, 64), grad_noise=(0.0, 0.05), grad_blurs=(1.0,), brick_res=(64,),
 )
 
 
@@ -124,6 +148,7 @@ class Config:
     reference: object = None
     reference_label: str = "own field"
     options: str = ""
+    filtered: bool = False  # also measure the box-filtered picture against the 16 x 16 filtered reference
 
 
 def _downsample(values: np.ndarray, texels: int) -> np.ndarray:
@@ -197,7 +222,35 @@ def build_configs(plan: Plan, workdir: Path) -> list[Config]:
     for tess in plan.displace_tess:
         add("displace tess", f"disp {tess[0]}x{tess[1]}", f"displace_tessellation={tess[0]}x{tess[1]}",
             technique="displacement", displace_tessellation=tess)
+    for n in plan.grad_res:
+        clean = rasterize_height(waves, n).values
+        for sigma in plan.grad_noise:
+            img = clean + np.random.default_rng(11).normal(0.0, sigma, clean.shape) if sigma else clean
+            path = _write_height(workdir / f"waves{n}-noise{sigma:g}.tif", img)
+            for op, blur in _grad_variants(plan, n):
+                tag = f"{op}{f' blur {blur:g}' if blur else ''}"
+                add("gradient", f"{tag} {n}² σ{sigma:g}", f"gradient={op} blur={blur:g} noise={sigma:g}",
+                    reference=waves, reference_label="analytic waves", height_label=f"waves@{n}+noise{sigma:g}",
+                    technique="blinn", height=path, gradient=op, blur=blur)
+
+    # Samples per pixel: every technique on the sphere with bricks, at its own (smaller) size.
+    f = base.replace(surface="sphere", height=brick, size=(plan.filter_size, plan.filter_size))
+    for t in plan.filter_techniques:
+        for n in plan.samples:
+            configs.append(Config("samples", f"{t} {n}x{n}", f.replace(technique=t, samples=n), brick_label, 0.0,
+                                  options=f"samples={n}", filtered=True))
     return configs
+
+
+def _grad_variants(plan: Plan, texels: int) -> list[tuple[str, float]]:
+    """Every operator unblurred; central and Sobel after each blur at one resolution (the second largest)."""
+    from ..heights import GRADIENT_NAMES
+
+    out = [(op, 0.0) for op in GRADIENT_NAMES]
+    blur_res = sorted(plan.grad_res)[-2] if len(plan.grad_res) > 1 else plan.grad_res[0]
+    if texels == blur_res:
+        out += [(op, b) for b in plan.grad_blurs for op in ("central", "sobel")]
+    return out
 
 
 @dataclass(frozen=True)
@@ -247,23 +300,34 @@ def _row(c: Config, m) -> dict:
         "full_ms": m.full_ms, "reshade_ms": m.reshade_ms, "peak_full_mb": m.peak_full_mb, "peak_reshade_mb": m.peak_reshade_mb,
         "err_mean_deg": e.angle[0], "err_p99_deg": e.angle[1], "err_max_deg": e.angle[2],
         "img_mean": e.image[0], "img_p99": e.image[1], "img_max": e.image[2],
+        "samples": s.samples, "gradient": s.gradient if s.is_image_height else "", "blur": s.blur,
+        "aa_mean": m.extra.get("aa", (math.nan,) * 3)[0], "aa_p99": m.extra.get("aa", (math.nan,) * 3)[1],
+        "aa_max": m.extra.get("aa", (math.nan,) * 3)[2],
     }
 
 
 def run_trade(plan: Plan, workdir: Path, progress_label: str = "trade") -> tuple[list[dict], list[dict]]:
     """Measure every configuration and scaling point of ``plan``; returns (trade rows, scaling rows)."""
-    from .measure import Progress, measure
+    from .measure import Progress, filtered_reference, measure
 
     configs = build_configs(plan, workdir)
     scaling = build_scaling(plan)
     _warm_up()
     bar = Progress(len(configs) + len(scaling), progress_label)
     cache: dict = {}
+    references: dict = {}
     rows = []
     for c in configs:
         key = (c.scene, c.reference_label)
+        ref = None
+        if c.filtered:
+            rk = c.scene.replace(samples=1, technique="none")
+            if rk not in references:
+                references[rk] = filtered_reference(c.scene, c.reference)
+            ref = references[rk]
         if key not in cache:  # the same scene in two groups is measured once
-            cache[key] = (len(cache), measure(c.scene, c.reference, plan.repeats_full, plan.repeats_reshade))
+            cache[key] = (len(cache), measure(c.scene, c.reference, plan.repeats_full, plan.repeats_reshade,
+                                              filtered_reference=ref))
         ident, m = cache[key]
         rows.append({"id": ident, **_row(c, m)})
         bar.update(f"{c.group}: {c.label}")
@@ -335,6 +399,9 @@ def run(args: argparse.Namespace) -> int:
     with tempfile.TemporaryDirectory(prefix="bump-trade-") as tmp:
         rows, srows = run_trade(plan, Path(tmp))
     fits = scaling_fits(srows)
+    from .operators import operator_study
+
+    orows = operator_study(plan.grad_res, plan.grad_noise, plan.grad_blurs, plan.brick_res)
     meta = {
         "mode": "quick" if args.quick else "full", "size": plan.size, "repeats_full": plan.repeats_full,
         "repeats_reshade": plan.repeats_reshade, "seconds": time.perf_counter() - t0,
@@ -342,7 +409,7 @@ def run(args: argparse.Namespace) -> int:
                    f"numpy {np.__version__}",
         "option_amplitude": plan.option_amplitude, "scale_repeats": plan.scale_repeats,
     }
-    paths = write_outputs(out, rows, srows, fits, meta)
+    paths = write_outputs(out, rows, srows, fits, meta, orows)
     _print_summary(rows, fits, meta, paths)
     return 0
 

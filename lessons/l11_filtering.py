@@ -1,0 +1,67 @@
+"""Lesson 11: pixel filtering and gradient operators: aliasing at one sample per pixel, and Bu, Bv of a noisy image.
+
+Slide "Bump Mapping Representation" (Bu, Bv from the height image by differences) and the
+sampling the renderer adds: each pixel shaded once at its centre, or at N x N stratified
+samples whose colours are box-averaged (``samples``). Figures: README, "Speed and accuracy".
+"""
+
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from explorer.heights import Waves, rasterize_height
+from explorer.lesson import Lesson, cpu, right, wrong
+
+NOISE = 0.03  # deviation of the gaussian noise added to the waves' heights (which span [-1, 1])
+TEXELS = 256
+
+
+def noisy_waves() -> str:
+    """A 256^2 image of the waves (k = 4) plus gaussian noise (fixed seed), as a float TIFF; its path."""
+    from explorer.bench.measure import write_height_file
+
+    path = Path(tempfile.gettempdir()) / f"bump-explorer-noisy-waves-{TEXELS}-{NOISE:g}.tif"
+    if not path.exists():
+        img = rasterize_height(Waves(k=4), TEXELS).values
+        img = img + np.random.default_rng(11).normal(0.0, NOISE, img.shape)
+        write_height_file(path, img)
+    return str(path)
+
+
+GRAZING = ((0.5, -0.35, 0.22), (0.5, 0.6, 0.0), (0.0, 0.0, 1.0))
+
+
+class Filtering(Lesson):
+    name = "filtering"
+    title = "Pixel filtering and gradient operators"
+    slide = "Bump Mapping Representation; sampling"
+
+    def story(self):
+        self.set(surface="plane", height="waves", k=80, amplitude=0.0015, technique="blinn", look_at=GRAZING,
+                 azimuth=-60, elevation=35)
+        self.snap("aliasing", wrong(cpu(samples=1), "1 sample per pixel"), right(cpu(samples=4), "4 x 4 samples, box filter"),
+                  key=True,
+                  formula=r"$I_{pixel} \approx \frac{1}{N^2}\sum_{i,j=0}^{N-1} I\!\left(x + \frac{i + 1/2}{N},\ "
+                          r"y + \frac{j + 1/2}{N}\right)$",
+                  caption="Seen at a grazing angle, many of the 80 x 80 bumps fall into one pixel far away: shading only "
+                          "the pixel centre picks one of them at random, and the rows break into moire. Averaging "
+                          "N x N stratified samples per pixel (--samples N) approximates the box-filtered pixel; the "
+                          "error against a 16 x 16 reference falls about as N^-2 on smooth bumps.")
+        self.set(surface="sphere", height="brick", k=None, amplitude=None, look_at=None, camera="default")
+        self.snap("silhouette", cpu(label="1 sample per pixel", samples=1), cpu(label="3 x 3 samples", samples=3),
+                  formula=r"$\mathrm{coverage} = \frac{\#\ \mathrm{samples\ on\ the\ surface}}{N^2}$",
+                  caption="On the sphere the bricks shrink towards the silhouette and alias there first; the edge "
+                          "itself is smoothed too, because samples that miss the surface count the background.")
+        path = noisy_waves()
+        self.set(surface="plane", camera="top", height=path, amplitude=0.004, azimuth=-60, elevation=40)
+        self.snap("operators", wrong(cpu(gradient="central"), "central difference"), cpu(label="Sobel", gradient="sobel"),
+                  cpu(label="Prewitt", gradient="prewitt"), right(cpu(gradient="sobel", blur=2.0), "Sobel after blur 2"),
+                  columns=4,
+                  formula=r"$B_u \approx W \sum_k s_k\,\frac{B_{i+k,\,j+1} - B_{i+k,\,j-1}}{2}, \quad "
+                          r"s = [1]\ (\mathrm{central}),\ \frac{[1\ 2\ 1]}{4}\ (\mathrm{Sobel}),\ "
+                          r"\frac{[1\ 1\ 1]}{3}\ (\mathrm{Prewitt})$",
+                  caption=f"Waves as a {TEXELS}x{TEXELS} image with noise of {NOISE:g} added: the central difference "
+                          "turns the noise into grain (Bu noise ~ sigma W / sqrt 2); Sobel and Prewitt smooth across "
+                          "and cut it by 0.61 and 0.58; a gaussian blur first removes most of it, at the cost of detail. "
+                          "On a clean image the central difference is the most accurate of all.")
