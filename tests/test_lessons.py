@@ -217,7 +217,7 @@ def test_html_index(tmp_path):
 def test_list_prints_the_lessons(capsys):
     assert main(["lesson", "list"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert len(out) == 10 and out[0].split()[:2] == ["1", "bumps"] and "emboss" in out[8]
+    assert len(out) == 11 and out[0].split()[:2] == ["1", "bumps"] and "emboss" in out[8] and "filtering" in out[10]
 
 
 def run_cli(argv):

@@ -175,6 +175,36 @@ def test_pareto_front_is_marked_on_the_option_scene(run):
         assert min(float(r[err]) for r in on) <= most_accurate * 1.02  # the most accurate point is always on it
 
 
+def test_samples_axis_converges_against_the_filtered_reference(run):
+    """More samples per pixel: the box-filtered picture approaches the 16 x 16 reference, for each technique."""
+    rows = [r for r in run["rows"] if r["group"] == "samples"]
+    assert {r["technique"] for r in rows} >= {"blinn", "normal-map"}
+    for t in {r["technique"] for r in rows}:
+        tr = sorted((r for r in rows if r["technique"] == t), key=lambda r: int(r["samples"]))
+        aa = [_num(r["aa_mean"]) for r in tr]
+        assert [int(r["samples"]) for r in tr] == [1, 2, 4]
+        assert aa[0] > 2 * aa[1] > 2 * aa[2] and all(math.isfinite(a) for a in aa), (t, aa)
+    assert any(r["pareto_filtered"] == "1" for r in rows)
+    md = (run["out"] / "trade.md").read_text()
+    assert "## Samples per pixel" in md and "rate p" in md
+
+
+def test_gradient_axis_and_operator_table(run):
+    """The operator rows are on the option scene; with noise a smoothing operator beats the central difference
+    at 64^2 in the no-render study, while on clean waves the central difference wins."""
+    g = [r for r in run["rows"] if r["group"] == "gradient"]
+    assert {r["gradient"] for r in g} == {"central", "sobel", "scharr", "prewitt"} and all(r["option_scene"] == "1" for r in g)
+    clean = {r["gradient"]: _num(r["err_p99_deg"]) for r in g if r["label"].endswith("64² σ0") and float(r["blur"]) == 0}
+    assert min(clean, key=clean.get) == "central", clean
+    with open(run["out"] / "operators.csv", newline="") as f:
+        orows = list(csv.DictReader(f))
+    assert {r["height"] for r in orows} == {"waves", "brick"}
+    best = min((r for r in orows if r["height"] == "waves" and r["texels"] == "64" and float(r["noise"]) == 0),
+               key=lambda r: float(r["rel_err"]))
+    assert best["operator"] == "central" and float(best["blur"]) == 0
+    assert "## Gradient operators" in (run["out"] / "trade.md").read_text()
+
+
 def test_pareto_front_definition():
     t = [1.0, 2.0, 3.0, 4.0, 1.5, 2.0, 1.05]
     e = [10.0, 1.0, 0.999, 0.5, 10.0, 1.0, 12.0]
