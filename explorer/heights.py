@@ -261,6 +261,42 @@ class ImageHeight(ContentKeyed, HeightField):
         bv.setflags(write=False)
         return bu, bv
 
+    @cached_property
+    def derivative_pyramid(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Mip levels of (Bu, Bv): level 0 the texel-centre derivative maps (:attr:`derivative_maps`, which for
+        the central difference equal the per-pixel formula at texel centres), each next level the 2 x 2 box
+        average of the one before, while both sides are even (a GPU's mip chain of the offset map)."""
+        levels = [self.derivative_maps]
+        bu, bv = levels[0]
+        while bu.shape[0] % 2 == 0 and bu.shape[1] % 2 == 0 and min(bu.shape) >= 2:
+            h, w = bu.shape
+            bu = bu.reshape(h // 2, 2, w // 2, 2).mean(axis=(1, 3))
+            bv = bv.reshape(h // 2, 2, w // 2, 2).mean(axis=(1, 3))
+            bu.setflags(write=False)
+            bv.setflags(write=False)
+            levels.append((bu, bv))
+        return levels
+
+    def gradient_lod(self, uv, lod) -> tuple[np.ndarray, np.ndarray]:
+        """(Bu, Bv) at ``uv`` (P, 2) read trilinearly from :attr:`derivative_pyramid` at level ``lod`` (P,).
+
+        Level l has texels 2^l wide; ``lod`` is clamped to [0, top]; the two levels around it
+        are read bilinearly and blended linearly (weights max(0, 1 - |lod - l|)), as GPUs do.
+        Approximation: the box pyramid averages the slopes, so it flattens detail finer than
+        the footprint (which is the point) and is isotropic (one level for both directions).
+        """
+        uv = as_float(uv)
+        levels = self.derivative_pyramid
+        lod = np.clip(np.asarray(lod, dtype=np.float64), 0.0, len(levels) - 1)
+        bu, bv = np.zeros(lod.shape), np.zeros(lod.shape)
+        for level, (mu, mv) in enumerate(levels):
+            w = np.maximum(0.0, 1.0 - np.abs(lod - level))
+            sel = np.flatnonzero(w > 0)
+            if len(sel):
+                bu[sel] += w[sel] * sample_bilinear(mu, uv[sel], self.wrap)
+                bv[sel] += w[sel] * sample_bilinear(mv, uv[sel], self.wrap)
+        return bu.astype(uv.dtype, copy=False), bv.astype(uv.dtype, copy=False)
+
     def height(self, uv):
         return sample_bilinear(self.values, uv, self.wrap)
 

@@ -159,6 +159,8 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
                                       "(default central; analytic heights ignore it)")
     g.add_argument("--blur", type=float, metavar="SIGMA",
                    help="gaussian blur of an image height before its gradient, in texels (default 0)")
+    g.add_argument("--mip", action="store_true", default=None,
+                   help="blinn: read an image height's Bu, Bv from mip levels chosen by each pixel's footprint")
     g.add_argument("--tangent-step", type=float, help="central-difference step h for Ou, Ov (default: analytic)")
     g.add_argument("--float32", action="store_true", default=None, help="shade in float32")
     g = p.add_argument_group("lighting")
@@ -170,7 +172,7 @@ def add_scene_options(p: argparse.ArgumentParser) -> None:
 
 _SCENE_KEYS = ("surface", "mesh_path", "height", "k", "amplitude", "technique", "mistake", "camera", "size", "renorm",
                "cube_size", "vertex_8bit", "normal_bits", "green", "map_size", "emboss_shift", "tessellation",
-               "tangent_step", "float32", "samples", "gradient", "blur")
+               "tangent_step", "float32", "samples", "gradient", "blur", "mip")
 _MATERIAL_KEYS = ("shininess", "ambient", "diffuse", "specular")
 
 
@@ -191,7 +193,7 @@ _PRESET_TYPES = {
     **dict.fromkeys(("surface", "mesh_path", "height", "technique", "camera", "renorm", "green", "gradient"), "text"),
     **dict.fromkeys(("k", "cube_size", "normal_bits", "map_size", "samples"), "integer"),
     **dict.fromkeys(("amplitude", "emboss_shift", "tangent_step", "blur", "azimuth", "elevation", *_MATERIAL_KEYS), "number"),
-    **dict.fromkeys(("mistake", "vertex_8bit", "float32"), "true or false"),
+    **dict.fromkeys(("mistake", "vertex_8bit", "float32", "mip"), "true or false"),
     **dict.fromkeys(("size", "tessellation"), "size"),
     **dict.fromkeys(("light", "point_light", "eye", "target", "up"), "vector"),
 }

@@ -14,7 +14,7 @@ part           fields
 =============  ====================================================================
 ``shape``      surface, mesh_path, tessellation, tangent_step, displace_tessellation
 ``bump``       height, k, amplitude, mistake, gradient, blur
-``maps``       map_size, normal_bits, green
+``maps``       map_size, normal_bits, green, mip
 ``dot3``       renorm, cube_size, vertex_8bit
 ``emboss``     emboss_shift
 ``light``      a :class:`~explorer.lighting.Light`
@@ -179,11 +179,18 @@ class Maps:
     green : str
         Convention used to *decode* the normal map (maps are encoded OpenGL), so
         ``directx`` shows the wrong-green-channel mistake.
+    mip : bool
+        Read an image height's (Bu, Bv) in ``blinn`` trilinearly from a mip pyramid of its
+        derivative maps, the level chosen from each pixel's footprint in (u, v), as GPUs
+        filter textures (:meth:`explorer.heights.ImageHeight.gradient_lod`); False: the
+        full-resolution lookup at the pixel's (u, v). Analytic heights and the baked maps
+        ignore it.
     """
 
     map_size: int = 512
     normal_bits: int = 32
     green: str = "opengl"
+    mip: bool = False
 
     def __post_init__(self):
         if not (1 <= self.map_size <= 8192):

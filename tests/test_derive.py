@@ -34,6 +34,7 @@ OTHER = {
     "emboss_shift": 2.0, "camera": "top", "look_at": ((3.0, -2.0, 1.5), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
     "size": (24, 20), "light": Light.from_angles(30.0, 60.0), "material": Material(shininess=16.0),
     "technique": "none", "float32": True, "samples": 2, "gradient": "sobel", "blur": 1.0,
+    "mip": True,
 }
 CHANGES = [name for name in OTHER]  # every flat field and every plain part
 CACHED = sorted(name for name, q in QUANTITIES.quantities.items() if q.cached)
@@ -118,7 +119,8 @@ def test_every_declared_input_is_read():
                    Scene(**{**BASE, "surface": "mesh"}, mesh_path="assets/pebble.obj", technique="displacement"),
                    Scene(**{**BASE, "surface": "mesh"}, mesh_path="assets/pebble.obj", technique="rotation"),
                    Scene(**BASE, technique="normal-map", vertex_8bit=True),
-                   Scene(**{**BASE, "height": "brick"}, technique="offset-map", gradient="sobel", blur=1.0)]
+                   Scene(**{**BASE, "height": "brick"}, technique="offset-map", gradient="sobel", blur=1.0),
+                   Scene(**{**BASE, "height": "brick"}, technique="blinn", mip=True)]
         for scene in scenes:
             f = r.render(scene)
             f.shading, f.error_deg

@@ -213,3 +213,48 @@ def test_bad_filter_options_give_one_error_line_and_exit_2(tmp_path, capsys, arg
     assert not (tmp_path / "x.png").exists()
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
+
+
+# ----------------------------------------------------------------------------- mip-mapped lookups
+
+
+def test_footprint_on_the_top_view_is_one_pixel_in_uv():
+    """The top view shows the unit square 1 high, pixels square: d(u, v)/dx = (1/H, 0), d(u, v)/dy = (0, -1/H)."""
+    ctx = Renderer().context(Scene(surface="plane", camera="top", height="brick", size=(64, 48)))
+    fp = ctx.uv_footprint
+    assert np.allclose(np.median(fp[:, 0], axis=0), (1 / 48, 0), atol=1e-9)
+    assert np.allclose(np.median(fp[:, 1], axis=0), (0, -1 / 48), atol=1e-9)
+
+
+def test_mip_pyramid_levels_are_box_averages_and_level_zero_is_todays_gradient():
+    img = make_img = rasterize_height(Waves(k=3), 64)
+    levels = img.derivative_pyramid
+    assert [lv[0].shape for lv in levels] == [(64 >> i, 64 >> i) for i in range(7)]
+    assert np.allclose(levels[1][0], levels[0][0].reshape(32, 2, 32, 2).mean(axis=(1, 3)))
+    uv = np.random.default_rng(4).random((500, 2))
+    assert np.allclose(make_img.gradient_lod(uv, np.zeros(500)), make_img.gradient(uv), atol=1e-9)
+    half = make_img.gradient_lod(uv, np.full(500, 0.5))
+    a, b = make_img.gradient_lod(uv, np.zeros(500)), make_img.gradient_lod(uv, np.ones(500))
+    assert np.allclose(half, 0.5 * (np.asarray(a) + np.asarray(b)))
+    # a footprint of a texel or less reads level 0: the top view at the image's own size changes nothing
+    s = Scene(surface="plane", camera="top", height="brick", size=(64, 64))
+    coarse = s.replace(height=_write(rasterize_height(Waves(k=3), 64)))
+    assert np.abs(Renderer().render(coarse.replace(mip=True)).rgb - Renderer().render(coarse).rgb).max() < 1e-5
+
+
+def _write(img):
+    import tempfile
+
+    from explorer.bench.measure import write_height_file
+
+    return write_height_file(Path(tempfile.mkdtemp()) / "h.tif", img.values)
+
+
+def test_mip_lowers_the_aliasing_of_bricks_on_the_sphere_at_one_sample():
+    scene = Scene(height="brick", size=(48, 48))
+    ref = filtered_reference(scene)
+    r = Renderer()
+    plain = filtered_image_errors(r.render(scene).rgb, ref)[0]
+    mip = filtered_image_errors(r.render(scene.replace(mip=True)).rgb, ref)[0]
+    two = filtered_image_errors(r.render(scene.replace(samples=2)).rgb, ref)[0]
+    assert mip < 0.95 * plain and two < mip  # it helps, but less than 2 x 2 samples

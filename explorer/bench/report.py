@@ -31,7 +31,7 @@ from .measure import pareto_front
 TRADE_COLUMNS = ("id", "group", "label", "surface", "height", "reference", "amp_rel", "amplitude", "technique", "options",
                  "option_scene", "size", "tessellation", "displace_tessellation", "pixels", "triangles", "full_ms",
                  "reshade_ms", "peak_full_mb", "peak_reshade_mb", "err_mean_deg", "err_p99_deg", "err_max_deg",
-                 "img_mean", "img_p99", "img_max", "samples", "gradient", "blur", "aa_mean", "aa_p99", "aa_max",
+                 "img_mean", "img_p99", "img_max", "samples", "gradient", "blur", "mip", "aa_mean", "aa_p99", "aa_max",
                  "pareto_angle", "pareto_image", "pareto_angle_full",
                  "pareto_image_full", "pareto_filtered")
 SCALING_COLUMNS = ("kind", "technique", "size", "pixels", "covered", "tessellation", "displace_tessellation", "triangles",
@@ -108,22 +108,27 @@ def convergence_rates(rows: list[dict]) -> dict:
     from .measure import fit_exponent
 
     out = {}
-    for t in dict.fromkeys(r["technique"] for r in rows if r["group"] == "samples"):
-        rs = [r for r in rows if r["group"] == "samples" and r["technique"] == t and _finite(r["aa_mean"])
+    for t in dict.fromkeys(_series(r) for r in rows if r["group"] == "samples"):
+        rs = [r for r in rows if r["group"] == "samples" and _series(r) == t and _finite(r["aa_mean"])
               and r["aa_mean"] > 0]
         if len(rs) >= 2:
             out[t] = -fit_exponent([r["samples"] for r in rs], [r["aa_mean"] for r in rs])[0]
     return out
 
 
+def _series(r) -> str:
+    """A samples-axis series: the technique, ``+mip`` with mip-mapped lookups."""
+    return r["technique"] + ("+mip" if r.get("mip") == 1 else "")
+
+
 def samples_table(rows) -> list[str]:
     rs = [r for r in rows if r["group"] == "samples"]
     ns = sorted({r["samples"] for r in rs})
     body = []
-    for t in dict.fromkeys(r["technique"] for r in rs):
+    for t in dict.fromkeys(_series(r) for r in rs):
         cells = []
         for n in ns:
-            m = [r for r in rs if r["technique"] == t and r["samples"] == n]
+            m = [r for r in rs if _series(r) == t and r["samples"] == n]
             cells.append(f"{_g(m[0]['aa_mean'])} ({_g(m[0]['full_ms'])} ms, {_g(m[0]['peak_full_mb'])} MB)"
                          + (" *" if m[0].get("pareto_filtered") == 1 else "") if m else "")
         rate = convergence_rates(rows).get(t, math.nan)
@@ -371,14 +376,19 @@ def _plot_samples(axes, rows) -> None:
     rs = [r for r in rows if r["group"] == "samples" and _finite(r.get("aa_mean"))]
     for ax, cost, xlabel in ((axes[0], "full_ms", "median full-render time, ms (samples rendered as pixels)"),
                              (axes[1], "peak_full_mb", "peak memory of one full render, MB")):
-        for t in dict.fromkeys(r["technique"] for r in rs):
-            tr = sorted((r for r in rs if r["technique"] == t), key=lambda r: r["samples"])
+        for t in dict.fromkeys(_series(r) for r in rs):
+            tr = sorted((r for r in rs if _series(r) == t), key=lambda r: r["samples"])
             x = [max(r[cost], 1e-6) for r in tr]
             y = [max(r["aa_mean"], 1e-6) for r in tr]
-            ax.plot(x, y, "-o", color=COLOURS.get(t, "black"), ms=5, lw=1.2, label=t)
+            ax.plot(x, y, "--s" if t.endswith("+mip") else "-o", color=COLOURS.get(tr[0]["technique"], "black"), ms=5,
+                    lw=1.2, label=t)
+            if t.endswith("+mip"):
+                ax.annotate("blinn+mip", (x[0], y[0]), xytext=(-60, -12), textcoords="offset points", fontsize=8,
+                            color=COLOURS["blinn"])
             for r, xi, yi in zip(tr, x, y):
                 ax.annotate(f"{r['samples']}²", (xi, yi), xytext=(4, 3), textcoords="offset points", fontsize=8,
-                            color=COLOURS.get(t, "black"), fontweight="bold" if r.get("pareto_filtered") == 1 else "normal")
+                            color=COLOURS.get(r["technique"], "black"),
+                            fontweight="bold" if r.get("pareto_filtered") == 1 else "normal")
         if cost == "full_ms":
             front = [r for r in rs if r.get("pareto_filtered") == 1]
             front.sort(key=lambda r: r[cost])
@@ -390,7 +400,8 @@ def _plot_samples(axes, rows) -> None:
         ax.set_yscale("log")
         ax.set_xlabel(xlabel, fontsize=11)
         ax.set_ylabel("filtered image error vs 16×16 reference (1/255)", fontsize=11)
-        ax.set_title(f"samples per pixel N×N: sphere with bricks, {rs[0]['size']}² pixels", fontsize=11)
+        ax.set_title(f"samples per pixel N×N: sphere with bricks, {rs[0]['size']}² pixels (dashed: blinn, mip-mapped)",
+                     fontsize=11)
         ax.grid(True, which="major", alpha=0.3)
         ax.grid(True, which="minor", alpha=0.08)
 

@@ -36,7 +36,8 @@ The configurations
   pixel, with the *filtered image error* (``aa_*``): the box-filtered picture against
   the exact displaced normal lit at 16 x 16 samples per pixel and box-filtered
   (:func:`explorer.bench.measure.filtered_reference`), largest channel x 255, over the
-  pixels either covers. The angle error of these rows is per sample.
+  pixels either covers. The angle error of these rows is per sample. Also ``blinn`` with
+  mip-mapped lookups of the image's derivatives (``maps.mip``) at every N.
 * **operators** (no rendering, ``operators.csv``): the relative RMS gradient error of
   every operator and blur on the noisy waves and on the brick downsampled, against the
   analytic waves and the full 512^2 brick (:mod:`explorer.bench.operators`).
@@ -239,6 +240,9 @@ def build_configs(plan: Plan, workdir: Path) -> list[Config]:
         for n in plan.samples:
             configs.append(Config("samples", f"{t} {n}x{n}", f.replace(technique=t, samples=n), brick_label, 0.0,
                                   options=f"samples={n}", filtered=True))
+    for n in plan.samples:  # the GPU's answer: mip-mapped lookups of the image height's derivatives (blinn)
+        configs.append(Config("samples", f"blinn+mip {n}x{n}", f.replace(technique="blinn", samples=n, mip=True),
+                              brick_label, 0.0, options=f"samples={n} mip", filtered=True))
     return configs
 
 
@@ -300,7 +304,7 @@ def _row(c: Config, m) -> dict:
         "full_ms": m.full_ms, "reshade_ms": m.reshade_ms, "peak_full_mb": m.peak_full_mb, "peak_reshade_mb": m.peak_reshade_mb,
         "err_mean_deg": e.angle[0], "err_p99_deg": e.angle[1], "err_max_deg": e.angle[2],
         "img_mean": e.image[0], "img_p99": e.image[1], "img_max": e.image[2],
-        "samples": s.samples, "gradient": s.gradient if s.is_image_height else "", "blur": s.blur,
+        "samples": s.samples, "gradient": s.gradient if s.is_image_height else "", "blur": s.blur, "mip": int(s.mip),
         "aa_mean": m.extra.get("aa", (math.nan,) * 3)[0], "aa_p99": m.extra.get("aa", (math.nan,) * 3)[1],
         "aa_max": m.extra.get("aa", (math.nan,) * 3)[2],
     }

@@ -223,9 +223,47 @@ def heights(q) -> np.ndarray:
     return out
 
 
-@derived(uses=("bump_field", "uv", "dtype"))
+@derived(uses=("raster", "uv"))
+def uv_footprint(q) -> np.ndarray:
+    """(P, 2, 2) d(u, v)/d(x, y) per covered pixel: rows d/dx and d/dy, in uv units per pixel.
+
+    Differences with the neighbouring pixels' (u, v), central where both neighbours are
+    covered, one-sided where one is, zero where none is (as a GPU's 2 x 2 quads
+    differentiate, but without crossing into the background). Differences are wrapped
+    into [-1/2, 1/2), so a seam of a periodic (u, v) does not read as a huge footprint.
+    """
+    r = q.raster
+    h, w = r.height, r.width
+    uv = np.full((h, w, 2), np.nan)
+    uv.reshape(-1, 2)[r.index] = q.uv
+    out = np.zeros((len(r.index), 2, 2))
+    ys, xs = np.divmod(r.index, w)
+    for axis, (dy, dx) in enumerate(((0, 1), (1, 0))):
+        def at(oy, ox):
+            yy, xx = ys + oy, xs + ox
+            ok = (yy >= 0) & (yy < h) & (xx >= 0) & (xx < w)
+            v = np.full((len(ys), 2), np.nan)
+            v[ok] = uv[yy[ok], xx[ok]]
+            return v
+
+        here = q.uv
+        fwd, back = at(dy, dx) - here, here - at(-dy, -dx)
+        fwd, back = (np.mod(d + 0.5, 1.0) - 0.5 for d in (fwd, back))
+        both = ~np.isnan(fwd[:, 0]) & ~np.isnan(back[:, 0])
+        d = np.where(np.isnan(fwd), np.nan_to_num(back), fwd)
+        d[both] = 0.5 * (fwd[both] + back[both])
+        out[:, axis] = np.nan_to_num(d)
+    return out
+
+
+@derived(reads=("maps.mip",), uses=("bump_field", "uv", "dtype", "uv_footprint"))
 def gradient(q) -> tuple[np.ndarray, np.ndarray]:
     """(Bu, Bv) at each covered pixel, from the bump field (:data:`bump_field`).
+
+    With ``maps.mip`` on an image height: read trilinearly from the mip pyramid of its
+    derivative maps at the level log2(rho), rho the footprint in texels,
+    max over x and y of |(du W, dv H)| (the GPU's isotropic formula); numpy only (no
+    compiled twin).
 
     Image heights have compiled twins: the per-pixel central difference
     (:func:`explorer.render.kernels.image_gradient`) at the default operator, and
@@ -234,6 +272,12 @@ def gradient(q) -> tuple[np.ndarray, np.ndarray]:
     """
     f = q.bump_field
     values = getattr(f, "values", None)
+    if q.scene.mip and values is not None:
+        fp = q.uv_footprint
+        tw, th = f.resolution
+        rho = np.max(np.hypot(fp[:, :, 0] * tw, fp[:, :, 1] * th), axis=1)
+        bu, bv = f.gradient_lod(q.uv, np.log2(np.maximum(rho, 1.0)))
+        return bu.astype(q.dtype), bv.astype(q.dtype)
     compiled = q.options.compiled and values is not None and values.dtype == np.float64 and q.uv.dtype == np.float64
     if not compiled:
         bu, bv = f.gradient(q.uv)
