@@ -51,7 +51,7 @@ class Filtering(Lesson):
         self.set(surface="sphere", height="brick", k=None, amplitude=None, look_at=None, camera="default")
         self.snap("silhouette", cpu(label="1 sample per pixel", samples=1), cpu(label="3 x 3 samples", samples=3),
                   formula=r"$\mathrm{coverage} = \frac{\#\ \mathrm{samples\ on\ the\ surface}}{N^2}$",
-                  caption="On the sphere the bricks shrink towards the silhouette and alias there first; the edge "
+                  caption="On the sphere the bricks shrink towards the pole and the silhouette and alias there first; the edge "
                           "itself is smoothed too, because samples that miss the surface count the background.")
         path = noisy_waves()
         self.set(surface="plane", camera="top", height=path, amplitude=0.004, azimuth=-60, elevation=40)

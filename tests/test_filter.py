@@ -227,14 +227,14 @@ def test_footprint_on_the_top_view_is_one_pixel_in_uv():
 
 
 def test_mip_pyramid_levels_are_box_averages_and_level_zero_is_todays_gradient():
-    img = make_img = rasterize_height(Waves(k=3), 64)
+    img = rasterize_height(Waves(k=3), 64)
     levels = img.derivative_pyramid
     assert [lv[0].shape for lv in levels] == [(64 >> i, 64 >> i) for i in range(7)]
     assert np.allclose(levels[1][0], levels[0][0].reshape(32, 2, 32, 2).mean(axis=(1, 3)))
     uv = np.random.default_rng(4).random((500, 2))
-    assert np.allclose(make_img.gradient_lod(uv, np.zeros(500)), make_img.gradient(uv), atol=1e-9)
-    half = make_img.gradient_lod(uv, np.full(500, 0.5))
-    a, b = make_img.gradient_lod(uv, np.zeros(500)), make_img.gradient_lod(uv, np.ones(500))
+    assert np.allclose(img.gradient_lod(uv, np.zeros(500)), img.gradient(uv), atol=1e-9)
+    half = img.gradient_lod(uv, np.full(500, 0.5))
+    a, b = img.gradient_lod(uv, np.zeros(500)), img.gradient_lod(uv, np.ones(500))
     assert np.allclose(half, 0.5 * (np.asarray(a) + np.asarray(b)))
     # a footprint of a texel or less reads level 0: the top view at the image's own size changes nothing
     s = Scene(surface="plane", camera="top", height="brick", size=(64, 64))

@@ -179,8 +179,9 @@ def test_samples_axis_converges_against_the_filtered_reference(run):
     """More samples per pixel: the box-filtered picture approaches the 16 x 16 reference, for each technique."""
     rows = [r for r in run["rows"] if r["group"] == "samples"]
     assert {r["technique"] for r in rows} >= {"blinn", "normal-map"}
-    for t in {r["technique"] for r in rows}:
-        tr = sorted((r for r in rows if r["technique"] == t), key=lambda r: int(r["samples"]))
+    assert {r["mip"] for r in rows} == {"0", "1"}
+    for t in {(r["technique"], r["mip"]) for r in rows}:
+        tr = sorted((r for r in rows if (r["technique"], r["mip"]) == t), key=lambda r: int(r["samples"]))
         aa = [_num(r["aa_mean"]) for r in tr]
         assert [int(r["samples"]) for r in tr] == [1, 2, 4]
         assert aa[0] > 2 * aa[1] > 2 * aa[2] and all(math.isfinite(a) for a in aa), (t, aa)
