@@ -9,7 +9,8 @@ that change only the light (Dot3 renormalization, the emboss shift) leave the
 normal alone, so they appear only in the image panels. The Pareto front of each
 panel (no other point both faster and more accurate, errors within 2% counting as
 equal) is joined by a line, its points ringed and their labels bold. Points that
-coincide are labelled once, with the number of others under the same label.
+coincide are labelled once, with the number of others under the same label; the many
+``gradient`` points (operator x resolution x noise) are labelled only on a front.
 
 A third row shows the samples-per-pixel axis (its own scene, the sphere with bricks): the
 filtered image error against the 16 x 16 filtered reference against the full-render
@@ -61,7 +62,8 @@ def write_csv(path: Path, rows: list[dict], columns) -> Path:
     return path
 
 
-ANGLE_ONLY_NORMAL = {"renorm", "emboss shift"}  # option groups that do not change the shading normal
+ANGLE_ONLY_NORMAL = {"renorm", "emboss shift"}
+QUIET_GROUPS = {"gradient"}  # option groups whose points are labelled on the plot only where on a Pareto front  # option groups that do not change the shading normal
 PANELS = (("err_p99_deg", "reshade_ms", "pareto_angle"), ("img_mean", "reshade_ms", "pareto_image"),
           ("err_p99_deg", "full_ms", "pareto_angle_full"), ("img_mean", "full_ms", "pareto_image_full"))
 
@@ -479,6 +481,8 @@ def _labels(fig, ax, t, e, sel, colours, front) -> None:
         pos[:, 1] = np.clip(pos[:, 1], bbox.y0 + wh[:, 1] / 2, bbox.y1 - wh[:, 1] / 2)
     for k in range(n):
         i = lead[k]
+        if sel[i]["group"] in QUIET_GROUPS and not bold[k]:
+            continue  # many points of one sweep: only its Pareto points are named (every row is in trade.md)
         left = pos[k] - np.array([wh[k, 0] / 2, 0.0])
         offset = (left - xy[k]) * 72.0 / fig.dpi
         far = np.hypot(*(left - anchor[k])) > 5

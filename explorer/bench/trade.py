@@ -48,7 +48,7 @@ The configurations
 
 Sizes: the full run renders the trade scenes at 256^2 and takes medians of 5 full
 renders and 21 re-shades (scaling points: 3 and 11); it takes about 9 minutes on two
-cores. ``--quick`` runs the same machinery at 40^2, with 1 full render and 2 re-shades, fewer options
+cores (about 13 minutes with the gradient and samples axes). ``--quick`` runs the same machinery at 40^2, with 1 full render and 2 re-shades, fewer options
 and a 64^2 version of the brick image, in about 10 s, for CI; the new axes add a few seconds
 (samples: 32^2 pixels, N = 1, 2, 4, two techniques; operators: 16^2 and 64^2 texels).
 """
