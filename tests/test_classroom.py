@@ -3,7 +3,6 @@ the closed pebble, legible slides, and the packaging that ships the assets."""
 
 from __future__ import annotations
 
-import re
 import tomllib
 from pathlib import Path
 

@@ -174,7 +174,11 @@ class Errors:
 
 
 def frame_errors(frame, reference: HeightField | None = None) -> Errors:
-    """Errors of ``frame`` against the exact displaced normal of ``reference`` (default: the scene's own field)."""
+    """Errors of ``frame`` against the exact displaced normal of ``reference`` (default: the scene's own field).
+
+    A box-filtered frame (samples > 1) is measured per *sample*, on its fine picture; what
+    the filter itself gains is :func:`filtered_image_errors`' figure."""
+    frame = getattr(frame, "fine", None) or frame
     ctx = frame.context
     field_ = ctx.height if reference is None else reference
     r = frame.raster
@@ -185,6 +189,53 @@ def frame_errors(frame, reference: HeightField | None = None) -> Errors:
     ref = reference_colours(frame, n_ref)
     image = stats(255.0 * np.max(np.abs(rgb - ref), axis=-1))
     return Errors(angle, image, len(r.index))
+
+
+# ----------------------------------------------------------------------------- pixel filtering
+
+
+REFERENCE_SAMPLES = 16  # N x N samples per pixel of the filtered reference
+
+
+def filtered_reference(scene: Scene, reference: HeightField | None = None, samples: int = REFERENCE_SAMPLES,
+                       compiled: bool = True) -> np.ndarray:
+    """The box-filtered reference picture of ``scene``: (H, W, 3) float64.
+
+    The exact displaced normal of ``reference`` (default: the scene's own field) lit like
+    the scene (:func:`reference_colours`) at ``samples`` x ``samples`` stratified samples
+    per pixel (the scene rendered at N W x N H, its pixel centres being the samples),
+    the background where a sample misses, averaged per pixel. Its silhouette is the
+    scene's tessellated surface seen at the samples. Techniques, the option fields and
+    the scene's own ``samples`` do not enter it.
+    """
+    from ..lighting import BACKGROUND
+    from ..render import Renderer
+    from ..render.renderer import box_average
+
+    w, h = scene.size
+    fine = scene.replace(size=(samples * w, samples * h), samples=1, technique="none")
+    ctx = Renderer(compiled=compiled).context(fine)
+    r = ctx.raster
+    field_ = ctx.height if reference is None else reference
+    n_ref = reference_normals(ctx.surface, field_, ctx.amplitude, r.uv)
+    points = ctx.surface.point(r.uv)
+    l = fine.light.direction_to(points)
+    hv = half_vector(l, ctx.camera.view_vectors(points))
+    d, sp = diffuse_specular(n_ref, l, hv, fine.material.shininess)
+    rgb = r.scatter(combine(d, sp, fine.material, fine.light), np.asarray(BACKGROUND, dtype=np.float64))
+    return box_average(rgb, samples)
+
+
+def filtered_image_errors(rgb, reference_rgb) -> tuple[float, float, float]:
+    """(mean, p99, max) over the pixels where either picture is not background of the largest channel
+    |rgb - reference| x 255: what aliasing (and the technique) costs against the filtered reference."""
+    from ..lighting import BACKGROUND
+
+    a = np.asarray(rgb, dtype=np.float64)
+    b = np.asarray(reference_rgb, dtype=np.float64)
+    bg = np.asarray(BACKGROUND, dtype=np.float64)
+    seen = np.any(np.abs(a - bg) > 1e-6, axis=-1) | np.any(np.abs(b - bg) > 1e-6, axis=-1)
+    return stats(255.0 * np.max(np.abs(a - b), axis=-1)[seen])
 
 
 # ----------------------------------------------------------------------------- height files
@@ -257,8 +308,11 @@ class Measurement:
 
 
 def measure(scene: Scene, reference: HeightField | None = None, repeats_full: int = 3, repeats_reshade: int = 7,
-            memory: bool = True, errors: bool = True) -> Measurement:
-    """Time, trace and check one scene (see the module docstring for what each figure means)."""
+            memory: bool = True, errors: bool = True, filtered_reference=None) -> Measurement:
+    """Time, trace and check one scene (see the module docstring for what each figure means).
+
+    With ``filtered_reference`` (an (H, W, 3) picture, :func:`filtered_reference`), ``extra["aa"]``
+    holds :func:`filtered_image_errors` of the frame against it."""
     from ..render import Renderer
 
     state = {}
@@ -280,4 +334,6 @@ def measure(scene: Scene, reference: HeightField | None = None, repeats_full: in
     peak_full = traced_peak_mb(lambda: Renderer().render(scene)) if memory else math.nan
     peak_reshade = traced_peak_mb(reshade) if memory else math.nan
     err = frame_errors(frame, reference) if errors else Errors((math.nan,) * 3, (math.nan,) * 3, len(frame.raster.index))
-    return Measurement(1e3 * full_s, 1e3 * reshade_s, peak_full, peak_reshade, err, int(len(frame.raster.mesh.faces)))
+    extra = {} if filtered_reference is None else {"aa": filtered_image_errors(frame.rgb, filtered_reference)}
+    return Measurement(1e3 * full_s, 1e3 * reshade_s, peak_full, peak_reshade, err, int(len(frame.raster.mesh.faces)),
+                       extra)
