@@ -1,10 +1,11 @@
 """Keyboard shortcuts: key -> a pure change of the app state (no VTK).
 
 VTK's own character shortcuts (3 stereo, w/s wireframe/surface, e/q exit, r reset
-camera, f fly-to, p pick, j/t/c/a style, u user) are switched off by the window,
-and none of them is used here either, so a stray key can never turn on stereo or
-wireframe in front of a class. PyVista's ``q`` (close) and ``v`` (isometric view)
-are kept; its Up/Down camera zoom is replaced by the light elevation (the mouse
+camera, f fly-to, p pick, j/t/c/a style, u user) and PyVista's (v isometric, Up/Down
+zoom, q close) are switched off by the window, so a stray key can never turn on
+stereo or wireframe in front of a class. Four of those letters are the app's own
+window actions (:data:`WINDOW_KEYS`: quit, save a PNG, full screen, reset), which act
+on the window rather than on the state; Up/Down are the light elevation (the mouse
 wheel still zooms). ``n`` and ``b`` are reserved for lessons (next / back, see
 :meth:`explorer.app.window.Explorer.on_step`).
 """
@@ -17,6 +18,14 @@ from ..scene import RENORM_MODES, TECHNIQUE_NAMES
 from .state import SURFACE_NAMES, HEIGHT_CHOICES, TEXTURES, AppState
 
 RESERVED = ("n", "b")  # lessons: next, back
+# keysym -> (label for the help, description, the window's action)
+WINDOW_KEYS = {
+    "q": ("q  or  Esc", "quit", "quit"),
+    "Escape": ("", "", "quit"),
+    "s": ("s", "save the window as a PNG (its name is shown)", "save"),
+    "f": ("f", "full screen on / off", "fullscreen"),
+    "r": ("r", "reset everything to the start", "reset"),
+}
 VTK_DEFAULT_KEYS = ("3", "w", "s", "e", "q", "r", "f", "p", "j", "t", "c", "a", "u", "m", "v", "b", "C")
 
 
@@ -77,7 +86,7 @@ def help_lines() -> list[tuple[str, str]]:
     """(keys, what they do) rows for the help overlay."""
     rows = [(label, text) for label, text, _ in KEYMAP.values() if label]
     rows.append(("n  b", "next / back (in lessons)"))
-    rows.append(("q", "quit"))
+    rows += [(label, text) for label, text, _ in WINDOW_KEYS.values() if label]
     return rows + list(MOUSE_HELP)
 
 

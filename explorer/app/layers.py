@@ -183,6 +183,9 @@ LAYERS = {
     "legend": ("scene", lambda st: ("bump.mistake", "displaced", "glyphs", "field")),
     "help": (None, lambda st: ("help",) if st.help else None),
     "caption": (None, lambda st: ("caption",) if st.caption else None),
+    "notice": (None, lambda st: ("notice",) if st.notice else None),
+    "labels": ("scene", lambda st: (("glyphs", "displaced", "shape.surface", "view") + _probe_reads(st))
+               if st.glyphs else None),
 }
 
 
@@ -202,6 +205,7 @@ def layer_keys(state, panes: str = "both") -> dict[str, tuple | None]:
     ``texture``, ``probe`` (Ou, Ov, N, D, N' at the probe, for glyphs and readout),
     ``glyphs``, ``light`` (light arrow, handle and the 3D view's lamp), ``field``,
     ``image`` (the CPU picture), ``marker`` (the probe on the image), ``readout``,
-    ``legend``, ``help``, ``caption``.
+    ``legend``, ``help``, ``caption``, ``notice``, ``labels`` (the arrows' fit to the
+    view and their labels, which read the camera).
     """
     return {name: None if reads is None else state.key(reads) for name, reads in layer_reads(state, panes).items()}

@@ -3,24 +3,33 @@
 The window is split into rectangles that never overlap, so no text or widget ever
 covers the surface::
 
+    +---------------------------------------+
+    |  caption band (lessons; formulas      |
+    |  typeset)                             |
     +-------------+-------------+-----------+
-    |  3D scene   |  CPU image  |  caption  |
-    |  (square    |  (same      |  legend   |
-    |   like the  |   camera)   |  readout  |
-    |   image)    |             |           |
+    |  3D scene   |  CPU image  |  legend   |
+    |  (picture   |  (same      |  readout  |
+    |   centred   |   camera)   |           |
+    |   in height)|             |           |
     +-------------+-------------+-----------+
     |  sliders, selectors and toggles       |
     +---------------------------------------+
 
-Both views have the aspect of the CPU image (``scene.size``), so with the same camera
-they frame exactly the same picture. The base font size follows the window (about
-2.6% of its height), so the same layout reads on a laptop and on a projector.
+The two pictures have the aspect of the CPU image (``scene.size``), so with the same
+camera they frame exactly the same picture; in the live window the viewports take
+all the height the widget strip and the caption leave (the 3D view shows more of the
+scene above and below, the image view its background). The base font size follows
+the window (see :mod:`explorer.app.fonts`), so the same layout reads on a laptop and
+on a projector.
 Rectangles are in pixels, origin at the bottom-left corner (VTK's display coordinates).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+
+from .fonts import DESK, Sizes
+from .text import caption_height, caption_lines
 
 Rect = tuple[float, float, float, float]  # x0, y0, x1, y1 in pixels
 
@@ -50,18 +59,29 @@ class Layout:
     font : int
         Base font size in pixels.
     views : dict
-        ``scene`` and/or ``image`` -> Rect.
+        ``scene`` and/or ``image`` -> Rect of its viewport. With the widget strip the
+        viewports take all the height the strip and the caption leave.
+    pictures : dict
+        ``scene`` and/or ``image`` -> Rect of the picture inside its viewport: the CPU
+        image's aspect, as wide as the viewport, centred in its height. Both views frame
+        exactly this rectangle with the scene's camera.
     side : Rect or None
-        The text column (caption, legend, readout).
+        The text column (legend and readout; the caption too without the widget strip).
     controls : Rect or None
         The widget strip; without widgets, the filler under the views (or None).
+    caption : Rect or None
+        The caption band across the top of the window (a caption with the widget strip).
+    caption_lines : list of (kind, text)
+        The caption as drawn in the band (see :func:`explorer.app.text.caption_lines`).
+    caption_font : int
+        Font size of the caption band (never below ``control_font``).
     sliders : dict
         Slider name -> (title position (x, top y), slider end points ((x0, y), (x1, y))).
     toggles : dict
         Toggle name -> (button Rect, label position (x, middle y)).
     control_font : int
         Font size of slider titles and toggle labels (the base font, or smaller where
-        the strip is too narrow for it).
+        the strip is too narrow for it). No text of the window is smaller.
     """
 
     size: tuple[int, int]
@@ -72,6 +92,10 @@ class Layout:
     sliders: dict = field(default_factory=dict)
     toggles: dict = field(default_factory=dict)
     control_font: int = 12
+    pictures: dict = field(default_factory=dict)
+    caption: Rect | None = None
+    caption_lines: list = field(default_factory=list)
+    caption_font: int = 12
 
     def normalized(self, rect: Rect) -> tuple[float, float, float, float]:
         """A pixel rectangle as a VTK viewport (fractions of the window)."""
@@ -79,53 +103,92 @@ class Layout:
         return (rect[0] / w, rect[1] / h, rect[2] / w, rect[3] / h)
 
 
-def base_font(width: int, height: int) -> int:
+def base_font(width: int, height: int, sizes: Sizes = DESK) -> int:
     """Base font size in pixels: legible on a projector, proportional to the window."""
-    return int(max(10, min(42, round(min(0.026 * height, 0.0135 * width)))))
+    return sizes.base_font(width, height)
+
+
+STRIP_FONTS = 9.0  # height of the widget strip, in base fonts (two slider rows, the toggles, margins)
+CAPTION_SHARE = 0.4  # the caption band takes at most this share of the height above the strip
+
+
+def control_font(width: int, f: int) -> int:
+    """Font of slider titles and toggle labels in a ``width``-pixel strip with base font ``f``."""
+    cw = (width - 1.2 * f) / 4
+    chars = sum(len(TOGGLE_LABELS[n]) for n in TOGGLES)
+    fit = (width - 1.2 * f) / (len(TOGGLES) * 2.2 + EM * chars)  # boxes and gaps ~2.2 em each
+    return int(max(8, min(f, (cw - 0.7 * f) / (EM * TITLE_CHARS), fit)))
+
+
+def _caption_band(caption, width, room, f, floor):
+    """(lines, font, band height) of the caption across the window: the base font, smaller (not below
+    ``floor``) only when it would take more than :data:`CAPTION_SHARE` of ``room``."""
+    for cf in range(f, floor - 1, -1):
+        pad = 0.5 * cf
+        lines = caption_lines(caption, width - 2 * 1.2 * cf, cf)
+        band = caption_height(lines, cf) + 2 * pad
+        if band <= CAPTION_SHARE * room or cf == floor:
+            return lines, cf, min(band, CAPTION_SHARE * room if cf == floor else band)
+    raise AssertionError("unreachable")
 
 
 def compute_layout(width: int, height: int, aspect: float = 1.0, panes: str = "both",
-                   controls: bool = True, side: bool = True) -> Layout:
+                   controls: bool = True, side: bool = True, caption: str | None = None,
+                   sizes: Sizes = DESK) -> Layout:
     """The layout of a ``width`` x ``height`` window.
 
     Parameters
     ----------
     aspect : float
-        Width / height of the CPU image; both views get this aspect.
+        Width / height of the CPU image; both pictures get this aspect.
     panes : {"both", "scene", "image"}
     controls : bool
-        Reserve the bottom strip for the widgets.
+        Reserve the bottom strip for the widgets (the live window). The views then take
+        all the height the strip and the caption leave.
     side : bool
-        Reserve the right column for caption, legend and readout.
+        Reserve the right column for legend and readout.
+    caption : str, optional
+        With ``controls``: a caption drawn in a band across the top of the window
+        (lines that are one ``$...$`` formula are typeset). Without: in the side column.
+    sizes : Sizes
+        Text and arrow sizes (:data:`~explorer.app.fonts.PROJECTOR` for a room).
     """
     if panes not in ("both", "scene", "image"):
         raise ValueError(f"panes must be both, scene or image, got {panes!r}")
     if width < 64 or height < 64:
         raise ValueError(f"window size must be at least 64x64, got {width}x{height}")
-    f = base_font(width, height)
-    strip = min(round(9.2 * f), height // 2) if controls else 0
-    side_w = min(max(round(18.5 * f), round(0.2 * width)), width // 2) if side else 0
+    f = sizes.base_font(width, height)
+    cf = control_font(width, f) if controls else f
+    strip = min(round(STRIP_FONTS * f), height // 2) if controls else 0
     names = ("scene", "image") if panes == "both" else (panes,)
-    view_h = max(1.0, min(height - strip, (width - side_w) / (len(names) * aspect)))
-    view_w = view_h * aspect
-    views = {name: (i * view_w, height - view_h, (i + 1) * view_w, height) for i, name in enumerate(names)}
-    x_side = len(names) * view_w
+    side_w = min(max(round(18.5 * f), round(0.2 * width)), width // 2) if side else 0
+    cap_rect, cap_lines, cap_font, band = None, [], cf, 0.0
+    if controls and caption:
+        cap_lines, cap_font, band = _caption_band(caption, width, height - strip, f, cf)
+        cap_rect = (0, height - band, width, height)
+    top = height - band
     if controls:
-        strip = height - view_h  # the strip takes any height the views leave: no uncovered gap
-        side_rect = (x_side, strip, width, height) if side else None
+        free = top - strip
+        view_w = max(1.0, min((width - side_w) / len(names), free * aspect))
+        views = {name: (i * view_w, strip, (i + 1) * view_w, top) for i, name in enumerate(names)}
+        pic_h = view_w / aspect
+        y0 = strip + (free - pic_h) / 2
+        pictures = {name: (r[0], y0, r[2], y0 + pic_h) for name, r in views.items()}
+        x_side = len(names) * view_w
+        side_rect = (x_side, strip, width, top) if side else None
         bottom = (0, 0, width, strip)
     else:
+        view_h = max(1.0, min(height, (width - side_w) / (len(names) * aspect)))
+        view_w = view_h * aspect
+        views = {name: (i * view_w, height - view_h, (i + 1) * view_w, height) for i, name in enumerate(names)}
+        pictures = dict(views)
+        x_side = len(names) * view_w
         side_rect = (x_side, 0, width, height) if side else None
         bottom = (0, 0, x_side if side else width, height - view_h) if height - view_h > 1e-6 else None
     lay_sliders, lay_toggles = {}, {}
-    cf = f
     if controls:
-        block = 0.6 * f + len(SLIDERS) * 3.0 * f + 0.5 * f + 1.15 * f + 0.6 * f  # sliders, toggles, margins
-        m = 0.6 * f + max(0.0, strip - block) / 2  # centre the widgets in a strip taller than they need
+        m = 0.6 * f
         cw = (width - 1.2 * f) / 4
-        chars = sum(len(TOGGLE_LABELS[n]) for n in TOGGLES)
-        fit = (width - 1.2 * f) / (len(TOGGLES) * 2.2 + EM * chars)  # boxes and gaps ~2.2 em each
-        cf = int(max(8, min(f, (cw - 0.7 * f) / (EM * TITLE_CHARS), fit)))
         row_h = 3.0 * f
         for r, row in enumerate(SLIDERS):
             y_title = strip - m - r * row_h  # top of the title text
@@ -141,4 +204,5 @@ def compute_layout(width: int, height: int, aspect: float = 1.0, panes: str = "b
         for name, tw in zip(TOGGLES, widths):
             lay_toggles[name] = ((x0, y_box, x0 + box, y_box + box), (x0 + box + 0.4 * cf, y_box + box / 2))
             x0 += tw + gap
-    return Layout((int(width), int(height)), f, views, side_rect, bottom, lay_sliders, lay_toggles, cf)
+    return Layout((int(width), int(height)), f, views, side_rect, bottom, lay_sliders, lay_toggles, cf,
+                  pictures, cap_rect, cap_lines, cap_font)

@@ -30,7 +30,7 @@ HEIGHT_CHOICES = tuple(HEIGHT_NAMES)
 # Each sits on a mortar line of the default brick height, seen from the side, so D is visible.
 DEFAULT_PROBE = {"plane": (0.7, 0.6471), "sphere": (0.9425, 0.7822), "torus": (0.91, 0.2274), "cylinder": (0.01, 0.377)}
 
-APP_FIELDS = ("probe", "glyphs", "field", "displaced", "texture", "error_map", "help", "caption")
+APP_FIELDS = ("probe", "glyphs", "field", "displaced", "texture", "error_map", "help", "caption", "notice")
 ELEVATION_RANGE = (-10.0, 90.0)
 AMPLITUDE_SPAN = 6.0  # the amplitude slider runs from 0 to this many times the height's default amplitude
 
@@ -58,7 +58,11 @@ class AppState:
     help : bool
         Show the overlay listing the keyboard shortcuts.
     caption : str or None
-        A caption (lessons) shown above the legend.
+        A caption (lessons): across the top of the live window, above the legend in
+        snapshots. A line that is one ``$...$`` formula is typeset.
+    notice : str or None
+        A one-line message shown for a moment in place of the key hint (a saved file's
+        name, "last step").
     """
 
     scene: Scene = field(default_factory=Scene)
@@ -70,6 +74,7 @@ class AppState:
     error_map: bool = False
     help: bool = False
     caption: str | None = None
+    notice: str | None = None
 
     def __post_init__(self):
         if not isinstance(self.scene, Scene):

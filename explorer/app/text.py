@@ -140,10 +140,101 @@ def readout_lines(probe, vectors: dict, light_dir, scene, seen: bool | None, err
     return lines
 
 
+@lru_cache(maxsize=8)
+def _pil_font(px: int):
+    path = font_file()
+    if path is None:
+        return None
+    from PIL import ImageFont
+
+    return ImageFont.truetype(path, int(px))
+
+
+def text_width(text: str, font_px: float) -> float:
+    """Width in pixels of one line of ``text`` in DejaVu Sans at ``font_px`` (about 0.55 em a character without it)."""
+    f = _pil_font(max(1, int(round(font_px))))
+    if f is None:
+        return 0.55 * font_px * len(text)
+    return float(f.getlength(text))
+
+
+def is_formula(line: str) -> bool:
+    """A line that is one mathtext formula, ``$...$`` (typeset, never wrapped)."""
+    line = line.strip()
+    return len(line) > 2 and line.startswith("$") and line.endswith("$")
+
+
+@lru_cache(maxsize=256)
+def formula_size(tex: str, font_px: int) -> tuple[float, float]:
+    """(width, height) in pixels of the mathtext ``tex`` typeset at ``font_px`` (as VTK draws it, 72 dpi)."""
+    try:
+        from matplotlib.font_manager import FontProperties
+        from matplotlib.mathtext import MathTextParser
+
+        w, h, _d, *_ = MathTextParser("path").parse(tex, dpi=72, prop=FontProperties(size=font_px,
+                                                                                        math_fontfamily="dejavusans"))
+        return float(w), float(h)
+    except Exception:  # no matplotlib, or a formula it cannot parse: measured as its plain spelling
+        return text_width(tex.replace("$", ""), font_px), 1.2 * font_px
+
+
+def split_formula(tex: str, width_px: float, font_px: int) -> list[str]:
+    """A formula too wide for ``width_px`` split at its ``\\quad`` gaps into formulas that fit (as far as they can)."""
+    if formula_size(tex, font_px)[0] <= width_px:
+        return [tex]
+    body = tex.strip()[1:-1]
+    parts = [p.strip().strip("\\,").strip() for p in body.replace("\\qquad", "\\quad").split("\\quad")]
+    parts = [p for p in parts if p]
+    if len(parts) < 2:
+        return [tex]
+    out, cur = [], ""
+    for p in parts:
+        trial = f"{cur} \\quad {p}" if cur else p
+        if cur and formula_size(f"${trial}$", font_px)[0] > width_px:
+            out.append(f"${cur}$")
+            cur = p
+        else:
+            cur = trial
+    out.append(f"${cur}$")
+    return out
+
+
 def wrap(text: str, width_px: float, font_px: float) -> list[str]:
-    """Greedy word wrap for a proportional font about 0.55 em per character."""
-    chars = max(8, int(width_px / (0.55 * font_px)))
+    """Greedy word wrap of ``text`` into lines no wider than ``width_px`` (measured in DejaVu Sans)."""
     out = []
     for para in str(text).splitlines() or [""]:
-        out.extend(textwrap.wrap(para, chars) or [""])
+        words, line = para.split(" "), ""
+        for w in words:
+            trial = f"{line} {w}" if line else w
+            if line and text_width(trial, font_px) > width_px:
+                out.append(line)
+                line = w
+            else:
+                line = trial
+        out.append(line)
     return out
+
+
+def caption_lines(caption: str | None, width_px: float, font_px: int) -> list[tuple[str, str]]:
+    """The caption as drawn: ("text", line) wrapped to ``width_px`` and ("formula", tex) lines, in order."""
+    if not caption:
+        return []
+    out = []
+    for para in str(caption).splitlines():
+        if is_formula(para):
+            out.extend(("formula", f) for f in split_formula(para.strip(), width_px, font_px))
+        else:
+            out.extend(("text", line) for line in wrap(para, width_px, font_px))
+    return out
+
+
+TEXT_LINE = 1.3  # line pitch of text, in font sizes
+FORMULA_PAD = 0.5  # space above and below a typeset formula, in font sizes
+
+
+def caption_height(lines, font_px: int) -> float:
+    """Height in pixels of :func:`caption_lines` ``lines`` drawn at ``font_px``."""
+    h = 0.0
+    for kind, line in lines:
+        h += TEXT_LINE * font_px if kind == "text" else formula_size(line, font_px)[1] + 2 * FORMULA_PAD * font_px
+    return h

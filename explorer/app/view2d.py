@@ -4,7 +4,9 @@ A ``vtkImageActor`` shows a ``vtkImageData`` whose scalars *are* a numpy uint8 b
 (no copy). An update writes the new picture into the buffer, rows flipped (VTK's
 image row 0 is the bottom, the renderer's is the top), and marks the data modified;
 no actor or mesh is re-added per frame. The buffer is re-allocated only when the
-picture's size changes (the error map is wider: it carries its colour bar).
+picture's size changes. The error map's colour bar is a second, small image actor
+laid over the picture's right edge: turning the error map on neither moves nor
+shrinks the picture (nor the probe marker on it).
 
 Image pixel (column i, row j from the top) sits at world (i, H - 1 - j); the
 camera is orthographic and frames the whole picture in the viewport.
@@ -36,6 +38,11 @@ class ImageView:
         self._scratch = None
         self.image_size = (0, 0)  # (W, H) of the picture content (without the colour bar)
         self.uploads = 0
+        self.bar = vtk.vtkImageActor()
+        self.bar.InterpolateOn()
+        self.bar.SetPickable(False)
+        self.bar.VisibilityOff()
+        renderer.AddActor(self.bar)
 
         pts = vtk.vtkPoints()
         lines = vtk.vtkCellArray()
@@ -87,8 +94,15 @@ class ImageView:
         self.fit_camera()
 
     def show(self, rgb, content_size: tuple[int, int]) -> None:
-        """Write an (H, W, 3) picture, float in [0, 1] or uint8, into the buffer (rows flipped)."""
+        """Write an (H, W, 3) picture, float in [0, 1] or uint8, into the buffer (rows flipped).
+
+        Columns beyond ``content_size`` (the error map's colour bar) go to the bar actor
+        over the picture's right edge; the picture keeps its place and size.
+        """
         a = np.asarray(rgb)
+        cw = int(content_size[0])
+        self._show_bar(a[:, cw:] if a.shape[1] > cw else None, cw)
+        a = a[:, :cw]
         h, w = a.shape[:2]
         self._ensure_buffer(h, w)
         if a.dtype == np.uint8:
@@ -102,6 +116,24 @@ class ImageView:
         self._scalars.Modified()
         self._image.Modified()
         self.uploads += 1
+
+    def _show_bar(self, bar, content_w: int) -> None:
+        if bar is None or bar.shape[1] == 0:
+            self.bar.VisibilityOff()
+            return
+        import vtk
+        from vtkmodules.util.numpy_support import numpy_to_vtk
+
+        b = np.asarray(bar)
+        if b.dtype != np.uint8:
+            b = np.rint(np.clip(b[..., :3], 0, 1) * 255).astype(np.uint8)
+        h, w = b.shape[:2]
+        data = vtk.vtkImageData()
+        data.SetDimensions(w, h, 1)
+        data.GetPointData().SetScalars(numpy_to_vtk(np.ascontiguousarray(b[::-1, :, :3]).reshape(-1, 3), deep=True))
+        self.bar.GetMapper().SetInputData(data)
+        self.bar.SetPosition(content_w - w, 0.0, 0.5)
+        self.bar.VisibilityOn()
 
     def fit_camera(self) -> None:
         """An orthographic camera framing the whole buffer in the viewport."""

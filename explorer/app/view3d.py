@@ -8,7 +8,11 @@ map are the CPU renderer's own quantities, from its cache (see
 
 Arrows are drawn to scale within two groups: the tangents Ou, Ov share one scale;
 N, D and N' share another, and D starts at the tip of N, so N + D = N' closes
-the lecture's triangle on screen. Arrows are fixed VTK actors moved by a 4x4
+the lecture's triangle on screen. Where the triangle would leave the view (a large
+amplitude, a probe near the edge) every arrow is drawn k < 1 times its length
+(:func:`explorer.app.onscreen.fit_scale`; the legend states k). Labels are 2D text
+placed so that they do not overlap (:func:`explorer.app.onscreen.place_labels`) and
+hidden when the probe is on the far side. Arrows are fixed VTK actors moved by a 4x4
 matrix: updating them re-adds nothing.
 """
 
@@ -20,9 +24,12 @@ from ..lighting import ALBEDO
 from ..memo import Memo
 from ..render.mesh import TriMesh
 from ..vecmath import normalize
+from ..render.context import scene_camera
+from .fonts import DESK, Sizes, style_text
 from .layers import AppContext
+from .onscreen import fit_scale, place_labels, project
 from .state import AppState, surface_centre, surface_scale
-from .text import ARROWS, font_file
+from .text import ARROWS, font_file, text_width
 
 CLOSED_SURFACES = ("sphere", "torus")
 
@@ -76,7 +83,7 @@ class SceneView:
         vectors and the N' field, shared with the CPU renderer's cache).
     """
 
-    def __init__(self, renderer, memo: Memo, derive):
+    def __init__(self, renderer, memo: Memo, derive, sizes: Sizes = DESK):
         import pyvista as pv
         import vtk
 
@@ -87,6 +94,11 @@ class SceneView:
         self.glyph_vectors: dict[str, np.ndarray] = {}  # the core's vectors at the probe, as drawn
         self.glyph_starts: dict[str, np.ndarray] = {}
         self.field_vectors: np.ndarray | None = None
+        self.glyph_scale = 1.0  # k: arrows drawn k times their length to stay in view
+        self.label_boxes: dict = {}  # name -> display box (x0, y0, x1, y1) of each label shown
+        self._draws: dict = {}  # name -> (start, vector, width cap) at k = 1
+        self._normal = None
+        self._label_px = 18
 
         renderer.RemoveAllLights()
         self.lamp = vtk.vtkLight()
@@ -112,8 +124,8 @@ class SceneView:
 
         source = vtk.vtkArrowSource()
         source.SetTipLength(0.22)
-        source.SetTipRadius(0.09)
-        source.SetShaftRadius(0.035)
+        source.SetTipRadius(min(0.2, 0.09 * sizes.arrow))
+        source.SetShaftRadius(min(0.08, 0.035 * sizes.arrow))
         source.SetTipResolution(24)
         source.SetShaftResolution(16)
         source.Update()
@@ -137,16 +149,11 @@ class SceneView:
             # text actor (about 0.7 ms each per frame here), and never hidden behind the surface.
             label = vtk.vtkTextActor()
             label.SetInput({"N'": "N\u2032", "exact": "exact"}.get(name, name) if font_file() else name)
-            label.GetPositionCoordinate().SetCoordinateSystemToWorld()
+            label.GetPositionCoordinate().SetCoordinateSystemToDisplay()
             tp = label.GetTextProperty()
-            _font(tp, 18, colour, bold=True)
+            style_text(tp, 18, colour, bold=True)
             tp.SetShadow(True)
-            if name == "N":
-                tp.SetJustificationToRight()
-            elif name in ("N'", "D"):
-                tp.SetJustificationToLeft()
-            else:
-                tp.SetJustificationToCentered()
+            tp.SetJustificationToCentered()
             tp.SetVerticalJustificationToCentered()
             label.SetPickable(False)
             label.VisibilityOff()
@@ -243,6 +250,7 @@ class SceneView:
             self.probe_actor.VisibilityOff()
             for k in ("Ou", "Ov", "N", "D", "N'", "exact"):
                 self.glyph_vectors.pop(k, None)
+                self._draws.pop(k, None)
             return
         ref = self.reference_length(state)
         origin = vectors["displaced"] if state.displaced else vectors["point"]
@@ -261,20 +269,20 @@ class SceneView:
         if state.displaced:
             e = vectors["exact"]
             draws["exact"] = (origin, normalize(e) * n_scale * float(np.linalg.norm(n_p)))
+        self._normal = np.asarray(vectors["n"], dtype=np.float64)
         for name in ("Ou", "Ov", "N", "D", "N'", "exact"):
             if name in draws:
-                self._place_arrow(name, *draws[name], cap, normal=vectors["n"])
+                self._draws[name] = (np.asarray(draws[name][0], dtype=np.float64), draws[name][1], cap)
+                self._place_arrow(name, *draws[name], cap)
             else:
+                self._draws.pop(name, None)
                 self.arrows[name].VisibilityOff()
                 self.labels[name].VisibilityOff()
         # N and N' end close together when D is short: one label "N, N'" then; D's label only when D is long
         ratio = np.linalg.norm(d) / base_len if base_len > 1e-12 else 0.0
         prime = "N\u2032" if font_file() else "N'"
         self.labels["N'"].SetInput(f"N, {prime}" if ratio < 0.15 else prime)
-        if ratio < 0.15:
-            self.labels["N"].VisibilityOff()
-        if ratio < 0.3:
-            self.labels["D"].VisibilityOff()
+        self._merged = {"N": ratio < 0.15, "D": ratio < 0.3}  # labels not drawn: N inside "N, N'", D too short
         for name, key in (("Ou", "Ou"), ("Ov", "Ov"), ("N", "N"), ("D", "D"), ("N'", "N'"), ("exact", "exact")):
             if name in draws:
                 self.glyph_vectors[name] = vectors[key]
@@ -306,11 +314,13 @@ class SceneView:
             self.arrows["L"].VisibilityOff()
             self.labels["L"].VisibilityOff()
             self.glyph_vectors.pop("L", None)
+            self._draws.pop("L", None)
             return
         origin = vectors["displaced"] if state.displaced else vectors["point"]
         l_dir = np.asarray(s.light.direction_to(origin), dtype=np.float64)
         ref = self.reference_length(state)
-        self._place_arrow("L", origin, 0.9 * ref * l_dir, 0.7 * ref, normal=vectors["n"])
+        self._draws["L"] = (np.asarray(origin, dtype=np.float64), 0.9 * ref * l_dir, 0.7 * ref)
+        self._place_arrow("L", origin, 0.9 * ref * l_dir, 0.7 * ref)
         self.glyph_vectors["L"] = l_dir
         self.glyph_starts["L"] = np.asarray(origin, dtype=np.float64)
 
@@ -339,16 +349,15 @@ class SceneView:
                            geom=pv.Arrow(tip_length=0.3, tip_radius=0.12, shaft_radius=0.04))
 
     # ------------------------------------------------------------ helpers
-    def _place_arrow(self, name: str, start, vector, cap: float, normal=None) -> None:
-        """Move arrow ``name`` to ``start`` + ``vector``; its label goes by the tip unless the arrow dives
-        into the surface (the label is 2D text and would float over the surface in front of it)."""
+    def _place_arrow(self, name: str, start, vector, cap: float) -> None:
+        """Move arrow ``name`` to ``start`` + ``vector`` (its label is placed by :meth:`fit`)."""
         import vtk
 
         m = arrow_matrix(np.asarray(start, dtype=np.float64), vector, cap)
-        actor, label = self.arrows[name], self.labels[name]
+        actor = self.arrows[name]
         if m is None:
             actor.VisibilityOff()
-            label.VisibilityOff()
+            self.labels[name].VisibilityOff()
             return
         vm = vtk.vtkMatrix4x4()
         for i in range(4):
@@ -356,14 +365,85 @@ class SceneView:
                 vm.SetElement(i, j, m[i, j])
         actor.SetUserMatrix(vm)
         actor.VisibilityOn()
-        v = np.asarray(vector, dtype=np.float64)
-        if name == "D":
-            anchor = np.asarray(start) + 0.5 * v
-        else:
-            anchor = np.asarray(start) + v * 1.12
-        label.GetPositionCoordinate().SetValue(*anchor)
-        inward = normal is not None and float(np.dot(v, normal)) < -0.05 * float(np.linalg.norm(v))
-        label.SetVisibility(not inward)
+
+    def fit(self, state: AppState, picture, view, seen: bool | None = None) -> float:
+        """Scale the arrows to stay inside the viewport and place their labels; returns k.
+
+        Parameters
+        ----------
+        picture, view : Rect
+            The picture's and the viewport's rectangles in display pixels (y up).
+        seen : bool or None
+            Whether the probe is seen (the CPU image's verdict); None: judged from the
+            normal facing the camera. Labels of a probe not seen are hidden (the arrows
+            themselves are hidden by the surface's depth).
+        """
+        draws = dict(self._draws)
+        if not draws:
+            self.glyph_scale = 1.0
+            self.label_boxes = {}
+            return 1.0
+        cam = scene_camera(state.scene)
+        px0, py0, px1, py1 = picture
+        pw, ph = max(1.0, px1 - px0), max(1.0, py1 - py0)
+        bounds = (view[0] - px0, py1 - view[3], view[2] - px0, py1 - view[1])  # the viewport, picture pixels
+        f = self._label_px
+        starts = {n: d[0] for n, d in draws.items()}
+        vectors = {n: d[1] for n, d in draws.items()}
+        k = fit_scale(cam, starts, vectors, (pw, ph), bounds, margin=1.2 * f)
+        origin = starts.get("N", next(iter(starts.values())))
+        for name, (start, vector, cap) in draws.items():
+            self._place_arrow(name, origin + k * (start - origin), k * np.asarray(vector), k * cap)
+        self.glyph_scale = k
+        # labels
+        if seen is None:
+            p = np.asarray(origin)
+            facing = self._normal is None or float(np.dot(self._normal, cam.view_vectors(p[None])[0])) > 0
+            seen = facing
+        merged = getattr(self, "_merged", {})
+        n_ = self._normal
+
+        def dives(n):  # an arrow into the surface: its 2D label would float over the surface in front of it
+            v = np.asarray(draws[n][1])
+            return n_ is not None and float(np.dot(v, n_)) < -0.05 * float(np.linalg.norm(v))
+
+        names = [n for n in draws if not merged.get(n, False) and not dives(n)]
+        if not seen:
+            for n in self.labels:
+                self.labels[n].VisibilityOff()
+            self.label_boxes = {}
+            return k
+        tips, mids = {}, {}
+        for n in names:
+            start, vector, _ = draws[n]
+            s0 = origin + k * (start - origin)
+            tips[n] = s0 + k * np.asarray(vector)
+            mids[n] = s0
+        pts = project(cam, np.array([tips[n] for n in names] + [mids[n] for n in names] + [origin]), (pw, ph))
+        m = len(names)
+        anchors, dirs, sizes = {}, {}, {}
+        for i, n in enumerate(names):
+            tip, base = pts[i], pts[m + i]
+            anchors[n] = 0.5 * (tip + base) if n == "D" else tip
+            dirs[n] = tip - base
+            if n == "D":
+                dirs[n] = np.array([-(tip - base)[1], (tip - base)[0]])  # beside D, not along it
+            text = self.labels[n].GetInput() or n
+            sizes[n] = (text_width(text, f) + 0.4 * f, 1.25 * f)
+        o = pts[-1]
+        dot = 0.6 * f
+        boxes = place_labels(anchors, dirs, sizes, bounds, avoid=[(o[0] - dot, o[1] - dot, o[0] + dot, o[1] + dot)])
+        self.label_boxes = {}
+        for n in self.labels:
+            if n not in boxes:
+                self.labels[n].VisibilityOff()
+                continue
+            b = boxes[n]
+            cx, cy = 0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])
+            self.labels[n].GetPositionCoordinate().SetValue(px0 + cx, py1 - cy)
+            self.labels[n].VisibilityOn()
+            self.label_boxes[n] = (px0 + b[0], py1 - b[3], px0 + b[2], py1 - b[1])
+        return k
 
     def pick_uv(self, x: float, y: float) -> tuple[float, float] | None:
         """(u, v) of the surface under display position (x, y), or None."""
@@ -378,18 +458,6 @@ class SceneView:
         return (float(np.clip(uv[0], 0, 1)), float(np.clip(uv[1], 0, 1)))
 
     def set_label_size(self, px: int) -> None:
+        self._label_px = int(px)
         for label in self.labels.values():
             label.GetTextProperty().SetFontSize(int(px))
-
-
-def _font(tp, size: int, colour, bold: bool = False) -> None:
-    """Set a VTK text property: DejaVu Sans if found, size in pixels, colour."""
-    path = font_file()
-    if path:
-        import vtk
-
-        tp.SetFontFamily(vtk.VTK_FONT_FILE)
-        tp.SetFontFile(path)
-    tp.SetFontSize(int(size))
-    tp.SetColor(*colour)
-    tp.SetBold(bold)

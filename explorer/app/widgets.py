@@ -18,15 +18,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-TEXT = (0.93, 0.93, 0.95)
-DIM = (0.62, 0.64, 0.70)
-ACCENT = (0.30, 0.72, 1.00)
-
-
-def _setup_font(tp, size, colour):
-    from .view3d import _font
-
-    _font(tp, size, colour)
+from .fonts import ACCENT, TEXT, style_text as _setup_font
 
 
 class Slider:
@@ -117,8 +109,15 @@ class Slider:
         self.label.SetInput(self.title(value))
 
     def set_range(self, lo: float, hi: float) -> None:
+        """A new range; the next :meth:`set` moves the knob whatever value it shows."""
         self.rep.SetMinimumValue(float(lo))
         self.rep.SetMaximumValue(float(hi) if hi > lo else float(lo) + 1e-9)
+        self._last = None
+
+    @property
+    def shown(self):
+        """The value the slider shows (set by :meth:`set` or by the user), None after a range change."""
+        return self._last
 
     @property
     def value(self):

@@ -1,52 +1,48 @@
 """The explorer window: one :class:`AppState`, two views that follow it, widgets that change it.
 
-:class:`Explorer` owns a PyVista plotter whose render window holds four renderers
-(see :mod:`explorer.app.layout`): the 3D scene, the CPU image, a text column and
-the control strip, plus an overlay for the key help. Every input (slider, selector,
-toggle, key, pick, light handle, camera drag) builds a new state and calls
-:meth:`Explorer.apply`, which compares :func:`~explorer.app.layers.layer_keys` of the
-old and new states and updates only the layers whose inputs changed. The CPU image
-comes from one :class:`~explorer.render.Renderer`, whose cache keeps the raster:
-moving the light re-shades, it never re-rasterizes.
+This module is the composition. :class:`Explorer` owns a PyVista plotter whose
+render window holds the renderers the :class:`~explorer.app.layout.Layout` places:
+the 3D scene (:mod:`~explorer.app.view3d`), the CPU image (:mod:`~explorer.app.view2d`),
+the side column (:mod:`~explorer.app.side_panel`), the caption band, the control
+strip (:mod:`~explorer.app.controls`) and the help overlay
+(:mod:`~explorer.app.help_overlay`). Input goes through :mod:`~explorer.app.inputs`;
+sizes and fonts come from :mod:`~explorer.app.fonts`.
 
-Mouse
------
-* click (press and release without moving) on the 3D surface: move the probe there;
-* press or drag on the image: move the probe to the surface point under the cursor;
-* drag in the 3D view: turn the camera; on release the scene takes the new camera
-  (as a look-at camera) and the CPU image follows;
-* drag the small light sphere: move the light.
-
-The image, text and control viewports never move their cameras: their mouse events
-are consumed after the widgets have seen them.
+Every input builds a new state and calls :meth:`Explorer.apply`, which compares
+:func:`~explorer.app.layers.layer_keys` of the old and new states and updates only
+the layers whose inputs changed. The CPU image comes from one
+:class:`~explorer.render.Renderer`, whose cache keeps the raster: moving the light or
+the amplitude re-shades, it never re-rasterizes. Window actions (quit, save, full
+screen, reset) are methods here, bound to keys by :data:`explorer.app.keys.WINDOW_KEYS`.
 """
 
 from __future__ import annotations
 
+import contextlib
+import math
 import os
 import sys
 import traceback
 from collections import Counter
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
+from ..lighting import BACKGROUND
 from ..memo import Memo
 from ..render.context import scene_camera
-from ..lighting import BACKGROUND
-from ..scene import TECHNIQUE_NAMES, Scene
-from .keys import apply_key, help_lines, RESERVED
-from .layout import TOGGLE_LABELS, TOGGLES, compute_layout
+from ..scene import Scene
+from .fonts import DESK, DIM, PROJECTOR
 from .layers import AppContext, layer_keys
-from .state import CHOICES, ELEVATION_RANGE, AppState, is_finite_state, surface_centre
-from .text import font_file, legend_lines, plain, readout_lines, wrap
-from .view2d import ImageView, pixel_value
-from .view3d import SceneView
+from .layout import compute_layout
+from .state import AppState, is_finite_state
+from .text import font_file, legend_lines, readout_lines
 
 DEFAULT_WINDOW = (1280, 680)
 PANEL = (0.075, 0.08, 0.10)
+NOTICE_SECONDS = 2.5
 _MISSING = object()
-
 
 
 def has_display() -> bool:
@@ -89,10 +85,14 @@ class Explorer:
     controls : bool
         Build the widget strip.
     side : bool
-        Build the text column (caption, legend, readout).
+        Build the text column (legend, readout; the caption without the strip).
     msaa : int
         Multisamples (0 = anti-aliasing off: under Mesa's software renderer any
         multisampling costs 2-4x per frame).
+    projector : bool
+        Bigger text and thicker arrows for a room (:data:`explorer.app.fonts.PROJECTOR`).
+    save_dir : path
+        Where ``s`` saves the window.
 
     Attributes
     ----------
@@ -105,39 +105,51 @@ class Explorer:
         How many times each layer was updated.
     errors : list of str
         Errors raised inside callbacks (shown on stderr; tests assert there are none).
+    saved : list of Path
+        Files written by ``s``.
     """
 
     def __init__(self, state=None, window_size=DEFAULT_WINDOW, off_screen: bool = False, panes: str = "both",
-                 controls: bool = True, side: bool = True, msaa: int = 0, title: str = "bump-explorer"):
+                 controls: bool = True, side: bool = True, msaa: int = 0, title: str = "bump-explorer",
+                 projector: bool = False, save_dir=None):
         if off_screen:
             prepare_offscreen()
         import pyvista as pv
         import vtk
 
         from ..render import Renderer
+        from .help_overlay import HelpOverlay
+        from .inputs import Input
+        from .side_panel import CaptionBand, SidePanel
+        from .view2d import ImageView
+        from .view3d import SceneView
 
         state = as_state(state)
         w, h = (int(x) for x in window_size)
-        compute_layout(w, h, panes=panes, controls=controls, side=side)  # validate early
-        self.panes = panes
-        self.controls = controls
-        self.side = side
+        self.sizes = PROJECTOR if projector else DESK
+        compute_layout(w, h, panes=panes, controls=controls, side=side, sizes=self.sizes)  # validate early
+        self.panes, self.controls, self.side = panes, controls, side
         self.off_screen = off_screen
         self.msaa = int(msaa)
+        self.save_dir = Path(save_dir) if save_dir is not None else Path.cwd()
         self.errors: list[str] = []
         self.updates: Counter = Counter()
         self.memo = Memo(capacity=3)
         self.renderer = Renderer()
         self.frame = None
         self.state: AppState | None = None
+        self.start_state = state
+        self.saved: list[Path] = []
+        self.quit_requested = False
+        self.fullscreen = False
+        self.applying = False
+        self.glyph_scale = 1.0
+        self._suppress_render = False
         self._keys: dict = {}
         self._step_callbacks: list[Callable[[int], None]] = []
         self._shown = False
-        self._press = None
-        self._dragging_probe = False
-        self._dragging_handle = False
-        self._camera_applied = None
         self._size = None
+        self._notice_timer = None
 
         pv.global_theme.multi_samples = self.msaa
         self.plotter = pv.Plotter(off_screen=off_screen, window_size=[w, h], lighting="none", border=False,
@@ -148,14 +160,14 @@ class Explorer:
         self.scene_ren = self.plotter.renderer
         self.scene_ren.set_background(BACKGROUND)
         self.plotter.camera_set = True  # show() must not reset the camera we set
-        self.image_ren = vtk.vtkRenderer()
+        self.image_ren, self.side_ren, self.controls_ren, self.caption_ren = (vtk.vtkRenderer() for _ in range(4))
         self.image_ren.SetBackground(*BACKGROUND)
-        self.side_ren = vtk.vtkRenderer()
-        self.side_ren.SetBackground(*PANEL)
-        self.controls_ren = vtk.vtkRenderer()
-        self.controls_ren.SetBackground(*PANEL)
-        for r in (self.image_ren, self.side_ren, self.controls_ren):
+        for r in (self.side_ren, self.controls_ren, self.caption_ren):
+            r.SetBackground(*PANEL)
+        for r in (self.image_ren, self.side_ren, self.controls_ren, self.caption_ren):
             self.render_window.AddRenderer(r)
+        self.caption_ren.SetDraw(False)
+        self.caption_ren.SetInteractive(False)
         self.overlay_ren = vtk.vtkRenderer()
         layers = self.render_window.GetNumberOfLayers()
         self.render_window.SetNumberOfLayers(layers + 1)
@@ -165,7 +177,7 @@ class Explorer:
         self.overlay_ren.SetDraw(False)
         self.render_window.AddRenderer(self.overlay_ren)
 
-        self.scene_view = SceneView(self.scene_ren, self.memo, self.derived) \
+        self.scene_view = SceneView(self.scene_ren, self.memo, self.derived, self.sizes) \
             if panes in ("both", "scene") else None
         self.image_view = ImageView(self.image_ren) if panes in ("both", "image") else None
         if self.scene_view is None:
@@ -176,25 +188,35 @@ class Explorer:
             self.image_ren.SetInteractive(False)
         if not side:
             self.side_ren.SetDraw(False)
-        self._make_texts()
-        self.sliders = {}
-        self.toggles = {}
+        unicode_ok = font_file() is not None
+        self.panel = SidePanel(self.side_ren, unicode_ok, self.sizes, hint=controls)
+        self.band = CaptionBand(self.caption_ren, unicode_ok)
+        self.help = HelpOverlay(self.overlay_ren, unicode_ok, self.sizes)
+        self.ui = None
         if controls:
-            self._make_widgets()
+            from .controls import Controls
+
+            self.ui = Controls(self.interactor, self.controls_ren, lambda: self.state,
+                               lambda new: self.guard(lambda: self.apply(new)))
+        self.sliders = self.ui.sliders if self.ui else {}
+        self.toggles = self.ui.toggles if self.ui else {}
+        self.input = Input(self)
+        self.light_handle = None
         if self.scene_view is not None:
-            self._make_light_handle()
-        self._bind_events()
-        self._layout(force=True)
+            self.input.make_light_handle()
+            self.light_handle = self.input.light_handle
+        self.state = state
+        self.relayout(force=True)
         self.apply(state)
 
     # ================================================================ state
-    def apply(self, new: AppState) -> None:
-        """Make the window show ``new``, updating only the layers whose inputs changed."""
+    def apply(self, new: AppState, redo=()) -> None:
+        """Make the window show ``new``, updating only the layers whose inputs changed (and ``redo``)."""
         if not isinstance(new, AppState):
             raise ValueError(f"apply needs an AppState, got {type(new).__name__}")
         keys = layer_keys(new, self.panes)
-        changed = [k for k, v in keys.items() if self._keys.get(k, _MISSING) != v]
-        self.state = new
+        changed = [k for k, v in keys.items() if self._keys.get(k, _MISSING) != v or k in redo]
+        old, self.state = self.state, new
         sv, iv = self.scene_view, self.image_view
         vectors = None
 
@@ -204,47 +226,120 @@ class Explorer:
                 vectors = self.derived(new).probe_vectors
             return vectors
 
-        if "camera" in changed:
-            self._apply_camera(new.scene)
-            self._layout(force=True)
-        if sv is not None:
-            if "surface" in changed:
-                sv.update_surface(new)
-            if "texture" in changed or "surface" in changed:
-                sv.update_texture(new)
-            if "glyphs" in changed:
-                sv.update_glyphs(new, probe() if new.glyphs else None)
-            if "light" in changed:
-                sv.update_light(new, probe() if new.glyphs else None, place_handle=not self._dragging_handle)
-            if "field" in changed:
-                sv.update_field(new)
-        if iv is not None:
-            if "image" in changed:
-                self._update_image(new)
-            if "marker" in changed or "image" in changed:
-                self._update_marker(new, probe())
-        if self.side:
-            if "readout" in changed or "marker" in changed or "image" in changed:
-                self._update_readout(new, probe())
-            if "legend" in changed:
-                self._update_legend(new)
-            if "caption" in changed:
-                self._layout_side()
-        if "help" in changed:
-            self._update_help(new)
-        if self.controls:
-            self._sync_widgets(new)
-        self._keys = keys
-        self.updates.update(changed)
+        self.applying = True
+        try:
+            if "caption" in changed and (old is None or old.caption != new.caption):
+                self.relayout(force=True)  # the caption band's height changes the layout
+            if "camera" in changed:
+                self._apply_camera(new.scene)
+            if sv is not None:
+                if "surface" in changed:
+                    sv.update_surface(new)
+                if "texture" in changed or "surface" in changed:
+                    sv.update_texture(new)
+                if "glyphs" in changed:
+                    sv.update_glyphs(new, probe() if new.glyphs else None)
+                if "light" in changed:
+                    sv.update_light(new, probe() if new.glyphs else None,
+                                    place_handle=not self.input.dragging_handle)
+                if "field" in changed:
+                    sv.update_field(new)
+            if iv is not None:
+                if "image" in changed:
+                    self._update_image(new)
+                if "marker" in changed or "image" in changed:
+                    self._update_marker(new, probe())
+            if sv is not None and {"labels", "glyphs", "light", "camera", "marker", "image"} & set(changed):
+                self._fit_glyphs()
+            if self.side:
+                if "readout" in changed or "marker" in changed or "image" in changed:
+                    self._update_readout(new, probe())
+                if "legend" in changed:
+                    self._update_legend()
+            if "help" in changed:
+                self.help.show(bool(new.help))
+            if {"readout", "marker", "image", "legend", "help", "caption", "notice"} & set(changed):
+                self._layout_panel()
+            if "notice" in changed and new.notice:
+                self._clear_notice_later(new.notice)
+            if self.ui is not None:
+                self.ui.sync(new)
+            self._keys = keys
+            self.updates.update(changed)
+        finally:
+            self.applying = False
         self.render()
 
     def set_caption(self, text: str | None) -> None:
-        """Show a caption (lessons) at the top of the text column; None removes it."""
+        """Show a caption (lessons) across the top of the window; None removes it."""
         self.apply(self.state.replace(caption=text or None))
 
+    def notify(self, text: str) -> None:
+        """Show ``text`` for a moment in place of the key hint."""
+        self.apply(self.state.replace(notice=text))
+
     def on_step(self, callback: Callable[[int], None]) -> None:
-        """Call ``callback(+1)`` on key ``n`` and ``callback(-1)`` on ``b`` (lessons: next / back)."""
+        """Call ``callback(+1)`` on key ``n``, ``callback(-1)`` on ``b`` and ``callback(0)`` on ``r`` (reset)."""
         self._step_callbacks.append(callback)
+
+    def step(self, direction: int) -> None:
+        for cb in self._step_callbacks:
+            self.guard(lambda cb=cb: cb(direction))
+
+    # ================================================================ window actions
+    def quit(self) -> None:
+        """Leave the event loop (``q``, ``Esc``); :meth:`close` then closes the window."""
+        self.quit_requested = True
+        if self._shown:
+            self.interactor.TerminateApp()
+
+    def save(self, path=None) -> Path:
+        """Write the window to ``path`` (default: the next free ``bump-explorer-NNN.png`` in ``save_dir``)."""
+        if path is None:
+            n = 1
+            while (self.save_dir / f"bump-explorer-{n:03d}.png").exists():
+                n += 1
+            path = self.save_dir / f"bump-explorer-{n:03d}.png"
+        path = Path(path)
+        self.screenshot(path)
+        self.saved.append(path)
+        print(f"bump-explorer: saved {path}")
+        self.notify(f"saved {path.name}")
+        return path
+
+    def toggle_fullscreen(self) -> None:
+        """Full screen on / off (``f``); off screen only the flag changes."""
+        self.fullscreen = not self.fullscreen
+        if self._shown:
+            self.render_window.SetFullScreen(self.fullscreen)
+            self.relayout()
+            self.render()
+
+    def reset(self) -> None:
+        """Everything back to the start (``r``): a lesson goes back to its first step."""
+        if self._step_callbacks:
+            self.step(0)
+        else:
+            self.apply(self.start_state)
+
+    def _clear_notice_later(self, text: str) -> None:
+        if not self._shown:
+            return
+
+        def clear(obj=None, event=None):
+            if self.state.notice == text:
+                self.guard(lambda: self.apply(self.state.replace(notice=None)))
+
+        if self._notice_timer is None:
+            self._notice_timer = self.interactor.AddObserver("TimerEvent", lambda o, e: self._on_timer())
+        self._notice_pending = clear
+        self.interactor.CreateOneShotTimer(int(NOTICE_SECONDS * 1000))
+
+    def _on_timer(self) -> None:
+        pending = getattr(self, "_notice_pending", None)
+        if pending is not None:
+            self._notice_pending = None
+            pending()
 
     # ================================================================ derived quantities
     def derived(self, state: AppState) -> AppContext:
@@ -253,22 +348,38 @@ class Explorer:
 
     # ================================================================ layers
     def _apply_camera(self, scene: Scene) -> None:
-        cam = scene_camera(scene)
-        if self.scene_view is not None:
-            c = self.scene_ren.GetActiveCamera()
-            c.SetPosition(*cam.eye)
-            c.SetFocalPoint(*cam.target)
-            c.SetViewUp(*cam.up)
-            c.SetViewAngle(cam.fov_deg)
-            c.SetParallelProjection(bool(cam.orthographic))
-            c.SetParallelScale(cam.ortho_height / 2)
-            c.OrthogonalizeViewUp()
-            self.scene_ren.ResetCameraClippingRange()
-            self._camera_applied = self._camera_tuple()
+        """The scene's camera on the 3D view, framing the layout's picture rectangle exactly.
 
-    def _camera_tuple(self):
+        A viewport taller than the picture (the views take the free height) keeps the
+        picture's horizontal field of view, so the picture is the viewport's middle band.
+        """
+        if self.scene_view is None:
+            return
+        cam = scene_camera(scene)
         c = self.scene_ren.GetActiveCamera()
-        return (*c.GetPosition(), *c.GetFocalPoint(), *c.GetViewUp(), c.GetParallelScale(), c.GetViewAngle())
+        c.SetPosition(*cam.eye)
+        c.SetFocalPoint(*cam.target)
+        c.SetViewUp(*cam.up)
+        stretch, aspect = self._view_stretch()
+        if stretch > 1 + 1e-9:
+            c.SetUseHorizontalViewAngle(True)
+            c.SetViewAngle(math.degrees(2 * math.atan(math.tan(math.radians(cam.fov_deg) / 2) * aspect)))
+        else:
+            c.SetUseHorizontalViewAngle(False)
+            c.SetViewAngle(cam.fov_deg)
+        c.SetParallelProjection(bool(cam.orthographic))
+        c.SetParallelScale(cam.ortho_height / 2 * max(1.0, stretch))
+        c.OrthogonalizeViewUp()
+        self.scene_ren.ResetCameraClippingRange()
+        self.input.camera_applied = self.input.camera_tuple()
+
+    def _view_stretch(self) -> tuple[float, float]:
+        """(viewport height / picture height, picture width / height) of the 3D view."""
+        lay = getattr(self, "layout", None)
+        if lay is None or "scene" not in lay.views:
+            return 1.0, 1.0
+        v, p = lay.views["scene"], lay.pictures["scene"]
+        return (v[3] - v[1]) / max(1e-9, p[3] - p[1]), (p[2] - p[0]) / max(1e-9, p[3] - p[1])
 
     def _update_image(self, state: AppState) -> None:
         frame = self.renderer.render(state.scene)
@@ -279,19 +390,34 @@ class Explorer:
             image = error_heatmap(frame.raster.scatter(frame.error_deg), frame.mask)
         else:
             image = frame.rgb
-        self.image_view.show(image, state.scene.size)  # re-fits its camera only when the buffer's size changes
+        self.image_view.show(image, state.scene.size)  # the colour bar goes over the picture's edge
 
     def _update_marker(self, state: AppState, vectors: dict) -> None:
         s = state.scene
         point = vectors["displaced"] if s.technique == "displacement" else vectors["point"]
         self.image_view.update_marker(scene_camera(s), point, s.size, self.frame.raster, state.probe)
 
-    def _probe_pixel_error(self):
+    def _fit_glyphs(self) -> None:
+        """Arrows scaled to stay in the 3D view, labels placed apart (hidden for a probe out of sight)."""
+        lay = getattr(self, "layout", None)
+        if self.scene_view is None or lay is None or not self.state.glyphs:
+            self.glyph_scale = 1.0
+            return
+        seen = self.image_view.marker_visible if self.image_view is not None and self.frame is not None else None
+        k = self.scene_view.fit(self.state, lay.pictures["scene"], lay.views["scene"], seen)
+        if abs(k - self.glyph_scale) > 1e-3:
+            self.glyph_scale = k
+            self._update_legend()
+            self._layout_panel()
+
+    def probe_pixel_error(self):
         """The technique's angle error at the probe's pixel, only while the error map is shown.
 
         (The error needs the technique's per-pixel normal, which the renderer's fast path
         does not keep; the heat map computes it anyway, so reading it here costs nothing.)
         """
+        from .view2d import pixel_value
+
         iv, frame = self.image_view, self.frame
         if not self.state.error_map or iv is None or frame is None or iv.marker_pixel is None \
                 or not iv.marker_visible or frame.error_deg is None:
@@ -301,352 +427,39 @@ class Explorer:
 
     def _update_readout(self, state: AppState, vectors: dict) -> None:
         s = state.scene
-        origin = vectors["point"]
-        light_dir = np.asarray(s.light.direction_to(origin), dtype=np.float64)
+        light_dir = np.asarray(s.light.direction_to(vectors["point"]), dtype=np.float64)
         seen = None if self.image_view is None else self.image_view.marker_visible
-        self.readout_lines = readout_lines(state.probe, vectors, light_dir, s, seen, self._probe_pixel_error())
-        self._layout_side()
+        self.panel.set_readout(readout_lines(state.probe, vectors, light_dir, s, seen, self.probe_pixel_error()))
 
-    def _update_legend(self, state: AppState) -> None:
-        lines = legend_lines(state.scene.mistake, state.displaced, state.glyphs, state.field)
-        for i, actor in enumerate(self._legend):
-            if i < len(lines):
-                text, colour = lines[i]
-                actor.SetInput(plain(text, self._unicode))
-                actor.GetTextProperty().SetColor(*colour)
-                actor.VisibilityOn()
-            else:
-                actor.VisibilityOff()
-        self.legend_lines = lines
-        self._layout_side()
+    def _update_legend(self) -> None:
+        s = self.state
+        lines = legend_lines(s.scene.mistake, s.displaced, s.glyphs, s.field)
+        if s.glyphs and self.glyph_scale < 0.999:
+            lines.append((f"arrows scaled {self.glyph_scale:.2f}\u00d7 to fit", DIM))
+        self.panel.set_legend(lines)
 
-    def _update_help(self, state: AppState) -> None:
-        on = bool(state.help)
-        for a in self._help_actors:
-            a.SetVisibility(on)
-        self.overlay_ren.SetDraw(on)  # an empty overlay layer still costs ~10 ms a frame under llvmpipe
-        self._layout_side()
+    @property
+    def readout_lines(self) -> list[str]:
+        return self.panel.readout_lines
 
-    # ================================================================ text actors
-    def _make_texts(self) -> None:
-        import vtk
-
-        from .view3d import _font
-
-        self._unicode = font_file() is not None
-        self._caption = vtk.vtkTextActor()
-        self._legend_title = vtk.vtkTextActor()
-        self._legend_title.SetInput("Arrows at the probe")
-        self._legend = [vtk.vtkTextActor() for _ in range(8)]
-        self._readout_title = vtk.vtkTextActor()
-        self._readout_title.SetInput("At the probe")
-        self._readout = vtk.vtkTextActor()
-        self._hint = vtk.vtkTextActor()
-        self._hint.SetInput("h: keys and help")
-        for a, colour in ((self._caption, (1.0, 0.93, 0.75)), (self._legend_title, (0.62, 0.64, 0.70)),
-                          (self._readout_title, (0.62, 0.64, 0.70)), (self._readout, (0.93, 0.93, 0.95)),
-                          (self._hint, (0.62, 0.64, 0.70)), *((x, (1, 1, 1)) for x in self._legend)):
-            _font(a.GetTextProperty(), 14, colour)
-            a.GetTextProperty().SetVerticalJustificationToTop()
-            a.SetPickable(False)
-            self.side_ren.AddViewProp(a)
-        self._readout.GetTextProperty().SetLineSpacing(1.15)
-        self.readout_lines: list[str] = []
-        self.legend_lines: list = []
-        # help overlay: a dark box, the keys column and the descriptions column
-        pts = vtk.vtkPoints()
-        for p in ((0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)):
-            pts.InsertNextPoint(*p)
-        quad = vtk.vtkCellArray()
-        quad.InsertNextCell(4, [0, 1, 2, 3])
-        poly = vtk.vtkPolyData()
-        poly.SetPoints(pts)
-        poly.SetPolys(quad)
-        self._help_box_points = pts
-        m = vtk.vtkPolyDataMapper2D()
-        m.SetInputData(poly)
-        self._help_box_poly = poly
-        self._help_box = vtk.vtkActor2D()
-        self._help_box.SetMapper(m)
-        self._help_box.GetProperty().SetColor(0.05, 0.055, 0.07)
-        self._help_box.GetProperty().SetOpacity(0.97)
-        self._help_keys = vtk.vtkTextActor()
-        self._help_text = vtk.vtkTextActor()
-        self._help_title = vtk.vtkTextActor()
-        self._help_title.SetInput("Keyboard and mouse")
-        rows = help_lines()
-        self._help_keys.SetInput(plain("\n".join(k for k, _ in rows), self._unicode))
-        self._help_text.SetInput(plain("\n".join(t for _, t in rows), self._unicode))
-        self.help_rows = rows
-        for a, colour in ((self._help_keys, (0.30, 0.72, 1.0)), (self._help_text, (0.93, 0.93, 0.95)),
-                          (self._help_title, (1.0, 0.93, 0.75))):
-            _font(a.GetTextProperty(), 14, colour)
-            a.GetTextProperty().SetVerticalJustificationToTop()
-            a.GetTextProperty().SetLineSpacing(1.2)
-        self._help_actors = (self._help_box, self._help_keys, self._help_text, self._help_title)
-        for a in self._help_actors:
-            a.SetPickable(False)
-            a.VisibilityOff()
-            self.overlay_ren.AddViewProp(a)
-        if not self.controls:
-            self._hint.VisibilityOff()
-
-    # ================================================================ widgets
-    def _make_widgets(self) -> None:
-        from .widgets import Slider, Toggle
-
-        iren, ren = self.interactor, self.controls_ren
-        g = self._guarded
-        deg = "\u00b0" if font_file() else " deg"
-        self.sliders = {
-            "azimuth": Slider("azimuth", iren, ren, g(lambda v: self.state.with_light_angles(azimuth=v)),
-                              lambda v: f"light azimuth  {v:.0f}{deg}", rng=(-180.0, 180.0), stream=True),
-            "elevation": Slider("elevation", iren, ren, g(lambda v: self.state.with_light_angles(elevation=v)),
-                                lambda v: f"light elevation  {v:.0f}{deg}", rng=ELEVATION_RANGE, stream=True),
-            "amplitude": Slider("amplitude", iren, ren, g(lambda v: self.state.with_scene(amplitude=float(v))),
-                                lambda v: f"bump amplitude a  {float(v):.4g}", rng=(0.0, 1.0)),
-            "technique": Slider("technique", iren, ren, g(lambda c: self.state.with_scene(technique=c)),
-                                lambda c: f"technique:  {c}", choices=TECHNIQUE_NAMES),
-            "surface": Slider("surface", iren, ren, g(lambda c: self.state.with_surface(c)),
-                              lambda c: f"surface:  {c}", choices=CHOICES["surface"]),
-            "height": Slider("height", iren, ren, g(lambda c: self.state.with_height(c)),
-                             lambda c: f"height map:  {c}", choices=CHOICES["height"]),
-            "texture": Slider("texture", iren, ren, g(lambda c: self.state.replace(texture=c)),
-                              lambda c: f"3D texture:  {c}", choices=CHOICES["texture"]),
-            "renorm": Slider("renorm", iren, ren, g(lambda c: self.state.with_scene(renorm=c)),
-                             lambda c: f"renormalize:  {c}", choices=CHOICES["renorm"]),
-        }
-        change = {
-            "glyphs": lambda on: self.state.replace(glyphs=on),
-            "field": lambda on: self.state.replace(field=on),
-            "displaced": lambda on: self.state.replace(displaced=on),
-            "error_map": lambda on: self.state.replace(error_map=on),
-            "mistake": lambda on: self.state.with_scene(mistake=on),
-            "directx": lambda on: self.state.with_scene(green="directx" if on else "opengl"),
-            "normal8": lambda on: self.state.with_scene(normal_bits=8 if on else 32),
-        }
-        self.toggles = {name: Toggle(name, iren, ren, g(change[name]), plain(TOGGLE_LABELS[name], self._unicode))
-                        for name in TOGGLES}
-        for wdg in (*self.sliders.values(), *self.toggles.values()):
-            wdg.enable()
-
-    def _guarded(self, make_state: Callable):
-        """A widget callback: value -> new state -> apply; errors are recorded, never raised into VTK."""
-
-        def callback(value):
-            self._guard(lambda: self.apply(make_state(value)))
-
-        return callback
-
-    def _guard(self, fn: Callable) -> None:
-        try:
-            fn()
-        except Exception as exc:  # an error in a callback must not kill the window
-            msg = f"{type(exc).__name__}: {exc}".splitlines()[0]
-            self.errors.append(msg)
-            if not isinstance(exc, ValueError):
-                traceback.print_exc()
-            print(f"bump-explorer: {msg}", file=sys.stderr)
-
-    def _sync_widgets(self, state: AppState) -> None:
-        s = state.scene
-        az, el = state.light_angles
-        sl = self.sliders
-        rng = state.amplitude_range
-        if rng != getattr(self, "_amplitude_range", None):
-            sl["amplitude"].set_range(*rng)
-            sl["amplitude"]._last = None
-            self._amplitude_range = rng
-        values = {"azimuth": az, "elevation": min(max(el, ELEVATION_RANGE[0]), ELEVATION_RANGE[1]),
-                  "amplitude": s.effective_amplitude, "technique": s.technique, "surface": s.surface,
-                  "height": s.height if s.height in CHOICES["height"] else CHOICES["height"][0],
-                  "texture": state.texture, "renorm": s.renorm}
-        for name, v in values.items():
-            if sl[name]._last != v:  # touch only what moved: a VTK text or slider change costs a redraw
-                sl[name].set(v)
-        flags = {"glyphs": state.glyphs, "field": state.field, "displaced": state.displaced,
-                 "error_map": state.error_map, "mistake": s.mistake, "directx": s.green == "directx",
-                 "normal8": s.normal_bits == 8}
-        for name, on in flags.items():
-            if self.toggles[name].value != on:
-                self.toggles[name].set(on)
-
-    def _make_light_handle(self) -> None:
-        import vtk
-
-        w = vtk.vtkSphereWidget()
-        w.SetInteractor(self.interactor)
-        w.SetDefaultRenderer(self.scene_ren)
-        w.SetCurrentRenderer(self.scene_ren)
-        w.SetPriority(0.6)
-        w.SetRepresentationToSurface()
-        w.SetThetaResolution(20)
-        w.SetPhiResolution(12)
-        w.ScaleOff()
-        w.TranslationOn()
-        w.HandleVisibilityOff()
-        w.GetSphereProperty().SetColor(1.0, 1.0, 0.75)
-        w.GetSphereProperty().SetAmbient(0.5)
-        w.GetSelectedSphereProperty().SetColor(1.0, 0.85, 0.3)
-        w.PlaceWidget(-0.1, 0.1, -0.1, 0.1, -0.1, 0.1)
-        w.AddObserver("StartInteractionEvent", lambda o, e: self._handle_drag(True))
-        w.AddObserver("InteractionEvent", lambda o, e: self._guard(self._handle_moved))
-        w.AddObserver("EndInteractionEvent", lambda o, e: self._handle_drag(False))
-        self.light_handle = w
-        self.scene_view.light_handle = w
-        w.On()
-
-    def _handle_drag(self, on: bool) -> None:
-        self._dragging_handle = on
-        if not on:
-            self._guard(lambda: self._handle_moved(final=True))
-
-    def _handle_moved(self, final: bool = False) -> None:
-        c = np.asarray(self.light_handle.GetCenter(), dtype=np.float64)
-        d = c - np.asarray(surface_centre(self.state.scene.surface))
-        if np.linalg.norm(d) < 1e-9:
-            return
-        new = self.state.with_light_direction(d)
-        if final:
-            self._dragging_handle = False
-            self._keys.pop("light", None)  # re-place the handle on its circle
-        self.apply(new)
-
-    # ================================================================ events
-    def _bind_events(self) -> None:
-        iren = self.interactor
-        self._tags = {}
-
-        def add(event, fn, priority):
-            self._tags[(event, priority)] = iren.AddObserver(event, fn, priority)
-
-        add("CharEvent", self._on_char, 2.0)
-        add("KeyPressEvent", self._on_key, 1.5)
-        # Below the widgets (0.5) and above the interactor style (0.0): what no widget took.
-        for ev in ("LeftButtonPressEvent", "LeftButtonReleaseEvent", "MouseMoveEvent", "RightButtonPressEvent",
-                   "MiddleButtonPressEvent", "MouseWheelForwardEvent", "MouseWheelBackwardEvent"):
-            add(ev, self._on_mouse, 0.25)
-        for ev in ("MouseWheelForwardEvent", "MouseWheelBackwardEvent"):
-            add(ev, self._after_camera_interaction, -1.0)
-        add("ConfigureEvent", lambda o, e: self._guard(self._layout), 0.0)
-        self.render_window.AddObserver("WindowResizeEvent", lambda o, e: self._guard(self._layout))
-        for key in ("Up", "Down", "v", "b", "C", "plus", "minus"):
-            self.plotter.clear_events_for_key(key, raise_on_missing=False)
-        self._bind_style()
-
-    def _bind_style(self) -> None:
-        """Button releases after a camera drag reach only the style (it grabs the mouse): watch them there."""
-        style = self.interactor.GetInteractorStyle()
-        if style is None or style is getattr(self, "_style", None):
-            return
-        self._style = style
-        style.AddObserver("LeftButtonReleaseEvent", self._on_style_release, -1.0)  # PyVista's own calls OnLeftButtonUp
-        for button in ("Right", "Middle"):
-            # an observer on the style replaces its handler: call the handler, then look at the camera
-            style.AddObserver(f"{button}ButtonReleaseEvent",
-                              lambda o, e, b=button: (getattr(o, f"On{b}ButtonUp")(), self._after_camera_interaction(o, e)))
-
-    def _on_style_release(self, obj, event) -> None:
-        x, y = self.interactor.GetEventPosition()
-        press, self._press = self._press, None
-        if press is not None and not self._dragging_handle and abs(press[0] - x) + abs(press[1] - y) <= 4 \
-                and self._poked(x, y) == "scene":
-            self._guard(lambda: self._probe_from_scene(x, y))
-        else:
-            self._after_camera_interaction(obj, event)
-
-    def _abort(self, event: str, priority: float) -> None:
-        self.interactor.GetCommand(self._tags[(event, priority)]).SetAbortFlag(1)
-
-    def _on_char(self, obj, event) -> None:
-        self._abort("CharEvent", 2.0)  # no VTK default shortcut (3 stereo, w wireframe, r reset, ...)
-
-    def _on_key(self, obj, event) -> None:
-        key = self.interactor.GetKeySym()
-        if key in RESERVED:
-            step = 1 if key == "n" else -1
-            for cb in self._step_callbacks:
-                self._guard(lambda cb=cb: cb(step))
-            return
-        self._guard(lambda: self._key_state(key))
-
-    def _key_state(self, key: str) -> None:
-        new = apply_key(self.state, key)
-        if new is not None:
-            self.apply(new)
-
-    def _poked(self, x, y):
-        for name, ren in (("image", self.image_ren), ("scene", self.scene_ren), ("side", self.side_ren),
-                          ("controls", self.controls_ren)):
-            if ren.GetDraw() and ren.IsInViewport(int(x), int(y)):
-                return name
-        return None
-
-    def _on_mouse(self, obj, event) -> None:
-        x, y = self.interactor.GetEventPosition()
-        where = self._poked(x, y)
-        if event == "MouseMoveEvent":
-            if self._dragging_probe:
-                self._guard(lambda: self._probe_from_image(x, y))
-                self._abort(event, 0.25)
-            return
-        if event == "LeftButtonReleaseEvent":  # only seen when the style did not grab the mouse
-            if self._dragging_probe:
-                self._dragging_probe = False
-                self._abort(event, 0.25)
-            return
-        if where == "image" and event == "LeftButtonPressEvent":
-            self._dragging_probe = True
-            self._guard(lambda: self._probe_from_image(x, y))
-            self._abort(event, 0.25)
-            return
-        if where == "scene":
-            if event == "LeftButtonPressEvent":
-                self._press = (x, y)
-            return
-        self._abort(event, 0.25)  # image, text and control viewports keep their cameras
-
-    def _after_camera_interaction(self, obj, event) -> None:
-        if self.scene_view is None or self._camera_applied is None:
-            return
-        if self._camera_tuple() == self._camera_applied:
-            return
-
-        def sync():
-            c = self.scene_ren.GetActiveCamera()
-            look_at = (tuple(c.GetPosition()), tuple(c.GetFocalPoint()), tuple(c.GetViewUp()))
-            self.apply(self.state.with_scene(look_at=look_at))
-
-        self._guard(sync)
-
-    def _probe_from_scene(self, x, y) -> None:
-        uv = self.scene_view.pick_uv(x, y)
-        if uv is not None:
-            self.apply(self.state.replace(probe=uv))
-
-    def _probe_from_image(self, x, y) -> None:
-        if self.frame is None:
-            return
-        px = self.image_view.display_to_pixel(x, y)
-        if px is None:
-            return
-        from .view2d import pixel_uv
-
-        uv = pixel_uv(self.frame.raster, *px)
-        if uv is not None:
-            self.apply(self.state.replace(probe=uv))
+    @property
+    def legend_lines(self) -> list:
+        return self.panel.legend_lines
 
     # ================================================================ layout
-    def _layout(self, force: bool = False) -> None:
+    def relayout(self, force: bool = False) -> None:
+        """Place every renderer, widget and text for the window's current size (and caption)."""
         size = tuple(self.render_window.GetSize())
         if size[0] < 64 or size[1] < 64:
             return
         if not force and size == self._size:
             return
         self._size = size
-        s = self.state.scene if self.state is not None else Scene()
+        st = self.state
+        s = st.scene if st is not None else Scene()
         lay = compute_layout(size[0], size[1], aspect=s.size[0] / s.size[1], panes=self.panes,
-                             controls=self.controls, side=self.side)
+                             controls=self.controls, side=self.side, caption=st.caption if st else None,
+                             sizes=self.sizes)
         self.layout = lay
         for name, ren in (("scene", self.scene_ren), ("image", self.image_ren)):
             if name in lay.views:
@@ -656,103 +469,50 @@ class Explorer:
         if lay.controls is not None:
             self.controls_ren.SetViewport(*lay.normalized(lay.controls))
         self.controls_ren.SetDraw(lay.controls is not None)
-        f = lay.font
-        strip = (lay.controls[2] - lay.controls[0], lay.controls[3] - lay.controls[1]) if lay.controls else (1, 1)
-        for name, (title_xy, (p0, p1)) in lay.sliders.items():
-            self.sliders[name].place(title_xy, p0, p1, lay.control_font, strip, knob=f)
-        for name, (rect, label_xy) in lay.toggles.items():
-            self.toggles[name].place(rect, label_xy, lay.control_font)
+        self.band.layout(lay)
+        if self.ui is not None:
+            self.ui.place(lay)
         if self.scene_view is not None:
-            self.scene_view.set_label_size(round(1.05 * f))
-        self._layout_side()
-        self._layout_help()
-        self._fit_image_camera()
-
-    def _fit_image_camera(self) -> None:
+            self.scene_view.set_label_size(round(self.sizes.label * lay.font))
+        self.help.layout(lay)
         if self.image_view is not None:
             self.image_view.fit_camera()
+        if st is not None:
+            self._apply_camera(s)
+            self._fit_glyphs()
+            self._layout_panel()
 
-    def _layout_side(self) -> None:
-        """Caption, legend and readout from the top of the text column, in the largest font that fits."""
-        lay = getattr(self, "layout", None)
-        if lay is None or lay.side is None:
+    def _layout_panel(self) -> None:
+        lay, st = getattr(self, "layout", None), self.state
+        if lay is None or st is None:
             return
-        x0, y0, x1, y1 = lay.side
-        caption = self.state.caption if self.state is not None else None
-        legend = (self.legend_lines or [("", (1, 1, 1))] * 6) if self.scene_view is not None else []
-        self._legend_title.SetVisibility(bool(legend))
-        if not legend:
-            for a in self._legend:
-                a.VisibilityOff()
-        hint = self.controls and not (self.state is not None and self.state.help)
-        for f in range(lay.font, 7, -1):
-            pad = 0.8 * f
-            width = x1 - x0 - 2 * pad
-            small = max(7, round(0.86 * f))
-            cap = wrap(caption, width, f) if caption else []
-            readout = [w for line in self.readout_lines for w in wrap(line, width, f)]
-            need = (pad + (len(cap) * 1.25 * f + 0.8 * f if cap else 0)
-                    + (1.45 * small + len(legend) * 1.3 * f + 0.7 * f if legend else 0) + 1.45 * small + len(readout) * 1.36 * f + (2.0 * small if hint else 0.3 * f))
-            if need <= y1 - y0:
-                break
-        y = y1 - pad
-        if cap:
-            self._caption.SetInput(plain("\n".join(cap), self._unicode))
-            self._caption.GetTextProperty().SetFontSize(f)
-            self._caption.SetDisplayPosition(int(x0 + pad), int(y))
-            self._caption.VisibilityOn()
-            y -= len(cap) * 1.25 * f + 0.8 * f
-        else:
-            self._caption.VisibilityOff()
-        if legend:
-            self._legend_title.GetTextProperty().SetFontSize(small)
-            self._legend_title.SetDisplayPosition(int(x0 + pad), int(y))
-            y -= 1.45 * small
-            for i, a in enumerate(self._legend):
-                a.GetTextProperty().SetFontSize(f)
-                a.SetDisplayPosition(int(x0 + pad), int(y))
-                if i < len(legend):
-                    y -= 1.3 * f
-            y -= 0.7 * f
-        self._readout_title.GetTextProperty().SetFontSize(small)
-        self._readout_title.SetDisplayPosition(int(x0 + pad), int(y))
-        y -= 1.45 * small
-        self._readout.SetInput(plain("\n".join(readout), self._unicode))
-        self._readout.GetTextProperty().SetFontSize(f)
-        self._readout.SetDisplayPosition(int(x0 + pad), int(y))
-        self._hint.GetTextProperty().SetFontSize(small)
-        self._hint.GetTextProperty().SetVerticalJustificationToBottom()
-        self._hint.SetDisplayPosition(int(x0 + pad), int(y0 + 0.5 * small))
-        self._hint.SetVisibility(hint)
-        self.side_font = f
+        self.panel.layout(lay, st.caption, legend=self.scene_view is not None, help_shown=st.help, notice=st.notice)
 
-    def _layout_help(self) -> None:
-        lay = self.layout
-        w, h = lay.size
-        f = lay.font
-        rows = len(self.help_rows)
-        key_col = 2 + max(len(k) for k, _ in self.help_rows) * 0.62  # in font sizes
-        text_col = max(len(t) for _, t in self.help_rows) * 0.56
-        need_w, need_h = (key_col + text_col + 2.2) * f, (rows + 3.2) * 1.2 * f * 1.15
-        size = max(8, int(f * min(1.0, (w - 2 * f) / need_w, (h - f) / need_h)))
-        box_w, box_h = need_w * size / f, need_h * size / f
-        x0, y0 = (w - box_w) / 2, (h - box_h) / 2
-        for i, (px, py) in enumerate(((x0, y0), (x0 + box_w, y0), (x0 + box_w, y0 + box_h), (x0, y0 + box_h))):
-            self._help_box_points.SetPoint(i, px, py, 0.0)
-        self._help_box_points.Modified()
-        self._help_box_poly.Modified()
-        self._help_title.GetTextProperty().SetFontSize(round(1.15 * size))
-        self._help_title.SetDisplayPosition(int(x0 + size), int(y0 + box_h - 0.8 * size))
-        for a in (self._help_keys, self._help_text):
-            a.GetTextProperty().SetFontSize(size)
-        top = y0 + box_h - 2.6 * size
-        self._help_keys.SetDisplayPosition(int(x0 + size), int(top))
-        self._help_text.SetDisplayPosition(int(x0 + (1 + key_col) * size), int(top))
+    # ================================================================ callbacks
+    def guard(self, fn: Callable) -> None:
+        """Run ``fn``; an error is recorded and printed, never raised into VTK (it must not kill the window)."""
+        try:
+            fn()
+        except Exception as exc:  # noqa: BLE001
+            msg = f"{type(exc).__name__}: {exc}".splitlines()[0]
+            self.errors.append(msg)
+            if not isinstance(exc, ValueError):
+                traceback.print_exc()
+            print(f"bump-explorer: {msg}", file=sys.stderr)
 
     # ================================================================ rendering
+    @contextlib.contextmanager
+    def rendering(self):
+        """Inside a redraw VTK already started: changes made here draw in it (no nested render)."""
+        self._suppress_render = True
+        try:
+            yield
+        finally:
+            self._suppress_render = False
+
     def render(self) -> None:
         """Redraw the window (off screen always; on screen once shown)."""
-        if self.off_screen or self._shown:
+        if (self.off_screen or self._shown) and not self._suppress_render:
             self.render_window.Render()
 
     def screenshot(self, path=None) -> np.ndarray:
@@ -777,15 +537,15 @@ class Explorer:
         return img
 
     def show(self) -> None:
-        """Open the window and run its event loop until it is closed."""
+        """Open the window and run its event loop until it is closed or ``q`` / ``Esc`` is pressed."""
         self._shown = True
-        self._bind_style()
+        self.input.bind_style()
         self.plotter.show(auto_close=False)
 
     def close(self) -> None:
-        for wdg in (*self.sliders.values(), *self.toggles.values()):
-            wdg.widget.Off()
-        if getattr(self, "light_handle", None) is not None:
+        if self.ui is not None:
+            self.ui.off()
+        if self.light_handle is not None:
             self.light_handle.Off()
         self.plotter.close()
 

@@ -1,0 +1,69 @@
+"""Every size and font of the window in one place: text sizes from the window, arrow thickness, colours of text.
+
+All text in the window is sized from one base font, a fixed share of the window
+(:meth:`Sizes.base_font`), so the same layout reads on a laptop and on a projector.
+Every other size is a ratio of it, named here: the side panel's small titles, the
+arrow labels in the 3D view, the help overlay's title. ``--projector``
+(:data:`PROJECTOR`) scales the base font and the arrows' thickness for a room; the
+layout's proportions stay the same. Pure Python except :func:`style_text`, which sets
+a VTK text property (VTK is imported by the caller, never here).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .text import font_file
+
+TEXT = (0.93, 0.93, 0.95)
+DIM = (0.62, 0.64, 0.70)
+ACCENT = (0.30, 0.72, 1.00)
+CAPTION = (1.0, 0.93, 0.75)
+NOTICE = (1.0, 0.85, 0.35)
+
+
+@dataclass(frozen=True)
+class Sizes:
+    """Text and arrow sizes as ratios of the base font.
+
+    Attributes
+    ----------
+    scale : float
+        Multiplies the base font (1 on a desk, larger for a projector).
+    arrow : float
+        Multiplies the arrows' shaft and tip radius in the 3D view.
+    small : float
+        Section titles of the side panel and the key hint, in base fonts.
+    label : float
+        Arrow labels in the 3D view, in base fonts.
+    help_title : float
+        The help overlay's title, in help fonts.
+    """
+
+    scale: float = 1.0
+    arrow: float = 1.0
+    small: float = 0.86
+    label: float = 1.05
+    help_title: float = 1.15
+
+    def base_font(self, width: int, height: int) -> int:
+        """Base font size in pixels: about 2.6% of the window's height (1.35% of its width if narrower)."""
+        f = self.scale * min(0.026 * height, 0.0135 * width)
+        return int(max(10, min(56, round(f))))
+
+
+DESK = Sizes()
+PROJECTOR = Sizes(scale=1.3, arrow=1.8)
+
+
+def style_text(tp, size: int, colour, bold: bool = False) -> None:
+    """Set a VTK text property: DejaVu Sans if found, ``size`` in pixels, ``colour``."""
+    path = font_file()
+    if path:
+        import vtk
+
+        tp.SetFontFamily(vtk.VTK_FONT_FILE)
+        tp.SetFontFile(path)
+    tp.SetFontSize(int(size))
+    tp.SetColor(*colour)
+    tp.SetBold(bold)

@@ -1,0 +1,141 @@
+"""Keeping the arrows at the probe and their labels on screen (pure; no VTK).
+
+Two rules of the 3D view, computed with the scene's own camera
+(:class:`explorer.render.camera.Camera`, the camera both views use):
+
+* :func:`fit_scale`: the arrows are drawn to scale, but at a large amplitude N' and D
+  grow past the edge of the view. The largest factor k <= 1 for which every arrow's
+  tip (and room for its label) stays inside the viewport is found by bisection; the
+  arrows are drawn k times their lecture length and the legend says so. The camera is
+  never moved for the arrows (the CPU image renders exactly the scene's camera).
+* :func:`place_labels`: each label goes near its arrow's tip, at the first of a ring
+  of candidate spots where its box overlaps no label placed before it (labels are
+  placed in a fixed order of importance) and stays inside the viewport; with no such
+  spot it takes the one with the least overlap.
+
+Positions are in *picture pixels* (x right, y down from the picture's top-left, the
+convention of :meth:`Camera.project`); the viewport may extend beyond the picture
+(``bounds``), as it does when the views take the free height of the window.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+Box = tuple[float, float, float, float]  # x0, y0, x1, y1 in picture pixels (y down)
+
+MIN_SCALE = 0.05
+LABEL_ORDER = ("N'", "N", "D", "exact", "L", "Ou", "Ov")
+
+
+def project(camera, points, picture: tuple[float, float]) -> np.ndarray:
+    """World points (K, 3) -> (K, 2) picture pixels of a ``picture`` = (width, height) view of ``camera``."""
+    x, y, _ = camera.project(np.asarray(points, dtype=np.float64), picture[0], picture[1])
+    return np.stack((np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)), axis=-1)
+
+
+def fit_scale(camera, starts: dict, vectors: dict, picture: tuple[float, float], bounds: Box,
+              margin: float = 0.0, iterations: int = 14) -> float:
+    """The largest k in [MIN_SCALE, 1] with every ``starts[n] + k * vectors[n]`` inside ``bounds``.
+
+    Parameters
+    ----------
+    camera : Camera
+    starts, vectors : dict
+        Arrow name -> (3,) world start and (3,) world vector at scale 1. A start that
+        depends on another arrow (D starts at N's tip) is given at scale 1 and scaled
+        about the first arrow's start with it: all arrows of one probe share the origin
+        ``starts["N"]`` (or the first start given) as the centre of the scaling.
+    picture : (width, height)
+        Size in pixels of the picture the camera frames.
+    bounds : Box
+        The viewport in picture pixels (it may extend beyond the picture).
+    margin : float
+        Pixels kept free inside ``bounds`` (room for a label beside a tip).
+    """
+    if not vectors:
+        return 1.0
+    names = list(vectors)
+    origin = np.asarray(starts.get("N", starts[names[0]]), dtype=np.float64)
+    rel_start = np.array([np.asarray(starts[n], dtype=np.float64) - origin for n in names])
+    vec = np.array([np.asarray(vectors[n], dtype=np.float64) for n in names])
+    x0, y0, x1, y1 = bounds
+    x0, y0, x1, y1 = x0 + margin, y0 + margin, x1 - margin, y1 - margin
+
+    def fits(k):
+        tips = origin + k * (rel_start + vec)
+        starts_k = origin + k * rel_start
+        p = project(camera, np.concatenate((tips, starts_k)), picture)
+        return bool(np.all((p[:, 0] >= x0) & (p[:, 0] <= x1) & (p[:, 1] >= y0) & (p[:, 1] <= y1)))
+
+    if fits(1.0):
+        return 1.0
+    lo, hi = MIN_SCALE, 1.0
+    if not fits(lo):
+        return lo
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if fits(mid) else (lo, mid)
+    return lo
+
+
+def _overlap(a: Box, b: Box) -> float:
+    w = min(a[2], b[2]) - max(a[0], b[0])
+    h = min(a[3], b[3]) - max(a[1], b[1])
+    return w * h if w > 0 and h > 0 else 0.0
+
+
+def _outside(box: Box, bounds: Box) -> float:
+    inner = _overlap(box, bounds)
+    return (box[2] - box[0]) * (box[3] - box[1]) - inner
+
+
+def place_labels(anchors: dict, directions: dict, sizes: dict, bounds: Box, avoid=()) -> dict:
+    """Label boxes that do not overlap: name -> Box (picture pixels).
+
+    Parameters
+    ----------
+    anchors : dict
+        Name -> (x, y): the arrow's tip on screen (D: its middle).
+    directions : dict
+        Name -> (dx, dy): the arrow's direction on screen (the first candidate spot lies
+        beyond the tip along it).
+    sizes : dict
+        Name -> (width, height) of the label's box in pixels.
+    bounds : Box
+        The viewport; boxes stay inside it where they can.
+    avoid : sequence of Box
+        Boxes no label may cover (the probe's dot).
+    """
+    placed: dict = {}
+    taken = list(avoid)
+    order = [n for n in LABEL_ORDER if n in anchors] + [n for n in anchors if n not in LABEL_ORDER]
+    for name in order:
+        ax, ay = (float(c) for c in anchors[name])
+        w, h = sizes[name]
+        d = np.asarray(directions.get(name, (0.0, -1.0)), dtype=np.float64)
+        n = float(np.hypot(*d))
+        d = d / n if n > 1e-9 else np.array([0.0, -1.0])
+        reach = 0.5 * np.hypot(w, h) + 0.15 * h
+        angles = np.arctan2(d[1], d[0]) + np.radians([0, 35, -35, 70, -70, 110, -110, 145, -145, 180])
+        best, best_cost = None, np.inf
+        for r in (reach, 1.6 * reach, 2.3 * reach):
+            for a in angles:
+                cx, cy = ax + r * np.cos(a), ay + r * np.sin(a)
+                box = (cx - w / 2, cy - h / 2, cx + w / 2, cy + h / 2)
+                cost = sum(_overlap(box, t) for t in taken) + 2.0 * _outside(box, bounds)
+                if cost < best_cost - 1e-9:
+                    best, best_cost = box, cost
+                if cost == 0:
+                    break
+            if best_cost == 0:
+                break
+        placed[name] = best
+        taken.append(best)
+    return placed
+
+
+def boxes_overlap(boxes) -> list[tuple[str, str]]:
+    """Pairs of names whose boxes overlap (for tests and checks)."""
+    items = list(boxes.items())
+    return [(a, b) for i, (a, ba) in enumerate(items) for b, bb in items[i + 1:] if _overlap(ba, bb) > 0]
