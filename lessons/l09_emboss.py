@@ -52,14 +52,20 @@ class Emboss(Lesson):
         self.snap("compare", cpu(label="emboss"), cpu(label="Blinn", technique="blinn"),
                   formula=r"$E \approx -\nabla B \cdot \frac{(l'_x, l'_y)}{r} \ \propto\ D \cdot L$",
                   caption="On the plane, emboss equals Blinn's first-order term D.L: the two pictures agree. It is not "
-                          "really bump mapping: there is no normal, so no bumpy highlight and no error map.")
+                          "really bump mapping: there is no normal, so no bumpy highlight and no error map.",
+                  live="The picture is emboss. Pick blinn on the technique selector (or press , four times): on the "
+                       "plane the two pictures agree, since emboss is Blinn's first-order term D.L. It has no normal, "
+                       "so no bumpy highlight and no error map.")
         self.set(elevation=90, amplitude=0.012)
         self.snap("overhead", wrong(cpu(), "emboss, light overhead"), right(cpu(technique="blinn"), "Blinn, light overhead"),
                   key=True,
                   formula=r"$(l'_x, l'_y) = (0, 0) \ \Rightarrow\ \Delta u = \Delta v = 0 \ \Rightarrow\ E = 0$",
                   caption="With the light straight above, the light has no direction in the tangent plane: the shift is "
                           "zero, the two passes cancel and the bumps vanish. Real bumps still show: their slopes turn "
-                          "away from the light and lose the highlight.")
+                          "away from the light and lose the highlight.",
+                  live="The flat, pale picture is the failure, not a broken render: with the light straight above, "
+                       "emboss's shift is zero, the two passes cancel and every bump vanishes. Pick blinn on the technique "
+                       "selector (or press , four times), same light: real bumps still show, their slopes lose the light.")
         self.set(surface="sphere", camera="default", amplitude=None, azimuth=30, elevation=10)
         self.snap("grazing", wrong(cpu(), "emboss, light from the side"),
                   right(cpu(technique="blinn"), "Blinn"), cpu(label="true displacement", technique="displacement"),

@@ -6,7 +6,7 @@ import pytest
 
 from _core_util import assert_no_vtk_after
 from explorer.app.keys import KEYMAP, RESERVED, VTK_DEFAULT_KEYS, apply_key, help_lines
-from explorer.app.layout import TOGGLES, compute_layout
+from explorer.app.layout import STRIP_FONTS, TOGGLES, compute_layout
 from explorer.app.layers import layer_keys
 from explorer.app.state import DEFAULT_PROBE, AppState, is_finite_state
 from explorer.scene import Scene
@@ -116,30 +116,40 @@ def _overlap(a, b):
     return min(a[2], b[2]) - max(a[0], b[0]) > 0.5 and min(a[3], b[3]) - max(a[1], b[1]) > 0.5
 
 
-@pytest.mark.parametrize("size", [(600, 300), (1200, 600), (1280, 680), (1920, 1080), (1024, 768), (800, 800)])
+@pytest.mark.parametrize("size", [(600, 300), (1200, 600), (1280, 680), (1920, 1080), (1024, 768), (800, 800),
+                                  (1600, 1000)])
 @pytest.mark.parametrize("panes", ["both", "scene", "image"])
 @pytest.mark.parametrize("controls", [True, False])
-def test_layout_parts_never_overlap_and_views_keep_the_image_aspect(size, panes, controls):
-    for aspect in (1.0, 4 / 3):
-        lay = compute_layout(*size, aspect=aspect, panes=panes, controls=controls)
-        rects = list(lay.views.values()) + [r for r in (lay.side, lay.controls) if r is not None]
+def test_layout_parts_never_overlap_and_pictures_keep_the_image_aspect(size, panes, controls):
+    for aspect, caption in ((1.0, None), (4 / 3, None), (1.0, "7. A lesson  [2/5 x]\nA caption that wraps " * 4)):
+        lay = compute_layout(*size, aspect=aspect, panes=panes, controls=controls, caption=caption)
+        rects = list(lay.views.values()) + [r for r in (lay.side, lay.controls, lay.caption) if r is not None]
         for i, a in enumerate(rects):
             assert 0 <= a[0] < a[2] <= size[0] + 1e-6 and 0 <= a[1] < a[3] <= size[1] + 1e-6
             for b in rects[i + 1:]:
                 assert not _overlap(a, b), (a, b)
-        for r in lay.views.values():
+        for name, r in lay.pictures.items():
+            v = lay.views[name]
             assert math.isclose((r[2] - r[0]) / (r[3] - r[1]), aspect, rel_tol=1e-9)
+            assert v[0] == r[0] and v[2] == r[2] and v[1] <= r[1] + 1e-9 and r[3] <= v[3] + 1e-9
+            assert math.isclose(r[1] - v[1], v[3] - r[3], abs_tol=1e-6)  # centred in the view's height
         # every pixel belongs to some part (no unpainted gap)
         area = sum((r[2] - r[0]) * (r[3] - r[1]) for r in rects)
         assert math.isclose(area, size[0] * size[1], rel_tol=1e-6)
         if controls:
             cx0, cy0, cx1, cy1 = lay.controls
+            # the strip is as tall as its widgets need: the views take the rest of the height
+            assert cy1 - cy0 <= STRIP_FONTS * lay.font + 1
+            for v in lay.views.values():
+                assert v[1] == cy1 and v[3] == (lay.caption[1] if lay.caption else size[1])
             for name, (title, (p0, p1)) in lay.sliders.items():
                 assert cx0 <= p0[0] < p1[0] <= cx1 and cy0 <= p0[1] <= cy1 and title[1] <= cy1
             boxes = [lay.toggles[n][0] for n in TOGGLES]
             assert all(b[0] >= 0 and b[2] <= size[0] and b[1] >= 0 for b in boxes)
             ends = [lay.toggles[n][1][0] for n in TOGGLES]
             assert ends == sorted(ends)
+            if caption:
+                assert lay.caption_font >= lay.control_font and lay.caption_lines
 
 
 def test_font_grows_with_the_window():

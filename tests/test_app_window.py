@@ -12,7 +12,7 @@ pytest.importorskip("vtk")
 pytest.importorskip("pyvista")
 
 from explorer.app import driver  # noqa: E402
-from explorer.app.keys import KEYMAP  # noqa: E402
+from explorer.app.keys import KEYMAP, WINDOW_KEYS  # noqa: E402
 from explorer.app.state import AppState, DEFAULT_PROBE  # noqa: E402
 from explorer.app.window import Explorer  # noqa: E402
 from explorer.bump import bump_vectors, perturb_mistake  # noqa: E402
@@ -169,9 +169,9 @@ def test_toggles(fresh):
     driver.set_toggle(ex, "displaced", False)
 
     driver.set_toggle(ex, "error_map", True)
-    assert ex.state.error_map and ex.image_view.buffer.shape[1] > SIZE[0]  # the heat map carries its colour bar
+    assert ex.state.error_map and ex.image_view.bar.GetVisibility()  # the heat map's colour bar
     driver.set_toggle(ex, "error_map", False)
-    assert ex.image_view.buffer.shape[:2] == SIZE[::-1]
+    assert ex.image_view.buffer.shape[:2] == SIZE[::-1] and not ex.image_view.bar.GetVisibility()
 
     driver.set_toggle(ex, "mistake", True)
     assert ex.state.scene.mistake
@@ -275,7 +275,7 @@ def test_the_two_views_share_one_camera(fresh, surface, camera):
     ex.apply(base_state(surface=surface, camera=camera))
     p = core_vectors(ex.state).geometry.point
     x, y = driver.world_to_display(ex.scene_ren, p)
-    vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
+    vx0, vy0, vx1, vy1 = ex.layout.pictures["scene"]
     u = (x - vx0) / (vx1 - vx0) * SIZE[0]
     v = (vy1 - y) / (vy1 - vy0) * SIZE[1]
     px, py, _ = scene_camera(ex.state.scene).project(p, *SIZE)
@@ -291,7 +291,8 @@ def test_camera_drag_in_3d_becomes_the_scene_camera(fresh):
     assert look is not None
     c = ex.scene_ren.GetActiveCamera()
     np.testing.assert_allclose(c.GetPosition(), look[0], atol=1e-9)
-    assert ex.renderer.memo.computed["raster"] == raster + 1  # the CPU image followed the new camera
+    # the CPU image followed the camera on every step of the drag (6 moves), not only on release
+    assert ex.renderer.memo.computed["raster"] >= raster + 6
     driver.press_key(ex, "Home")
     assert ex.state.scene.look_at is None
 
@@ -348,7 +349,7 @@ def test_vtk_default_keys_do_nothing(fresh):
     ex = fresh
     state, cam = ex.state, ex.scene_ren.GetActiveCamera()
     pos = cam.GetPosition()
-    for key in ("3", "w", "s", "e", "r", "f", "p", "j", "t", "c", "a", "u", "m", "v", "C", "plus", "minus"):
+    for key in ("3", "w", "e", "p", "j", "t", "c", "a", "u", "m", "v", "C", "plus", "minus"):
         driver.press_key(ex, key)
     assert ex.state == state
     assert not ex.render_window.GetStereoRender()
@@ -359,11 +360,11 @@ def test_vtk_default_keys_do_nothing(fresh):
 def test_help_overlay_lists_every_shortcut(fresh):
     ex = fresh
     driver.press_key(ex, "question")
-    assert ex.state.help and ex.overlay_ren.GetDraw() and ex._help_text.GetVisibility()
-    keys_text = ex._help_keys.GetInput()
-    for label, text, _ in KEYMAP.values():
+    assert ex.state.help and ex.overlay_ren.GetDraw() and ex.help.text.GetVisibility()
+    keys_text = ex.help.keys.GetInput()
+    for label, text, _ in (*KEYMAP.values(), *WINDOW_KEYS.values()):
         if label:
-            assert label in keys_text and text in ex._help_text.GetInput()
+            assert label in keys_text and text in ex.help.text.GetInput()
     driver.press_key(ex, "h")
     assert not ex.state.help and not ex.overlay_ren.GetDraw()
 
@@ -377,9 +378,10 @@ def test_lesson_hooks_next_back_and_caption(fresh):
     assert steps == [1, -1]
     ex._step_callbacks.clear()
     ex.set_caption("Blinn tilts the normal by D.")
-    assert ex.state.caption and ex._caption.GetVisibility() and "Blinn" in ex._caption.GetInput()
+    first = ex.band.actors[0]
+    assert ex.state.caption and first.GetVisibility() and "Blinn" in first.GetInput() and ex.caption_ren.GetDraw()
     ex.set_caption(None)
-    assert not ex._caption.GetVisibility()
+    assert not first.GetVisibility() and not ex.caption_ren.GetDraw()
 
 
 # ---------------------------------------------------------------- computing only what is needed

@@ -14,7 +14,7 @@ Every size comes from the :class:`~explorer.app.layout.Layout` and
 from __future__ import annotations
 
 from .fonts import CAPTION, DIM, NOTICE, TEXT, Sizes, style_text
-from .text import TEXT_LINE, FORMULA_PAD, formula_size, plain, wrap
+from .text import TEXT_LINE, FORMULA_PAD, formula_font, formula_size, plain, wrap
 
 LEGEND_ROWS = 9
 
@@ -75,7 +75,9 @@ class CaptionBand:
                 y -= FORMULA_PAD * f
                 a.SetInput(text)
                 tp.SetColor(*TEXT)
-                h = formula_size(text, f)[1]
+                tp.SetBold(False)
+                tp.SetFontSize(formula_font(f))
+                h = formula_size(text, formula_font(f))[1]
             else:
                 a.SetInput(plain(text, self.unicode_ok))
                 tp.SetColor(*(CAPTION if i == 0 else TEXT))

@@ -222,19 +222,25 @@ def caption_lines(caption: str | None, width_px: float, font_px: int) -> list[tu
     out = []
     for para in str(caption).splitlines():
         if is_formula(para):
-            out.extend(("formula", f) for f in split_formula(para.strip(), width_px, font_px))
+            out.extend(("formula", f) for f in split_formula(para.strip(), width_px, formula_font(font_px)))
         else:
             out.extend(("text", line) for line in wrap(para, width_px, font_px))
     return out
 
 
 TEXT_LINE = 1.3  # line pitch of text, in font sizes
-FORMULA_PAD = 0.5  # space above and below a typeset formula, in font sizes
+FORMULA_PAD = 0.4  # space above and below a typeset formula, in font sizes
+FORMULA_SCALE = 1.3  # typeset formulas are this much larger than the text around them (as on the slides)
+
+
+def formula_font(font_px: int) -> int:
+    """Font size of a typeset formula beside text of ``font_px``."""
+    return int(round(FORMULA_SCALE * font_px))
 
 
 def caption_height(lines, font_px: int) -> float:
     """Height in pixels of :func:`caption_lines` ``lines`` drawn at ``font_px``."""
     h = 0.0
     for kind, line in lines:
-        h += TEXT_LINE * font_px if kind == "text" else formula_size(line, font_px)[1] + 2 * FORMULA_PAD * font_px
+        h += TEXT_LINE * font_px if kind == "text" else formula_size(line, formula_font(font_px))[1] + 2 * FORMULA_PAD * font_px
     return h

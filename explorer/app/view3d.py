@@ -290,6 +290,7 @@ class SceneView:
             else:
                 self.glyph_vectors.pop(name, None)
         r = 0.035 * ref / 0.5
+        self._probe_r = r
         self.probe_actor.SetScale(r, r, r)
         self.probe_actor.SetPosition(*origin)
         self.probe_actor.VisibilityOn()
@@ -395,6 +396,9 @@ class SceneView:
         for name, (start, vector, cap) in draws.items():
             self._place_arrow(name, origin + k * (start - origin), k * np.asarray(vector), k * cap)
         self.glyph_scale = k
+        r = getattr(self, "_probe_r", None)
+        if r is not None:
+            self.probe_actor.SetScale(*(r * max(k, 0.3),) * 3)
         # labels
         if seen is None:
             p = np.asarray(origin)

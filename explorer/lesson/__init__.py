@@ -58,6 +58,19 @@ class Stepper:
         s = self.current
         return f"{self.lesson.number}. {self.lesson.title}  [{self.index + 1}/{len(self.steps)} {s.name}]\n{s.text}"
 
+    def live_caption(self) -> str:
+        """The live app's caption: title and position, the caption written for the live view
+        (:attr:`Step.live_caption`) and the formula as one ``$...$`` line, typeset by the app."""
+        s = self.current
+        head = f"{self.lesson.number}. {self.lesson.title}  [{self.index + 1}/{len(self.steps)} {s.name}]"
+        f = s.formula.strip()
+        formula = f if f.startswith("$") and f.endswith("$") and f.count("$") == 2 else s.plain_formula
+        return "\n".join(x for x in (head, s.live_caption, formula) if x)
+
+    @property
+    def at_end(self) -> bool:
+        return self.index == len(self.steps) - 1
+
 
 __all__ = ["Lesson", "Panel", "Step", "Stepper", "cpu", "discover", "equations", "error", "find", "lessons_dir", "load",
            "picture", "pixels", "plot", "render_lesson", "right", "run_lessons", "table", "vtk", "wrong"]

@@ -190,6 +190,9 @@ class Step:
         Shows measured timings, so its pixels differ from run to run.
     columns : int or None
         Panels per row (None: all in one row).
+    live : str
+        The caption for the live app, where only the step's scene is on screen (one CPU
+        image and the 3D view, not the slide's panels); empty: see :attr:`live_caption`.
     """
 
     name: str
@@ -201,6 +204,21 @@ class Step:
     key: bool = False
     measured: bool = False
     columns: int | None = None
+    live: str = ""
+
+    @property
+    def live_caption(self) -> str:
+        """What the live view's caption says: :attr:`live`, or the slide's caption when the slide shows
+        one picture of the step's scene, or the slide's caption with a line saying which of its panels
+        the live view shows and how to reach the others."""
+        if self.live:
+            return self.live
+        pictures = [p for p in self.panels if p.kind in ("cpu", "error", "pixels", "vtk", "picture", "plot")]
+        if len(pictures) <= 1:
+            return self.caption
+        labels = [p.label or p.kind for p in pictures]
+        return (f"{self.caption}\nLive: this step's scene ({self.scene.technique}); the slide compares "
+                f"{'; '.join(labels)}. Switch the technique with , and . or the selector.")
 
     @property
     def plain_formula(self) -> str:
@@ -290,15 +308,20 @@ class Lesson:
         return self.scene
 
     def snap(self, name: str, *panels: Panel, caption: str, formula: str = "", key: bool = False,
-             measured: bool = False, columns: int | None = None) -> Step:
-        """Take a named snapshot made of ``panels`` (the current CPU image if none are given)."""
+             measured: bool = False, columns: int | None = None, live: str = "") -> Step:
+        """Take a named snapshot made of ``panels`` (the current CPU image if none are given).
+
+        ``live`` is the caption for the live app, written for what it shows (one CPU image
+        of the current scene beside the 3D view) when the slide's caption talks about
+        panels the app does not show.
+        """
         if not _SLUG.match(name):
             raise ValueError(f"snapshot name {name!r} must be lower-case letters, digits and dashes")
         if any(s.name == name for s in self._steps):
             raise ValueError(f"lesson {self.name!r} has two snapshots named {name!r}")
         panels = panels or (cpu(),)
         bound = tuple(p.bind(self.scene, self.probe) for p in panels)
-        step = Step(name, caption, formula, self.scene, self.probe, bound, key, measured, columns)
+        step = Step(name, caption, formula, self.scene, self.probe, bound, key, measured, columns, live)
         self._steps.append(step)
         return step
 

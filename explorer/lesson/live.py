@@ -1,27 +1,76 @@
-"""Stepping through a lesson live in the desktop app: n for the next step, b for the previous one.
+"""Stepping through a lesson live in the desktop app: n for the next step, b for the previous one, r the first.
 
-Each step sets the app's state to the step's scene and probe and shows the lesson's
-caption (title, step, caption text and formula) in the app's text column, through
-the app's ``Explorer.on_step`` and ``Explorer.apply``. Imports VTK only when called.
+Each step sets the app's state to the step's scene and probe and shows the step's
+live caption (:meth:`Stepper.live_caption`: title, position, the caption written for
+what the app shows, the formula typeset) across the top of the window, through the
+app's ``Explorer.on_step`` and ``Explorer.apply``. A step whose probe the camera does
+not see (the far side of the sphere, outside a close-up) gets the probe moved to the
+surface point in the middle of the picture, so the arrows and their labels are where
+the class looks. Going past the last step (or before the first) says so in the
+window. Imports VTK only when called.
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 from . import Stepper
 
 
+def visible_probe(explorer, state):
+    """``state`` with its probe moved to the covered pixel nearest the picture's middle when the CPU
+    image does not see it (unchanged when it does, or when the window has no image)."""
+    from ..app.view2d import pixel_uv
+
+    iv = explorer.image_view
+    if iv is None:
+        return state
+    frame = explorer.renderer.render(state.scene)
+    raster = frame.raster
+    vectors = explorer.derived(state).probe_vectors
+    from ..render.context import scene_camera
+
+    w, h = state.scene.size
+    x, y, depth = scene_camera(state.scene).project(np.asarray(vectors["point"]), w, h)
+    if 0 <= x < w and 0 <= y < h and float(depth) > 0:
+        uv = pixel_uv(raster, int(x), int(y))
+        if uv is not None:
+            du = abs(uv[0] - state.probe[0])
+            if min(du, 1 - du) < 0.02 and abs(uv[1] - state.probe[1]) < 0.02:
+                return state
+    if len(raster.index) == 0:
+        return state
+    rows, cols = np.divmod(np.asarray(raster.index), raster.width)
+    k = int(np.argmin((cols - (w - 1) / 2) ** 2 + (rows - (h - 1) / 2) ** 2))
+    uv = pixel_uv(raster, int(cols[k]), int(rows[k]))
+    return state if uv is None else state.replace(probe=uv)
+
+
 def show_step(explorer, stepper: Stepper) -> None:
-    """Put the stepper's current step on the explorer: its scene, probe and caption."""
+    """Put the stepper's current step on the explorer: its scene, a probe it sees, its live caption."""
     step = stepper.current
-    explorer.apply(explorer.state.replace(scene=step.scene, probe=step.probe, caption=stepper.caption()))
+    state = explorer.state.replace(scene=step.scene, probe=step.probe, caption=stepper.live_caption(), notice=None)
+    explorer.apply(visible_probe(explorer, state))
 
 
 def attach(explorer, lesson) -> Stepper:
-    """Bind a lesson (name or instance) to an explorer's n / b keys and show its first step."""
+    """Bind a lesson (name or instance) to an explorer's n / b / r keys and show its first step."""
     stepper = Stepper(lesson)
 
     def on_step(direction: int) -> None:
-        stepper.next() if direction > 0 else stepper.previous()
+        n = len(stepper.steps)
+        if direction > 0 and stepper.at_end:
+            explorer.notify(f"last step ({n}/{n}): b goes back, r to the first")
+            return
+        if direction < 0 and stepper.index == 0:
+            explorer.notify(f"first step (1/{n}): n goes on")
+            return
+        if direction == 0:
+            stepper.index = 0
+        elif direction > 0:
+            stepper.next()
+        else:
+            stepper.previous()
         show_step(explorer, stepper)
 
     explorer.on_step(on_step)
@@ -29,7 +78,8 @@ def attach(explorer, lesson) -> Stepper:
     return stepper
 
 
-def open_lesson(name: str, window_size=(1400, 860), off_screen: bool = False, step: int = 1):
+def open_lesson(name: str, window_size=(1400, 860), off_screen: bool = False, step: int = 1,
+                projector: bool = False):
     """An :class:`explorer.app.window.Explorer` showing lesson ``name`` at ``step`` (1-based).
 
     Returns (explorer, stepper); the explorer's n / b keys walk the stepper.
@@ -39,7 +89,8 @@ def open_lesson(name: str, window_size=(1400, 860), off_screen: bool = False, st
 
     stepper = Stepper(name)
     first = stepper.current
-    ex = Explorer(AppState(scene=first.scene, probe=first.probe), window_size=window_size, off_screen=off_screen)
+    ex = Explorer(AppState(scene=first.scene, probe=first.probe), window_size=window_size, off_screen=off_screen,
+                  projector=projector)
     st = attach(ex, stepper.lesson)
     for _ in range(max(0, min(step, len(st.steps)) - 1)):
         st.next()
