@@ -39,6 +39,10 @@ FORMULAS = {
     "displacement": "O\u2032 = O + aBn, own normal",
 }
 MISTAKE_FORMULA = "N\u2032 = n + D  (the mistake)"
+# The techniques whose picture the mistake changes (their N' is Blinn's, baked or not; see
+# explorer.bump.BlinnTerms.normal). Emboss has no normal, displacement its own, none no bump:
+# the mistake moves only the arrows there, and the readout says so.
+MISTAKE_TECHNIQUES = ("blinn", "offset-map", "normal-map", "rotation")
 
 _ASCII = {"\u2202": "d", "\u00d7": "x", "\u2212": "-", "\u2032": "'", "\u00b7": ".", "\u0394": "d", "\u00b0": " deg",
           "\u2220": "angle", "\u2016": "|", "\u2014": "-", "\u2190": "<-", "\u2192": "->", "\u2191": "up", "\u2193": "down"}
@@ -134,9 +138,11 @@ def readout_lines(probe, vectors: dict, light_dir, scene, seen: bool | None, err
         lines.append("(the probe is hidden in the image)")
     elif error_deg is not None:
         lines.append(f"image error here: {error_deg:.2f}\u00b0")
-    formula = MISTAKE_FORMULA if scene.mistake and scene.technique in ("blinn", "offset-map") else FORMULAS[scene.technique]
+    formula = MISTAKE_FORMULA if scene.mistake and scene.technique in MISTAKE_TECHNIQUES else FORMULAS[scene.technique]
     lines.append(f"technique: {scene.technique}")
     lines.append(f"  {formula}")
+    if scene.mistake and scene.technique not in MISTAKE_TECHNIQUES:
+        lines.append(f"(the mistake moves the arrows only: {scene.technique} has no N = Ou \u00d7 Ov to mistake)")
     return lines
 
 

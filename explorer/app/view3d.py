@@ -449,6 +449,30 @@ class SceneView:
             self.label_boxes[n] = (px0 + b[0], py1 - b[3], px0 + b[2], py1 - b[1])
         return k
 
+    def glyph_screen_boxes(self) -> dict:
+        """Display-space boxes (x0, y0, x1, y1) of every visible arrow: its mesh's points moved by the
+        arrow's matrix and projected through the renderer (what the user sees of it)."""
+        from vtkmodules.util.numpy_support import vtk_to_numpy
+
+        pts = vtk_to_numpy(self._arrow_source.GetOutput().GetPoints().GetData()).astype(np.float64)
+        homo = np.hstack((pts, np.ones((len(pts), 1))))
+        r = self.renderer
+        out = {}
+        for name, actor in self.arrows.items():
+            if not actor.GetVisibility():
+                continue
+            m = actor.GetUserMatrix()
+            mat = np.array([[m.GetElement(i, j) for j in range(4)] for i in range(4)])
+            world = homo @ mat.T
+            disp = []
+            for w in world:
+                r.SetWorldPoint(*w[:3], 1.0)
+                r.WorldToDisplay()
+                disp.append(r.GetDisplayPoint()[:2])
+            d = np.asarray(disp)
+            out[name] = (*d.min(axis=0), *d.max(axis=0))
+        return out
+
     def pick_uv(self, x: float, y: float) -> tuple[float, float] | None:
         """(u, v) of the surface under display position (x, y), or None."""
         if self.mesh is None or not self.picker.Pick(x, y, 0, self.renderer):

@@ -1,0 +1,327 @@
+"""The window as a teacher uses it (issue 11, off screen): window keys, arrows in view, labels apart,
+the mistake in every picture it changes, the error map in place, lessons that say where they are,
+and the camera shared by both views during a drag (issue 10)."""
+
+import numpy as np
+import pytest
+
+pytest.importorskip("vtk")
+pytest.importorskip("pyvista")
+
+from explorer.app import driver  # noqa: E402
+from explorer.app.onscreen import boxes_overlap, place_labels  # noqa: E402
+from explorer.app.state import AppState  # noqa: E402
+from explorer.app.text import MISTAKE_TECHNIQUES  # noqa: E402
+from explorer.app.window import Explorer  # noqa: E402
+from explorer.lesson import Stepper, discover  # noqa: E402
+from explorer.lesson.live import open_lesson  # noqa: E402
+from explorer.render.context import scene_camera  # noqa: E402
+from explorer.scene import TECHNIQUE_NAMES, Scene  # noqa: E402
+
+SIZE = (96, 96)
+WINDOW = (800, 400)
+
+
+def base_state(**scene) -> AppState:
+    return AppState(scene=Scene(size=SIZE, map_size=64, **scene))
+
+
+@pytest.fixture(scope="module")
+def ex():
+    e = Explorer(base_state(), window_size=WINDOW, off_screen=True)
+    yield e
+    e.close()
+
+
+@pytest.fixture
+def fresh(ex, tmp_path):
+    ex.apply(base_state())
+    ex.errors.clear()
+    ex.save_dir = tmp_path
+    yield ex
+    assert ex.errors == []
+
+
+def assert_glyphs_inside(ex):
+    vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
+    boxes = ex.scene_view.glyph_screen_boxes()
+    assert {"N", "D", "N'"} <= set(boxes)
+    for name, (x0, y0, x1, y1) in boxes.items():
+        assert vx0 - 0.5 <= x0 and x1 <= vx1 + 0.5 and vy0 - 0.5 <= y0 and y1 <= vy1 + 0.5, (name, boxes[name])
+
+
+# ---------------------------------------------------------------- defect 1 and the window keys
+
+
+def test_q_and_escape_quit(fresh):
+    for key in ("q", "Escape"):
+        fresh.quit_requested = False
+        driver.press_key(fresh, key)
+        assert fresh.quit_requested, key
+
+
+def test_s_saves_the_window_and_says_its_name(fresh, tmp_path):
+    driver.press_key(fresh, "s")
+    assert len(list(tmp_path.glob("bump-explorer-*.png"))) == 1
+    path = fresh.saved[-1]
+    assert path.stat().st_size > 1000 and fresh.state.notice == f"saved {path.name}"
+    assert fresh.panel.notice.GetVisibility() and path.name in fresh.panel.notice.GetInput()
+    driver.press_key(fresh, "s")
+    assert len(list(tmp_path.glob("bump-explorer-*.png"))) == 2  # never overwrites
+
+
+def test_r_resets_the_whole_state_and_f_toggles_full_screen(fresh):
+    start = fresh.start_state = fresh.state
+    for key in ("Right", "period", "o", "g", "x", "k", "bracketright"):
+        driver.press_key(fresh, key)
+    assert fresh.state != start
+    driver.press_key(fresh, "r")
+    assert fresh.state == start
+    driver.press_key(fresh, "f")
+    assert fresh.fullscreen
+    driver.press_key(fresh, "f")
+    assert not fresh.fullscreen
+
+
+# ---------------------------------------------------------------- defect 2: arrows stay in view
+
+
+@pytest.mark.parametrize("surface, probe", [("sphere", None), ("torus", None), ("torus", (0.5, 0.5)),
+                                            ("torus", (0.25, 0.02)), ("plane", (0.98, 0.98))])
+def test_arrows_stay_in_the_3d_view_at_every_amplitude(fresh, surface, probe):
+    ex = fresh
+    ex.apply(ex.state.with_surface(surface))
+    if probe is not None:
+        ex.apply(ex.state.replace(probe=probe))
+    lo, hi = ex.state.amplitude_range
+    for a in (0.2 * hi, 0.6 * hi, hi):
+        driver.set_slider(ex, "amplitude", a)
+        assert_glyphs_inside(ex)
+    if ex.glyph_scale < 1:  # the legend says the arrows were scaled
+        assert any("scaled" in t for t, _ in ex.legend_lines)
+    # a small amplitude needs no scaling on the default probe
+    if probe is None:
+        driver.set_slider(ex, "amplitude", 0.2 * hi)
+        assert ex.glyph_scale == 1.0 and not any("scaled" in t for t, _ in ex.legend_lines)
+
+
+def test_the_scaled_triangle_still_closes(fresh):
+    ex = fresh
+    driver.set_slider(ex, "amplitude", ex.state.amplitude_range[1])
+    assert ex.glyph_scale < 1
+    m = {n: np.array([[ex.scene_view.arrows[n].GetUserMatrix().GetElement(i, j) for j in range(4)] for i in range(3)])
+         for n in ("N", "D", "N'")}
+    tip = {n: m[n][:, 3] + m[n][:, 0] for n in m}  # start + the arrow's x axis (its vector)
+    np.testing.assert_allclose(m["D"][:, 3], tip["N"], atol=1e-9)  # D starts at N's tip
+    np.testing.assert_allclose(tip["D"], tip["N'"], atol=1e-9)  # and ends at N''s: N + D = N'
+
+
+# ---------------------------------------------------------------- defects 5 and 7: labels
+
+
+@pytest.mark.parametrize("changes", [
+    {}, {"amplitude": 0.072}, {"camera": "top", "surface": "plane"}, {"surface": "torus"},
+    {"amplitude": 0.0005},  # N and N' nearly parallel
+])
+def test_labels_never_overlap(fresh, changes):
+    ex = fresh
+    surface = changes.pop("surface", None)
+    if surface:
+        ex.apply(ex.state.with_surface(surface))
+    ex.apply(ex.state.with_scene(**changes))
+    boxes = ex.scene_view.label_boxes
+    assert len(boxes) >= 4
+    assert boxes_overlap(boxes) == []
+    for n, b in boxes.items():
+        assert ex.scene_view.labels[n].GetVisibility()
+
+
+def test_place_labels_separates_labels_at_one_point():
+    anchors = {n: (50.0, 50.0) for n in ("N'", "N", "D", "exact")}
+    boxes = place_labels(anchors, {n: (0, -1) for n in anchors}, {n: (30, 14) for n in anchors}, (0, 0, 200, 200))
+    assert boxes_overlap(boxes) == []
+    assert all(0 <= b[0] and b[2] <= 200 and 0 <= b[1] and b[3] <= 200 for b in boxes.values())
+
+
+def test_labels_of_a_probe_on_the_far_side_are_hidden(fresh):
+    ex = fresh
+    ex.apply(ex.state.replace(probe=(0.3, 0.62)))  # the back of the default sphere
+    assert not ex.image_view.marker_visible
+    assert not any(lab.GetVisibility() for lab in ex.scene_view.labels.values())
+    ex.apply(ex.state.replace(probe=AppState().probe))
+    assert any(lab.GetVisibility() for lab in ex.scene_view.labels.values())
+
+
+# ---------------------------------------------------------------- defect 6: the mistake in the picture
+
+
+def test_the_mistake_changes_every_picture_built_on_blinns_normal(fresh):
+    ex = fresh
+    ex.apply(base_state(surface="torus").replace(error_map=True))
+    for technique in TECHNIQUE_NAMES:
+        ex.apply(ex.state.with_scene(technique=technique, mistake=False))
+        before = ex.image_view.buffer.copy()
+        driver.press_key(ex, "k")
+        assert ex.state.scene.mistake
+        changed = not np.array_equal(before, ex.image_view.buffer)
+        assert changed == (technique in MISTAKE_TECHNIQUES), technique
+        if technique in MISTAKE_TECHNIQUES:
+            arrow = ex.derived(ex.state).probe_vectors["error"]
+            image = ex.probe_pixel_error()
+            assert image is not None and abs(image - arrow) < 0.05 * arrow + 1.0, (technique, image, arrow)
+        else:
+            assert any("arrows only" in line for line in ex.readout_lines)
+
+
+def test_normal_map_mistake_as_in_the_issue(fresh):
+    ex = fresh
+    ex.apply(base_state(surface="torus", technique="normal-map").replace(error_map=True))
+    before, err0 = ex.image_view.buffer.copy(), ex.probe_pixel_error()
+    driver.press_key(ex, "k")
+    assert not np.array_equal(before, ex.image_view.buffer)
+    assert ex.probe_pixel_error() > err0 + 5  # the picture's error grows like the arrow's
+
+
+# ---------------------------------------------------------------- defect 9: the error map in place
+
+
+def test_error_map_keeps_the_image_and_the_marker_in_place(fresh):
+    ex = fresh
+    cam = ex.image_ren.GetActiveCamera()
+    before = (cam.GetFocalPoint(), cam.GetParallelScale(), ex.image_view.buffer.shape,
+              ex.image_view.marker.GetPosition())
+    driver.set_toggle(ex, "error_map", True)
+    assert ex.image_view.bar.GetVisibility()
+    after = (cam.GetFocalPoint(), cam.GetParallelScale(), ex.image_view.buffer.shape,
+             ex.image_view.marker.GetPosition())
+    assert after == before
+    driver.set_toggle(ex, "error_map", False)
+
+
+# ---------------------------------------------------------------- issue 10: one camera, live
+
+
+def test_an_orbit_rerenders_the_cpu_image_before_the_drag_ends(fresh):
+    ex = fresh
+    rasters = ex.renderer.memo.computed["raster"]
+    vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
+    x, y = vx0 + 30, (vy0 + vy1) / 2
+    iren = ex.interactor
+    iren.SetEventInformation(int(x), int(y), 0, 0, "\0", 0, "")
+    driver.fire(iren, "MouseMoveEvent")
+    driver.fire(iren, "LeftButtonPressEvent")
+    iren.SetEventInformation(int(x + 40), int(y + 5), 0, 0, "\0", 0, "")
+    driver.fire(iren, "MouseMoveEvent")  # the button is still down
+    assert ex.renderer.memo.computed["raster"] > rasters
+    c = ex.scene_ren.GetActiveCamera()
+    cam = scene_camera(ex.state.scene)
+    np.testing.assert_allclose(c.GetPosition(), cam.eye, atol=1e-9)
+    np.testing.assert_allclose(c.GetFocalPoint(), cam.target, atol=1e-9)
+    driver.fire(iren, "LeftButtonReleaseEvent")
+
+
+def test_a_wheel_zoom_moves_both_views_identically(fresh):
+    ex = fresh
+    image0 = ex.image_view.buffer.copy()
+    vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
+    driver.wheel(ex, (vx0 + vx1) / 2, (vy0 + vy1) / 2, forward=True)
+    c = ex.scene_ren.GetActiveCamera()
+    cam = scene_camera(ex.state.scene)
+    assert ex.state.scene.look_at is not None
+    np.testing.assert_allclose(c.GetPosition(), cam.eye, atol=1e-9)
+    np.testing.assert_allclose(c.GetFocalPoint(), cam.target, atol=1e-9)
+    assert not np.array_equal(image0, ex.image_view.buffer)  # the CPU image zoomed too
+    # a point of the surface lands on the same spot of both pictures
+    p = ex.derived(ex.state).probe_vectors["point"]
+    x, y = driver.world_to_display(ex.scene_ren, p)
+    px0, py0, px1, py1 = ex.layout.pictures["scene"]
+    u, v, _ = cam.project(p, *SIZE)
+    assert abs((x - px0) / (px1 - px0) * SIZE[0] - u) < 0.6 and abs((py1 - y) / (py1 - py0) * SIZE[1] - v) < 0.6
+
+
+def test_the_amplitude_slider_is_live_while_dragged(fresh):
+    ex = fresh
+    for technique in ("blinn", "normal-map", "emboss"):
+        ex.apply(ex.state.with_scene(technique=technique))
+        a = 0.5 * ex.state.amplitude_range[1]
+        driver.set_slider(ex, "amplitude", a, event="InteractionEvent")
+        assert ex.state.scene.effective_amplitude == pytest.approx(a), technique
+
+
+# ---------------------------------------------------------------- defects 3, 4, 10: live lessons
+
+
+def test_lesson_caption_is_at_least_as_large_as_the_widget_labels():
+    ex, st = open_lesson("emboss", window_size=(1400, 860), off_screen=True, step=2)
+    try:
+        ex.screenshot()
+        lay = ex.layout
+        assert lay.caption is not None and lay.caption_font >= lay.control_font
+        assert ex.panel.font >= lay.control_font  # legend and readout too
+        label = [0.0] * 4
+        ex.sliders["amplitude"].label.GetBoundingBox(ex.controls_ren, label)
+        heights = ex.band.heights()
+        kinds = [k for k, _ in ex.band.shown]
+        assert "formula" in kinds  # the formula is typeset, on a line of its own
+        text_heights = [h for h, k in zip(heights, kinds) if k == "text"]
+        assert min(text_heights) >= 0.9 * (label[3] - label[2])
+        # the caption band lies above the views, across the window
+        assert all(v[3] <= lay.caption[1] for v in lay.views.values()) and lay.caption[2] == 1400
+    finally:
+        ex.close()
+
+
+def test_live_captions_talk_about_what_is_on_screen():
+    for cls in discover():
+        for step in Stepper(cls.name).steps:
+            pictures = [p for p in step.panels if p.kind in ("cpu", "error", "pixels", "vtk", "picture", "plot")]
+            if len(pictures) > 1:
+                assert step.live_caption != step.caption, (cls.name, step.name)
+    steps = Stepper("emboss").steps
+    assert "pictures agree" not in steps[1].live_caption.split("Pick")[0]
+    assert "not a broken render" in steps[2].live_caption
+
+
+def test_past_the_last_step_and_before_the_first_the_window_says_so():
+    ex, st = open_lesson("emboss", window_size=WINDOW, off_screen=True, step=1)
+    try:
+        driver.press_key(ex, "b")
+        assert st.index == 0 and "first step" in ex.state.notice
+        n = len(st.steps)
+        for _ in range(n - 1):
+            driver.press_key(ex, "n")
+        assert st.index == n - 1 and ex.state.notice is None
+        driver.press_key(ex, "n")
+        assert st.index == n - 1 and "last step" in ex.state.notice
+        assert ex.panel.notice.GetVisibility()
+        driver.press_key(ex, "r")
+        assert st.index == 0 and ex.state.scene == st.steps[0].scene
+        assert ex.errors == []
+    finally:
+        ex.close()
+
+
+def test_a_live_step_moves_a_hidden_probe_into_sight():
+    for step in (4, 5):  # the far side of the sphere; a close-up of the plane
+        ex, st = open_lesson("emboss", window_size=WINDOW, off_screen=True, step=step)
+        try:
+            assert ex.image_view.marker_visible, step
+            assert any(lab.GetVisibility() for lab in ex.scene_view.labels.values())
+            assert_glyphs_inside(ex)
+        finally:
+            ex.close()
+
+
+# ---------------------------------------------------------------- --projector
+
+
+def test_projector_has_bigger_text_and_thicker_arrows_with_the_same_layout():
+    desk = Explorer(base_state(), window_size=WINDOW, off_screen=True, controls=True)
+    room = Explorer(base_state(), window_size=WINDOW, off_screen=True, projector=True)
+    try:
+        assert room.layout.font > desk.layout.font
+        assert room.scene_view._arrow_source.GetShaftRadius() > desk.scene_view._arrow_source.GetShaftRadius()
+        assert set(room.layout.views) == set(desk.layout.views) and set(room.layout.sliders) == set(desk.layout.sliders)
+    finally:
+        desk.close()
+        room.close()
