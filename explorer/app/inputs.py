@@ -8,7 +8,8 @@ Mouse
 -----
 * click (press and release without moving) on the 3D surface: move the probe there;
 * press or drag on the image: move the probe to the surface point under the cursor;
-* drag in the 3D view: turn the camera (right button: zoom, middle: pan, wheel: zoom);
+* drag in the 3D view: turn the camera (right button: zoom, middle: pan); the wheel zooms
+  (a perspective camera: an orthographic one keeps the scene's view height);
 * drag the small light sphere: move the light.
 
 Camera sync
@@ -37,6 +38,7 @@ from .state import surface_centre
 MOUSE_EVENTS = ("LeftButtonPressEvent", "LeftButtonReleaseEvent", "MouseMoveEvent", "RightButtonPressEvent",
                 "MiddleButtonPressEvent", "MouseWheelForwardEvent", "MouseWheelBackwardEvent")
 FRAME_BUDGET = 1 / 30  # seconds: a sync cheaper than this runs on every frame of a drag
+WHEEL_FACTOR = 1.1  # a wheel step's dolly (VTK's trackball style takes the same)
 
 
 class Input:
@@ -54,6 +56,7 @@ class Input:
         self.dragging_handle = False
         self.camera_applied = None
         self.syncs = 0  # camera syncs so far (tests: the image followed during a drag)
+        self.throttle = True  # skip syncs of a drag that cost more than the frame budget (the benchmark turns it off)
         self._sync_cost = 0.0
         self._last_sync = 0.0
         self._tags = {}
@@ -155,8 +158,18 @@ class Input:
         if where == "scene":
             if event == "LeftButtonPressEvent":
                 self.press = (x, y)
+            elif event.startswith("MouseWheel") and self.ex.scene_view is not None:
+                self.ex.guard(lambda: self._zoom(WHEEL_FACTOR if "Forward" in event else 1 / WHEEL_FACTOR))
+                self._abort(event, 0.25)  # one redraw (the style's zoom redraws twice)
             return
         self._abort(event, 0.25)  # image, text and control viewports keep their cameras
+
+    def _zoom(self, factor: float) -> None:
+        """A wheel step: the camera moves ``factor`` closer to its focal point; the scene takes it."""
+        c = self.ex.scene_ren.GetActiveCamera()
+        c.Dolly(factor)
+        self.ex.scene_ren.ResetCameraClippingRange()
+        self.sync_camera()
 
     def _probe_from_scene(self, x, y) -> None:
         uv = self.ex.scene_view.pick_uv(x, y)
@@ -202,7 +215,7 @@ class Input:
         ex = self.ex
         if ex.applying or not self.camera_moved():
             return
-        if self._sync_cost > FRAME_BUDGET and time.perf_counter() - self._last_sync < self._sync_cost:
+        if self.throttle and self._sync_cost > FRAME_BUDGET and time.perf_counter() - self._last_sync < self._sync_cost:
             return  # too dear for every frame: skip this one (the release syncs)
         with ex.rendering():
             self.sync_camera()

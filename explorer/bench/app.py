@@ -1,9 +1,12 @@
-"""``bump-explorer bench app``: time from a widget change to both viewports redrawn.
+"""``bump-explorer bench app``: time from a user's change to both viewports redrawn.
 
 Builds the explorer window off screen (default 1200x600, a 512x512 CPU image),
-then for each kind of change drives the widget the way a user's release does
-(set the slider's value, fire ``EndInteractionEvent``) and times until the
-window has been redrawn and the GPU has finished (``WaitForCompletion``). Beside
+then for each kind of change drives the input the way VTK delivers it (a slider's
+value and ``EndInteractionEvent``; a mouse move with the button down in the 3D view,
+one step of an orbit; a wheel step; the technique and surface selectors) and times
+until the window has been redrawn and the GPU has finished (``WaitForCompletion``).
+The orbit and zoom rows include the CPU image following the camera in the same
+frame (see :mod:`explorer.app.inputs`). Beside
 it: the time VTK alone takes to redraw the same window with nothing changed, and
 where the update's time went (the CPU renderer's shading, the copy into the image
 buffer, the rest: VTK's redraw and the 3D layers). Medians of ``--repeats`` runs
@@ -85,8 +88,9 @@ def run(args: argparse.Namespace) -> int:
     def finish():
         rw.WaitForCompletion()
 
-    def measure(change, n):
-        change(0)  # warm-up (first use of a value, caches)
+    def measure(change, n, warm=1):
+        for i in range(warm):
+            change(-i)  # warm-up (first use of each value, caches)
         finish()
         total, parts = [], []
         for i in range(1, n + 1):
@@ -111,6 +115,23 @@ def run(args: argparse.Namespace) -> int:
 
     lo, hi = ex.state.amplitude_range
     rasters_before = ex.renderer.memo.computed["raster"]
+    vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
+    cx, cy = (vx0 + vx1) / 2, (vy0 + vy1) / 2
+    iren = ex.interactor
+
+    def mouse(x, y, event):
+        iren.SetEventInformation(int(x), int(y), 0, 0, "\0", 0, "")
+        driver.fire(iren, event)
+
+    def orbit(i):  # one mouse move of a drag that goes back and forth
+        mouse(cx + 12 * ((i % 8) - 4), cy + 3 * ((i % 4) - 2), "MouseMoveEvent")
+
+    def start_orbit():
+        mouse(cx, cy, "MouseMoveEvent")
+        mouse(cx, cy, "LeftButtonPressEvent")
+
+    surfaces = [n for n in ("torus", "sphere") if n != args.surface] + [args.surface]
+    others = [t for t in TECHNIQUE_NAMES if t != "displacement"]
     kinds = [
         ("light azimuth slider", lambda i: driver.set_slider(ex, "azimuth", -170.0 + (i * 37) % 340)),
         ("light elevation slider", lambda i: driver.set_slider(ex, "elevation", 10.0 + (i * 13) % 70)),
@@ -120,6 +141,17 @@ def run(args: argparse.Namespace) -> int:
     ]
     rows = [(name, *measure(change, args.repeats)) for name, change in kinds]
     rasters = ex.renderer.memo.computed["raster"] - rasters_before
+    start_orbit()
+    ex.input.throttle = False  # time every step of the drag with the CPU image following it
+    rows.append(("orbit step (3D drag)", *measure(orbit, args.repeats)))
+    ex.input.throttle = True
+    mouse(cx, cy, "LeftButtonReleaseEvent")
+    rows.append(("wheel zoom step", *measure(lambda i: driver.wheel(ex, cx, cy, forward=i % 2 == 0), args.repeats)))
+    rows.append(("technique switch", *measure(
+        lambda i: driver.set_slider(ex, "technique", others[i % len(others)]), args.repeats, warm=len(others))))
+    rows.append(("surface switch", *measure(
+        lambda i: driver.set_slider(ex, "surface", surfaces[i % len(surfaces)]), max(3, args.repeats // 3),
+        warm=len(surfaces))))
     errors = list(ex.errors)
     gl = _gl_renderer(rw)
     ex.close()
@@ -138,6 +170,9 @@ def run(args: argparse.Namespace) -> int:
     verdict = "met" if worst <= GOAL_MS else "NOT met"
     print(f"  goal <= {GOAL_MS:.0f} ms per slider update: {verdict} (slowest slider {worst:.1f} ms, of which "
           f"{rows[[r[1] for r in rows].index(worst)][2]:.1f} ms is the CPU renderer)")
+    over = [name for name, total, *_ in rows if total > 2 * bare_ms or total > GOAL_MS]
+    print(f"  goal every row <= 2x the bare redraw ({2 * bare_ms:.1f} ms) and <= {GOAL_MS:.0f} ms: "
+          + ("met" if not over else "NOT met by " + ", ".join(over)))
     print(f"  rasterizations during the light and amplitude changes: {rasters} (the light never re-rasterizes)")
     if load > 0.75 * cores:
         print(f"  note: other processes were busy (load {load:.1f} on {cores} cores); the times are inflated, the ratios less so")

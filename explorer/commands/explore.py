@@ -45,6 +45,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     g.add_argument("--window-size", type=window_size, metavar="WxH",
                    help="window size in pixels, 200x150 to 8192x8192 (default 1280x680)")
     g.add_argument("--force-window", action="store_true", help="open the window even where no display is detected")
+    g.add_argument("--projector", action="store_true", help="bigger text and thicker arrows for a room (same layout)")
     g = p.add_argument_group("view")
     g.add_argument("--probe", type=_probe, metavar="U,V", help="where the arrows stand (default: a point on a mortar line)")
     g.add_argument("--no-glyphs", action="store_true", help="hide the arrows at the probe")
@@ -88,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
 
         with terminate_as_interrupt():
             with deferred_interrupts():  # the off-screen frame finishes, then a signal acts, before anything is written
-                ex = Explorer(state, window_size=size, off_screen=True)
+                ex = Explorer(state, window_size=size, off_screen=True, projector=args.projector)
                 try:
                     if ex.errors:
                         raise UsageError(ex.errors[0])
@@ -105,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     from ..app.window import Explorer
 
-    ex = Explorer(state, window_size=size, off_screen=False)
+    ex = Explorer(state, window_size=size, off_screen=False, projector=args.projector)
     try:
         ex.show()
     finally:

@@ -40,6 +40,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     s.add_argument("--screenshot", metavar="FILE.png", help="render that step off screen to a PNG and exit")
     s.add_argument("--window", type=window_size, default=(1400, 860), metavar="WxH",
                    help="window size, 200x150 to 8192x8192 (default 1400x860)")
+    s.add_argument("--projector", action="store_true", help="bigger text and thicker arrows for a room (same layout)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -81,7 +82,8 @@ def show(args: argparse.Namespace) -> int:
 
         with terminate_as_interrupt():
             with deferred_interrupts():  # the off-screen frame finishes, then a signal acts, before anything is written
-                ex, stepper = open_lesson(cls.name, window_size=args.window, off_screen=True, step=args.step)
+                ex, stepper = open_lesson(cls.name, window_size=args.window, off_screen=True, step=args.step,
+                                          projector=args.projector)
                 try:
                     image = ex.screenshot()
                 finally:
@@ -90,9 +92,10 @@ def show(args: argparse.Namespace) -> int:
         print(f"wrote {args.screenshot} ({cls.name}, step {stepper.index + 1}/{len(stepper.steps)}: "
               f"{stepper.current.name})")
         return 0
-    ex, stepper = open_lesson(cls.name, window_size=args.window, off_screen=False, step=args.step)
+    ex, stepper = open_lesson(cls.name, window_size=args.window, off_screen=False, step=args.step,
+                                  projector=args.projector)
     try:
-        print(f"{cls.number}. {cls.title}: n next step, b previous step ({n} steps)")
+        print(f"{cls.number}. {cls.title}: n next step, b previous step, r the first, q quits ({n} steps)")
         ex.show()
     finally:
         ex.close()
