@@ -1,0 +1,152 @@
+"""The real window under an X server (Xvfb), driven with xdotool as a teacher would use it.
+
+Skipped cleanly where ``Xvfb`` or ``xdotool`` is not installed (``.ci/run`` installs them
+from Debian packages when it can). Each test starts its own Xvfb on a free display and
+runs the app in a subprocess with VTK's X window (the EGL default of the other tiers
+is unset there).
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("vtk")
+
+if not (shutil.which("Xvfb") and shutil.which("xdotool")):
+    pytest.skip("the X tier needs Xvfb and xdotool (apt-get install xvfb xdotool)", allow_module_level=True)
+
+PROBE = Path(__file__).parent / "x11" / "window_probe.py"
+ROOT = Path(__file__).parent.parent
+
+
+@pytest.fixture
+def display():
+    n = next(d for d in range(171, 260) if not Path(f"/tmp/.X11-unix/X{d}").exists() and not Path(f"/tmp/.X{d}-lock").exists())
+    server = subprocess.Popen(["Xvfb", f":{n}", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 10
+    while not Path(f"/tmp/.X11-unix/X{n}").exists():
+        if server.poll() is not None or time.time() > deadline:
+            server.kill()
+            pytest.skip("Xvfb did not start")
+        time.sleep(0.05)
+    yield f":{n}"
+    server.terminate()
+    server.wait(timeout=5)
+
+
+def app_env(display):
+    env = dict(os.environ, DISPLAY=display, MPLBACKEND="Agg")
+    env.pop("VTK_DEFAULT_OPENGL_WINDOW", None)
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+def xdo(display, *args, check=True, timeout=20):
+    return subprocess.run(["xdotool", *args], env=dict(os.environ, DISPLAY=display), capture_output=True, text=True,
+                          timeout=timeout, check=check).stdout.strip()
+
+
+def window_id(display, proc, timeout=60):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if proc.poll() is not None:
+            raise AssertionError(f"the app exited early: {proc.stderr.read() if proc.stderr else ''}")
+        out = xdo(display, "search", "--onlyvisible", "--name", "^bump-explorer", check=False)
+        if out:
+            time.sleep(0.5)  # first frame drawn
+            return out.splitlines()[0]
+        time.sleep(0.2)
+    raise AssertionError("no bump-explorer window appeared")
+
+
+def launch(display, args, cwd):
+    return subprocess.Popen([sys.executable, *args], cwd=cwd, env=app_env(display), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+
+
+def stop(proc):
+    if proc.poll() is None:
+        proc.kill()
+    proc.wait(timeout=5)
+
+
+CLI = ["-c", "import sys; from explorer.cli import main; sys.exit(main())"]
+
+
+def test_q_quits_within_two_seconds(display, tmp_path):
+    proc = launch(display, CLI, tmp_path)
+    try:
+        wid = window_id(display, proc)
+        xdo(display, "mousemove", "--window", wid, "300", "300")
+        t = time.time()
+        xdo(display, "key", "--window", wid, "q")
+        proc.wait(timeout=2.0)
+        assert time.time() - t < 2.0 and proc.returncode == 0
+    finally:
+        stop(proc)
+
+
+def test_s_writes_a_png(display, tmp_path):
+    proc = launch(display, CLI, tmp_path)
+    try:
+        wid = window_id(display, proc)
+        xdo(display, "key", "--window", wid, "s")
+        deadline = time.time() + 10
+        while not list(tmp_path.glob("bump-explorer-*.png")) and time.time() < deadline:
+            time.sleep(0.1)
+        shots = list(tmp_path.glob("bump-explorer-*.png"))
+        assert len(shots) == 1 and shots[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        xdo(display, "key", "--window", wid, "Escape")
+        proc.wait(timeout=5)
+    finally:
+        stop(proc)
+
+
+def run_probe(display, tmp_path, args, drive):
+    proc = launch(display, [str(PROBE), *args], tmp_path)
+    try:
+        ready = json.loads(proc.stdout.readline())
+        wid = window_id(display, proc)
+        drive(wid, ready)
+        xdo(display, "key", "--window", wid, "q")
+        out, err = proc.communicate(timeout=30)
+        final = json.loads(out.strip().splitlines()[-1])
+        assert final["quit"] and final["errors"] == [], err
+        return ready, final
+    finally:
+        stop(proc)
+
+
+def test_dragging_the_amplitude_slider_to_its_maximum_keeps_every_arrow_in_the_3d_view(display, tmp_path):
+    def drive(wid, ready):
+        h = ready["size"][1]
+        (kx, ky), (fx, _) = ready["knob"], ready["far"]
+        xdo(display, "mousemove", "--window", wid, str(int(kx)), str(int(h - ky)))
+        xdo(display, "mousedown", "1")
+        for t in (0.25, 0.5, 0.75, 1.0):
+            xdo(display, "mousemove", "--window", wid, str(int(kx + t * (fx + 40 - kx))), str(int(h - ky)))
+            time.sleep(0.2)
+        xdo(display, "mouseup", "1")
+        time.sleep(0.5)
+
+    ready, final = run_probe(display, tmp_path, ["explore", "1280x680"], drive)
+    assert final["amplitude"] == pytest.approx(final["max"], rel=1e-6)
+    vx0, vy0, vx1, vy1 = final["scene_view"]
+    boxes = final["glyph_boxes"]
+    assert {"N", "D", "N'"} <= set(boxes)
+    for name, (x0, y0, x1, y1) in boxes.items():
+        assert vx0 - 0.5 <= x0 and x1 <= vx1 + 0.5 and vy0 - 0.5 <= y0 and y1 <= vy1 + 0.5, (name, boxes[name])
+
+
+def test_lesson_caption_text_is_at_least_as_tall_as_the_slider_labels(display, tmp_path):
+    ready, final = run_probe(display, tmp_path, ["lesson", "emboss", "1400x860"], lambda wid, ready: time.sleep(0.3))
+    assert ready["size"] == [1400, 860]
+    assert final["caption_font"] >= final["slider_font"]
+    assert final["caption_heights"] and min(final["caption_heights"]) >= 0.9 * max(final["slider_heights"])

@@ -1,0 +1,60 @@
+"""Run the explorer in a real X window for the X-tier tests; print JSON facts before and after its event loop.
+
+Usage: python window_probe.py explore WxH | lesson NAME WxH
+
+Before the loop: one JSON line ``{"ready": ...}`` with the window size and the amplitude
+slider's knob and far-end positions (VTK display pixels, y up). After the loop ends
+(``q``): one JSON line with the state and what the renderer shows: every visible arrow's
+screen box (its mesh through the renderer), the 3D viewport, the caption lines' pixel
+heights and the slider titles' heights.
+"""
+
+import json
+import sys
+
+
+def boxes_of(ren, actors):
+    out = []
+    for a in actors:
+        if a.GetVisibility():
+            b = [0.0] * 4
+            a.GetBoundingBox(ren, b)
+            out.append(b[3] - b[2])
+    return out
+
+
+def main(argv):
+    from explorer.app.state import AppState
+    from explorer.app.window import Explorer
+
+    mode = argv[0]
+    size = tuple(int(x) for x in argv[-1].split("x"))
+    if mode == "lesson":
+        from explorer.lesson.live import open_lesson
+
+        ex, _ = open_lesson(argv[1], window_size=size)
+    else:
+        ex = Explorer(AppState(), window_size=size)
+    amp = ex.sliders["amplitude"]
+    lo, hi = ex.state.amplitude_range
+    print(json.dumps({"ready": True, "size": size, "knob": amp.display_position(ex.state.scene.effective_amplitude),
+                      "far": amp.display_position(hi), "max": hi}), flush=True)
+    ex.show()
+    final = {
+        "quit": ex.quit_requested,
+        "amplitude": ex.state.scene.effective_amplitude,
+        "max": hi,
+        "glyph_boxes": ex.scene_view.glyph_screen_boxes(),
+        "scene_view": ex.layout.views["scene"],
+        "caption_heights": [h for h, (k, _) in zip(ex.band.heights(), ex.band.shown) if k == "text"],
+        "caption_font": ex.layout.caption_font if ex.layout.caption else None,
+        "slider_heights": boxes_of(ex.controls_ren, [s.label for s in ex.sliders.values()]),
+        "slider_font": ex.layout.control_font,
+        "errors": ex.errors,
+    }
+    print(json.dumps(final), flush=True)
+    ex.close()
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
