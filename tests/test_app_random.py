@@ -16,11 +16,11 @@ EVENTS = 1000
 SEED = 20240611
 
 
-def test_1000_random_widget_events_leave_no_error_and_no_nan():
+def test_1000_random_widget_events_leave_no_error_and_no_nan(tmp_path):
     rng = np.random.default_rng(SEED)
     # small and cheap: a 64^2 image, coarse meshes, small baked maps
     scene = Scene(size=(64, 64), map_size=48, tessellation=(24, 12), displace_tessellation=(48, 24))
-    ex = Explorer(AppState(scene=scene), window_size=(480, 260), off_screen=True)
+    ex = Explorer(AppState(scene=scene), window_size=(480, 260), off_screen=True, save_dir=tmp_path)
     keys = sorted(KEYMAP) + list(VTK_DEFAULT_KEYS) + ["n", "b", "Escape", "space"]
     w, h = ex.layout.size
     counts = {}

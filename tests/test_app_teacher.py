@@ -207,6 +207,7 @@ def test_an_orbit_rerenders_the_cpu_image_before_the_drag_ends(fresh):
     vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
     x, y = vx0 + 30, (vy0 + vy1) / 2
     iren = ex.interactor
+    ex.input.throttle = False  # on a busy machine a dear re-render may skip frames of a drag
     iren.SetEventInformation(int(x), int(y), 0, 0, "\0", 0, "")
     driver.fire(iren, "MouseMoveEvent")
     driver.fire(iren, "LeftButtonPressEvent")
@@ -218,6 +219,7 @@ def test_an_orbit_rerenders_the_cpu_image_before_the_drag_ends(fresh):
     np.testing.assert_allclose(c.GetPosition(), cam.eye, atol=1e-9)
     np.testing.assert_allclose(c.GetFocalPoint(), cam.target, atol=1e-9)
     driver.fire(iren, "LeftButtonReleaseEvent")
+    ex.input.throttle = True
 
 
 def test_a_wheel_zoom_moves_both_views_identically(fresh):

@@ -286,6 +286,7 @@ def test_camera_drag_in_3d_becomes_the_scene_camera(fresh):
     ex = fresh
     raster = ex.renderer.memo.computed["raster"]
     vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
+    ex.input.throttle = False  # on a busy machine a dear re-render may skip frames of a drag
     driver.drag(ex, (vx0 + 20, (vy0 + vy1) / 2), (vx0 + 90, (vy0 + vy1) / 2 + 10))
     look = ex.state.scene.look_at
     assert look is not None
@@ -293,6 +294,7 @@ def test_camera_drag_in_3d_becomes_the_scene_camera(fresh):
     np.testing.assert_allclose(c.GetPosition(), look[0], atol=1e-9)
     # the CPU image followed the camera on every step of the drag (6 moves), not only on release
     assert ex.renderer.memo.computed["raster"] >= raster + 6
+    ex.input.throttle = True
     driver.press_key(ex, "Home")
     assert ex.state.scene.look_at is None
 

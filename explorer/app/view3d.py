@@ -398,7 +398,7 @@ class SceneView:
         self.glyph_scale = k
         r = getattr(self, "_probe_r", None)
         if r is not None:
-            self.probe_actor.SetScale(*(r * max(k, 0.3),) * 3)
+            self.probe_actor.SetScale(*(r * k,) * 3)
         # labels
         if seen is None:
             p = np.asarray(origin)
