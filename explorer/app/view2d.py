@@ -41,6 +41,7 @@ class ImageView:
         self.bar = vtk.vtkImageActor()
         self.bar.InterpolateOn()
         self.bar.SetPickable(False)
+        self.bar.ForceTranslucentOn()
         self.bar.VisibilityOff()
         renderer.AddActor(self.bar)
 
@@ -127,10 +128,15 @@ class ImageView:
         b = np.asarray(bar)
         if b.dtype != np.uint8:
             b = np.rint(np.clip(b[..., :3], 0, 1) * 255).astype(np.uint8)
+        b = np.ascontiguousarray(b[::-1, :, :3])
         h, w = b.shape[:2]
+        # the bar's own background is see-through: only the bar and its numbers cover the picture
+        bg = b[0, 0]
+        alpha = np.where(np.all(b == bg, axis=-1), 0, 255).astype(np.uint8)
+        rgba = np.concatenate((b, alpha[..., None]), axis=-1)
         data = vtk.vtkImageData()
         data.SetDimensions(w, h, 1)
-        data.GetPointData().SetScalars(numpy_to_vtk(np.ascontiguousarray(b[::-1, :, :3]).reshape(-1, 3), deep=True))
+        data.GetPointData().SetScalars(numpy_to_vtk(rgba.reshape(-1, 4), deep=True))
         self.bar.GetMapper().SetInputData(data)
         self.bar.SetPosition(content_w - w, 0.0, 0.5)
         self.bar.VisibilityOn()
