@@ -485,6 +485,36 @@ class SceneView:
         uv = w @ self.mesh.uv[self.mesh.faces[cell]]
         return (float(np.clip(uv[0], 0, 1)), float(np.clip(uv[1], 0, 1)))
 
+    def apply_camera(self, cam, view=None, picture=None) -> None:
+        """Put ``cam`` (a :class:`~explorer.render.camera.Camera`) on the renderer so that it frames the
+        ``picture`` rectangle of the ``view`` viewport exactly as the CPU image frames itself.
+
+        A viewport taller than the picture (the views take the free height of the window)
+        keeps the picture's horizontal field of view (VTK's horizontal view angle), or for
+        an orthographic camera a proportionally larger parallel scale: the picture is the
+        viewport's middle band and the rest shows more of the scene above and below.
+        """
+        import math
+
+        stretch, aspect = 1.0, 1.0
+        if view is not None and picture is not None:
+            stretch = (view[3] - view[1]) / max(1e-9, picture[3] - picture[1])
+            aspect = (picture[2] - picture[0]) / max(1e-9, picture[3] - picture[1])
+        c = self.renderer.GetActiveCamera()
+        c.SetPosition(*cam.eye)
+        c.SetFocalPoint(*cam.target)
+        c.SetViewUp(*cam.up)
+        if stretch > 1 + 1e-9:
+            c.SetUseHorizontalViewAngle(True)
+            c.SetViewAngle(math.degrees(2 * math.atan(math.tan(math.radians(cam.fov_deg) / 2) * aspect)))
+        else:
+            c.SetUseHorizontalViewAngle(False)
+            c.SetViewAngle(cam.fov_deg)
+        c.SetParallelProjection(bool(cam.orthographic))
+        c.SetParallelScale(cam.ortho_height / 2 * max(1.0, stretch))
+        c.OrthogonalizeViewUp()
+        self.renderer.ResetCameraClippingRange()
+
     def set_label_size(self, px: int) -> None:
         self._label_px = int(px)
         for label in self.labels.values():

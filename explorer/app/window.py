@@ -19,7 +19,6 @@ screen, reset) are methods here, bound to keys by :data:`explorer.app.keys.WINDO
 from __future__ import annotations
 
 import contextlib
-import math
 import os
 import sys
 import traceback
@@ -348,38 +347,15 @@ class Explorer:
 
     # ================================================================ layers
     def _apply_camera(self, scene: Scene) -> None:
-        """The scene's camera on the 3D view, framing the layout's picture rectangle exactly.
-
-        A viewport taller than the picture (the views take the free height) keeps the
-        picture's horizontal field of view, so the picture is the viewport's middle band.
-        """
+        """The scene's camera on the 3D view, framing the layout's picture rectangle exactly."""
         if self.scene_view is None:
             return
-        cam = scene_camera(scene)
-        c = self.scene_ren.GetActiveCamera()
-        c.SetPosition(*cam.eye)
-        c.SetFocalPoint(*cam.target)
-        c.SetViewUp(*cam.up)
-        stretch, aspect = self._view_stretch()
-        if stretch > 1 + 1e-9:
-            c.SetUseHorizontalViewAngle(True)
-            c.SetViewAngle(math.degrees(2 * math.atan(math.tan(math.radians(cam.fov_deg) / 2) * aspect)))
-        else:
-            c.SetUseHorizontalViewAngle(False)
-            c.SetViewAngle(cam.fov_deg)
-        c.SetParallelProjection(bool(cam.orthographic))
-        c.SetParallelScale(cam.ortho_height / 2 * max(1.0, stretch))
-        c.OrthogonalizeViewUp()
-        self.scene_ren.ResetCameraClippingRange()
-        self.input.camera_applied = self.input.camera_tuple()
-
-    def _view_stretch(self) -> tuple[float, float]:
-        """(viewport height / picture height, picture width / height) of the 3D view."""
         lay = getattr(self, "layout", None)
-        if lay is None or "scene" not in lay.views:
-            return 1.0, 1.0
-        v, p = lay.views["scene"], lay.pictures["scene"]
-        return (v[3] - v[1]) / max(1e-9, p[3] - p[1]), (p[2] - p[0]) / max(1e-9, p[3] - p[1])
+        if lay is not None and "scene" in lay.views:
+            self.scene_view.apply_camera(scene_camera(scene), lay.views["scene"], lay.pictures["scene"])
+        else:
+            self.scene_view.apply_camera(scene_camera(scene))
+        self.input.camera_applied = self.input.camera_tuple()
 
     def _update_image(self, state: AppState) -> None:
         frame = self.renderer.render(state.scene)
