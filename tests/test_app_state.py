@@ -2,6 +2,8 @@
 
 import math
 
+import numpy as np
+
 import pytest
 
 from _core_util import assert_no_vtk_after
@@ -20,6 +22,8 @@ def _changed(a: AppState, b: AppState, panes="both") -> set:
 def test_app_package_and_explore_command_import_without_vtk():
     assert_no_vtk_after("import explorer.app, explorer.app.state, explorer.app.layout, explorer.app.keys, "
                         "explorer.app.text, explorer.app.window, explorer.commands.explore, explorer.bench.app, "
+                        "explorer.app.fonts, explorer.app.onscreen, explorer.app.side_panel, explorer.app.help_overlay, "
+                        "explorer.app.controls, explorer.app.inputs, explorer.app.view3d, explorer.app.view2d, "
                         "explorer.cli\nexplorer.cli.build_parser().format_help()\n")
 
 
@@ -155,3 +159,26 @@ def test_layout_parts_never_overlap_and_pictures_keep_the_image_aspect(size, pan
 def test_font_grows_with_the_window():
     small, big = compute_layout(600, 300).font, compute_layout(1920, 1080).font
     assert big >= 2.5 * small and compute_layout(1200, 600).font >= 15
+
+
+def test_fit_scale_is_the_largest_that_keeps_every_tip_inside():
+    from explorer.app.onscreen import fit_scale, project
+    from explorer.render.context import scene_camera
+    from explorer.scene import Scene
+
+    cam = scene_camera(Scene())
+    origin = np.array([0.0, 0.0, 1.0])
+    starts = {"N": origin, "D": origin + np.array([0.0, 0.0, 0.6]), "N'": origin}
+    vectors = {"N": np.array([0.0, 0.0, 0.6]), "D": np.array([2.5, 0.0, 0.0]), "N'": np.array([2.5, 0.0, 0.6])}
+    bounds = (0.0, 0.0, 200.0, 200.0)
+    k = fit_scale(cam, starts, vectors, (200, 200), bounds)
+    assert 0.05 < k < 1
+
+    def tips(scale):
+        return project(cam, [origin + scale * (starts[n] - origin + vectors[n]) for n in vectors], (200, 200))
+
+    inside = lambda p: bool(np.all((p >= 0) & (p <= 200)))  # noqa: E731
+    assert inside(tips(k)) and not inside(tips(min(1.0, 1.02 * k)))
+    small = {n: 0.01 * v for n, v in vectors.items()}
+    small_starts = {"N": origin, "D": origin + small["N"], "N'": origin}
+    assert fit_scale(cam, small_starts, small, (200, 200), bounds) == 1.0  # nothing to shrink

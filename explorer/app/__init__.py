@@ -1,9 +1,14 @@
 """The classroom desktop app: the VTK scene with its glyphs beside the live CPU image.
 
-:mod:`explorer.app.state` (the one state), :mod:`~explorer.app.layout`,
-:mod:`~explorer.app.keys` and :mod:`~explorer.app.text` are pure Python; the VTK parts
-(:mod:`~explorer.app.view3d`, :mod:`~explorer.app.view2d`, :mod:`~explorer.app.widgets`,
-:mod:`~explorer.app.window`) import VTK and PyVista only when used.
+:mod:`explorer.app.state` (the one state), :mod:`~explorer.app.layers` (what each layer
+reads), :mod:`~explorer.app.layout` (where everything goes), :mod:`~explorer.app.fonts` (every
+size), :mod:`~explorer.app.onscreen` (arrows and labels kept in view), :mod:`~explorer.app.keys`
+and :mod:`~explorer.app.text` are pure Python. The VTK parts import VTK and PyVista only when
+used: :mod:`~explorer.app.view3d` and :mod:`~explorer.app.view2d` (the two views),
+:mod:`~explorer.app.side_panel` (caption band, legend, readout, notice),
+:mod:`~explorer.app.help_overlay`, :mod:`~explorer.app.widgets` and
+:mod:`~explorer.app.controls` (the strip), :mod:`~explorer.app.inputs` (events and the camera
+sync) and :mod:`~explorer.app.window` (the composition).
 
 Snapshot API (for lessons)
 --------------------------
