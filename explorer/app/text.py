@@ -156,6 +156,7 @@ def _pil_font(px: int):
     return ImageFont.truetype(path, int(px))
 
 
+@lru_cache(maxsize=4096)
 def text_width(text: str, font_px: float) -> float:
     """Width in pixels of one line of ``text`` in DejaVu Sans at ``font_px`` (about 0.55 em a character without it)."""
     f = _pil_font(max(1, int(round(font_px))))

@@ -44,10 +44,13 @@ def arrow_matrix(start, vector, width_cap: float) -> np.ndarray | None:
     if not np.isfinite(length) or length < 1e-9:
         return None
     x = v / length
-    helper = np.array([0.0, 0.0, 1.0]) if abs(x[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
-    y = np.cross(x, helper)
+    # y = x cross a helper axis (z, or x when nearly along z), z = x cross y; written out (np.cross is slow on (3,))
+    if abs(x[2]) < 0.9:
+        y = np.array([x[1], -x[0], 0.0])
+    else:
+        y = np.array([0.0, x[2], -x[1]])
     y /= np.linalg.norm(y)
-    z = np.cross(x, y)
+    z = np.array([x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]])
     w = min(length, width_cap)
     m = np.eye(4)
     m[:3, 0] = x * length
