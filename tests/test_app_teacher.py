@@ -122,12 +122,17 @@ def test_the_scaled_triangle_still_closes(fresh):
 @pytest.mark.parametrize("changes", [
     {}, {"amplitude": 0.072}, {"camera": "top", "surface": "plane"}, {"surface": "torus"},
     {"amplitude": 0.0005},  # N and N' nearly parallel
+    {"displaced": True, "amplitude": 0.05},  # the exact normal beside N'
 ])
 def test_labels_never_overlap(fresh, changes):
     ex = fresh
+    changes = dict(changes)
     surface = changes.pop("surface", None)
     if surface:
         ex.apply(ex.state.with_surface(surface))
+    if changes.pop("displaced", False):
+        ex.apply(ex.state.replace(displaced=True))
+        assert "exact" in ex.scene_view.glyph_vectors
     ex.apply(ex.state.with_scene(**changes))
     boxes = ex.scene_view.label_boxes
     assert len(boxes) >= 4
