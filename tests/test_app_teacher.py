@@ -8,6 +8,7 @@ import pytest
 pytest.importorskip("vtk")
 pytest.importorskip("pyvista")
 
+from app_util import SIZE, base_state, explorer_fixtures  # noqa: E402
 from explorer.app import driver  # noqa: E402
 from explorer.app.onscreen import boxes_overlap, place_labels  # noqa: E402
 from explorer.app.state import AppState  # noqa: E402
@@ -16,30 +17,10 @@ from explorer.app.window import Explorer  # noqa: E402
 from explorer.lesson import Stepper, discover  # noqa: E402
 from explorer.lesson.live import open_lesson  # noqa: E402
 from explorer.render.context import scene_camera  # noqa: E402
-from explorer.scene import TECHNIQUE_NAMES, Scene  # noqa: E402
+from explorer.scene import TECHNIQUE_NAMES  # noqa: E402
 
-SIZE = (96, 96)
 WINDOW = (800, 400)
-
-
-def base_state(**scene) -> AppState:
-    return AppState(scene=Scene(size=SIZE, map_size=64, **scene))
-
-
-@pytest.fixture(scope="module")
-def ex():
-    e = Explorer(base_state(), window_size=WINDOW, off_screen=True)
-    yield e
-    e.close()
-
-
-@pytest.fixture
-def fresh(ex, tmp_path):
-    ex.apply(base_state())
-    ex.errors.clear()
-    ex.save_dir = tmp_path
-    yield ex
-    assert ex.errors == []
+ex, fresh = explorer_fixtures(WINDOW)
 
 
 def assert_glyphs_inside(ex):

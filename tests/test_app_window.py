@@ -11,6 +11,7 @@ import pytest
 pytest.importorskip("vtk")
 pytest.importorskip("pyvista")
 
+from app_util import SIZE, base_state, explorer_fixtures  # noqa: E402
 from explorer.app import driver  # noqa: E402
 from explorer.app.keys import KEYMAP, WINDOW_KEYS  # noqa: E402
 from explorer.app.state import AppState, DEFAULT_PROBE  # noqa: E402
@@ -20,32 +21,11 @@ from explorer.heights import make_height  # noqa: E402
 from explorer.render import Renderer  # noqa: E402
 from explorer.render.context import scene_camera  # noqa: E402
 from explorer.render.mesh import tessellate  # noqa: E402
-from explorer.scene import TECHNIQUE_NAMES, Scene  # noqa: E402
+from explorer.scene import TECHNIQUE_NAMES  # noqa: E402
 from explorer.surfaces import SURFACES, make_surface  # noqa: E402
 
-SIZE = (96, 96)
 WINDOW = (600, 300)
-
-
-def base_state(**scene) -> AppState:
-    return AppState(scene=Scene(size=SIZE, map_size=64, **scene))
-
-
-@pytest.fixture(scope="module")
-def ex():
-    e = Explorer(base_state(), window_size=WINDOW, off_screen=True)
-    yield e
-    e.close()
-
-
-@pytest.fixture
-def fresh(ex):
-    """The shared window, back at the default state with no recorded errors."""
-    ex.apply(base_state())
-    ex.errors.clear()
-    yield ex
-    assert ex.errors == []
-    assert ex.check_finite() == []
+ex, fresh = explorer_fixtures(WINDOW)
 
 
 def image(ex) -> np.ndarray:

@@ -101,8 +101,9 @@ def interpolate(values, faces, tri, bary, out):
 
 
 @njit(cache=True, inline="always")
-def _bilinear_at(values, u, v, wrap_u, wrap_v):
-    h, w = values.shape
+def _corners(u, v, w, h, wrap_u, wrap_v):
+    """The four texels (columns xa, xb, rows ya, yb) and the fractions (fx, fy) a bilinear lookup at (u, v)
+    of a W x H image reads: the twin of explorer.texture.bilinear_stencil (row 0 is v = 1)."""
     x = u * w - 0.5
     y = (1.0 - v) * h - 0.5
     x0, y0 = math.floor(x), math.floor(y)
@@ -116,6 +117,13 @@ def _bilinear_at(values, u, v, wrap_u, wrap_v):
         ya, yb = j0 % h, (j0 + 1) % h
     else:
         ya, yb = min(max(j0, 0), h - 1), min(max(j0 + 1, 0), h - 1)
+    return xa, xb, ya, yb, fx, fy
+
+
+@njit(cache=True, inline="always")
+def _bilinear_at(values, u, v, wrap_u, wrap_v):
+    h, w = values.shape
+    xa, xb, ya, yb, fx, fy = _corners(u, v, w, h, wrap_u, wrap_v)
     a = (1 - fx) * (1 - fy) * values[ya, xa]
     a += fx * (1 - fy) * values[ya, xb]
     a += (1 - fx) * fy * values[yb, xa]
@@ -127,19 +135,7 @@ def _bilinear_at(values, u, v, wrap_u, wrap_v):
 def stencil(uv, width, height, wrap_u, wrap_v, index, weight):
     """The twin of explorer.texture.bilinear_stencil for float64 (P, 2) uv: index, weight (4, P)."""
     for p in prange(uv.shape[0]):
-        x = uv[p, 0] * width - 0.5
-        y = (1.0 - uv[p, 1]) * height - 0.5
-        x0, y0 = math.floor(x), math.floor(y)
-        fx, fy = x - x0, y - y0
-        i0, j0 = int(x0), int(y0)
-        if wrap_u:
-            xa, xb = i0 % width, (i0 + 1) % width
-        else:
-            xa, xb = min(max(i0, 0), width - 1), min(max(i0 + 1, 0), width - 1)
-        if wrap_v:
-            ya, yb = j0 % height, (j0 + 1) % height
-        else:
-            ya, yb = min(max(j0, 0), height - 1), min(max(j0 + 1, 0), height - 1)
+        xa, xb, ya, yb, fx, fy = _corners(uv[p, 0], uv[p, 1], width, height, wrap_u, wrap_v)
         index[0, p], index[1, p] = ya * width + xa, ya * width + xb
         index[2, p], index[3, p] = yb * width + xa, yb * width + xb
         weight[0, p], weight[1, p] = (1 - fx) * (1 - fy), fx * (1 - fy)
