@@ -124,11 +124,11 @@ class Choosing(Lesson):
         self.set(surface="sphere", height="brick")
         measured = from_benchmark() is None  # our own timings change from run to run; the benchmark's table does not
         gallery = [cpu(label=t, technique=t) for t in TECHNIQUE_NAMES]
-        self.snap("gallery", *gallery, table([f"{t:<13}{STORAGE[t]}" for t in TECHNIQUE_NAMES], label="what is stored"),
-                  columns=4, key=True,
+        self.snap("gallery", *gallery, columns=4, key=True,
                   formula=r"$\mathrm{same\ scene,\ seven\ techniques}$",
                   caption="Every technique of the lecture on one scene. All but emboss shade with a normal; all but "
-                          "displacement keep the smooth silhouette; the stored data grows from 1 to 4 numbers a texel.")
+                          "displacement keep the smooth silhouette; the stored data grows from 1 to 4 numbers a texel "
+                          "(the table on slide 3 says what each stores).")
         where = ("Measured just now on this machine" if measured else
                  "Measured by bump-explorer bench trade (its table assets/trade/trade.csv, 256 x 256)")
         self.snap("trade", plot(trade_plot), measured=measured,

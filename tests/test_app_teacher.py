@@ -313,3 +313,22 @@ def test_projector_has_bigger_text_and_thicker_arrows_with_the_same_layout():
     finally:
         desk.close()
         room.close()
+
+
+@pytest.mark.parametrize("window", [(420, 170), (640, 260), (1280, 520)])
+def test_the_window_drawn_into_a_slide_has_no_text_under_11_px(window):
+    """Issue 13: lessons draw the window into slides with fonts.SLIDE; its texts are never under 11 px,
+    and a readout that does not fit keeps whole lines and ends in an ellipsis rather than being cut."""
+    from explorer.app.fonts import SLIDE
+
+    e = Explorer(base_state(), window_size=window, off_screen=True, controls=False, side=True, sizes=SLIDE)
+    try:
+        e.screenshot()
+        p = e.panel
+        actors = [p.legend_title, p.readout_title, p.readout, *[a for a in p.legend if a.GetVisibility()]]
+        actors += [a for a in e.scene_view.labels.values()]
+        assert min(a.GetTextProperty().GetFontSize() for a in actors) >= 11
+        lines = p.readout.GetInput().split("\n")
+        assert lines[-1] in ("\u2026", "...") or len(lines) >= len(p.readout_lines)
+    finally:
+        e.close()

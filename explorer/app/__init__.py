@@ -38,7 +38,7 @@ __all__ = ["AppState", "snapshot", "Explorer"]
 
 
 def snapshot(state_or_scene=None, probe_uv=None, window_size=(800, 400), panes: str = "both",
-             caption: str | None = None, side: bool = True, **toggles):
+             caption: str | None = None, side: bool = True, sizes=None, **toggles):
     """Render the explorer window off screen and return it as an (H, W, 3) uint8 array.
 
     Parameters
@@ -51,6 +51,8 @@ def snapshot(state_or_scene=None, probe_uv=None, window_size=(800, 400), panes: 
     caption : str, optional
     side : bool
         Show the text column (caption, legend, readout).
+    sizes : explorer.app.fonts.Sizes, optional
+        Text and arrow sizes (default the desk's; :data:`explorer.app.fonts.SLIDE` for slides).
     **toggles
         AppState fields (glyphs, field, displaced, texture, error_map, help).
     """
@@ -62,7 +64,7 @@ def snapshot(state_or_scene=None, probe_uv=None, window_size=(800, 400), panes: 
     if caption is not None:
         changes["caption"] = caption
     state = as_state(state_or_scene, **changes)
-    ex = Explorer(state, window_size=window_size, off_screen=True, panes=panes, controls=False, side=side)
+    ex = Explorer(state, window_size=window_size, off_screen=True, panes=panes, controls=False, side=side, sizes=sizes)
     try:
         if ex.errors:
             raise ValueError(ex.errors[0])

@@ -38,6 +38,9 @@ class Sizes:
         Arrow labels in the 3D view, in base fonts.
     help_title : float
         The help overlay's title, in help fonts.
+    min_px : int
+        No text smaller than this, in pixels, where no widget labels set the floor (the
+        window without widgets, as lessons draw it into slides: :data:`SLIDE`).
     """
 
     scale: float = 1.0
@@ -45,15 +48,17 @@ class Sizes:
     small: float = 0.86
     label: float = 1.05
     help_title: float = 1.15
+    min_px: int = 7
 
     def base_font(self, width: int, height: int) -> int:
         """Base font size in pixels: about 2.6% of the window's height (1.35% of its width if narrower)."""
         f = self.scale * min(0.026 * height, 0.0135 * width)
-        return int(max(10, min(56, round(f))))
+        return int(max(10, self.min_px, min(56, round(f))))
 
 
 DESK = Sizes()
 PROJECTOR = Sizes(scale=1.3, arrow=1.8)
+SLIDE = Sizes(min_px=11)  # the window drawn into a lesson slide: text as legible as the slide's own (11 px)
 
 
 def style_text(tp, size: int, colour, bold: bool = False) -> None:

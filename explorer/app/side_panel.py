@@ -163,11 +163,12 @@ class SidePanel:
             for a in self.legend:
                 a.VisibilityOff()
         hint = self.with_hint and not help_shown
-        floor = lay.control_font if lay.controls is not None and lay.sliders else 8
+        widgets = lay.controls is not None and lay.sliders
+        floor = lay.control_font if widgets else max(8, self.sizes.min_px)
         for f in range(max(lay.font, floor), floor - 1, -1):
             pad = 0.8 * f
             width = x1 - x0 - 2 * pad
-            small = max(floor if lay.sliders else 7, round(self.sizes.small * f))
+            small = max(floor if widgets else self.sizes.min_px, round(self.sizes.small * f))
             cap = wrap(caption, width, f) if caption else []
             readout = [w for line in self.readout_lines for w in wrap(line, width, f)]
             need = (pad + (len(cap) * 1.25 * f + 0.8 * f if cap else 0)
@@ -175,6 +176,10 @@ class SidePanel:
                     + 1.45 * small + len(readout) * 1.36 * f + (2.0 * small if hint or notice else 0.3 * f))
             if need <= y1 - y0:
                 break
+        else:  # even at the floor the readout does not fit: keep the whole lines that do, and say so
+            room = int((y1 - y0 - (need - len(readout) * 1.36 * f)) // (1.36 * f))
+            if room < len(readout):
+                readout = readout[:max(room - 1, 0)] + ["\u2026" if self.unicode_ok else "..."]
         y = y1 - pad
         if cap:
             self.caption.SetInput(plain("\n".join(cap), self.unicode_ok))

@@ -92,6 +92,9 @@ class Explorer:
         Bigger text and thicker arrows for a room (:data:`explorer.app.fonts.PROJECTOR`).
     save_dir : path
         Where ``s`` saves the window.
+    sizes : explorer.app.fonts.Sizes, optional
+        Text and arrow sizes; overrides ``projector`` (lessons draw the window into slides
+        with :data:`explorer.app.fonts.SLIDE`, text never under 11 px).
 
     Attributes
     ----------
@@ -110,7 +113,7 @@ class Explorer:
 
     def __init__(self, state=None, window_size=DEFAULT_WINDOW, off_screen: bool = False, panes: str = "both",
                  controls: bool = True, side: bool = True, msaa: int = 0, title: str = "bump-explorer",
-                 projector: bool = False, save_dir=None):
+                 projector: bool = False, save_dir=None, sizes=None):
         if off_screen:
             prepare_offscreen()
         import pyvista as pv
@@ -125,7 +128,7 @@ class Explorer:
 
         state = as_state(state)
         w, h = (int(x) for x in window_size)
-        self.sizes = PROJECTOR if projector else DESK
+        self.sizes = sizes or (PROJECTOR if projector else DESK)
         compute_layout(w, h, panes=panes, controls=controls, side=side, sizes=self.sizes)  # validate early
         self.panes, self.controls, self.side = panes, controls, side
         self.off_screen = off_screen

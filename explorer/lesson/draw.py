@@ -166,8 +166,18 @@ def text_panel(rows, width: int, height: int, size: int) -> np.ndarray:
         s -= 1
     f = font(s, mono=True)
     lh = int(round(s * 1.3))
-    y = max(pad, (height - lh * len(rows)) // 2)
+    lines = []  # at the floor, a row too wide wraps (its continuation indented) and rows that do not fit end in ...
     for r in text.split("\n"):
+        if f.getlength(r) <= width - 2 * pad:
+            lines.append(r)
+        else:
+            parts = wrap(" ".join(r.split()), f, width - 2 * pad - f.getlength("  "))
+            lines += [parts[0]] + ["  " + p for p in parts[1:]]
+    room = max(1, (height - 2 * pad) // lh)
+    if len(lines) > room:
+        lines = lines[:room - 1] + ["\u2026"]
+    y = max(pad, (height - lh * len(lines)) // 2)
+    for r in lines:
         d.text((pad, y), r, fill=TEXT, font=f)
         y += lh
     return np.asarray(img)

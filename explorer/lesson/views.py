@@ -106,7 +106,9 @@ class Views:
                              unit)
 
     def vtk_image(self, scene: Scene, probe, w: int, h: int, panes: str, toggles: dict) -> np.ndarray:
-        """The app's off-screen snapshot, its window sized so that the views fill it."""
+        """The app's off-screen snapshot, its window sized so that the views fill it, its text at the slides' 11 px."""
+        from ..app.fonts import SLIDE
+
         if self._vtk is None:
             self._vtk, self.vtk_source = find_vtk_snapshot()
         toggles = dict(toggles)
@@ -116,7 +118,7 @@ class Views:
         scene = scene.replace(size=(view, view))  # square views, the CPU pane rendered at its own pixel size
         with deferred_interrupts():  # Ctrl-C / SIGTERM wait for the VTK frame to finish (see explorer.interrupts)
             img = self._vtk(scene, probe_uv=probe, window_size=(ww, wh), panes=panes, caption=None, side=side,
-                            **toggles)
+                            sizes=SLIDE, **toggles)
         return draw.to_uint8(img)
 
 
