@@ -117,10 +117,15 @@ def blinn_terms(g: "SurfaceSample", bu, bv) -> BlinnTerms:
     bu, bv : ndarray, (...)
         Height derivatives in (u, v) units.
     """
-    base, g_ = g.normal, _s(bu) * g.n_cross_ov - _s(bv) * g.n_cross_ou
+    return blinn_terms_of(g, _s(bu) * g.n_cross_ov - _s(bv) * g.n_cross_ou)
+
+
+def blinn_terms_of(g: "SurfaceSample", bump: np.ndarray) -> BlinnTerms:
+    """:class:`BlinnTerms` at ``g`` from G already computed (by :func:`blinn_terms`, or a compiled twin of it),
+    turned outwards by the bitangent sign where the chart is mirrored."""
     if g.handedness is not None:  # a mirrored chart: O'u x O'v points inwards there, w turns it out
-        base, g_ = g.handedness * base, g.handedness * g_
-    return BlinnTerms(base, g.n, g_)
+        return BlinnTerms(g.handedness * g.normal, g.n, g.handedness * bump)
+    return BlinnTerms(g.normal, g.n, bump)
 
 
 def blinn_offset(ou, ov, n, bu, bv, amplitude=1.0) -> np.ndarray:

@@ -211,9 +211,9 @@ def frame(q) -> TangentFrame:
     return TangentFrame.from_tangents(g.ou, g.ov, g.n, np.ones(len(g.n), dtype=g.n.dtype) if w is None else w[:, 0])
 
 
-def _image_values(q):
-    """The height image's texels when the compiled lookups apply (float64 image and uv), else None."""
-    values = getattr(q.height, "values", None)
+def _image_values(q, field):
+    """``field``'s image texels when the compiled lookups apply (float64 image and uv), else None."""
+    values = getattr(field, "values", None)
     if q.options.compiled and values is not None and values.dtype == np.float64 and q.uv.dtype == np.float64:
         return values
     return None
@@ -222,7 +222,7 @@ def _image_values(q):
 @derived(uses=("height", "uv", "dtype"))
 def heights(q) -> np.ndarray:
     """B at each covered pixel."""
-    values = _image_values(q)
+    values = _image_values(q, q.height)
     if values is None:
         return q.height.height(q.uv).astype(q.dtype)
     from . import kernels
@@ -280,15 +280,14 @@ def gradient(q) -> tuple[np.ndarray, np.ndarray]:
     (:func:`explorer.render.kernels.bilinear`, the twin of ``sample_bilinear``).
     """
     f = q.bump_field
-    values = getattr(f, "values", None)
-    if q.scene.mip and values is not None:
+    if q.scene.mip and getattr(f, "values", None) is not None:
         fp = q.uv_footprint
         tw, th = f.resolution
         rho = np.max(np.hypot(fp[:, :, 0] * tw, fp[:, :, 1] * th), axis=1)
         bu, bv = f.gradient_lod(q.uv, np.log2(np.maximum(rho, 1.0)))
         return bu.astype(q.dtype), bv.astype(q.dtype)
-    compiled = q.options.compiled and values is not None and values.dtype == np.float64 and q.uv.dtype == np.float64
-    if not compiled:
+    values = _image_values(q, f)
+    if values is None:
         bu, bv = f.gradient(q.uv)
         return bu.astype(q.dtype), bv.astype(q.dtype)
     from . import kernels

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...bump import BlinnTerms, blinn_terms
+from ...bump import blinn_terms, blinn_terms_of
 from ...representations import offset_map as bake_offset_map
 from ..context import derived
 from .base import blinn_technique
@@ -40,9 +40,7 @@ def offset_blinn(q):
 
     out = np.empty_like(g.n)
     kernels.stencil_blinn(q.offset_map.texels.reshape(-1, 2), st.index, st.weight, g.n_cross_ov, g.n_cross_ou, out)
-    if g.handedness is not None:  # as blinn_terms does on mirrored charts
-        return BlinnTerms(g.handedness * g.normal, g.n, g.handedness * out)
-    return BlinnTerms(g.normal, g.n, out)
+    return blinn_terms_of(g, out)
 
 
 TECHNIQUE = blinn_technique("offset-map", "Bump Mapping Representation", "N' from a stored (Bu, Bv) offset-vector map",
