@@ -161,6 +161,25 @@ def test_toggles(fresh):
     assert ex.state.scene.normal_bits == 8
 
 
+def test_image_buffer_is_the_frame_rounded_with_rows_flipped(fresh):
+    """The compiled float32 -> uint8 copy is numpy's x 255 + 1/2, clipped, truncated, bottom row first."""
+    ex = fresh
+    driver.set_slider(ex, "azimuth", 40.0)
+    rgb = ex.frame.rgb
+    assert rgb.dtype == np.float32
+    expected = np.clip(rgb * np.float32(255) + np.float32(0.5), 0, 255).astype(np.uint8)[::-1]
+    np.testing.assert_array_equal(image(ex), expected)
+    from explorer.render import kernels
+
+    edges = (np.arange(256, dtype=np.float32) + np.float32(0.5)) / np.float32(255)  # halfway between levels
+    x = np.concatenate([edges, np.nextafter(edges, np.float32(0)), np.nextafter(edges, np.float32(1)),
+                        np.array([-1.0, -0.0, 0.0, 1.0, 1.5, 1e30], dtype=np.float32)])
+    x = np.resize(x, 3 * 4 * 71).reshape(4, 71, 3)
+    out = np.empty(x.shape, dtype=np.uint8)
+    kernels.to_rgb8(x, out)
+    np.testing.assert_array_equal(out, np.clip(x * np.float32(255) + np.float32(0.5), 0, 255).astype(np.uint8)[::-1])
+
+
 # ---------------------------------------------------------------- glyphs = the core at the probe
 
 

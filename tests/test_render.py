@@ -391,8 +391,8 @@ def test_a_small_one_shot_render_never_starts_numba(tmp_path):
 
 @pytest.mark.parametrize("where", ["sphere", "torus", "cylinder-gravel", "plane-top", "steps", "waves", "mesh", "float32"])
 def test_compiled_per_pixel_inputs_equal_numpy_bit_for_bit(where):
-    """uv, B, Bu, Bv, n, Ou x Ov, n x Ov, n x Ou, G, the map stencil and the offset map's G by the compiled
-    kernels are numpy's, to the bit."""
+    """uv, B, Bu, Bv, O, Ou, Ov, n, Ou x Ov, n x Ov, n x Ou, G, V, the map stencil and the offset map's G by the
+    compiled kernels are numpy's, to the bit."""
     kw = {"sphere": {}, "torus": dict(surface="torus"), "cylinder-gravel": dict(surface="cylinder", height="gravel"),
           "plane-top": dict(surface="plane", camera="top"), "steps": dict(tangent_step=1e-3),
           "waves": dict(height="waves"), "mesh": dict(surface="mesh", mesh_path="assets/pebble.obj"),
@@ -406,6 +406,8 @@ def test_compiled_per_pixel_inputs_equal_numpy_bit_for_bit(where):
     for name in ("point", "ou", "ov", "n", "normal", "n_cross_ov", "n_cross_ou"):
         np.testing.assert_array_equal(getattr(a.geometry, name), getattr(b.geometry, name))
     np.testing.assert_array_equal(a.blinn.g, b.blinn.g)
+    np.testing.assert_array_equal(a.blinn.base, b.blinn.base)
+    np.testing.assert_array_equal(a.view_dirs, b.view_dirs)
     np.testing.assert_array_equal(a.map_stencil.index, b.map_stencil.index)
     np.testing.assert_array_equal(a.map_stencil.weight, b.map_stencil.weight)
     np.testing.assert_array_equal(a.offset_blinn.g, b.offset_blinn.g)

@@ -108,6 +108,10 @@ class ImageView:
         self._ensure_buffer(h, w)
         if a.dtype == np.uint8:
             self.buffer[...] = a[::-1, :, :3]
+        elif a.dtype == np.float32 and a.shape[2] == 3:
+            from ..render import kernels
+
+            kernels.to_rgb8(a, self.buffer)  # the numpy lines below in one compiled pass
         else:
             np.multiply(a[::-1, :, :3], 255.0, out=self._scratch, casting="unsafe")
             np.add(self._scratch, 0.5, out=self._scratch)

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..bump import (SurfaceSample, angle_between, blinn_terms, bump_vectors, exact_displaced_normal, sample_surface,
-                    surface_tangents)
+from ..bump import (SurfaceSample, angle_between, blinn_terms, blinn_terms_of, bump_vectors, exact_displaced_normal,
+                    sample_surface, surface_tangents)
 from ..derive import Derived, Registry
 from ..frame import TangentFrame
 from ..heights import ImageHeight, make_height
@@ -183,7 +183,10 @@ def geometry(q):
 
     On a surface in float64 with the compiled kernels, n, Ou x Ov, n x Ov, n x Ou and the
     bitangent sign come from one compiled pass (:func:`explorer.render.kernels.tangent_geometry`,
-    the same numbers as :func:`explorer.bump.sample_surface` and the sample's own properties).
+    the same numbers as :func:`explorer.bump.sample_surface` and the sample's own properties);
+    with analytic tangents on the four built-in surfaces, O, Ou and Ov come from the same
+    pass (:func:`explorer.render.kernels.surface_geometry`; its sines and cosines may differ
+    from numpy's in the last bit).
     """
     r = q.raster
     if q.surface is None:
@@ -193,11 +196,16 @@ def geometry(q):
         return sample_surface(q.surface, uv, q.scene.tangent_step)
     from . import kernels
 
-    ou, ov = surface_tangents(q.surface, uv, q.scene.tangent_step)
-    n, base, n_x_ov, n_x_ou = (np.empty_like(ou) for _ in range(4))
+    code = kernels.surface_code(q.surface) if q.scene.tangent_step is None else None
+    point, ou, ov, n, base, n_x_ov, n_x_ou = (np.empty((len(uv), 3)) for _ in range(7))
     w = np.empty(len(uv))
-    kernels.tangent_geometry(ou, ov, q.surface.unit_normal(uv), n, base, n_x_ov, n_x_ou, w)
-    g = SurfaceSample(uv, q.surface.point(uv), ou, ov, n)
+    if code is not None:  # analytic tangents: the surface itself evaluated in the same pass
+        kernels.surface_geometry(*code, uv, point, ou, ov, n, base, n_x_ov, n_x_ou, w)
+    else:
+        ou, ov = surface_tangents(q.surface, uv, q.scene.tangent_step)
+        point = q.surface.point(uv)
+        kernels.tangent_geometry(ou, ov, q.surface.unit_normal(uv), n, base, n_x_ov, n_x_ou, w)
+    g = SurfaceSample(uv, point, ou, ov, n)
     g.__dict__.update(normal=base, n_cross_ov=n_x_ov, n_cross_ou=n_x_ou,  # seed the sample's cached properties
                       handedness=None if np.all(w > 0) else w[:, None])
     return g
@@ -306,7 +314,14 @@ def gradient(q) -> tuple[np.ndarray, np.ndarray]:
 def blinn(q):
     """Blinn's amplitude- and light-free terms Ou x Ov, n, G at each covered pixel (slide "Bump Mapping")."""
     bu, bv = q.gradient
-    return blinn_terms(q.geometry, bu, bv)
+    g = q.geometry
+    if not (q.options.compiled and bu.dtype == np.float64 and g.n.dtype == np.float64):
+        return blinn_terms(g, bu, bv)
+    from . import kernels
+
+    bump = np.empty_like(g.n)
+    kernels.blinn_bump(bu, bv, g.n_cross_ov, g.n_cross_ou, bump)  # the same bits as blinn_terms
+    return blinn_terms_of(g, bump)
 
 
 @derived(uses=("raster", "surface", "height", "amplitude"))
@@ -340,7 +355,14 @@ def light_dirs(q) -> np.ndarray:
 @derived(uses=("camera", "geometry", "dtype"))
 def view_dirs(q) -> np.ndarray:
     """Unit V (towards the eye) at each covered pixel, world space."""
-    return q.camera.view_vectors(q.geometry.point).astype(q.dtype)
+    points, cam = q.geometry.point, q.camera
+    if not (q.options.compiled and points.dtype == np.float64 and not cam.orthographic):
+        return cam.view_vectors(points).astype(q.dtype)
+    from . import kernels
+
+    out = np.empty_like(points)
+    kernels.towards(np.asarray(cam.eye, dtype=np.float64), points, out)  # the same bits as Camera.view_vectors
+    return out
 
 
 @derived(uses=("light_dirs", "view_dirs"), cached=False)

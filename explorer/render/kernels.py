@@ -176,26 +176,123 @@ def image_gradient(values, uv, wrap_u, wrap_v, bu, bv):
             * (h / 2.0)
 
 
+@njit(cache=True, inline="always")
+def _frame_at(p, ax, ay, az, bx, by, bz, fx, fy, fz, n, base, n_x_ov, n_x_ou, w):
+    """Point p of :func:`tangent_geometry` from its tangents (a, b) and analytic unit normal f."""
+    cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    base[p, 0], base[p, 1], base[p, 2] = cx, cy, cz
+    size = (math.sqrt(ax * ax + ay * ay + az * az) + math.sqrt(bx * bx + by * by + bz * bz)) ** 2
+    length = math.sqrt(cx * cx + cy * cy + cz * cz)
+    if length <= 1e-9 * size:
+        nx, ny, nz = fx, fy, fz
+    else:
+        nx, ny, nz = unit_exact(cx, cy, cz, fx, fy, fz)
+    n[p, 0], n[p, 1], n[p, 2] = nx, ny, nz
+    n_x_ov[p, 0], n_x_ov[p, 1], n_x_ov[p, 2] = ny * bz - nz * by, nz * bx - nx * bz, nx * by - ny * bx
+    n_x_ou[p, 0], n_x_ou[p, 1], n_x_ou[p, 2] = ny * az - nz * ay, nz * ax - nx * az, nx * ay - ny * ax
+    mirrored = (cx * nx + cy * ny + cz * nz) < 0 and length > 1e-9 * size
+    w[p] = -1.0 if mirrored else 1.0
+
+
 @njit(cache=True, parallel=True)
 def tangent_geometry(ou, ov, fallback, n, base, n_x_ov, n_x_ou, w):
     """Per point: n from the tangents (explorer.surfaces.unit_normal_from_tangents), Ou x Ov, n x Ov,
     n x Ou and the bitangent sign (explorer.frame.handedness), each as the numpy code computes it."""
     for p in prange(ou.shape[0]):
-        ax, ay, az = ou[p, 0], ou[p, 1], ou[p, 2]
-        bx, by, bz = ov[p, 0], ov[p, 1], ov[p, 2]
-        cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
-        base[p, 0], base[p, 1], base[p, 2] = cx, cy, cz
-        size = (math.sqrt(ax * ax + ay * ay + az * az) + math.sqrt(bx * bx + by * by + bz * bz)) ** 2
-        length = math.sqrt(cx * cx + cy * cy + cz * cz)
-        if length <= 1e-9 * size:
-            nx, ny, nz = fallback[p, 0], fallback[p, 1], fallback[p, 2]
-        else:
-            nx, ny, nz = unit_exact(cx, cy, cz, fallback[p, 0], fallback[p, 1], fallback[p, 2])
-        n[p, 0], n[p, 1], n[p, 2] = nx, ny, nz
-        n_x_ov[p, 0], n_x_ov[p, 1], n_x_ov[p, 2] = ny * bz - nz * by, nz * bx - nx * bz, nx * by - ny * bx
-        n_x_ou[p, 0], n_x_ou[p, 1], n_x_ou[p, 2] = ny * az - nz * ay, nz * ax - nx * az, nx * ay - ny * ax
-        mirrored = (cx * nx + cy * ny + cz * nz) < 0 and length > 1e-9 * size
-        w[p] = -1.0 if mirrored else 1.0
+        _frame_at(p, ou[p, 0], ou[p, 1], ou[p, 2], ov[p, 0], ov[p, 1], ov[p, 2], fallback[p, 0], fallback[p, 1],
+                  fallback[p, 2], n, base, n_x_ov, n_x_ou, w)
+
+
+# The parametric surfaces the compiled geometry knows (explorer.surfaces; anything else uses numpy).
+PLANE, SPHERE, TORUS, CYLINDER = 0, 1, 2, 3
+_TWO_PI = 2.0 * math.pi
+
+
+@njit(cache=True, inline="always")
+def _surface_at(kind, a, b, u, v):
+    """O, Ou, Ov and the analytic unit normal of surface ``kind`` (dimensions a, b) at (u, v): 12 numbers.
+
+    The twin of the ``point``, ``tangents`` and ``unit_normal`` methods of
+    :mod:`explorer.surfaces` (the same expressions in the same order; only the sines
+    and cosines may differ from numpy's in the last bit).
+    """
+    if kind == SPHERE:  # a = radius
+        phi, lat = _TWO_PI * u, math.pi * v - math.pi / 2
+        c, s, C, S = math.cos(phi), math.sin(phi), math.cos(lat), math.sin(lat)
+        return (a * C * c, a * C * s, a * S, -_TWO_PI * a * C * s, _TWO_PI * a * C * c, 0.0,
+                -math.pi * a * S * c, -math.pi * a * S * s, math.pi * a * C, C * c, C * s, S)
+    if kind == TORUS:  # a = major, b = minor radius
+        phi, th = _TWO_PI * u, _TWO_PI * v
+        c, s, C, S = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th)
+        ring = a + b * C
+        return (ring * c, ring * s, b * S, -_TWO_PI * ring * s, _TWO_PI * ring * c, 0.0,
+                -_TWO_PI * b * S * c, -_TWO_PI * b * S * s, _TWO_PI * b * C, C * c, C * s, S)
+    if kind == CYLINDER:  # a = radius, b = height
+        phi = _TWO_PI * u
+        c, s = math.cos(phi), math.sin(phi)
+        return (a * c, a * s, b * (v - 0.5), -_TWO_PI * a * s, _TWO_PI * a * c, 0.0, 0.0, 0.0, b, c, s, 0.0)
+    return (u, v, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)  # PLANE
+
+
+def surface_code(surface):
+    """(kind, a, b) of a surface :func:`surface_geometry` evaluates, or None (then numpy does)."""
+    from ..surfaces import Cylinder, Plane, Sphere, Torus
+
+    t = type(surface)
+    if t is Plane:
+        return PLANE, 0.0, 0.0
+    if t is Sphere:
+        return SPHERE, float(surface.radius), 0.0
+    if t is Torus:
+        return TORUS, float(surface.major), float(surface.minor)
+    if t is Cylinder:
+        return CYLINDER, float(surface.radius), float(surface.height)
+    return None
+
+
+@njit(cache=True, parallel=True)
+def surface_geometry(kind, a, b, uv, point, ou, ov, n, base, n_x_ov, n_x_ou, w):
+    """O, analytic Ou and Ov, then everything :func:`tangent_geometry` computes, in one pass over (P, 2) uv."""
+    for p in prange(uv.shape[0]):
+        px, py, pz, ax, ay, az, bx, by, bz, fx, fy, fz = _surface_at(kind, a, b, uv[p, 0], uv[p, 1])
+        point[p, 0], point[p, 1], point[p, 2] = px, py, pz
+        ou[p, 0], ou[p, 1], ou[p, 2] = ax, ay, az
+        ov[p, 0], ov[p, 1], ov[p, 2] = bx, by, bz
+        _frame_at(p, ax, ay, az, bx, by, bz, fx, fy, fz, n, base, n_x_ov, n_x_ou, w)
+
+
+@njit(cache=True, parallel=True)
+def blinn_bump(bu, bv, n_x_ov, n_x_ou, g):
+    """G = Bu (n x Ov) - Bv (n x Ou) per point (the twin of explorer.bump.blinn_terms; the same bits)."""
+    for p in prange(g.shape[0]):
+        for c in range(3):
+            g[p, c] = bu[p] * n_x_ov[p, c] - bv[p] * n_x_ou[p, c]
+
+
+@njit(cache=True, parallel=True)
+def towards(eye, points, out):
+    """Unit vectors from each point towards ``eye`` (the twin of Camera.view_vectors; the same bits)."""
+    ex, ey, ez = eye[0], eye[1], eye[2]
+    for p in prange(points.shape[0]):
+        out[p, 0], out[p, 1], out[p, 2] = unit_exact(ex - points[p, 0], ey - points[p, 1], ez - points[p, 2],
+                                                     0.0, 0.0, 1.0)
+
+
+@njit(cache=True, parallel=True)
+def to_rgb8(rgb, out):
+    """(H, W, 3) float32 colours in [0, 1] to uint8 with the rows flipped (VTK's row 0 is the bottom).
+
+    The twin of the numpy conversion in explorer.app.view2d (float32 x 255 + 0.5, clipped,
+    truncated: rounding).
+    """
+    h = rgb.shape[0]
+    scale, half, top = np.float32(255.0), np.float32(0.5), np.float32(255.0)
+    for j in prange(h):
+        for i in range(rgb.shape[1]):
+            for c in range(3):
+                x = rgb[j, i, c] * scale + half
+                x = min(max(x, np.float32(0.0)), top)
+                out[h - 1 - j, i, c] = np.uint8(x)
 
 
 @njit(cache=True, inline="always")

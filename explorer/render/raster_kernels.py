@@ -58,7 +58,7 @@ BAND_ROWS = 32
 SCRATCH_BYTES = 16 * 2**20
 """Work arrays up to this size (each) are kept per thread between calls (the z-buffer of a 1024^2 image is 12 MiB)."""
 
-PARALLEL_PIXELS = 1024 * 1024
+PARALLEL_PIXELS = 512 * 512
 """Images of at least this many pixels are rasterized on numba's threads (see :func:`rasterize_fast`)."""
 
 _EPS = -1e-9  # inside-test tolerance, as in the reference
