@@ -389,15 +389,16 @@ def test_a_small_one_shot_render_never_starts_numba(tmp_path):
     assert (tmp_path / "x.png").stat().st_size > 0
 
 
-@pytest.mark.parametrize("where", ["sphere", "torus", "cylinder-gravel", "plane-top", "steps", "waves", "mesh", "float32"])
+@pytest.mark.parametrize("where", ["sphere", "torus", "cylinder-gravel", "plane-top", "steps", "waves", "mesh", "float32",
+                                   "sphere-pole"])
 def test_compiled_per_pixel_inputs_equal_numpy_bit_for_bit(where):
     """uv, B, Bu, Bv, O, Ou, Ov, n, Ou x Ov, n x Ov, n x Ou, G, V, the map stencil and the offset map's G by the
     compiled kernels are numpy's, to the bit."""
     kw = {"sphere": {}, "torus": dict(surface="torus"), "cylinder-gravel": dict(surface="cylinder", height="gravel"),
           "plane-top": dict(surface="plane", camera="top"), "steps": dict(tangent_step=1e-3),
           "waves": dict(height="waves"), "mesh": dict(surface="mesh", mesh_path="assets/pebble.obj"),
-          "float32": dict(float32=True)}[where]
-    s = Scene(size=(96, 80), **kw)
+          "float32": dict(float32=True), "sphere-pole": dict(camera="top")}[where]
+    s = Scene(size=(97, 81) if where == "sphere-pole" else (96, 80), **kw)  # odd: a pixel centre on the pole
     a, b = Renderer(compiled=False).context(s), Renderer().context(s)
     for name in ("uv", "heights"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
@@ -411,4 +412,27 @@ def test_compiled_per_pixel_inputs_equal_numpy_bit_for_bit(where):
     np.testing.assert_array_equal(a.map_stencil.index, b.map_stencil.index)
     np.testing.assert_array_equal(a.map_stencil.weight, b.map_stencil.weight)
     np.testing.assert_array_equal(a.offset_blinn.g, b.offset_blinn.g)
+    np.testing.assert_array_equal(a.frame.t, b.frame.t)
     np.testing.assert_array_equal(a.frame.b, b.frame.b)
+
+
+def test_compiled_tangent_frame_marks_exactly_the_points_that_need_fallbacks():
+    """Where Ou has no direction off n the kernel leaves NaN (the frame quantity then takes numpy's
+    fallbacks there); everywhere else t and b = w (n x t) are TangentFrame.from_tangents', to the bit."""
+    from explorer.frame import TangentFrame
+    from explorer.render import kernels
+
+    rng = np.random.default_rng(3)
+    n = rng.normal(size=(64, 3))
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    ou, ov = rng.normal(size=(64, 3)), rng.normal(size=(64, 3))
+    ou[:8] = 0.0  # a pole: no Ou at all
+    ou[8:12] = 3.0 * n[8:12]  # Ou along n: nothing left after Gram-Schmidt
+    w = np.where(np.arange(64) % 3 == 0, -1.0, 1.0)
+    t, b = np.empty_like(n), np.empty_like(n)
+    kernels.tangent_frame(ou, ov, n, w, t, b)
+    ref = TangentFrame.from_tangents(ou, ov, n, w)
+    lost = np.isnan(t[:, 0])
+    assert lost[:8].all() and not lost[12:].any()
+    np.testing.assert_array_equal(t[~lost], ref.t[~lost])
+    np.testing.assert_array_equal(b[~lost], ref.b[~lost])

@@ -10,7 +10,7 @@ at half-integers; image x grows to the right, y downwards.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -59,10 +59,17 @@ class Camera:
             raise ValueError("camera fov must be in (0, 179) degrees and ortho height positive")
 
     def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(right, true_up, forward), orthonormal, in world space."""
+        """(right, true_up, forward), orthonormal, in world space (read-only; computed once per camera)."""
+        return self._basis
+
+    @cached_property
+    def _basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         f = normalize(np.subtract(self.target, self.eye))
         r = normalize(cross(f, np.asarray(self.up, dtype=np.float64)))
-        return r, cross(r, f), f
+        out = (r, cross(r, f), f)
+        for a in out:
+            a.setflags(write=False)
+        return out
 
     def project(self, points, width: int, height: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """World points (..., 3) -> pixel x, pixel y and view depth (each (...)).

@@ -213,10 +213,24 @@ def geometry(q):
 
 @derived(uses=("geometry",))
 def frame(q) -> TangentFrame:
-    """The tangent frame (t, b, n) at each covered pixel, with the sample's own bitangent sign."""
+    """The tangent frame (t, b, n) at each covered pixel, with the sample's own bitangent sign.
+
+    Compiled in float64 (:func:`explorer.render.kernels.tangent_frame`, the same bits as
+    :meth:`TangentFrame.from_tangents`, whose fallbacks it takes at the few points that need them).
+    """
     g = q.geometry
-    w = g.handedness
-    return TangentFrame.from_tangents(g.ou, g.ov, g.n, np.ones(len(g.n), dtype=g.n.dtype) if w is None else w[:, 0])
+    w = np.ones(len(g.n), dtype=g.n.dtype) if g.handedness is None else g.handedness[:, 0]
+    if not (q.options.compiled and g.n.dtype == np.float64):
+        return TangentFrame.from_tangents(g.ou, g.ov, g.n, w)
+    from . import kernels
+
+    t, b = np.empty_like(g.n), np.empty_like(g.n)
+    kernels.tangent_frame(g.ou, g.ov, g.n, np.ascontiguousarray(w, dtype=np.float64), t, b)
+    lost = np.isnan(t[:, 0])  # Ou without a direction off n (a pole): numpy's fallbacks, point by point
+    if np.any(lost):
+        f = TangentFrame.from_tangents(g.ou[lost], g.ov[lost], g.n[lost], w[lost])
+        t[lost], b[lost] = f.t, f.b
+    return TangentFrame(t=t, b=b, n=g.n, w=w)
 
 
 def _image_values(q, field):

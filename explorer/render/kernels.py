@@ -262,6 +262,19 @@ def surface_geometry(kind, a, b, uv, point, ou, ov, n, base, n_x_ov, n_x_ou, w):
 
 
 @njit(cache=True, parallel=True)
+def tangent_frame(ou, ov, n, w, t, b):
+    """t = normalize(Ou - (Ou.n) n) and b = w (n x t) per point (the twin of TangentFrame.from_tangents;
+    the same bits). Where Ou has no direction off n, t is NaN: the caller takes the numpy fallbacks there."""
+    for p in prange(ou.shape[0]):
+        nx, ny, nz = n[p, 0], n[p, 1], n[p, 2]
+        d = ou[p, 0] * nx + ou[p, 1] * ny + ou[p, 2] * nz
+        tx, ty, tz = unit_exact(ou[p, 0] - d * nx, ou[p, 1] - d * ny, ou[p, 2] - d * nz, math.nan, math.nan, math.nan)
+        t[p, 0], t[p, 1], t[p, 2] = tx, ty, tz
+        s = w[p]
+        b[p, 0], b[p, 1], b[p, 2] = s * (ny * tz - nz * ty), s * (nz * tx - nx * tz), s * (nx * ty - ny * tx)
+
+
+@njit(cache=True, parallel=True)
 def blinn_bump(bu, bv, n_x_ov, n_x_ou, g):
     """G = Bu (n x Ov) - Bv (n x Ou) per point (the twin of explorer.bump.blinn_terms; the same bits)."""
     for p in prange(g.shape[0]):
