@@ -227,6 +227,33 @@ def test_a_wheel_zoom_moves_both_views_identically(fresh):
     assert abs((x - px0) / (px1 - px0) * SIZE[0] - u) < 0.6 and abs((py1 - y) / (py1 - py0) * SIZE[1] - v) < 0.6
 
 
+def test_the_top_view_stays_orthographic_when_zoomed_and_turned(fresh):
+    """The wheel shrinks an orthographic view's height (VTK's Dolly would do nothing), a turn keeps
+    the projection, both views keep the same camera, and Home goes back to the preset."""
+    ex = fresh
+    ex.apply(base_state(surface="plane", camera="top"))
+    h0 = scene_camera(ex.state.scene).ortho_height
+    image0 = ex.image_view.buffer.copy()
+    vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
+    cx, cy = (vx0 + vx1) / 2, (vy0 + vy1) / 2
+    driver.wheel(ex, cx, cy, forward=True)
+    cam = scene_camera(ex.state.scene)
+    c = ex.scene_ren.GetActiveCamera()
+    assert cam.orthographic and c.GetParallelProjection()
+    assert cam.ortho_height == pytest.approx(h0 / 1.1)
+    assert not np.array_equal(image0, ex.image_view.buffer)
+    p = ex.derived(ex.state).probe_vectors["point"]  # the same spot of both pictures
+    x, y = driver.world_to_display(ex.scene_ren, p)
+    px0, py0, px1, py1 = ex.layout.pictures["scene"]
+    u, v, _ = cam.project(p, *SIZE)
+    assert abs((x - px0) / (px1 - px0) * SIZE[0] - u) < 0.6 and abs((py1 - y) / (py1 - py0) * SIZE[1] - v) < 0.6
+    driver.drag(ex, (cx, cy), (cx + 25, cy + 10))
+    cam = scene_camera(ex.state.scene)
+    assert cam.orthographic and c.GetParallelProjection() and cam.ortho_height == pytest.approx(h0 / 1.1)
+    driver.press_key(ex, "Home")
+    assert ex.state.scene.look_at is None and ex.state.scene.ortho_height is None
+
+
 def test_the_amplitude_slider_is_live_while_dragged(fresh):
     ex = fresh
     for technique in ("blinn", "normal-map", "emboss"):

@@ -9,7 +9,8 @@ Mouse
 * click (press and release without moving) on the 3D surface: move the probe there;
 * press or drag on the image: move the probe to the surface point under the cursor;
 * drag in the 3D view: turn the camera (right button: zoom, middle: pan); the wheel zooms
-  (a perspective camera: an orthographic one keeps the scene's view height);
+  (a perspective camera dollies; an orthographic one, the ``top`` preset, shows less height
+  and stays orthographic, as it does while turned);
 * drag the small light sphere: move the light.
 
 Camera sync
@@ -32,6 +33,7 @@ import time
 
 import numpy as np
 
+from ..render.context import scene_camera
 from .keys import RESERVED, WINDOW_KEYS, apply_key
 from .state import surface_centre
 
@@ -165,10 +167,16 @@ class Input:
         self._abort(event, 0.25)  # image, text and control viewports keep their cameras
 
     def _zoom(self, factor: float) -> None:
-        """A wheel step: the camera moves ``factor`` closer to its focal point; the scene takes it."""
-        c = self.ex.scene_ren.GetActiveCamera()
+        """A wheel step: the camera moves ``factor`` closer to its focal point (an orthographic one
+        keeps its place and shows ``factor`` times less height); the scene takes it."""
+        ex = self.ex
+        cam = scene_camera(ex.state.scene)
+        if cam.orthographic:  # VTK's Dolly does nothing to a parallel projection
+            ex.apply(ex.state.with_scene(look_at=(cam.eye, cam.target, cam.up), ortho_height=cam.ortho_height / factor))
+            return
+        c = ex.scene_ren.GetActiveCamera()
         c.Dolly(factor)
-        self.ex.scene_ren.ResetCameraClippingRange()
+        ex.scene_ren.ResetCameraClippingRange()
         self.sync_camera()
 
     def _probe_from_scene(self, x, y) -> None:
@@ -205,7 +213,11 @@ class Input:
         t = time.perf_counter()
         c = ex.scene_ren.GetActiveCamera()
         look_at = (tuple(c.GetPosition()), tuple(c.GetFocalPoint()), tuple(c.GetViewUp()))
-        ex.guard(lambda: ex.apply(ex.state.with_scene(look_at=look_at)))
+        cam = scene_camera(ex.state.scene)  # an orthographic view stays one, zoomed as VTK's style zoomed it
+        ortho = {}
+        if cam.orthographic:
+            ortho["ortho_height"] = cam.ortho_height * c.GetParallelScale() / self.camera_applied[9]
+        ex.guard(lambda: ex.apply(ex.state.with_scene(look_at=look_at, **ortho)))
         self.syncs += 1
         self._last_sync = time.perf_counter()
         self._sync_cost = self._last_sync - t

@@ -72,7 +72,7 @@ KEYMAP: dict[str, tuple[str, str, Callable[[AppState], AppState]]] = {
     "k": ("k", "the classic mistake n + D on / off", lambda s: s.with_scene(mistake=not s.scene.mistake)),
     "G": ("G", "decode the normal map with DirectX green (mistake)",
           lambda s: s.with_scene(green="opengl" if s.scene.green == "directx" else "directx")),
-    "Home": ("Home", "back to the preset camera", lambda s: s.with_scene(look_at=None)),
+    "Home": ("Home", "back to the preset camera", lambda s: s.with_scene(look_at=None, ortho_height=None)),
 }
 
 MOUSE_HELP = (
