@@ -320,11 +320,28 @@ def scene_from_args(args: argparse.Namespace, base: Scene | None = None) -> Scen
             kw["ortho_height"] = float(settings["ortho"]) if "ortho" in settings else None
         scene = scene.replace(**kw)
         check_height_file(scene)
-        return scene
+        return check_frequency(scene, given=getattr(args, "k", None) is not None)
     except UsageError:
         raise
     except (ValueError, TypeError) as exc:
         raise UsageError(str(exc).splitlines()[0]) from None
+
+
+def check_frequency(scene: Scene, given: bool) -> Scene:
+    """``scene`` without a ``k`` its height has no use for (an image, ``constant``).
+
+    A ``--k`` given on the command line for such a height is a mistake, not silently
+    nothing; a preset's ``k`` is dropped when the command line chose another height.
+    """
+    from .heights import PROCEDURAL
+
+    cls = PROCEDURAL.get(scene.height)
+    if scene.k is None or (cls is not None and "k" in cls.__dataclass_fields__):
+        return scene
+    if given:
+        with_k = ", ".join(n for n, c in PROCEDURAL.items() if "k" in c.__dataclass_fields__)
+        raise UsageError(f"--k sets the frequency of {with_k}; the height {scene.height!r} has none")
+    return scene.replace(k=None)
 
 
 def check_height_file(scene: Scene) -> None:

@@ -66,6 +66,23 @@ def test_toml_preset(tmp_path):
     assert np.asarray(Image.open(out)).shape == (30, 40, 3)
 
 
+def test_a_presets_frequency_goes_with_its_height(tmp_path):
+    """--height brick over a preset with waves at k = 3 renders the brick (a brick has no k); --k over it is an error."""
+    from explorer.commands.render import configure
+    from explorer.options import UsageError, scene_from_args
+    import argparse
+
+    preset = tmp_path / "scene.toml"
+    preset.write_text('[scene]\nheight = "waves"\nk = 3\n')
+    p = argparse.ArgumentParser()
+    configure(p)
+    assert scene_from_args(p.parse_args(["--preset", str(preset)])).k == 3
+    scene = scene_from_args(p.parse_args(["--preset", str(preset), "--height", "brick"]))
+    assert scene.height == "brick" and scene.k is None
+    with pytest.raises(UsageError, match="has none"):
+        scene_from_args(p.parse_args(["--preset", str(preset), "--height", "brick", "--k", "5"]))
+
+
 BAD = {
     "unknown surface": (["--surface", "klein"], "unknown surface"),
     "unknown height": (["--height", "lava"], "unknown height"),
@@ -83,6 +100,7 @@ BAD = {
     "unreadable preset": (["--preset", "{badtoml}"], "preset"),
     "unknown renorm": (["--renorm", "magic"], "renormalization"),
     "emboss error map": (["--technique", "emboss", "--error-map"], "no error map"),
+    "frequency of an image": (["--height", "brick", "--k", "3"], "has none"),
 }
 
 
