@@ -345,6 +345,17 @@ def unit_exact(x, y, z, fx, fy, fz):
     return x / r, y / r, z / r
 
 
+@njit(cache=True, inline="always")
+def stencil_blend(texels, index, weight, p, c):
+    """Channel c of pixel p's bilinear blend: sum_k weight[k, p] texels[index[k, p], c], summed in the
+    order of explorer.texture.apply_stencil (scalars: no per-pixel array)."""
+    a = weight[0, p] * texels[index[0, p], c]
+    a += weight[1, p] * texels[index[1, p], c]
+    a += weight[2, p] * texels[index[2, p], c]
+    a += weight[3, p] * texels[index[3, p], c]
+    return a
+
+
 @njit(cache=True, parallel=True)
 def bilinear_unit(texels, index, weight, out):
     """Unit vectors of bilinear blends: out[p] = normalize(sum_k weight[k, p] texels[index[k, p]]).
@@ -354,16 +365,9 @@ def bilinear_unit(texels, index, weight, out):
     :func:`explorer.texture.apply_stencil` and normalized as :func:`unit_exact`.
     """
     for p in prange(out.shape[0]):
-        i0, i1, i2, i3 = index[0, p], index[1, p], index[2, p], index[3, p]
-        w0, w1, w2, w3 = weight[0, p], weight[1, p], weight[2, p], weight[3, p]
-        v = np.empty(3)
-        for c in range(3):
-            a = w0 * texels[i0, c]
-            a += w1 * texels[i1, c]
-            a += w2 * texels[i2, c]
-            a += w3 * texels[i3, c]
-            v[c] = a
-        out[p, 0], out[p, 1], out[p, 2] = unit_exact(v[0], v[1], v[2], 0.0, 0.0, 1.0)
+        x, y, z = (stencil_blend(texels, index, weight, p, 0), stencil_blend(texels, index, weight, p, 1),
+                   stencil_blend(texels, index, weight, p, 2))
+        out[p, 0], out[p, 1], out[p, 2] = unit_exact(x, y, z, 0.0, 0.0, 1.0)
 
 
 @njit(cache=True, parallel=True)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from .. import kernels
 from ..jit import njit, prange
 
 from ...representations import normalize_quat, quat_rotate, rotation_map as rotation_map_reference
@@ -49,16 +50,11 @@ def _rotate_z(quats, index, weight, t, b, n, out):
     """World N' per pixel: the bilinear blend of four quaternions, renormalized (identity if zero),
     rotating +z (v + 2w (r x v) + 2 r x (r x v)), taken to world space with the pixel's frame."""
     for p in prange(out.shape[0]):
-        q = np.zeros(4)
-        for c in range(4):
-            a = weight[0, p] * quats[index[0, p], c]
-            a += weight[1, p] * quats[index[1, p], c]
-            a += weight[2, p] * quats[index[2, p], c]
-            a += weight[3, p] * quats[index[3, p], c]
-            q[c] = a
-        length = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+        q0, q1 = kernels.stencil_blend(quats, index, weight, p, 0), kernels.stencil_blend(quats, index, weight, p, 1)
+        q2, q3 = kernels.stencil_blend(quats, index, weight, p, 2), kernels.stencil_blend(quats, index, weight, p, 3)
+        length = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
         if length > 1e-300:
-            w, x, y, z = q[0] / length, q[1] / length, q[2] / length, q[3] / length
+            w, x, y, z = q0 / length, q1 / length, q2 / length, q3 / length
         else:
             w, x, y, z = 1.0, 0.0, 0.0, 0.0
         tx, ty = 2.0 * y, -2.0 * x  # t = 2 r x (0, 0, 1)
