@@ -7,16 +7,91 @@ every change, whatever its source: key, pick, lesson step); :meth:`Controls.plac
 puts them where the :class:`~explorer.app.layout.Layout` says. The light sliders and
 the amplitude slider stream while dragged (every technique re-shades live; only a
 surface or camera change re-rasterizes); the selectors apply on release.
+
+What each widget is (its name, title, range or choices) and what it changes are
+declared once, here, as pure data over :class:`~explorer.app.state.AppState`
+(:data:`SLIDERS`, :data:`TOGGLE_CHANGES`, :func:`widget_values`); the window's VTK
+widgets and the web page's controls (:mod:`explorer.web.page`) are two views of it.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable
 
 from ..scene import TECHNIQUE_NAMES
 from .layout import TOGGLE_LABELS, TOGGLES
 from .state import CHOICES, ELEVATION_RANGE, AppState
 from .text import font_file, plain
+
+
+@dataclass(frozen=True)
+class SliderSpec:
+    """One slider or selector of the strip.
+
+    Attributes
+    ----------
+    title : callable
+        (value, degree sign) -> the text shown above it.
+    change : callable
+        (state, value) -> the new AppState.
+    rng : (float, float) or None
+        A continuous slider's range (None for the amplitude, whose range is the state's
+        :attr:`~explorer.app.state.AppState.amplitude_range`, and for selectors).
+    choices : tuple of str or None
+        A selector's options.
+    stream : bool
+        Fires while dragged, not only on release.
+    """
+
+    title: Callable
+    change: Callable
+    rng: tuple | None = None
+    choices: tuple | None = None
+    stream: bool = False
+
+
+SLIDERS: dict[str, SliderSpec] = {
+    "azimuth": SliderSpec(lambda v, deg: f"light azimuth  {v:.0f}{deg}", lambda s, v: s.with_light_angles(azimuth=v),
+                          rng=(-180.0, 180.0), stream=True),
+    "elevation": SliderSpec(lambda v, deg: f"light elevation  {v:.0f}{deg}",
+                            lambda s, v: s.with_light_angles(elevation=v), rng=ELEVATION_RANGE, stream=True),
+    "amplitude": SliderSpec(lambda v, deg: f"bump amplitude a  {float(v):.4g}",
+                            lambda s, v: s.with_scene(amplitude=float(v)), stream=True),
+    "technique": SliderSpec(lambda c, deg: f"technique:  {c}", lambda s, c: s.with_scene(technique=c),
+                            choices=TECHNIQUE_NAMES),
+    "surface": SliderSpec(lambda c, deg: f"surface:  {c}", lambda s, c: s.with_surface(c), choices=CHOICES["surface"]),
+    "height": SliderSpec(lambda c, deg: f"height map:  {c}", lambda s, c: s.with_height(c), choices=CHOICES["height"]),
+    "texture": SliderSpec(lambda c, deg: f"3D texture:  {c}", lambda s, c: s.replace(texture=c),
+                          choices=CHOICES["texture"]),
+    "renorm": SliderSpec(lambda c, deg: f"renormalize:  {c}", lambda s, c: s.with_scene(renorm=c),
+                         choices=CHOICES["renorm"]),
+}
+
+# toggle -> (state, on) -> the new AppState (labels: explorer.app.layout.TOGGLE_LABELS)
+TOGGLE_CHANGES: dict[str, Callable] = {
+    "glyphs": lambda s, on: s.replace(glyphs=on),
+    "field": lambda s, on: s.replace(field=on),
+    "displaced": lambda s, on: s.replace(displaced=on),
+    "error_map": lambda s, on: s.replace(error_map=on),
+    "mistake": lambda s, on: s.with_scene(mistake=on),
+    "directx": lambda s, on: s.with_scene(green="directx" if on else "opengl"),
+    "normal8": lambda s, on: s.with_scene(normal_bits=8 if on else 32),
+}
+
+
+def widget_values(state: AppState) -> tuple[dict, dict]:
+    """What every widget shows for ``state``: (slider and selector values, toggle values)."""
+    s = state.scene
+    az, el = state.light_angles
+    values = {"azimuth": az, "elevation": min(max(el, ELEVATION_RANGE[0]), ELEVATION_RANGE[1]),
+              "amplitude": s.effective_amplitude, "technique": s.technique, "surface": s.surface,
+              "height": s.height if s.height in CHOICES["height"] else CHOICES["height"][0],
+              "texture": state.texture, "renorm": s.renorm}
+    flags = {"glyphs": state.glyphs, "field": state.field, "displaced": state.displaced,
+             "error_map": state.error_map, "mistake": s.mistake, "directx": s.green == "directx",
+             "normal8": s.normal_bits == 8}
+    return values, flags
 
 
 class Controls:
@@ -38,39 +113,17 @@ class Controls:
         self._state = state
         deg = "\u00b0" if font_file() else " deg"
 
-        def to(make):
-            return lambda value: apply(make(value))
+        def slider(name, spec):
+            return Slider(name, interactor, renderer, lambda value: apply(spec.change(state(), value)),
+                          lambda v: spec.title(v, deg),
+                          rng=None if spec.choices else (spec.rng or (0.0, 1.0)),
+                          choices=spec.choices, stream=spec.stream)
 
-        st = state
-        self.sliders = {
-            "azimuth": Slider("azimuth", interactor, renderer, to(lambda v: st().with_light_angles(azimuth=v)),
-                              lambda v: f"light azimuth  {v:.0f}{deg}", rng=(-180.0, 180.0), stream=True),
-            "elevation": Slider("elevation", interactor, renderer, to(lambda v: st().with_light_angles(elevation=v)),
-                                lambda v: f"light elevation  {v:.0f}{deg}", rng=ELEVATION_RANGE, stream=True),
-            "amplitude": Slider("amplitude", interactor, renderer, to(lambda v: st().with_scene(amplitude=float(v))),
-                                lambda v: f"bump amplitude a  {float(v):.4g}", rng=(0.0, 1.0), stream=True),
-            "technique": Slider("technique", interactor, renderer, to(lambda c: st().with_scene(technique=c)),
-                                lambda c: f"technique:  {c}", choices=TECHNIQUE_NAMES),
-            "surface": Slider("surface", interactor, renderer, to(lambda c: st().with_surface(c)),
-                              lambda c: f"surface:  {c}", choices=CHOICES["surface"]),
-            "height": Slider("height", interactor, renderer, to(lambda c: st().with_height(c)),
-                             lambda c: f"height map:  {c}", choices=CHOICES["height"]),
-            "texture": Slider("texture", interactor, renderer, to(lambda c: st().replace(texture=c)),
-                              lambda c: f"3D texture:  {c}", choices=CHOICES["texture"]),
-            "renorm": Slider("renorm", interactor, renderer, to(lambda c: st().with_scene(renorm=c)),
-                             lambda c: f"renormalize:  {c}", choices=CHOICES["renorm"]),
-        }
-        change = {
-            "glyphs": lambda on: st().replace(glyphs=on),
-            "field": lambda on: st().replace(field=on),
-            "displaced": lambda on: st().replace(displaced=on),
-            "error_map": lambda on: st().replace(error_map=on),
-            "mistake": lambda on: st().with_scene(mistake=on),
-            "directx": lambda on: st().with_scene(green="directx" if on else "opengl"),
-            "normal8": lambda on: st().with_scene(normal_bits=8 if on else 32),
-        }
+        self.sliders = {name: slider(name, spec) for name, spec in SLIDERS.items()}
         unicode_ok = font_file() is not None
-        self.toggles = {name: Toggle(name, interactor, renderer, to(change[name]), plain(TOGGLE_LABELS[name], unicode_ok))
+        self.toggles = {name: Toggle(name, interactor, renderer,
+                                     lambda on, change=TOGGLE_CHANGES[name]: apply(change(state(), on)),
+                                     plain(TOGGLE_LABELS[name], unicode_ok))
                         for name in TOGGLES}
         self._amplitude_range = None
         for wdg in self.widgets():
@@ -89,23 +142,15 @@ class Controls:
 
     def sync(self, state: AppState) -> None:
         """Move every widget to ``state`` without firing it (only those that differ: each change costs a redraw)."""
-        s = state.scene
-        az, el = state.light_angles
         sl = self.sliders
         rng = state.amplitude_range
         if rng != self._amplitude_range:
             sl["amplitude"].set_range(*rng)
             self._amplitude_range = rng
-        values = {"azimuth": az, "elevation": min(max(el, ELEVATION_RANGE[0]), ELEVATION_RANGE[1]),
-                  "amplitude": s.effective_amplitude, "technique": s.technique, "surface": s.surface,
-                  "height": s.height if s.height in CHOICES["height"] else CHOICES["height"][0],
-                  "texture": state.texture, "renorm": s.renorm}
+        values, flags = widget_values(state)
         for name, v in values.items():
             if sl[name].shown != v:
                 sl[name].set(v)
-        flags = {"glyphs": state.glyphs, "field": state.field, "displaced": state.displaced,
-                 "error_map": state.error_map, "mistake": s.mistake, "directx": s.green == "directx",
-                 "normal8": s.normal_bits == 8}
         for name, on in flags.items():
             if self.toggles[name].value != on:
                 self.toggles[name].set(on)

@@ -163,23 +163,16 @@ class ImageView:
         """Put the probe marker at ``point`` projected by ``camera`` into a ``size`` picture.
 
         The marker is bright where the pixel under it sees the probe's (u, v), grey where
-        something else covers it (or it falls off the picture).
+        something else covers it (or it falls off the picture); see :func:`marker_position`.
         """
         w, h = size
-        x, y, depth = camera.project(np.asarray(point, dtype=np.float64), w, h)
-        x, y = float(x), float(y)
-        inside = 0 <= x < w and 0 <= y < h and float(depth) > 0
-        self.marker_pixel = (x, y) if inside else None
-        if not inside:
+        where = marker_position(camera, point, size, raster, probe)
+        self.marker_pixel = None if where is None else where[:2]
+        if where is None:
             self.marker.VisibilityOff()
             self.marker_visible = False
             return
-        seen = False
-        uv = pixel_uv(raster, int(x), int(y))
-        if uv is not None:
-            du = abs(uv[0] - probe[0])
-            du = min(du, 1 - du)
-            seen = du < 0.02 and abs(uv[1] - probe[1]) < 0.02
+        x, y, seen = where
         self.marker_visible = seen
         r = max(4.0, 0.018 * h)
         self.marker.SetScale(r, r, 1.0)
@@ -215,6 +208,27 @@ class ImageView:
         r.WorldToDisplay()
         x, y, _ = r.GetDisplayPoint()
         return x, y
+
+
+def marker_position(camera: Camera, point, size: tuple[int, int], raster, probe):
+    """Where the probe marker goes on a ``size`` picture: (x, y, seen), or None off the picture.
+
+    (x, y) is ``point`` projected by ``camera`` in pixels (column, row from the top); ``seen``
+    says whether the pixel there sees the probe's (u, v) (within 0.02, the seam wrapped), i.e.
+    nothing else covers it. Pure: the window's marker and the web page's are drawn from it.
+    """
+    w, h = size
+    x, y, depth = camera.project(np.asarray(point, dtype=np.float64), w, h)
+    x, y = float(x), float(y)
+    if not (0 <= x < w and 0 <= y < h and float(depth) > 0):
+        return None
+    seen = False
+    uv = pixel_uv(raster, int(x), int(y))
+    if uv is not None:
+        du = abs(uv[0] - probe[0])
+        du = min(du, 1 - du)
+        seen = du < 0.02 and abs(uv[1] - probe[1]) < 0.02
+    return x, y, seen
 
 
 def pixel_uv(raster, col: int, row: int) -> tuple[float, float] | None:

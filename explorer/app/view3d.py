@@ -217,6 +217,23 @@ class SceneView:
         return 0.85 if state.scene.surface == "plane" else 1.55 * surface_scale(state.scene.surface)
 
     # ------------------------------------------------------------ layers
+    def apply_layers(self, state: AppState, changed, probe, place_handle: bool = True) -> None:
+        """Update the layers named in ``changed`` (see :func:`~explorer.app.layers.layer_keys`) to ``state``.
+
+        ``probe`` is a callable returning the probe's vectors (computed only if a layer needs
+        them). The window and the web page's 3D view both update through here.
+        """
+        if "surface" in changed:
+            self.update_surface(state)
+        if "texture" in changed or "surface" in changed:
+            self.update_texture(state)
+        if "glyphs" in changed:
+            self.update_glyphs(state, probe() if state.glyphs else None)
+        if "light" in changed:
+            self.update_light(state, probe() if state.glyphs else None, place_handle=place_handle)
+        if "field" in changed:
+            self.update_field(state)
+
     def update_surface(self, state: AppState) -> None:
         ctx: AppContext = self._derive(state)
         mesh = ctx.displaced_mesh if state.displaced else ctx.mesh

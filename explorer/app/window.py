@@ -235,17 +235,7 @@ class Explorer:
             if "camera" in changed:
                 self._apply_camera(new.scene)
             if sv is not None:
-                if "surface" in changed:
-                    sv.update_surface(new)
-                if "texture" in changed or "surface" in changed:
-                    sv.update_texture(new)
-                if "glyphs" in changed:
-                    sv.update_glyphs(new, probe() if new.glyphs else None)
-                if "light" in changed:
-                    sv.update_light(new, probe() if new.glyphs else None,
-                                    place_handle=not self.input.dragging_handle)
-                if "field" in changed:
-                    sv.update_field(new)
+                sv.apply_layers(new, changed, probe, place_handle=not self.input.dragging_handle)
             if iv is not None:
                 if "image" in changed:
                     self._update_image(new)
