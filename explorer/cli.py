@@ -21,6 +21,7 @@ COMMANDS = {
     "render": ("render", "render one scene on the CPU to a PNG"),
     "explore": ("explore", "open the interactive explorer (or --screenshot it headless)"),
     "lesson": ("lesson", "list or run the scripted lessons"),
+    "serve": ("serve", "serve the explorer to a class: one page per student, in any browser"),
     "bench": ("bench", "benchmarks that print measured figures"),
 }
 

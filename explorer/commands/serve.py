@@ -1,0 +1,99 @@
+"""Serve the explorer to a class: one page per student, in any browser (needs the ``[web]`` extra).
+
+Students open the printed URL: each page is its own explorer (one state per student).
+With ``--follow`` the server also prints a teacher URL; pages follow the teacher's
+page live until a student changes something (or turns "follow the teacher" off) to
+explore alone. It listens on 127.0.0.1 unless ``--host`` says otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from ..options import UsageError
+
+
+def _port(text: str) -> int:
+    try:
+        p = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a port is a number 0..65535, got {text!r}") from None
+    if not 0 <= p <= 65535:
+        raise argparse.ArgumentTypeError(f"a port is a number 0..65535, got {p}")
+    return p
+
+
+def _positive(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected at least 1, got {n}")
+    return n
+
+
+def _seconds(text: str) -> float:
+    try:
+        t = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not (t > 0 and t < float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text}")
+    return t
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--host", default="127.0.0.1",
+                   help="address to listen on (default 127.0.0.1: this machine only; 0.0.0.0 for the room's network)")
+    p.add_argument("--port", type=_port, default=8080, help="port (default 8080; 0 picks a free one)")
+    p.add_argument("--max-sessions", type=_positive, default=40, metavar="N",
+                   help="students at once (default 40; one more is told the class is full)")
+    p.add_argument("--follow", action="store_true",
+                   help="teacher mode: print a teacher URL; students follow that page live and can detach")
+    p.add_argument("--idle-timeout", type=_seconds, default=900.0, metavar="S",
+                   help="free a page's session after S seconds without input (default 900; followers are kept)")
+    p.add_argument("--size", type=int, default=512, metavar="N", help="CPU image size N x N (default 512)")
+    p.add_argument("--surface", default="sphere", help="surface the pages start on (default sphere)")
+    p.add_argument("--technique", default="blinn", help="technique the pages start with (default blinn)")
+
+
+def run(args: argparse.Namespace) -> int:
+    try:
+        import trame  # noqa: F401
+        import trame_vtk  # noqa: F401
+        import trame_vuetify  # noqa: F401
+    except ImportError:
+        raise UsageError("serve needs the web extra: pip install 'bump-explorer[web]'") from None
+    if not 16 <= args.size <= 2048:
+        raise ValueError(f"--size must be in 16..2048, got {args.size}")
+    from ..app.window import prepare_offscreen
+
+    prepare_offscreen()
+    import asyncio
+    import os
+    import signal
+
+    from ..app.state import AppState
+    from ..scene import Scene
+    from ..web.server import Classroom, serve_forever
+
+    # a page's websocket messages are small; an upload is the largest (see explorer.web.server.MAX_UPLOAD_BYTES)
+    os.environ.setdefault("WSLINK_MAX_AUTHENTICATED_MSG_SIZE", str(8 * 1024 * 1024))
+    start = AppState(scene=Scene(surface=args.surface, technique=args.technique, size=(args.size, args.size)))
+    classroom = Classroom(start, host=args.host, port=args.port, max_sessions=args.max_sessions,
+                          follow=args.follow, idle_timeout=args.idle_timeout)
+    classroom.warm_up()
+
+    async def main():
+        stop = asyncio.Event()
+        loop = asyncio.get_running_loop()
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            loop.add_signal_handler(sig, stop.set)
+        try:
+            await serve_forever(classroom, stop=stop)
+        except OSError as exc:
+            raise UsageError(f"cannot listen on {args.host}:{args.port}: {exc.strerror or exc}") from None
+
+    asyncio.run(main())
+    return 0

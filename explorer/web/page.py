@@ -1,0 +1,283 @@
+"""The explorer's web page: a trame app per session (layout, widgets, events), over one AppState.
+
+Each browser page is its own small trame application: a trame ``Server`` object with
+its own state and its own wslink protocol on the page's websocket (``/ws/<id>``), so
+what the server pushes to one page (an image, the 3D scene) never reaches another, and
+no page can change another's state. :class:`Page` builds that app:
+
+* the layout (Vuetify 3): the 3D scene (trame-vtk's ``VtkLocalView``: vtk.js draws it in
+  the browser), the CPU image with the probe marker, the legend and the readout, and the
+  widgets of :data:`explorer.app.controls.SLIDERS` and ``TOGGLE_CHANGES`` with the
+  desktop's names and ranges: sliders for the light and the amplitude, selectors for the
+  choices, switches for the toggles; the desktop's keys (:data:`explorer.app.keys.KEYMAP`)
+  on the whole page;
+* the events, each turned into a new :class:`~explorer.app.state.AppState` by the same
+  pure functions the window uses, and handed to the classroom server's ``on_state``.
+
+The page's protocol (what the bench speaks too): the widgets are trame state keys
+(``azimuth``, ``amplitude``, ``technique``, ... ``glyphs``, ``mistake``, ...) sent by
+``trame.state.update``; an optional ``event_seq`` sent with them comes back as
+``frame_seq`` with the image that shows the change. Keys, clicks and the camera are
+``trame.trigger`` calls (``key``, ``pick_image``, ``pick_3d``, ``camera``). The server
+pushes ``image`` (a JPEG data URL), ``marker``, ``readout``, ``legend``, ``notice``
+and the widgets' values, and the 3D scene through trame-vtk.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+from ..app.controls import SLIDERS, TOGGLE_CHANGES, widget_values
+from ..app.keys import KEYMAP, MOUSE_HELP, WINDOW_KEYS
+from ..app.layout import TOGGLE_LABELS, TOGGLES
+
+DEG = "\u00b0"
+WIDGET_KEYS = (*SLIDERS, *TOGGLES)
+STREAMED = tuple(name for name, spec in SLIDERS.items() if spec.choices is None)
+# browser KeyboardEvent.key -> the keysym of KEYMAP / WINDOW_KEYS (the rest are the same string)
+BROWSER_KEYS = {"ArrowLeft": "Left", "ArrowRight": "Right", "ArrowUp": "Up", "ArrowDown": "Down", "[": "bracketleft",
+                "]": "bracketright", ",": "comma", ".": "period", "?": "question", "Home": "Home"}
+PAGE_KEYS = {**{b: k for b, k in BROWSER_KEYS.items()},
+             **{k: k for k in KEYMAP if k not in BROWSER_KEYS.values()}, "r": "r"}
+TITLE = "bump-explorer: bump mapping, live"
+
+CSS = """
+html, body { margin: 0; overflow: auto; }
+.bx { font-size: 15px; }
+.bx .pane { background: #131a1f; border-radius: 6px; padding: 6px; position: relative; }
+.bx .pane-title { font-size: 13px; color: #9fb0bd; margin: 0 0 4px 2px; }
+.bx .view3d { width: 100%; aspect-ratio: 1 / 1; }
+.bx .picture { position: relative; line-height: 0; }
+.bx .picture img { width: 100%; height: auto; image-rendering: auto; cursor: crosshair; display: block; }
+.bx .marker { position: absolute; width: 18px; height: 18px; margin: -10px 0 0 -10px; border: 2px solid #33f2f2;
+              border-radius: 50%; pointer-events: none; }
+.bx .marker.hidden { border-color: #8c8c99; }
+.bx .legend div, .bx .readout div { font-size: 15px; line-height: 1.45; white-space: pre-wrap; }
+.bx .side-title { font-size: 13px; color: #9fb0bd; margin: 6px 0 2px 0; }
+.bx .notice { color: #ffd166; min-height: 1.4em; font-size: 15px; }
+.bx .keys { font-size: 13px; color: #9fb0bd; }
+.bx .v-slider .v-label, .bx .v-switch .v-label { font-size: 15px; opacity: 0.95; }
+"""
+
+
+def _keys_script() -> str:
+    """The page-wide key listener: known keys (not typed into a field or slider) become ``key`` triggers."""
+    return ("window.addEventListener('keydown', (e) => {"
+            f" const map = {json.dumps(PAGE_KEYS).replace(chr(34), chr(39))};"  # single quotes: inside an attribute
+            " const t = e.target; if (e.ctrlKey || e.metaKey || e.altKey) return;"
+            " if (t && t.closest && t.closest('input, textarea, select, [role=slider], .v-field, .v-select')) return;"
+            " const k = map[e.key]; if (!k) return; e.preventDefault(); trigger('key', [k]); })")
+
+
+def key_help() -> str:
+    """One line of the keys the page understands (from the desktop's help)."""
+    rows = [f"{label}: {text}" for label, text, _ in KEYMAP.values() if label]
+    rows.append(f"r: {WINDOW_KEYS['r'][1]}")
+    rows += [f"{a}: {b}" for a, b in MOUSE_HELP[:2]]
+    return "   \u00b7   ".join(rows)
+
+
+def page_values(state) -> dict:
+    """The widgets' values and titles for ``state`` (what the page's controls show)."""
+    values, flags = widget_values(state)
+    out = {name: (round(float(v), 6) if isinstance(v, float) else v) for name, v in values.items()}
+    out.update(flags)
+    out["amplitude_max"] = float(state.amplitude_range[1])
+    out["amplitude_step"] = float(state.amplitude_range[1]) / 400
+    for name, spec in SLIDERS.items():
+        if spec.choices is None:
+            out[f"title_{name}"] = spec.title(values[name], DEG)
+    uploaded = state.scene.height not in SLIDERS["height"].choices
+    out["height_label"] = f"height map (yours: {state.scene.height.rsplit('/', 1)[-1]})" if uploaded else "height map"
+    if uploaded:
+        out["height"] = None  # the selector shows no bundled height, so that picking one is a change
+    return out
+
+
+def close_enough(a, b) -> bool:
+    """Widget values equal up to rounding (a float slider's echo must not jump its thumb)."""
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+        return math.isclose(float(a), float(b), rel_tol=1e-6, abs_tol=1e-9)
+    return a == b
+
+
+class Page:
+    """One session's trame app.
+
+    Parameters
+    ----------
+    sid : str
+        The session id (its websocket path and secret).
+    view : explorer.web.view.PageView
+    state : AppState
+        The session's state when the page opens (the widgets start there).
+    handlers : object
+        The classroom server: ``on_widgets(sid, changes, seq)``, ``on_key(sid, keysym)``,
+        ``on_pick_image(sid, fx, fy)``, ``on_pick_3d(sid, event)``, ``on_camera(sid, camera)``,
+        ``on_follow(sid, on)``, ``on_upload(sid, file)``, ``seen(sid)``.
+    follow_mode, teacher : bool
+        Teacher mode is on; this page is the teacher's.
+    """
+
+    def __init__(self, sid: str, view, handlers, state, follow_mode: bool = False, teacher: bool = False):
+        import trame_client.module as client_module
+        from trame.ui.vuetify3 import VAppLayout
+        from trame.widgets import client, html, vtk as vtk_widgets, vuetify3 as v3
+        from trame_server import Server
+
+        self.sid = sid
+        self.view = view
+        self.handlers = handlers
+        self.syncing = False
+        srv = Server(name=f"bump-explorer-{sid[:8]}")
+        srv.client_type = "vue3"
+        srv.enable_module(client_module)
+        self.server = srv
+        st = srv.state
+        st.trame__title = TITLE
+        st.update({"image": "", "image_size": [1, 1], "marker": None, "readout": [], "legend": [], "notice": "",
+                   "frame_seq": 0, "event_seq": 0, "following": False, "upload": None, "picking_modes": ["click"]})
+        st.update(page_values(state))
+
+        h = handlers
+        with VAppLayout(srv, theme="dark") as layout:
+            client.Style(CSS)
+            client.ClientTriggers(mounted=_keys_script())
+            with v3.VContainer(fluid=True, classes="bx pa-2"):
+                with v3.VRow(dense=True, align="center", classes="mb-1"):
+                    html.Div("bump-explorer", classes="text-h6 ml-2")
+                    html.Div("Blinn's bump mapping and its successors, live", classes="ml-3 text-medium-emphasis")
+                    v3.VSpacer()
+                    if teacher:
+                        v3.VChip("teacher: the class follows you", color="amber", size="small", classes="mr-2")
+                    elif follow_mode:
+                        v3.VSwitch(v_model=("following", True), label="follow the teacher", color="amber",
+                                   hide_details=True, density="compact", classes="mr-4 flex-grow-0")
+                with v3.VRow(dense=True):
+                    with v3.VCol(cols=12, md=4):
+                        with html.Div(classes="pane"):
+                            html.Div("3D scene: drag to turn, click the surface to move the probe",
+                                     classes="pane-title")
+                            with html.Div(classes="view3d"):
+                                self.vtk_view = vtk_widgets.VtkLocalView(
+                                    view.render_window, ref="scene3d", picking_modes=("picking_modes",),
+                                    click=(self._pick_3d, "[$event]"),
+                                    interactor_events=("events", ["EndAnimation"]),
+                                    EndAnimation=(self._camera, "[$event.pokedRenderer.getActiveCamera().get()]"))
+                    with v3.VCol(cols=12, md=4):
+                        with html.Div(classes="pane"):
+                            html.Div("CPU image (the same renderer as the desktop app): click to move the probe",
+                                     classes="pane-title")
+                            with html.Div(classes="picture"):
+                                html.Img(src=("image",), id="cpu-image", alt="the CPU image",
+                                         click="trigger('pick_image', [$event.offsetX / $event.target.clientWidth,"
+                                               " $event.offsetY / $event.target.clientHeight])")
+                                html.Div(classes=("marker && marker.seen ? 'marker' : 'marker hidden'",),
+                                         style=("marker ? {left: (100 * marker.x) + '%', top: (100 * marker.y) + '%'}"
+                                                " : {display: 'none'}",))
+                    with v3.VCol(cols=12, md=4):
+                        with html.Div(classes="pane"):
+                            html.Div("Arrows at the probe", classes="side-title")
+                            with html.Div(classes="legend", id="legend"):
+                                html.Div("{{ row[0] }}", v_for="row in legend", style=("{color: row[1]}",))
+                            html.Div("At the probe", classes="side-title")
+                            with html.Div(classes="readout", id="readout"):
+                                html.Div("{{ line }}", v_for="line in readout")
+                            html.Div("{{ notice }}", classes="notice mt-2", id="notice")
+                with html.Div(classes="pane mt-2"):
+                    with v3.VRow(dense=True):
+                        for name, spec in SLIDERS.items():
+                            if spec.choices is not None:
+                                continue
+                            with v3.VCol(cols=12, md=4):
+                                rng = ({"min": 0.0, "max": ("amplitude_max",), "step": ("amplitude_step",)}
+                                       if spec.rng is None else {"min": spec.rng[0], "max": spec.rng[1], "step": 1})
+                                html.Div(f"{{{{ title_{name} }}}}", classes="text-body-1")
+                                v3.VSlider(v_model=(name,), hide_details=True, density="compact", color="amber",
+                                           id=f"slider-{name}", **rng)
+                    with v3.VRow(dense=True):
+                        for name, spec in SLIDERS.items():
+                            if spec.choices is None:
+                                continue
+                            label = ("height_label",) if name == "height" else spec.title("", DEG).split(":")[0]
+                            with v3.VCol(cols=6, md=2):
+                                v3.VSelect(v_model=(name,), items=list(spec.choices), label=label,
+                                           density="compact", hide_details=True, id=f"select-{name}")
+                        with v3.VCol(cols=12, md=2):
+                            v3.VFileInput(v_model=("upload",), label="your height PNG", accept="image/png",
+                                          density="compact", hide_details=True, show_size=True, id="upload")
+                    with v3.VRow(dense=True):
+                        for name in TOGGLES:
+                            with v3.VCol(cols="auto"):
+                                v3.VSwitch(v_model=(name,), label=TOGGLE_LABELS[name], color="amber",
+                                           hide_details=True, density="compact", id=f"toggle-{name}")
+                    html.Div(key_help(), classes="keys mt-1")
+        self.layout = layout
+
+        # client -> server: widget values (v-model), follow, upload; triggers for keys, clicks, camera
+        @st.change(*WIDGET_KEYS)
+        def _widgets(**kw):
+            if self.syncing:
+                return
+            changes = {k: st[k] for k in st.modified_keys if k in WIDGET_KEYS}
+            if changes:
+                h.on_widgets(sid, changes, st["event_seq"])
+
+        @st.change("following")
+        def _follow(following, **kw):
+            if not self.syncing:
+                h.on_follow(sid, bool(following))
+
+        @st.change("upload")
+        def _upload(upload, **kw):
+            if upload and not self.syncing:
+                h.on_upload(sid, upload)
+
+        srv.controller.trigger("key")(lambda keysym: h.on_key(sid, keysym))
+        srv.controller.trigger("pick_image")(lambda fx, fy: h.on_pick_image(sid, fx, fy))
+
+    def _pick_3d(self, event=None):
+        self.handlers.on_pick_3d(self.sid, event)
+
+    def _camera(self, camera=None):
+        self.handlers.on_camera(self.sid, camera)
+
+    # ------------------------------------------------------------ server -> page
+    def push(self, page: dict, scene_changed: bool, state, seq=None, notice=None, following=None) -> None:
+        """Send the new views and the widgets' values for ``state`` (only what changed)."""
+        st = self.server.state
+        values = {k: v for k, v in page_values(state).items() if not close_enough(st[k], v)}
+        values.update(page)
+        if seq is not None:
+            values["frame_seq"] = int(seq)
+        if notice is not None:
+            values["notice"] = notice
+        if following is not None:
+            values["following"] = bool(following)
+        self.syncing = True
+        try:
+            with st:
+                st.update(values)
+        finally:
+            self.syncing = False
+        if scene_changed:
+            self.push_scene()
+
+    def push_scene(self, full: bool = False) -> None:
+        """The 3D scene's changes to vtk.js (``full``: also the whole scene, for a page (re)loading)."""
+        if full:
+            self.vtk_view.update()
+            return
+        proto = self.server.protocol
+        if proto is not None:
+            proto.publish("trame.vtk.delta", self.vtk_view._helper.scene(self.view.render_window, new_state=False))
+
+    def say(self, notice: str) -> None:
+        """Show ``notice`` on the page (an error, a refused upload)."""
+        self.syncing = True
+        try:
+            with self.server.state as st:
+                st.notice = notice
+        finally:
+            self.syncing = False

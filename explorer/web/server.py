@@ -1,0 +1,556 @@
+"""The classroom server: one aiohttp process, one trame app and one AppState per page.
+
+Why one process with a trame app per page (and not trame's usual one state per
+server, nor a launcher with a process per student): a trame server has one state,
+shared by every browser connected to it, so a class on one server would move one
+explorer together; a process per student costs ~250 MB and a numba warm-up each, too
+much for 30 students on a 2-core machine. Here each page gets its own trame ``Server``
+object (its own state, controller and wslink protocol) on its own websocket path, in
+one process that holds the compiled renderer once; the trame client finds its
+websocket the way it finds a launched session (it POSTs to ``./paraview/`` and gets
+``sessionURL`` and ``secret`` back), so the page is trame's own, unmodified.
+
+What it serves (and nothing else): ``/`` (the page, or a one-line refusal when the class
+is full), trame's client files and the Vuetify and vtk.js bundles from the installed
+packages (aiohttp static routes: no listing, no symlinks), ``POST /paraview/`` (a new
+session), and ``/ws/<id>`` (a session's websocket; the id is random and also its secret).
+The page sends values and events, never paths: a height image is one of the bundled
+names, or a PNG uploaded as bytes, at most :data:`MAX_UPLOAD_BYTES` and
+:data:`MAX_UPLOAD_PIXELS`, decoded by the command line's own checks
+(:func:`explorer.images.load_image_height`).
+
+Rendering. Every change of a session's state queues the session; one worker thread
+renders queued sessions one at a time from their *latest* state (a slider dragged faster
+than the server renders skips the intermediate values, never queues them), while the
+event loop keeps reading and sending. The CPU renderer (compiled kernels using both
+cores) and its cache are shared by all pages; everything a page shows comes from its
+own state.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import hashlib
+import shutil
+import sys
+import tempfile
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from ..app.controls import SLIDERS, TOGGLE_CHANGES
+from ..app.keys import WINDOW_KEYS, apply_key
+from ..app.state import AppState
+from .sessions import ClassFull, Sessions
+
+MAX_UPLOAD_BYTES = 4 * 1024 * 1024
+MAX_UPLOAD_PIXELS = 2048 * 2048
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+REAP_SECONDS = 5.0
+FULL_PAGE = """<!doctype html><html><head><meta charset="utf-8"><title>bump-explorer: the class is full</title></head>
+<body style="font: 20px sans-serif; margin: 3em; background: #0b1014; color: #e8eef2"><h1>bump-explorer</h1>
+<p>{message}</p></body></html>"""
+
+
+class _SessionWebApp:
+    """What wslink's websocket handler needs of its web app, per session (no timeout, no shutdown)."""
+
+    ws_compress = False  # the images are JPEG: deflating them costs time and saves nothing
+
+    def __init__(self):
+        self.last_active_client_id = None
+
+    def shutdown_schedule(self):
+        pass
+
+    def shutdown_cancel(self):
+        pass
+
+    async def stop(self):
+        pass
+
+
+def static_dirs() -> tuple[str, dict[str, str]]:
+    """(trame's client folder, {url prefix: folder}) of the bundles the page loads (Vuetify, vtk.js)."""
+    import trame_client.module as client_module
+    import vtk
+    from trame.ui.vuetify3 import VAppLayout
+    from trame.widgets import vtk as vtk_widgets
+    from trame_server import Server
+
+    srv = Server(name="bump-explorer-assets")
+    srv.client_type = "vue3"
+    srv.enable_module(client_module)
+    with VAppLayout(srv):
+        vtk_widgets.VtkLocalView(vtk.vtkRenderWindow())
+    return srv._www, dict(srv.serve)
+
+
+def _one_line(exc: BaseException) -> str:
+    return (str(exc).splitlines() or [type(exc).__name__])[0]
+
+
+def _finite_triple(x) -> tuple[float, float, float] | None:
+    try:
+        t = tuple(float(v) for v in x)
+    except (TypeError, ValueError):
+        return None
+    return t if len(t) == 3 and all(np.isfinite(t)) else None
+
+
+class Classroom:
+    """The server.
+
+    Parameters
+    ----------
+    start : AppState
+        Where every page starts.
+    host : str
+    port : int
+        0 picks a free port (see :attr:`port` once started).
+    max_sessions : int
+    follow : bool
+        Teacher mode (see :mod:`explorer.web.sessions`).
+    idle_timeout, grace : float
+        Seconds.
+    log : file
+        Where errors are written (one line each).
+
+    Attributes
+    ----------
+    sessions : Sessions
+    errors : list of str
+        Errors raised while rendering or handling events (also on ``log``).
+    renders : int
+        Pages rendered so far.
+    """
+
+    def __init__(self, start: AppState | None = None, host: str = "127.0.0.1", port: int = 8080,
+                 max_sessions: int = 40, follow: bool = False, idle_timeout: float | None = None,
+                 grace: float | None = None, log=None):
+        from ..memo import Memo
+        from ..render import Renderer
+        from .sessions import DEFAULT_GRACE, DEFAULT_IDLE_TIMEOUT
+
+        self.sessions = Sessions(start, max_sessions=max_sessions, follow=follow,
+                                 idle_timeout=DEFAULT_IDLE_TIMEOUT if idle_timeout is None else idle_timeout,
+                                 grace=DEFAULT_GRACE if grace is None else grace)
+        self.host, self.port = host, int(port)
+        self.log = log or sys.stderr
+        # one cache for every page: keys are scenes, so pages on the same surface share one raster
+        self.renderer = Renderer(memo=Memo(capacity=max(8, min(int(max_sessions), 48))))
+        self.errors: list[str] = []
+        self.renders = 0
+        self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="bump-render")
+        self._queue: deque[str] = deque()
+        self._queued: set[str] = set()
+        self._busy: set[str] = set()
+        self._wake: asyncio.Event | None = None
+        self._tasks: list[asyncio.Task] = []
+        self._runner = None
+        self._upload_dir = Path(tempfile.mkdtemp(prefix="bump-explorer-uploads-"))
+        self._www, self._serve = static_dirs()
+
+    # ================================================================ life cycle
+    def warm_up(self) -> None:
+        """Render the start state once (compiles the kernels before the first student waits for them)."""
+        from .view import PageView
+
+        PageView(self.renderer).update(self.sessions.start)
+
+    async def start(self) -> int:
+        """Listen; returns the port."""
+        from aiohttp import web
+
+        self._wake = asyncio.Event()
+        app = web.Application(client_max_size=MAX_UPLOAD_BYTES + 65536)
+        app.add_routes([web.get("/", self._index), web.get("/index.html", self._index),
+                        web.post("/paraview/", self._launch), web.get("/ws/{sid}", self._websocket)])
+        for prefix in sorted(self._serve, reverse=True):
+            app.add_routes([web.static(f"/{prefix}", self._serve[prefix], follow_symlinks=False)])
+        app.add_routes([web.static("/", self._www, follow_symlinks=False)])
+        self._runner = web.AppRunner(app, handle_signals=False, access_log=None)
+        await self._runner.setup()
+        site = web.TCPSite(self._runner, self.host, self.port)
+        await site.start()
+        self.port = self._runner.addresses[0][1]
+        self._tasks = [asyncio.create_task(self._pump()), asyncio.create_task(self._reap())]
+        return self.port
+
+    async def stop(self) -> None:
+        for t in self._tasks:
+            t.cancel()
+        for s in self.sessions:
+            await self._free(s.id)
+        if self._runner is not None:
+            await self._runner.cleanup()
+        self._worker.shutdown(wait=True, cancel_futures=True)
+        shutil.rmtree(self._upload_dir, ignore_errors=True)
+
+    # ================================================================ HTTP
+    async def _index(self, request):
+        from aiohttp import web
+
+        if not self.sessions.has_room(request.query.get("teacher")):
+            return web.Response(status=503, content_type="text/html",
+                                text=FULL_PAGE.format(message=self._full_message()))
+        return web.FileResponse(Path(self._www) / "index.html", headers={"Cache-Control": "no-store"})
+
+    def _full_message(self) -> str:
+        try:
+            self.sessions.open()
+        except ClassFull as exc:
+            return str(exc)
+        raise AssertionError("unreachable: the class has room")  # pragma: no cover
+
+    async def _launch(self, request):
+        """trame's launcher protocol: a new session, ``{sessionURL, secret}`` (or 503 and why)."""
+        from aiohttp import web
+
+        try:
+            body = await request.json()
+        except Exception:  # noqa: BLE001 - a body that is not JSON asks for a plain student session
+            body = {}
+        token = body.get("teacher") if isinstance(body, dict) else None
+        try:
+            s = await self.open_session(token)
+        except ClassFull as exc:
+            return web.json_response({"error": str(exc)}, status=503)
+        return web.json_response({"sessionURL": f"ws://USE_HOST/ws/{s.id}", "secret": s.id})
+
+    async def _websocket(self, request):
+        from aiohttp import web
+
+        sid = request.match_info["sid"]
+        s = self.sessions.get(sid)
+        if s is None or "handler" not in s.data:
+            raise web.HTTPNotFound(text="no such session (it ended: reload the page)")
+        self.sessions.connected(sid)
+        s.data["page"].push_scene(full=True)  # a page (re)connecting mounts the current scene, whole
+        try:
+            return await s.data["handler"].handleWsRequest(request)
+        finally:
+            self.sessions.disconnected(sid)
+
+    # ================================================================ sessions
+    async def open_session(self, teacher_token=None):
+        """Open a session with its page and protocol, its first picture and 3D scene already made.
+
+        The first views are computed (in the render worker) before the page can connect, so
+        the scene the page's vtk.js view mounts with is complete.
+        """
+        from trame_server.protocol import CoreServer
+        from wslink.backends.aiohttp import AioHttpWsHandler
+
+        from .page import Page
+        from .view import PageView
+
+        s = self.sessions.open(teacher_token)
+        view = PageView(self.renderer)
+        try:
+            first, _ = await asyncio.get_running_loop().run_in_executor(self._worker, view.update, s.state)
+        except BaseException:
+            self.sessions.close(s.id)
+            raise
+        page = Page(s.id, view, self, s.state, follow_mode=self.sessions.follow_mode, teacher=s.teacher)
+        page.server.state.update(first)
+        CoreServer.bind_server(page.server)  # the protocol made next belongs to this page's trame server
+        page.server._server_options = None
+        protocol = CoreServer()
+        protocol.updateSecret(s.id)
+        handler = AioHttpWsHandler(protocol, _SessionWebApp())
+        protocol.port_callback(self.port)  # the trame server is ready: its views put the whole 3D scene in its state
+        s.data.update(page=page, handler=handler, seq=0)
+        return s
+
+    async def _free(self, sid: str) -> None:
+        s = self.sessions.get(sid)
+        if s is None:
+            return
+        handler = s.data.get("handler")
+        upload = s.data.get("upload")
+        self.sessions.close(sid)  # drops the page, its trame server and its VTK scene
+        self._queued.discard(sid)
+        if handler is not None:
+            try:
+                await handler.disconnectClients()
+            except Exception:  # noqa: BLE001 - a socket already gone
+                pass
+        if upload is not None:
+            Path(upload).unlink(missing_ok=True)
+
+    async def _reap(self) -> None:
+        while True:
+            await asyncio.sleep(REAP_SECONDS)
+            for s in self.sessions.expired():
+                await self._free(s.id)
+
+    # ================================================================ rendering
+    def schedule(self, sid: str, seq=None) -> None:
+        """Queue ``sid`` for a new picture of its latest state (``seq``: the event it answers)."""
+        s = self.sessions.get(sid)
+        if s is None:
+            return
+        if seq is not None:
+            s.data["seq"] = max(int(s.data.get("seq", 0)), int(seq))
+        if sid not in self._queued:
+            self._queued.add(sid)
+            self._queue.append(sid)
+            if self._wake is not None:
+                self._wake.set()
+
+    async def _next(self) -> str:
+        while True:
+            for _ in range(len(self._queue)):
+                sid = self._queue.popleft()
+                if sid in self._busy:
+                    self._queue.append(sid)  # its last picture is still being sent: after it
+                    continue
+                self._queued.discard(sid)
+                return sid
+            self._wake.clear()
+            await self._wake.wait()
+
+    async def _pump(self) -> None:
+        loop = asyncio.get_running_loop()
+        while True:
+            sid = await self._next()
+            s = self.sessions.get(sid)
+            if s is None or "page" not in s.data:
+                continue
+            page, state, seq = s.data["page"], s.state, s.data.get("seq")
+            self._busy.add(sid)
+            try:
+                result = await loop.run_in_executor(self._worker, page.view.update, state)
+            except Exception as exc:  # noqa: BLE001 - one page's failure must not stop the class
+                self._busy.discard(sid)
+                self._error(sid, f"could not draw this state: {_one_line(exc)}")
+                continue
+            loop.call_soon(self._deliver, sid, page, result, seq)
+
+    def _deliver(self, sid: str, page, result, seq) -> None:
+        try:
+            s = self.sessions.get(sid)
+            if s is None or s.data.get("page") is not page:
+                return
+            values, scene_changed = result
+            page.push(values, scene_changed, s.state, seq, following=s.following)
+            self.renders += 1
+        except Exception as exc:  # noqa: BLE001
+            self._error(sid, f"could not send the picture: {_one_line(exc)}")
+        finally:
+            self._busy.discard(sid)
+            if self._queue and self._wake is not None:
+                self._wake.set()
+
+    def _error(self, sid: str, message: str) -> None:
+        self.errors.append(message)
+        print(f"bump-explorer serve: {message}", file=self.log)
+        s = self.sessions.get(sid)
+        if s is not None and "page" in s.data:
+            s.data["page"].say(message)
+
+    # ================================================================ events (the page's, on the event loop)
+    def _changed(self, sid: str, new: AppState, seq=None) -> None:
+        for moved in self.sessions.change(sid, new):
+            self.schedule(moved.id, seq if moved.id == sid else None)
+
+    def _refuse(self, sid: str, message: str) -> None:
+        """Say why a change was refused and put the widgets back to the session's state."""
+        s = self.sessions.get(sid)
+        if s is not None and "page" in s.data:
+            s.data["page"].say(message)
+            self.schedule(sid)
+
+    def seen(self, sid: str) -> None:
+        self.sessions.seen(sid)
+
+    def on_widgets(self, sid: str, changes: dict, seq=None) -> None:
+        """Widget values from the page: each through its change of :mod:`explorer.app.controls`."""
+        s = self.sessions.get(sid)
+        if s is None:
+            return
+        new = s.state
+        try:
+            for name, value in changes.items():
+                spec = SLIDERS.get(name)
+                if spec is None:
+                    new = TOGGLE_CHANGES[name](new, bool(value))
+                elif spec.choices is not None:
+                    if value not in spec.choices:  # names only: never a path or anything else from the page
+                        raise ValueError(f"unknown {name} {value!r}")
+                    new = spec.change(new, value)
+                else:
+                    v = float(value)
+                    if not np.isfinite(v):
+                        raise ValueError(f"{name} must be finite")
+                    new = spec.change(new, v)
+        except (ValueError, TypeError, KeyError) as exc:
+            self._refuse(sid, _one_line(exc))
+            return
+        self._changed(sid, new, seq)
+
+    def on_key(self, sid: str, keysym) -> None:
+        """A key of :data:`explorer.app.keys.KEYMAP` (``r``: back to the start)."""
+        s = self.sessions.get(sid)
+        if s is None or not isinstance(keysym, str):
+            return
+        if keysym in WINDOW_KEYS and WINDOW_KEYS[keysym][2] == "reset":
+            self._changed(sid, self.sessions.start)
+            return
+        try:
+            new = apply_key(s.state, keysym)
+        except ValueError as exc:
+            self._refuse(sid, _one_line(exc))
+            return
+        if new is not None:
+            self._changed(sid, new)
+
+    def on_pick_image(self, sid: str, fx, fy) -> None:
+        s = self.sessions.get(sid)
+        if s is None:
+            return
+        uv = s.data["page"].view.probe_at_pixel(fx, fy)
+        if uv is not None:
+            self._changed(sid, s.state.replace(probe=uv))
+        else:
+            self.seen(sid)
+
+    def on_pick_3d(self, sid: str, event) -> None:
+        s = self.sessions.get(sid)
+        if s is None:
+            return
+        picks = event if isinstance(event, list) else [event]
+        for pick in picks:
+            ray = pick.get("ray") if isinstance(pick, dict) else None
+            if not isinstance(ray, (list, tuple)) or len(ray) != 2:
+                continue
+            near, far = _finite_triple(ray[0]), _finite_triple(ray[1])
+            uv = s.data["page"].view.probe_on_ray(near, far) if near and far else None
+            if uv is not None:
+                self._changed(sid, s.state.replace(probe=uv))
+                return
+        self.seen(sid)
+
+    def on_camera(self, sid: str, camera) -> None:
+        """The page's 3D camera after a drag becomes the scene's look-at: the CPU image follows."""
+        s = self.sessions.get(sid)
+        if s is None or not isinstance(camera, dict):
+            return
+        eye, target, up = (_finite_triple(camera.get(k)) for k in ("position", "focalPoint", "viewUp"))
+        if not (eye and target and up):
+            return
+        if s.state.scene.look_at is not None and np.allclose(np.array(s.state.scene.look_at), [eye, target, up]):
+            return
+        try:
+            self._changed(sid, s.state.with_scene(look_at=(eye, target, up)))
+        except ValueError as exc:
+            self._refuse(sid, _one_line(exc))
+
+    def on_follow(self, sid: str, on: bool) -> None:
+        s = self.sessions.get(sid)
+        if s is None:
+            return
+        moved = self.sessions.follow(sid, on)
+        self.schedule(sid)
+        for m in moved:
+            self.schedule(m.id)
+
+    def on_upload(self, sid: str, upload) -> None:
+        """A PNG from the page as the height map (checked, then decoded by the command line's own checks)."""
+        s = self.sessions.get(sid)
+        if s is None:
+            return
+        try:
+            path = self._store_upload(sid, upload)
+        except ValueError as exc:
+            self._refuse(sid, f"upload refused: {_one_line(exc)}")
+            return
+        old = s.data.get("upload")
+        s.data["upload"] = str(path)
+        if old and old != str(path):
+            Path(old).unlink(missing_ok=True)
+        try:
+            self._changed(sid, s.state.with_height(str(path)))
+        except ValueError as exc:
+            self._refuse(sid, f"upload refused: {_one_line(exc)}")
+
+    def _store_upload(self, sid: str, upload) -> Path:
+        from ..images import load_image_height
+
+        if isinstance(upload, list):
+            upload = upload[0] if upload else None
+        content = upload.get("content") if isinstance(upload, dict) else None
+        if isinstance(content, list):  # large files arrive in chunks
+            content = b"".join(bytes(c) for c in content)
+        if not isinstance(content, (bytes, bytearray)):
+            raise ValueError("no file content")
+        if len(content) > MAX_UPLOAD_BYTES:
+            raise ValueError(f"the file is {len(content) / 1e6:.1f} MB; at most {MAX_UPLOAD_BYTES / 1e6:.0f} MB")
+        if not bytes(content[:8]) == PNG_SIGNATURE:
+            raise ValueError("not a PNG file")
+        import io
+
+        from PIL import Image
+
+        try:
+            with Image.open(io.BytesIO(bytes(content))) as img:
+                w, h = img.size
+        except Exception as exc:  # noqa: BLE001 - a corrupt header
+            raise ValueError(f"cannot read the PNG: {_one_line(exc)}") from None
+        if w * h > MAX_UPLOAD_PIXELS:
+            raise ValueError(f"the image is {w}x{h}; at most {MAX_UPLOAD_PIXELS} pixels (2048x2048)")
+        digest = hashlib.sha256(bytes(content)).hexdigest()[:16]
+        path = self._upload_dir / f"{sid[:12]}-{digest}.png"  # our name, our folder: nothing of the page's
+        path.write_bytes(bytes(content))
+        try:
+            load_image_height(path)
+        except ValueError:
+            path.unlink(missing_ok=True)
+            raise
+        return path
+
+
+def lan_address() -> str:
+    """This machine's address on its default route (for the URL printed with ``--host 0.0.0.0``)."""
+    import socket
+
+    try:
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            s.connect(("192.0.2.1", 9))  # no packet is sent: this only picks the outgoing interface
+            return s.getsockname()[0]
+    except OSError:
+        return socket.gethostname()
+
+
+def urls(classroom: Classroom) -> tuple[str, str | None]:
+    """(the students' URL, the teacher's URL or None)."""
+    host = classroom.host
+    if host in ("0.0.0.0", "::", ""):
+        host = lan_address()
+    if ":" in host:
+        host = f"[{host}]"
+    base = f"http://{host}:{classroom.port}/"
+    token = classroom.sessions.teacher_token
+    return base, (f"{base}?teacher={token}" if token else None)
+
+
+async def serve_forever(classroom: Classroom, out=None, stop: asyncio.Event | None = None) -> None:
+    """Start ``classroom``, print its URLs, and run until ``stop`` is set (or the task is cancelled)."""
+    out = out or sys.stdout
+    await classroom.start()
+    student, teacher = urls(classroom)
+    print(f"bump-explorer serve: students open {student}  (up to {classroom.sessions.max_sessions} at once)",
+          file=out, flush=True)
+    if teacher:
+        print(f"bump-explorer serve: teacher opens {teacher}  (the class follows this page)", file=out, flush=True)
+    if classroom.host not in ("127.0.0.1", "localhost", "::1"):
+        print(f"bump-explorer serve: warning: listening on {classroom.host}: anyone who can reach this machine "
+              f"on port {classroom.port} can open the explorer (no password)", file=out, flush=True)
+    try:
+        await (stop.wait() if stop is not None else asyncio.Event().wait())
+    finally:
+        await classroom.stop()
+

@@ -1,0 +1,256 @@
+"""One page's views: the 3D scene for vtk.js, the CPU image, legend and readout, from an AppState.
+
+:class:`PageView` is the web page's counterpart of :class:`explorer.app.window.Explorer`:
+another view over the same :class:`~explorer.app.state.AppState`. It keeps the desktop
+app's 3D scene (:class:`explorer.app.view3d.SceneView`: the very surface, arrows at the
+probe, lamp and light ray) in a VTK render window that is *never rendered* on the server:
+trame-vtk serializes it and the browser draws it with vtk.js. The CPU image is the
+desktop's renderer's picture (one :class:`~explorer.render.Renderer` shared by every
+page, whose cache is keyed on the scene alone, so sharing it shares no state), sent as a
+JPEG data URL. Which parts to recompute is decided as in the window, by comparing the
+:func:`~explorer.app.layers.layer_keys` of the new state with those last shown.
+
+Picking: a click on the picture maps to the raster's (u, v) under that pixel
+(:func:`explorer.app.view2d.pixel_uv`), a click in the 3D view to the surface hit by the
+click's ray (:func:`ray_uv`).
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+
+import numpy as np
+
+from ..app.layers import AppContext, layer_keys
+from ..app.state import AppState
+from ..app.text import legend_lines, readout_lines
+from ..memo import Memo
+from ..render.context import scene_camera
+
+JPEG_QUALITY = 90
+SCENE_LAYERS = ("camera", "surface", "texture", "glyphs", "light", "field", "labels")
+LIGHT_COLOUR = (1.0, 1.0, 0.75)
+_MISSING = object()
+
+
+def css(colour) -> str:
+    """An RGB triple in [0, 1] as a CSS hex colour."""
+    r, g, b = (int(round(255 * min(max(float(c), 0.0), 1.0))) for c in colour[:3])
+    return f"#{r:02x}{g:02x}{b:02x}"
+
+
+def encode_jpeg(rgb) -> str:
+    """An (H, W, 3) picture, float in [0, 1] or uint8, as a ``data:image/jpeg;base64,...`` URL."""
+    from PIL import Image
+
+    a = np.asarray(rgb)
+    if a.dtype != np.uint8:
+        a = np.rint(np.clip(a[..., :3], 0, 1) * 255).astype(np.uint8)
+    buf = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(a[..., :3])).save(buf, "JPEG", quality=JPEG_QUALITY)
+    return "data:image/jpeg;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
+
+
+def ray_uv(mesh, origin, direction) -> tuple[float, float] | None:
+    """(u, v) where the ray ``origin + t direction`` (t > 0) first meets ``mesh``, or None.
+
+    Möller-Trumbore over every triangle at once; (u, v) is interpolated with the hit's
+    barycentrics, as the window's VTK picker does.
+    """
+    o = np.asarray(origin, dtype=np.float64)
+    d = np.asarray(direction, dtype=np.float64)
+    if o.shape != (3,) or d.shape != (3,) or not (np.all(np.isfinite(o)) and np.all(np.isfinite(d))) \
+            or not np.any(d):
+        return None
+    p = np.asarray(mesh.positions, dtype=np.float64)
+    f = np.asarray(mesh.faces)
+    a, e1, e2 = p[f[:, 0]], p[f[:, 1]] - p[f[:, 0]], p[f[:, 2]] - p[f[:, 0]]
+    h = np.cross(d, e2)
+    det = np.einsum("ij,ij->i", e1, h)
+    ok = np.abs(det) > 1e-14
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = o - a
+    bu = inv * np.einsum("ij,ij->i", s, h)
+    q = np.cross(s, e1)
+    bv = inv * (q @ d)
+    t = inv * np.einsum("ij,ij->i", e2, q)
+    hit = ok & (bu >= -1e-9) & (bv >= -1e-9) & (bu + bv <= 1 + 1e-9) & (t > 1e-9)
+    if not np.any(hit):
+        return None
+    k = int(np.flatnonzero(hit)[np.argmin(t[hit])])
+    w = np.array([1.0 - bu[k] - bv[k], bu[k], bv[k]])
+    uv = w @ np.asarray(mesh.uv, dtype=np.float64)[f[k]]
+    return float(np.clip(uv[0], 0, 1)), float(np.clip(uv[1], 0, 1))
+
+
+class PageView:
+    """The views of one page.
+
+    Parameters
+    ----------
+    renderer : explorer.render.Renderer
+        The CPU renderer (shared by the pages of a server).
+
+    Attributes
+    ----------
+    render_window : vtkRenderWindow
+        What the page's vtk.js view shows (serialized, never rendered here).
+    frame : explorer.render.renderer.Frame or None
+        The last CPU picture.
+    updates : collections.Counter
+        How many times each layer was updated (tests).
+    """
+
+    def __init__(self, renderer):
+        import vtk
+        from collections import Counter
+
+        from ..app.view3d import SceneView
+        from ..lighting import BACKGROUND
+
+        self.renderer = renderer
+        self.memo = Memo(capacity=3)
+        self.render_window = vtk.vtkRenderWindow()
+        self.render_window.SetOffScreenRendering(1)
+        self.vtk_renderer = vtk.vtkRenderer()
+        self.vtk_renderer.SetBackground(*BACKGROUND)
+        self.render_window.AddRenderer(self.vtk_renderer)
+        self.scene_view = SceneView(self.vtk_renderer, self.memo, self.derived)
+        for label in self.scene_view.labels.values():  # 2D text has no vtk.js counterpart: the legend names the arrows
+            self.vtk_renderer.RemoveViewProp(label)
+        ball = vtk.vtkSphereSource()
+        ball.SetThetaResolution(20)
+        ball.SetPhiResolution(12)
+        mapper = vtk.vtkPolyDataMapper()
+        mapper.SetInputConnection(ball.GetOutputPort())
+        self.lamp_actor = vtk.vtkActor()  # the light, drawn where the window's light handle is
+        self.lamp_actor.SetMapper(mapper)
+        self.lamp_actor.GetProperty().SetColor(*LIGHT_COLOUR)
+        self.lamp_actor.GetProperty().SetAmbient(0.6)
+        self.vtk_renderer.AddActor(self.lamp_actor)
+        self.state: AppState | None = None
+        self.frame = None
+        self.marker = None  # (x, y, seen) on the picture, or None
+        self.glyph_scale = 1.0
+        self.updates: Counter = Counter()
+        self._keys: dict = {}
+
+    def derived(self, state: AppState) -> AppContext:
+        return AppContext(state, self.memo, self.renderer)
+
+    def update(self, state: AppState) -> tuple[dict, bool]:
+        """Bring the views to ``state``.
+
+        Returns
+        -------
+        page : dict
+            The page's values that changed: ``image`` (data URL), ``image_size`` ([W, H]
+            of the picture content), ``marker`` ({x, y, seen} as fractions of the picture,
+            or None), ``readout`` (lines), ``legend`` ([text, css colour] rows).
+        scene_changed : bool
+            The 3D scene changed (the page's vtk.js view needs the new scene).
+        """
+        from ..app.view2d import marker_position
+
+        keys = layer_keys(state)
+        changed = {k for k, v in keys.items() if self._keys.get(k, _MISSING) != v}
+        self.state = state
+        vectors = None
+
+        def probe():
+            nonlocal vectors
+            if vectors is None:
+                vectors = self.derived(state).probe_vectors
+            return vectors
+
+        sv, s = self.scene_view, state.scene
+        page: dict = {}
+        if "camera" in changed:
+            sv.apply_camera(scene_camera(s))
+        sv.apply_layers(state, changed, probe)
+        if "light" in changed:
+            self.lamp_actor.SetPosition(*sv.light_handle_centre)
+            r = 0.04 if s.surface == "plane" else 0.06 * sv.handle_radius(state) / 1.55
+            self.lamp_actor.SetScale(r, r, r)
+        if "image" in changed:
+            self.frame = self.renderer.render(s)
+            page["image"] = encode_jpeg(self._picture(state))
+            page["image_size"] = list(s.size)
+        if changed & {"marker", "image"}:
+            point = probe()["displaced"] if s.technique == "displacement" else probe()["point"]
+            self.marker = marker_position(scene_camera(s), point, s.size, self.frame.raster, state.probe)
+            w, h = s.size
+            page["marker"] = None if self.marker is None else {
+                "x": self.marker[0] / w, "y": self.marker[1] / h, "seen": bool(self.marker[2])}
+        if state.glyphs and changed & {"labels", "glyphs", "light", "camera", "marker", "image"}:
+            w, h = s.size
+            seen = None if self.marker is None else bool(self.marker[2])
+            self.glyph_scale = sv.fit(state, (0, 0, w, h), (0, 0, w, h), seen)
+        elif not state.glyphs:
+            self.glyph_scale = 1.0
+        if changed & {"readout", "marker", "image"}:
+            page["readout"] = self._readout(state, probe())
+        page["legend"] = self._legend(state)
+        self._keys = keys
+        self.updates.update(changed)
+        return page, bool(changed & set(SCENE_LAYERS))
+
+    # ------------------------------------------------------------ pieces
+    def _picture(self, state: AppState) -> np.ndarray:
+        frame = self.frame
+        if state.error_map and frame.error_deg is not None:
+            from ..render.image import error_heatmap
+
+            return error_heatmap(frame.raster.scatter(frame.error_deg), frame.mask)  # colour bar on the right
+        return frame.rgb
+
+    def probe_pixel_error(self, state: AppState) -> float | None:
+        """The technique's angle error at the probe's pixel, while the error map is shown (as the window)."""
+        from ..app.view2d import pixel_value
+
+        frame, m = self.frame, self.marker
+        if not state.error_map or frame is None or m is None or not m[2] or frame.error_deg is None:
+            return None
+        err = pixel_value(frame.raster, frame.error_deg, int(m[0]), int(m[1]))
+        return None if err is None else float(err)
+
+    def _readout(self, state: AppState, vectors: dict) -> list[str]:
+        s = state.scene
+        light_dir = np.asarray(s.light.direction_to(vectors["point"]), dtype=np.float64)
+        seen = None if self.marker is None else bool(self.marker[2])
+        return readout_lines(state.probe, vectors, light_dir, s, seen, self.probe_pixel_error(state))
+
+    def _legend(self, state: AppState) -> list[list[str]]:
+        lines = legend_lines(state.scene.mistake, state.displaced, state.glyphs, state.field)
+        if state.glyphs and self.glyph_scale < 0.999:
+            lines.append((f"arrows scaled {self.glyph_scale:.2f}\u00d7 to fit", (0.7, 0.7, 0.7)))
+        return [[text, css(colour)] for text, colour in lines]
+
+    # ------------------------------------------------------------ picking
+    def probe_at_pixel(self, fx: float, fy: float) -> tuple[float, float] | None:
+        """(u, v) under the picture point at fractions (fx, fy) of its width and height, or None."""
+        from ..app.view2d import pixel_uv
+
+        if self.frame is None or self.state is None:
+            return None
+        try:
+            fx, fy = float(fx), float(fy)
+        except (TypeError, ValueError):
+            return None
+        if not (np.isfinite(fx) and np.isfinite(fy)):
+            return None
+        w, h = self.state.scene.size
+        col, row = int(fx * w), int(fy * h)
+        return pixel_uv(self.frame.raster, col, row) if 0 <= col < w and 0 <= row < h else None
+
+    def probe_on_ray(self, near, far) -> tuple[float, float] | None:
+        """(u, v) of the surface hit by the ray from ``near`` through ``far`` (world points), or None."""
+        mesh = self.scene_view.mesh
+        try:
+            a, b = np.asarray(near, dtype=np.float64), np.asarray(far, dtype=np.float64)
+        except (TypeError, ValueError):
+            return None
+        if mesh is None or a.shape != (3,) or b.shape != (3,):
+            return None
+        return ray_uv(mesh, a, b - a)
