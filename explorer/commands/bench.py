@@ -13,6 +13,7 @@ BENCHES = {
     "app": "slider change to both viewports redrawn, against VTK's bare redraw",
     "trade": "speed/accuracy trade of every technique and option, with tables and a plot",
     "sweep": "stability sweep: every parameter at its extremes, counting NaN/inf failures",
+    "serve": "simulated students on the classroom server: event to updated image, CPU, memory, errors",
 }
 
 

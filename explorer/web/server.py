@@ -143,6 +143,7 @@ class Classroom:
         self.renderer = Renderer(memo=Memo(capacity=max(8, min(int(max_sessions), 48))))
         self.errors: list[str] = []
         self.renders = 0
+        self.reap_every = REAP_SECONDS
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="bump-render")
         self._queue: deque[str] = deque()
         self._queued: set[str] = set()
@@ -283,7 +284,7 @@ class Classroom:
 
     async def _reap(self) -> None:
         while True:
-            await asyncio.sleep(REAP_SECONDS)
+            await asyncio.sleep(self.reap_every)
             for s in self.sessions.expired():
                 await self._free(s.id)
 

@@ -9,8 +9,9 @@ Limits. At most ``max_sessions`` student sessions are open at once; one more is
 refused with :class:`ClassFull`, whose message the page shows. A session is freed
 (:meth:`Sessions.expired`) when its page has sent nothing for ``idle_timeout``
 seconds, or has been disconnected for ``grace`` seconds (a closed tab; a reload
-reconnects within the grace, or opens a new session). The teacher's sessions are
-not counted against the limit.
+reconnects within the grace, or opens a new session); a connected page that follows
+the teacher is watching, not idle. The teacher's sessions are not counted against the
+limit.
 
 Teacher mode (``serve --follow``). The server prints a teacher URL holding
 :attr:`Sessions.teacher_token`; a page opened with it is a teacher session. Every
@@ -179,7 +180,8 @@ class Sessions:
         out = []
         for s in self._open.values():
             gone = s.disconnected_at if s.disconnected_at is not None else (None if s.connected else s.last_seen)
-            if now - s.last_seen >= self.idle_timeout or (gone is not None and now - gone >= self.grace):
+            watching = s.following and s.connected > 0  # a page following the teacher is in use, silently
+            if (now - s.last_seen >= self.idle_timeout and not watching) or (gone is not None and now - gone >= self.grace):
                 out.append(s)
         return out
 

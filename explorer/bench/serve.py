@@ -1,0 +1,205 @@
+"""``bump-explorer bench serve``: N simulated students on one classroom server, over loopback.
+
+Starts ``bump-explorer serve`` as its own process (so that its CPU time and memory are
+its own), opens N pages through the page's own protocol (:class:`explorer.web.client.PageClient`:
+the launcher POST, the websocket, ``trame.state.update``), and has every student move the
+amplitude slider twice a second (``--rate``) for ``--seconds``, each at a random phase.
+Every move carries an ``event_seq``; the latency of a move is the time from sending it to
+receiving the pushed image whose ``frame_seq`` reaches it (a move the server skipped,
+because a newer one of the same student came first, is answered by that newer image).
+
+State sharing is checked on every push: each student's two amplitudes are its own
+(no other student sends them), and the readout ("a = ...") pushed with each image must
+show one of the values this student sent. It prints the median and p95 latency, the
+server's CPU (cores busy, from /proc) and peak memory (VmHWM), errors (pushed error
+notices, moves never answered) and the state-sharing verdict. It asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import os
+import random
+import re
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+GOAL_P95_MS = 150.0
+
+
+def configure(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--students", type=int, default=30, metavar="N", help="simulated students (default 30)")
+    p.add_argument("--seconds", type=float, default=30.0, metavar="S", help="how long they move (default 30)")
+    p.add_argument("--size", type=int, default=512, metavar="N", help="CPU image size N x N (default 512)")
+    p.add_argument("--rate", type=float, default=2.0, metavar="HZ", help="slider moves per student per second (default 2)")
+    p.add_argument("--surface", default="sphere", help="surface (default sphere)")
+    p.add_argument("--technique", default="blinn", help="technique (default blinn)")
+
+
+def _proc_cpu_seconds(pid: int) -> float | None:
+    try:
+        fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def _proc_peak_mb(pid: int) -> float | None:
+    try:
+        for line in open(f"/proc/{pid}/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except (OSError, ValueError):
+        return None
+    return None
+
+
+def _amplitudes(k: int, hi: float) -> tuple[float, float]:
+    """Two amplitudes only student k sends, distinct at the readout's 4 decimals."""
+    step = hi / 400
+    return round((40 + 2 * k) * step, 4), round((200 + 2 * k) * step, 4)
+
+
+_A = re.compile(r"^a = ([0-9.e+-]+)")
+
+
+def _readout_amplitude(readout) -> float | None:
+    for line in readout or ():
+        m = _A.match(line)
+        if m:
+            return float(m.group(1))
+    return None
+
+
+async def _student(k: int, base: str, seconds: float, rate: float, http, out: dict, start_at: float) -> None:
+    from ..web.client import PageClient
+
+    page = await PageClient(base).open(http)
+    try:
+        await page.until(lambda st: bool(st.get("image")), 60)
+        hi = float(page.state["amplitude_max"])
+        mine = _amplitudes(k, hi)
+        initial = _readout_amplitude(page.state.get("readout"))
+        allowed = {round(v, 4) for v in mine} | ({round(initial, 4)} if initial is not None else set())
+        sent: dict[int, float] = {}
+        loop = asyncio.get_running_loop()
+
+        async def reader():
+            while True:
+                t, push = await page.pushes.get()
+                if "image" in push and "frame_seq" in push:
+                    seq = int(push["frame_seq"])
+                    for n in [n for n in sent if n <= seq]:
+                        out["latency"].append(t - sent.pop(n))
+                    a = _readout_amplitude(push.get("readout", page.state.get("readout")))
+                    if a is not None and round(a, 4) not in allowed:
+                        out["shared"].append((k, a))
+                notice = push.get("notice")
+                if notice:
+                    out["errors"].append(f"student {k}: {notice}")
+
+        task = asyncio.create_task(reader())
+        await asyncio.sleep(max(0.0, start_at - loop.time()) + random.random() / rate)
+        end = start_at + seconds
+        n = 0
+        while loop.time() < end:
+            n += 1
+            value = mine[n % 2]
+            sent[n] = loop.time()
+            await page.update(amplitude=value, event_seq=n)
+            out["events"] += 1
+            await asyncio.sleep(1.0 / rate)
+        grace = loop.time() + 10.0
+        while sent and loop.time() < grace:
+            await asyncio.sleep(0.05)
+        out["unanswered"] += len(sent)
+        task.cancel()
+        last = _readout_amplitude(page.state.get("readout"))
+        if last is None or round(last, 4) != round(mine[n % 2], 4):
+            out["shared"].append((k, last))
+    finally:
+        await page.close()
+
+
+async def _run_students(base: str, args, out: dict) -> float:
+    import aiohttp
+
+    async with aiohttp.ClientSession(connector=aiohttp.TCPConnector(limit=0)) as http:
+        loop = asyncio.get_running_loop()
+        start_at = loop.time() + 3.0 + 0.05 * args.students  # every page open before anyone moves
+        t0 = time.perf_counter()
+        results = await asyncio.gather(*(_student(k, base, args.seconds, args.rate, http, out, start_at)
+                                         for k in range(args.students)), return_exceptions=True)
+        for r in results:
+            if isinstance(r, BaseException):
+                out["errors"].append(f"{type(r).__name__}: {str(r).splitlines()[0] if str(r) else ''}")
+        return time.perf_counter() - t0
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.students < 1 or args.seconds <= 0 or args.rate <= 0:
+        raise ValueError("--students, --seconds and --rate must be positive")
+    if not 16 <= args.size <= 2048:
+        raise ValueError(f"--size must be in 16..2048, got {args.size}")
+    try:
+        import trame  # noqa: F401
+    except ImportError:
+        raise ValueError("bench serve needs the web extra: pip install 'bump-explorer[web]'") from None
+    env = dict(os.environ)
+    env.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+    cmd = [sys.executable, "-m", "explorer.cli", "serve", "--port", "0", "--max-sessions", str(args.students + 2),
+           "--size", str(args.size), "--surface", args.surface, "--technique", args.technique]
+    server = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    out = {"latency": [], "errors": [], "shared": [], "events": 0, "unanswered": 0}
+    try:
+        base = None
+        for line in server.stdout:
+            m = re.search(r"students open (http://\S+)", line)
+            if m:
+                base = m.group(1)
+                break
+        if base is None:
+            raise ValueError(f"the server did not start: {server.stderr.read().strip().splitlines()[-1:]}")
+        cpu0 = _proc_cpu_seconds(server.pid)
+        t0 = time.perf_counter()
+        asyncio.run(_run_students(base, args, out))
+        wall = time.perf_counter() - t0
+        cpu = _proc_cpu_seconds(server.pid)
+        peak = _proc_peak_mb(server.pid)
+    finally:
+        server.terminate()
+        try:
+            server.wait(20)
+        except subprocess.TimeoutExpired:
+            server.kill()
+            server.wait()
+    lat = np.asarray(out["latency"]) * 1e3
+    errors = len(out["errors"]) + out["unanswered"]
+    print(f"bench serve: {args.students} students x {args.seconds:g} s, each moving the amplitude slider "
+          f"{args.rate:g} times a second; {args.size}x{args.size} {args.technique} on the {args.surface}, loopback")
+    if lat.size:
+        p50, p95 = np.percentile(lat, [50, 95])
+        verdict = "met" if p95 <= GOAL_P95_MS else f"missed by {p95 - GOAL_P95_MS:.0f} ms"
+        print(f"  event -> updated image: median {p50:.1f} ms, p95 {p95:.1f} ms, max {lat.max():.1f} ms "
+              f"over {lat.size} moves (goal p95 <= {GOAL_P95_MS:.0f} ms: {verdict})")
+    else:
+        print("  event -> updated image: no image arrived")
+    if cpu is not None and cpu0 is not None:
+        print(f"  server CPU: {cpu - cpu0:.1f} s in {wall:.1f} s of wall time = {(cpu - cpu0) / wall:.2f} cores "
+              f"of {os.cpu_count()}; peak memory {peak:.0f} MB (VmHWM)")
+    print(f"  errors: {errors} ({len(out['errors'])} reported, {out['unanswered']} moves never answered) of "
+          f"{out['events']} moves")
+    print("  state shared between students: " + ("none (every readout showed the student's own amplitude)"
+                                                 if not out["shared"] else f"{len(out['shared'])} readouts showed "
+                                                 f"another amplitude, e.g. {out['shared'][:3]}"))
+    for e in out["errors"][:5]:
+        print(f"    {e}")
+    try:
+        print("  load average (1, 5, 15 min): " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
+    except OSError:
+        pass
+    return 0
