@@ -129,7 +129,7 @@ class Page:
         self.sid = sid
         self.view = view
         self.handlers = handlers
-        self.syncing = False
+        self.syncing = True  # until ready(): trame calls every change listener once when its server starts
         srv = Server(name=f"bump-explorer-{sid[:8]}")
         srv.client_type = "vue3"
         srv.enable_module(client_module)
@@ -137,7 +137,8 @@ class Page:
         st = srv.state
         st.trame__title = TITLE
         st.update({"image": "", "image_size": [1, 1], "marker": None, "readout": [], "legend": [], "notice": "",
-                   "frame_seq": 0, "event_seq": 0, "following": False, "upload": None, "picking_modes": ["click"]})
+                   "frame_seq": 0, "event_seq": 0, "following": bool(follow_mode and not teacher), "upload": None,
+                   "picking_modes": ["click"]})
         st.update(page_values(state))
 
         h = handlers
@@ -162,9 +163,9 @@ class Page:
                             with html.Div(classes="view3d"):
                                 self.vtk_view = vtk_widgets.VtkLocalView(
                                     view.render_window, ref="scene3d", picking_modes=("picking_modes",),
-                                    click=(self._pick_3d, "[$event]"),
+                                    click="trigger('pick_3d', [$event])",
                                     interactor_events=("events", ["EndAnimation"]),
-                                    EndAnimation=(self._camera, "[$event.pokedRenderer.getActiveCamera().get()]"))
+                                    EndAnimation="trigger('camera', [$event.pokedRenderer.getActiveCamera().get()])")
                     with v3.VCol(cols=12, md=4):
                         with html.Div(classes="pane"):
                             html.Div("CPU image (the same renderer as the desktop app): click to move the probe",
@@ -234,14 +235,14 @@ class Page:
             if upload and not self.syncing:
                 h.on_upload(sid, upload)
 
-        srv.controller.trigger("key")(lambda keysym: h.on_key(sid, keysym))
-        srv.controller.trigger("pick_image")(lambda fx, fy: h.on_pick_image(sid, fx, fy))
+        srv.controller.trigger("key")(lambda keysym=None: h.on_key(sid, keysym))
+        srv.controller.trigger("pick_image")(lambda fx=None, fy=None: h.on_pick_image(sid, fx, fy))
+        srv.controller.trigger("pick_3d")(lambda event=None: h.on_pick_3d(sid, event))
+        srv.controller.trigger("camera")(lambda camera=None: h.on_camera(sid, camera))
 
-    def _pick_3d(self, event=None):
-        self.handlers.on_pick_3d(self.sid, event)
-
-    def _camera(self, camera=None):
-        self.handlers.on_camera(self.sid, camera)
+    def ready(self) -> None:
+        """From now on the page's changes are events (called once its trame server has started)."""
+        self.syncing = False
 
     # ------------------------------------------------------------ server -> page
     def push(self, page: dict, scene_changed: bool, state, seq=None, notice=None, following=None) -> None:

@@ -263,6 +263,7 @@ class Classroom:
         protocol.updateSecret(s.id)
         handler = AioHttpWsHandler(protocol, _SessionWebApp())
         protocol.port_callback(self.port)  # the trame server is ready: its views put the whole 3D scene in its state
+        page.ready()
         s.data.update(page=page, handler=handler, seq=0)
         return s
 

@@ -1,0 +1,240 @@
+"""The classroom server through the page's own protocol (no browser): explorer.web.server with PageClient.
+
+Each test starts a :class:`~explorer.web.server.Classroom` on a free loopback port and
+talks to it as pages do (the launcher POST, the websocket, ``trame.state.update``,
+``trame.trigger``). Skipped without the ``[web]`` extra.
+"""
+
+import asyncio
+import contextlib
+import io
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("trame")
+pytest.importorskip("trame_vtk")
+pytest.importorskip("trame_vuetify")
+
+from explorer.app.state import AppState  # noqa: E402
+from explorer.scene import Scene  # noqa: E402
+from explorer.web.client import PageClient  # noqa: E402
+from explorer.web.server import MAX_UPLOAD_BYTES, Classroom, serve_forever  # noqa: E402
+
+START = AppState(scene=Scene(size=(96, 96)))
+
+
+@contextlib.asynccontextmanager
+async def classroom(**kw):
+    c = Classroom(START, host="127.0.0.1", port=0, log=io.StringIO(), **kw)
+    await c.start()
+    try:
+        yield c, f"http://127.0.0.1:{c.port}/"
+    finally:
+        await c.stop()
+
+
+def run(coro):
+    return asyncio.run(asyncio.wait_for(coro, 120))
+
+
+def amplitude_of(state):
+    return next(float(line.split()[2]) for line in state["readout"] if line.startswith("a = "))
+
+
+async def first_image(page):
+    return await page.until(lambda st: bool(st.get("image")) and bool(st.get("readout")))
+
+
+def test_two_pages_keep_separate_states():
+    async def body():
+        async with classroom() as (c, base):
+            async with PageClient(base) as a, PageClient(base) as b:
+                await first_image(a)
+                await first_image(b)
+                assert a.sid != b.sid
+                image_b, readout_b = b.state["image"], list(b.state["readout"])
+                a_before = a.state["image"]
+                await a.update(amplitude=0.03, event_seq=7)
+                st = await a.until(lambda st: st.get("frame_seq") == 7)
+                assert amplitude_of(st) == pytest.approx(0.03) and st["image"] != a_before
+                await asyncio.sleep(0.3)  # give a wrongly shared state time to show
+                assert b.state["image"] == image_b and b.state["readout"] == readout_b
+                assert c.sessions.get(b.sid).state == START and c.sessions.get(a.sid).state != START
+    run(body())
+
+
+def test_the_page_after_max_sessions_is_told_the_class_is_full():
+    async def body():
+        import aiohttp
+
+        async with classroom(max_sessions=1) as (c, base):
+            async with PageClient(base):
+                with pytest.raises(RuntimeError, match="class is full"):
+                    await PageClient(base).open()
+                async with aiohttp.ClientSession() as http:
+                    async with http.get(base) as r:
+                        assert r.status == 503 and "class is full" in await r.text()
+            assert len(c.sessions) == 1  # the refused page opened nothing
+    run(body())
+
+
+def test_serves_no_files_beyond_its_own():
+    async def body():
+        import aiohttp
+
+        async with classroom() as (c, base):
+            async with aiohttp.ClientSession() as http:
+                async with http.get(base + "index.html") as r:
+                    assert r.status == 200 and "<div id=\"app\">" in await r.text()
+                for path in ("../pyproject.toml", "%2e%2e/%2e%2e/etc/passwd", "ws/0123abcd", "explorer/cli.py",
+                             "assets/"):
+                    async with http.get(base + path) as r:
+                        assert r.status in (403, 404), (path, r.status)
+    run(body())
+
+
+def test_the_page_cannot_name_a_file_or_an_unknown_value():
+    async def body():
+        async with classroom() as (c, base):
+            async with PageClient(base) as a:
+                await first_image(a)
+                await a.update(height="/etc/hostname.png")
+                st = await a.until(lambda st: "unknown height" in st.get("notice", ""))
+                assert c.sessions.get(a.sid).state.scene.height == "brick"
+                await a.update(azimuth="NaN")
+                await a.until(lambda st: "finite" in st.get("notice", "") or "must be" in st.get("notice", ""))
+                assert c.sessions.get(a.sid).state == START
+    run(body())
+
+
+def _png(array) -> bytes:
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(array).save(buf, "PNG")
+    return buf.getvalue()
+
+
+def test_an_uploaded_png_becomes_the_height_and_bad_uploads_are_refused():
+    async def body():
+        async with classroom() as (c, base):
+            async with PageClient(base) as a:
+                await first_image(a)
+                await a.update(upload={"name": "x.txt", "content": b"not a png at all"})
+                await a.until(lambda st: "not a PNG" in st.get("notice", ""))
+                await a.update(upload={"name": "big.png", "content": b"\x89PNG\r\n\x1a\n" + bytes(MAX_UPLOAD_BYTES)})
+                await a.until(lambda st: "at most" in st.get("notice", ""))
+                assert c.sessions.get(a.sid).state.scene.height == "brick"
+                ramp = np.tile(np.linspace(0, 255, 64).astype(np.uint8), (64, 1))
+                before = a.state["image"]
+                await a.update(upload={"name": "ramp.png", "content": _png(ramp)})
+                st = await a.until(lambda st: "yours" in st.get("height_label", ""))
+                height = c.sessions.get(a.sid).state.scene.height
+                assert height.endswith(".png") and str(c._upload_dir) in height  # our file, in our folder
+                await a.until(lambda st: st["image"] != before)
+                assert st["height"] is None
+            await asyncio.sleep(0)
+        assert not c._upload_dir.exists()  # uploads go with the server
+    run(body())
+
+
+def test_a_click_on_the_image_moves_the_probe_and_a_key_changes_the_state():
+    async def body():
+        async with classroom() as (c, base):
+            async with PageClient(base) as a:
+                st = await first_image(a)
+                uv_before = st["readout"][0]
+                await a.trigger("pick_image", 0.5, 0.5)
+                st = await a.until(lambda st: st["readout"][0] != uv_before)
+                u, v = c.sessions.get(a.sid).state.probe
+                assert st["readout"][0].startswith(f"u = {u:.3f}") and st["marker"]["x"] == pytest.approx(0.5, abs=0.02)
+                await a.trigger("pick_image", 0.01, 0.01)  # the background: nothing moves
+                await a.trigger("key", "period")
+                st = await a.until(lambda st: st.get("technique") == "offset-map")
+                assert c.sessions.get(a.sid).state.probe == (u, v)
+                await a.trigger("key", "r")
+                await a.until(lambda st: st.get("technique") == "blinn")
+                assert c.sessions.get(a.sid).state == START
+    run(body())
+
+
+def test_a_click_in_the_3d_view_moves_the_probe_to_the_surface_under_it():
+    async def body():
+        async with classroom() as (c, base):
+            async with PageClient(base) as a:
+                await first_image(a)
+                # the ray along -x through the sphere hits it at (1, 0, 0): u = 0, v = 1/2
+                await a.trigger("pick_3d", [{"ray": [[5.0, 0.0, 0.0], [4.0, 0.0, 0.0]], "worldPosition": [1, 0, 0]}])
+                await a.until(lambda st: st["readout"][0].startswith("u = "))
+                await asyncio.sleep(0.2)
+                u, v = c.sessions.get(a.sid).state.probe
+                assert min(u, 1 - u) < 0.02 and v == pytest.approx(0.5, abs=0.02)
+    run(body())
+
+
+def test_teacher_mode_students_follow_and_detach():
+    async def body():
+        async with classroom(follow=True) as (c, base):
+            async with PageClient(base, teacher=c.sessions.teacher_token) as t, PageClient(base) as s:
+                await first_image(t)
+                await first_image(s)
+                assert c.sessions.get(t.sid).teacher and c.sessions.get(s.sid).following
+                await t.update(technique="emboss")
+                await s.until(lambda st: st.get("technique") == "emboss")
+                await s.update(amplitude=0.03)
+                await s.until(lambda st: st.get("following") is False)
+                await t.update(technique="normal-map")
+                await t.until(lambda st: st.get("technique") == "normal-map")
+                await asyncio.sleep(0.3)
+                assert c.sessions.get(s.sid).state.scene.technique == "emboss"
+                await s.update(following=True)
+                await s.until(lambda st: st.get("technique") == "normal-map")
+    run(body())
+
+
+def test_an_idle_session_is_freed_with_its_views():
+    async def body():
+        async with classroom(grace=0.3) as (c, base):
+            c.reap_every = 0.1
+            a = await PageClient(base).open()
+            await first_image(a)
+            sid = a.sid
+            page = c.sessions.get(sid).data["page"]
+            assert page.view.frame is not None
+            await a.close()
+            for _ in range(50):
+                if c.sessions.get(sid) is None:
+                    break
+                await asyncio.sleep(0.1)
+            assert c.sessions.get(sid) is None and len(c.sessions) == 0
+    run(body())
+
+
+def test_another_host_prints_the_url_and_a_warning():
+    async def body():
+        out = io.StringIO()
+        c = Classroom(START, host="127.0.0.2", port=0, log=io.StringIO())
+        stop = asyncio.Event()
+        task = asyncio.create_task(serve_forever(c, out=out, stop=stop))
+        for _ in range(100):
+            if "warning" in out.getvalue():
+                break
+            await asyncio.sleep(0.05)
+        stop.set()
+        await task
+        return out.getvalue()
+
+    text = run(body())
+    lines = text.splitlines()
+    assert lines[0].startswith("bump-explorer serve: students open http://127.0.0.2:")
+    assert len([x for x in lines if "warning" in x]) == 1 and "no password" in text
+
+
+def test_the_command_refuses_bad_options_in_one_line():
+    for args in (["--port", "70000"], ["--max-sessions", "0"], ["--idle-timeout", "-1"]):
+        r = subprocess.run([sys.executable, "-m", "explorer.cli", "serve", *args], capture_output=True, text=True,
+                           timeout=60)
+        assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, (args, r.stderr)
