@@ -195,8 +195,9 @@ class Page:
                                 rng = ({"min": 0.0, "max": ("amplitude_max",), "step": ("amplitude_step",)}
                                        if spec.rng is None else {"min": spec.rng[0], "max": spec.rng[1], "step": 1})
                                 html.Div(f"{{{{ title_{name} }}}}", classes="text-body-1")
-                                v3.VSlider(v_model=(name,), hide_details=True, density="compact", color="amber",
-                                           id=f"slider-{name}", **rng)
+                                with html.Div(id=f"slider-{name}"):
+                                    v3.VSlider(v_model=(name,), hide_details=True, density="compact", color="amber",
+                                               **rng)
                     with v3.VRow(dense=True):
                         for name, spec in SLIDERS.items():
                             if spec.choices is None:

@@ -1,0 +1,157 @@
+"""``bump-explorer serve`` in a real browser: Debian's chromium, headless, driven through its DevTools protocol.
+
+The server runs as the command a teacher types (a subprocess on a free loopback port);
+each page is a separate browser context (tests/web_cdp.py). Checked: the page loads with
+no console errors and vtk.js draws the 3D scene; a slider moved with the mouse changes
+the CPU image and the readout; a click on the image moves the probe; two contexts keep
+separate states. Skipped where chromium or the ``[web]`` extra is missing.
+"""
+
+import asyncio
+import io
+import re
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("trame")
+pytest.importorskip("trame_vtk")
+pytest.importorskip("trame_vuetify")
+pytestmark = pytest.mark.skipif(shutil.which("chromium") is None,
+                                reason="chromium not installed (apt-get install chromium)")
+
+from web_cdp import Browser  # noqa: E402
+
+LOADED = ("document.querySelector('#cpu-image') && document.querySelector('#cpu-image').src.startsWith('data:')"
+          " && document.querySelectorAll('#readout div').length > 3 && document.querySelector('canvas') !== null")
+
+
+@pytest.fixture(scope="module")
+def server():
+    """The classroom server, as ``bump-explorer serve --port 0`` prints it."""
+    proc = subprocess.Popen([sys.executable, "-m", "explorer.cli", "serve", "--port", "0", "--size", "256"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        base = None
+        for line in proc.stdout:
+            m = re.search(r"students open (http://\S+)", line)
+            if m:
+                base = m.group(1)
+                break
+        assert base, proc.stderr.read()
+        yield base
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+def run(coro):
+    return asyncio.run(asyncio.wait_for(coro, 180))
+
+
+async def open_page(browser, base):
+    page = await browser.new_page()
+    await page.goto(base)
+    await page.wait_for(LOADED, 60)
+    return page
+
+
+async def readout(page):
+    return await page.eval("Array.from(document.querySelectorAll('#readout div')).map(d => d.textContent)")
+
+
+async def image_src(page):
+    return await page.eval("document.querySelector('#cpu-image').src")
+
+
+def pixels(png: bytes) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
+
+
+async def click_slider(page, name, fraction):
+    """A real mouse click on the slider's track at ``fraction`` of its width."""
+    r = await page.rect(f"#slider-{name} .v-slider-track")
+    await page.click(r["x"] + fraction * r["width"], r["y"] + r["height"] / 2)
+
+
+def test_the_page_loads_without_console_errors_and_vtk_js_draws_the_scene(server):
+    async def body():
+        async with Browser(size=(1400, 1000)) as b:
+            page = await open_page(b, server)
+            await asyncio.sleep(1.5)  # vtk.js fetches the arrays, then draws
+            r = await page.rect("canvas")
+            assert r["width"] > 200 and r["height"] > 200
+            shot = pixels(await page.screenshot(clip=r))
+            background = shot[2, 2]
+            drawn = np.abs(shot - background).sum(axis=-1) > 30
+            assert drawn.mean() > 0.05, "the 3D view shows nothing but its background"
+            lines = await readout(page)
+            assert lines[0].startswith("u = ") and any(x.startswith("technique: blinn") for x in lines)
+            legend = await page.eval("Array.from(document.querySelectorAll('#legend div')).map(d => d.textContent)")
+            assert legend[:2] == ["Ou = \u2202O/\u2202u", "Ov = \u2202O/\u2202v"]
+            assert page.errors == [], page.errors
+    run(body())
+
+
+def test_a_slider_move_changes_the_cpu_image_and_the_readout(server):
+    async def body():
+        async with Browser(size=(1400, 1000)) as b:
+            page = await open_page(b, server)
+            before_img, before = await image_src(page), await readout(page)
+            title0 = await page.eval("document.querySelector('#slider-amplitude').previousElementSibling.textContent")
+            await click_slider(page, "amplitude", 0.8)
+            await page.wait_for(f"document.querySelector('#cpu-image').src !== {before_img!r}", 30)
+            after = await readout(page)
+            a_before = next(x for x in before if x.startswith("a = "))
+            a_after = next(x for x in after if x.startswith("a = "))
+            assert a_after != a_before
+            amp = float(a_after.split()[2])
+            hi = float(await page.eval("trame.state.get('amplitude_max')"))
+            assert amp == pytest.approx(0.8 * hi, rel=0.05)
+            title = await page.eval("document.querySelector('#slider-amplitude').previousElementSibling.textContent")
+            assert title != title0 and title.startswith("bump amplitude a") and float(title.split()[-1]) == \
+                pytest.approx(amp, abs=1e-4)
+            assert page.errors == [], page.errors
+    run(body())
+
+
+def test_a_click_on_the_image_moves_the_probe(server):
+    async def body():
+        async with Browser(size=(1400, 1000)) as b:
+            page = await open_page(b, server)
+            before = (await readout(page))[0]
+            marker0 = await page.rect("#cpu-image + div")
+            r = await page.rect("#cpu-image")
+            await page.click(r["x"] + 0.45 * r["width"], r["y"] + 0.55 * r["height"])
+            await page.wait_for(f"document.querySelector('#readout div').textContent !== {before!r}", 30)
+            marker = await page.rect("#cpu-image + div")
+            cx, cy = marker["x"] + marker["width"] / 2, marker["y"] + marker["height"] / 2
+            assert abs(cx - (r["x"] + 0.45 * r["width"])) < 6 and abs(cy - (r["y"] + 0.55 * r["height"])) < 6
+            assert (marker["x"], marker["y"]) != (marker0["x"], marker0["y"])
+            assert page.errors == [], page.errors
+    run(body())
+
+
+def test_two_browser_contexts_keep_separate_states(server):
+    async def body():
+        async with Browser(size=(1400, 1000)) as b:
+            one, two = await open_page(b, server), await open_page(b, server)
+            img_two, read_two = await image_src(two), await readout(two)
+            img_one = await image_src(one)
+            await click_slider(one, "azimuth", 0.9)
+            await one.wait_for(f"document.querySelector('#cpu-image').src !== {img_one!r}", 30)
+            await asyncio.sleep(1.0)
+            assert await image_src(two) == img_two and await readout(two) == read_two
+            title = "document.querySelector('#slider-azimuth').previousElementSibling.textContent"
+            assert await two.eval(title) == "light azimuth  -60\u00b0" != await one.eval(title)
+            assert one.errors == [] and two.errors == []
+    run(body())
