@@ -29,7 +29,7 @@ import json
 import math
 
 from ..app.controls import SLIDERS, TOGGLE_CHANGES, widget_values
-from ..app.keys import KEYMAP, MOUSE_HELP, WINDOW_KEYS
+from ..app.keys import KEYMAP, WINDOW_KEYS
 from ..app.layout import TOGGLE_LABELS, TOGGLES
 
 DEG = "\u00b0"
@@ -56,7 +56,9 @@ html, body { margin: 0; overflow: auto; }
 .bx .legend div, .bx .readout div { font-size: 15px; line-height: 1.45; white-space: pre-wrap; }
 .bx .side-title { font-size: 13px; color: #9fb0bd; margin: 6px 0 2px 0; }
 .bx .notice { color: #ffd166; min-height: 1.4em; font-size: 15px; }
-.bx .keys { font-size: 13px; color: #9fb0bd; }
+.bx .keys { font-size: 14px; color: #a9b8c4; line-height: 1.6; }
+.bx .keys .key { display: inline-block; white-space: nowrap; margin-right: 1.6em; }
+.bx .keys b { color: #e8eef2; font-weight: 600; }
 .bx .v-slider .v-label, .bx .v-switch .v-label { font-size: 15px; opacity: 0.95; }
 """
 
@@ -70,12 +72,15 @@ def _keys_script() -> str:
             " const k = map[e.key]; if (!k) return; e.preventDefault(); trigger('key', [k]); })")
 
 
-def key_help() -> str:
-    """One line of the keys the page understands (from the desktop's help)."""
-    rows = [f"{label}: {text}" for label, text, _ in KEYMAP.values() if label]
-    rows.append(f"r: {WINDOW_KEYS['r'][1]}")
-    rows += [f"{a}: {b}" for a, b in MOUSE_HELP[:2]]
-    return "   \u00b7   ".join(rows)
+MOUSE = (("click", "on the surface or the image: move the probe"),
+         ("drag", "in the 3D view: turn the camera (the CPU image follows when you let go)"))
+
+
+def key_help() -> list[tuple[str, str]]:
+    """(keys, what they do) of the page: the desktop's keys (:data:`~explorer.app.keys.KEYMAP`), reset, the mouse."""
+    rows = [(label, text) for label, text, _ in KEYMAP.values() if label and label != "h  or  ?"]
+    rows.append(("r", WINDOW_KEYS["r"][1]))
+    return rows + list(MOUSE)
 
 
 def page_values(state) -> dict:
@@ -211,10 +216,14 @@ class Page:
                                           density="compact", hide_details=True, show_size=True, id="upload")
                     with v3.VRow(dense=True):
                         for name in TOGGLES:
-                            with v3.VCol(cols="auto"):
+                            with v3.VCol(cols="auto", classes="mr-5"):
                                 v3.VSwitch(v_model=(name,), label=TOGGLE_LABELS[name], color="amber",
                                            hide_details=True, density="compact", id=f"toggle-{name}")
-                    html.Div(key_help(), classes="keys mt-1")
+                    with html.Div(classes="keys mt-2", id="keys"):
+                        for label, text in key_help():
+                            with html.Span(classes="key"):
+                                html.B(label)
+                                html.Span(f" {text}")
         self.layout = layout
 
         # client -> server: widget values (v-model), follow, upload; triggers for keys, clicks, camera
