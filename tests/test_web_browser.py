@@ -9,10 +9,7 @@ separate states. Skipped where chromium or the ``[web]`` extra is missing.
 
 import asyncio
 import io
-import re
 import shutil
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -32,24 +29,13 @@ LOADED = ("document.querySelector('#cpu-image') && document.querySelector('#cpu-
 @pytest.fixture(scope="module")
 def server():
     """The classroom server, as ``bump-explorer serve --port 0`` prints it."""
-    proc = subprocess.Popen([sys.executable, "-m", "explorer.cli", "serve", "--port", "0", "--size", "256"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    from explorer.web.client import spawn_server, stop_server
+
+    proc, base = spawn_server("--size", "256")
     try:
-        base = None
-        for line in proc.stdout:
-            m = re.search(r"students open (http://\S+)", line)
-            if m:
-                base = m.group(1)
-                break
-        assert base, proc.stderr.read()
         yield base
     finally:
-        proc.terminate()
-        try:
-            proc.wait(20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        stop_server(proc)
 
 
 def run(coro):

@@ -102,7 +102,7 @@ def test_the_page_cannot_name_a_file_or_an_unknown_value():
             async with PageClient(base) as a:
                 await first_image(a)
                 await a.update(height="/etc/hostname.png")
-                st = await a.until(lambda st: "unknown height" in st.get("notice", ""))
+                await a.until(lambda st: "unknown height" in st.get("notice", ""))
                 assert c.sessions.get(a.sid).state.scene.height == "brick"
                 await a.update(azimuth="NaN")
                 await a.until(lambda st: "finite" in st.get("notice", "") or "must be" in st.get("notice", ""))

@@ -22,8 +22,6 @@ import asyncio
 import os
 import random
 import re
-import subprocess
-import sys
 import time
 
 import numpy as np
@@ -145,25 +143,21 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--students, --seconds and --rate must be positive")
     if not 16 <= args.size <= 2048:
         raise ValueError(f"--size must be in 16..2048, got {args.size}")
-    try:
-        import trame  # noqa: F401
-    except ImportError:
-        raise ValueError("bench serve needs the web extra: pip install 'bump-explorer[web]'") from None
+    from importlib.util import find_spec
+
+    if find_spec("trame") is None:
+        raise ValueError("bench serve needs the web extra: pip install 'bump-explorer[web]'")
+    from ..web.client import spawn_server, stop_server
+
     env = dict(os.environ)
     env.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-    cmd = [sys.executable, "-m", "explorer.cli", "serve", "--port", "0", "--max-sessions", str(args.students + 2),
-           "--size", str(args.size), "--surface", args.surface, "--technique", args.technique]
-    server = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     out = {"latency": [], "errors": [], "shared": [], "events": 0, "unanswered": 0}
     try:
-        base = None
-        for line in server.stdout:
-            m = re.search(r"students open (http://\S+)", line)
-            if m:
-                base = m.group(1)
-                break
-        if base is None:
-            raise ValueError(f"the server did not start: {server.stderr.read().strip().splitlines()[-1:]}")
+        server, base = spawn_server("--max-sessions", str(args.students + 2), "--size", str(args.size),
+                                    "--surface", args.surface, "--technique", args.technique, env=env)
+    except RuntimeError as exc:
+        raise ValueError(str(exc)) from None
+    try:
         cpu0 = _proc_cpu_seconds(server.pid)
         t0 = time.perf_counter()
         asyncio.run(_run_students(base, args, out))
@@ -171,12 +165,7 @@ def run(args: argparse.Namespace) -> int:
         cpu = _proc_cpu_seconds(server.pid)
         peak = _proc_peak_mb(server.pid)
     finally:
-        server.terminate()
-        try:
-            server.wait(20)
-        except subprocess.TimeoutExpired:
-            server.kill()
-            server.wait()
+        stop_server(server)
     lat = np.asarray(out["latency"]) * 1e3
     errors = len(out["errors"]) + out["unanswered"]
     print(f"bench serve: {args.students} students x {args.seconds:g} s, each moving the amplitude slider "

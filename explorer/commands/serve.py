@@ -59,12 +59,10 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    try:
-        import trame  # noqa: F401
-        import trame_vtk  # noqa: F401
-        import trame_vuetify  # noqa: F401
-    except ImportError:
-        raise UsageError("serve needs the web extra: pip install 'bump-explorer[web]'") from None
+    from importlib.util import find_spec
+
+    if any(find_spec(name) is None for name in ("trame", "trame_vtk", "trame_vuetify")):
+        raise UsageError("serve needs the web extra: pip install 'bump-explorer[web]'")
     if not 16 <= args.size <= 2048:
         raise ValueError(f"--size must be in 16..2048, got {args.size}")
     from ..app.window import prepare_offscreen

@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import asyncio
 import itertools
+import re
+import subprocess
+import sys
 
 import msgpack
 from wslink.chunking import UnChunker, generate_chunks
@@ -135,3 +138,32 @@ class PageClient:
                 raise TimeoutError("the page's state never became what was expected")
             await asyncio.wait_for(self.pushes.get(), left)
         return self.state
+
+
+def spawn_server(*args: str, env=None) -> tuple[subprocess.Popen, str]:
+    """Start ``bump-explorer serve --port 0 ARGS...`` as its own process; returns it and the students' URL.
+
+    Raises
+    ------
+    RuntimeError
+        The server exited before printing its URL (with its last line of stderr).
+    """
+    proc = subprocess.Popen([sys.executable, "-m", "explorer.cli", "serve", "--port", "0", *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    for line in proc.stdout:
+        m = re.search(r"students open (http://\S+)", line)
+        if m:
+            return proc, m.group(1)
+    proc.wait()
+    last = (proc.stderr.read().strip().splitlines() or ["no output"])[-1]
+    raise RuntimeError(f"the server did not start: {last}")
+
+
+def stop_server(proc: subprocess.Popen) -> None:
+    """Stop a server from :func:`spawn_server` (SIGTERM, then SIGKILL after 20 s)."""
+    proc.terminate()
+    try:
+        proc.wait(20)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()

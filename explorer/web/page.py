@@ -28,7 +28,7 @@ from __future__ import annotations
 import json
 import math
 
-from ..app.controls import SLIDERS, TOGGLE_CHANGES, widget_values
+from ..app.controls import SLIDERS, widget_values
 from ..app.keys import KEYMAP, WINDOW_KEYS
 from ..app.layout import TOGGLE_LABELS, TOGGLES
 
