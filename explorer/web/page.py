@@ -11,6 +11,8 @@ no page can change another's state. :class:`Page` builds that app:
   desktop's names and ranges: sliders for the light and the amplitude, selectors for the
   choices, switches for the toggles; the desktop's keys (:data:`explorer.app.keys.KEYMAP`)
   on the whole page;
+* the 3D scene, serialized by trame-vtk in the render worker and published from the
+  event loop (:meth:`Page.scene_delta`, :meth:`Page.scene_full`);
 * the events, each turned into a new :class:`~explorer.app.state.AppState` by the same
   pure functions the window uses, and handed to the classroom server's ``on_state``.
 
@@ -225,6 +227,10 @@ class Page:
                                 html.B(label)
                                 html.Span(f" {text}")
         self.layout = layout
+        # The 3D scene is serialized in the render worker (scene_delta, scene_full) and only published here:
+        # the view's own on-ready update would serialize on the event loop.
+        srv.controller.on_server_ready.discard(self.vtk_view.update)
+        self.scene_key = "scene_scene3d"  # trame-vtk keeps a local view's whole scene in state "scene_<ref>"
 
         # client -> server: widget values (v-model), follow, upload; triggers for keys, clicks, camera
         @st.change(*WIDGET_KEYS)
@@ -255,8 +261,8 @@ class Page:
         self.syncing = False
 
     # ------------------------------------------------------------ server -> page
-    def push(self, page: dict, scene_changed: bool, state, seq=None, notice=None, following=None) -> None:
-        """Send the new views and the widgets' values for ``state`` (only what changed)."""
+    def push(self, page: dict, delta, state, seq=None, notice=None, following=None) -> None:
+        """Send the new views, the 3D scene's ``delta`` (or None) and the widgets' values for ``state``."""
         st = self.server.state
         values = {k: v for k, v in page_values(state).items() if not close_enough(st[k], v)}
         values.update(page)
@@ -272,17 +278,25 @@ class Page:
                 st.update(values)
         finally:
             self.syncing = False
-        if scene_changed:
-            self.push_scene()
+        if delta is not None and self.server.protocol is not None:
+            self.server.protocol.publish("trame.vtk.delta", delta)
 
-    def push_scene(self, full: bool = False) -> None:
-        """The 3D scene's changes to vtk.js (``full``: also the whole scene, for a page (re)loading)."""
-        if full:
-            self.vtk_view.update()
-            return
-        proto = self.server.protocol
-        if proto is not None:
-            proto.publish("trame.vtk.delta", self.vtk_view._helper.scene(self.view.render_window, new_state=False))
+    def scene_delta(self) -> dict:
+        """What changed in the 3D scene since it was last serialized (run where the views are updated)."""
+        return self.vtk_view._helper.scene(self.view.render_window, new_state=False)
+
+    def scene_full(self) -> dict:
+        """The whole 3D scene, for a page mounting its view (run where the views are updated)."""
+        return self.vtk_view._helper.scene(self.view.render_window, new_state=True)
+
+    def set_scene(self, full: dict) -> None:
+        """Put the whole scene where a (re)connecting page's view mounts it from."""
+        self.syncing = True
+        try:
+            with self.server.state as st:
+                st[self.scene_key] = full
+        finally:
+            self.syncing = False
 
     def say(self, notice: str) -> None:
         """Show ``notice`` on the page (an error, a refused upload)."""

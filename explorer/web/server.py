@@ -21,8 +21,9 @@ names, or a PNG uploaded as bytes, at most :data:`MAX_UPLOAD_BYTES` and
 
 Rendering. Every change of a session's state queues the session; one worker thread
 renders queued sessions one at a time from their *latest* state (a slider dragged faster
-than the server renders skips the intermediate values, never queues them), while the
-event loop keeps reading and sending. The CPU renderer (compiled kernels using both
+than the server renders skips the intermediate values, never queues them) and
+serializes their 3D scenes (trame-vtk), while the event loop only reads, dispatches and
+sends. Only the worker touches a page's VTK objects. The CPU renderer (compiled kernels using both
 cores) and its cache are shared by all pages; everything a page shows comes from its
 own state.
 """
@@ -86,6 +87,12 @@ def static_dirs() -> tuple[str, dict[str, str]]:
     with VAppLayout(srv):
         vtk_widgets.VtkLocalView(vtk.vtkRenderWindow())
     return srv._www, dict(srv.serve)
+
+
+def _draw(page, state):
+    """In the render worker: a page's views for ``state``, and the 3D scene's delta if it changed."""
+    values, scene_changed = page.view.update(state)
+    return values, (page.scene_delta() if scene_changed else None)
 
 
 def _one_line(exc: BaseException) -> str:
@@ -229,7 +236,8 @@ class Classroom:
         if s is None or "handler" not in s.data:
             raise web.HTTPNotFound(text="no such session (it ended: reload the page)")
         self.sessions.connected(sid)
-        s.data["page"].push_scene(full=True)  # a page (re)connecting mounts the current scene, whole
+        page = s.data["page"]  # the page mounts its 3D view from the whole scene as it is now
+        page.set_scene(await asyncio.get_running_loop().run_in_executor(self._worker, page.scene_full))
         try:
             return await s.data["handler"].handleWsRequest(request)
         finally:
@@ -249,21 +257,23 @@ class Classroom:
         from .view import PageView
 
         s = self.sessions.open(teacher_token)
-        view = PageView(self.renderer)
+        loop = asyncio.get_running_loop()
         try:
-            first, _ = await asyncio.get_running_loop().run_in_executor(self._worker, view.update, s.state)
+            view = PageView(self.renderer)
+            first, _ = await loop.run_in_executor(self._worker, view.update, s.state)
+            page = Page(s.id, view, self, s.state, follow_mode=self.sessions.follow_mode, teacher=s.teacher)
+            page.server.state.update(first)
+            CoreServer.bind_server(page.server)  # the protocol made next belongs to this page's trame server
+            page.server._server_options = None
+            protocol = CoreServer()
+            protocol.updateSecret(s.id)
+            handler = AioHttpWsHandler(protocol, _SessionWebApp())
+            protocol.port_callback(self.port)  # the page's trame server is ready
+            page.set_scene(await loop.run_in_executor(self._worker, page.scene_full))
+            page.ready()
         except BaseException:
             self.sessions.close(s.id)
             raise
-        page = Page(s.id, view, self, s.state, follow_mode=self.sessions.follow_mode, teacher=s.teacher)
-        page.server.state.update(first)
-        CoreServer.bind_server(page.server)  # the protocol made next belongs to this page's trame server
-        page.server._server_options = None
-        protocol = CoreServer()
-        protocol.updateSecret(s.id)
-        handler = AioHttpWsHandler(protocol, _SessionWebApp())
-        protocol.port_callback(self.port)  # the trame server is ready: its views put the whole 3D scene in its state
-        page.ready()
         s.data.update(page=page, handler=handler, seq=0)
         return s
 
@@ -325,7 +335,7 @@ class Classroom:
             page, state, seq = s.data["page"], s.state, s.data.get("seq")
             self._busy.add(sid)
             try:
-                result = await loop.run_in_executor(self._worker, page.view.update, state)
+                result = await loop.run_in_executor(self._worker, _draw, page, state)
             except Exception as exc:  # noqa: BLE001 - one page's failure must not stop the class
                 self._busy.discard(sid)
                 self._error(sid, f"could not draw this state: {_one_line(exc)}")
@@ -337,8 +347,8 @@ class Classroom:
             s = self.sessions.get(sid)
             if s is None or s.data.get("page") is not page:
                 return
-            values, scene_changed = result
-            page.push(values, scene_changed, s.state, seq, following=s.following)
+            values, delta = result
+            page.push(values, delta, s.state, seq, following=s.following)
             self.renders += 1
         except Exception as exc:  # noqa: BLE001
             self._error(sid, f"could not send the picture: {_one_line(exc)}")
