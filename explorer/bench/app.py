@@ -146,7 +146,9 @@ def run(args: argparse.Namespace) -> int:
     rows.append(("orbit step (3D drag)", *measure(orbit, args.repeats)))
     ex.input.throttle = True
     mouse(cx, cy, "LeftButtonReleaseEvent")
-    rows.append(("wheel zoom step", *measure(lambda i: driver.wheel(ex, cx, cy, forward=i % 2 == 0), args.repeats)))
+    # out for the warm-up, then in at every timed step: each step a camera never rendered before
+    rows.append(("wheel zoom step", *measure(lambda i: driver.wheel(ex, cx, cy, forward=i > 0), args.repeats,
+                                             warm=args.repeats // 2 + 1)))
     rows.append(("technique switch", *measure(
         lambda i: driver.set_slider(ex, "technique", others[i % len(others)]), args.repeats, warm=len(others))))
     rows.append(("surface switch", *measure(
