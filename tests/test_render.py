@@ -260,6 +260,21 @@ def test_mesh_tangents_from_uv_differences_match_the_analytic_ones(tmp_path):
     assert errs[1] < 0.01 and errs[1] < errs[0] / 2.5, errs  # second order, like a central difference
 
 
+def test_an_objs_own_vertex_normals_are_the_meshs_normals(tmp_path):
+    """A file's vn lines are read (unit), not replaced by normals trimesh computes from the faces."""
+    lines = ["v 0 0 0", "v 1 0 0", "v 0 1 0", "v 1 1 0", "vt 0 0", "vt 1 0", "vt 0 1", "vt 1 1"]
+    tilted = [(0.0, 0.6, 0.8), (0.6, 0.0, 0.8), (0.0, -1.2, 1.6), (-0.6, 0.0, 0.8)]  # one of them not unit
+    lines += [f"vn {x} {y} {z}" for x, y, z in tilted]
+    lines += ["f 1/1/1 2/2/2 4/4/4", "f 1/1/1 4/4/4 3/3/3"]
+    path = tmp_path / "tilted.obj"
+    path.write_text("\n".join(lines) + "\n")
+    mesh = load_mesh(path)
+    want = {tuple(np.round(p, 6)): np.asarray(n) / np.linalg.norm(n) for p, n in
+            zip([(0, 0, 0), (1, 0, 0), (0, 1, 0), (1, 1, 0)], tilted)}
+    for p, n in zip(mesh.positions, mesh.normals):
+        np.testing.assert_allclose(n, want[tuple(np.round(p, 6))], atol=1e-12)  # the plane's own normal is +z
+
+
 def test_pebble_asset_loads():
     from pathlib import Path
 

@@ -182,7 +182,8 @@ def uv_tangents(positions, uv, faces) -> tuple[np.ndarray, np.ndarray]:
 
 
 def load_mesh(path) -> TriMesh:
-    """Load a UV-mapped triangle mesh (OBJ, PLY, ...) through trimesh.
+    """Load a UV-mapped triangle mesh (OBJ, PLY, ...) through trimesh, with the file's own vertex normals
+    where it has them.
 
     Raises
     ------
@@ -195,7 +196,11 @@ def load_mesh(path) -> TriMesh:
     if not p.is_file():
         raise ValueError(f"mesh file {str(p)!r} does not exist")
     try:
-        m = trimesh.load(str(p), force="mesh", process=False)
+        # Not force="mesh": that path drops the file's own vertex normals (trimesh 4.x); a file
+        # of several parts comes back as a Scene and is joined here instead.
+        m = trimesh.load(str(p), process=False)
+        if isinstance(m, trimesh.Scene):
+            m = m.to_mesh() if len(m.geometry) else None
     except Exception as exc:
         raise ValueError(f"cannot read mesh {str(p)!r}: {type(exc).__name__}: {exc}".splitlines()[0]) from None
     if not hasattr(m, "faces") or len(m.faces) == 0:
@@ -208,7 +213,10 @@ def load_mesh(path) -> TriMesh:
     uv = np.asarray(uv, dtype=np.float64)
     if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(uv))):
         raise ValueError(f"mesh {str(p)!r} has non-finite vertices or uv")
-    normals = normalize(np.asarray(m.vertex_normals, dtype=np.float64))
+    normals = np.asarray(m.vertex_normals, dtype=np.float64)  # the file's (OBJ vn), else trimesh's area-weighted
+    if normals.shape != pos.shape or not np.all(np.isfinite(normals)):
+        raise ValueError(f"mesh {str(p)!r} has non-finite vertex normals")
+    normals = normalize(normals)
     ou, ov = uv_tangents(pos, uv, faces)
     normals, ou, ov = weld_seams(pos, normals, ou, ov)
     return TriMesh(pos, uv, faces, ou, ov, normals, label=p.name)
