@@ -19,6 +19,7 @@ pytest.importorskip("trame_vtk")
 pytest.importorskip("trame_vuetify")
 
 from explorer.app.state import AppState  # noqa: E402
+from explorer.render.context import scene_camera  # noqa: E402
 from explorer.scene import Scene  # noqa: E402
 from explorer.web.client import PageClient  # noqa: E402
 from explorer.web.server import MAX_UPLOAD_BYTES, Classroom, serve_forever  # noqa: E402
@@ -27,8 +28,8 @@ START = AppState(scene=Scene(size=(96, 96)))
 
 
 @contextlib.asynccontextmanager
-async def classroom(**kw):
-    c = Classroom(START, host="127.0.0.1", port=0, log=io.StringIO(), **kw)
+async def classroom(start=START, **kw):
+    c = Classroom(start, host="127.0.0.1", port=0, log=io.StringIO(), **kw)
     await c.start()
     try:
         yield c, f"http://127.0.0.1:{c.port}/"
@@ -172,6 +173,31 @@ def test_a_click_in_the_3d_view_moves_the_probe_to_the_surface_under_it():
                 await asyncio.sleep(0.2)
                 u, v = c.sessions.get(a.sid).state.probe
                 assert min(u, 1 - u) < 0.02 and v == pytest.approx(0.5, abs=0.02)
+    run(body())
+
+
+def test_a_turned_or_zoomed_top_view_stays_orthographic():
+    """The browser's camera after a drag in the top (orthographic) view: the CPU image keeps the projection
+    and takes the height of vtk.js's parallel scale; a perspective view stays perspective."""
+    top = AppState(scene=Scene(size=(96, 96), camera="top"))
+
+    async def body():
+        async with classroom(start=top) as (c, base):
+            async with PageClient(base) as a:
+                await first_image(a)
+                cam = {"position": [0.3, 0.2, 5.0], "focalPoint": [0.0, 0.0, 0.0], "viewUp": [0.0, 1.0, 0.0],
+                       "parallelProjection": True, "parallelScale": 0.8}
+                await a.trigger("camera", cam)
+                await a.until(lambda st: c.sessions.get(a.sid).state.scene.look_at is not None)
+                after = scene_camera(c.sessions.get(a.sid).state.scene)
+                assert after.orthographic and after.ortho_height == pytest.approx(1.6)
+                assert after.eye == pytest.approx((0.3, 0.2, 5.0))
+        async with classroom() as (c, base):
+            async with PageClient(base) as a:
+                await first_image(a)
+                await a.trigger("camera", {"position": [4.0, -2.0, 2.0], "focalPoint": [0, 0, 0], "viewUp": [0, 0, 1]})
+                await a.until(lambda st: c.sessions.get(a.sid).state.scene.look_at is not None)
+                assert not scene_camera(c.sessions.get(a.sid).state.scene).orthographic
     run(body())
 
 

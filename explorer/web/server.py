@@ -44,6 +44,7 @@ import numpy as np
 from ..app.controls import SLIDERS, TOGGLE_CHANGES
 from ..app.keys import WINDOW_KEYS, apply_key
 from ..app.state import AppState
+from ..render.context import scene_camera
 from .sessions import ClassFull, Sessions
 
 MAX_UPLOAD_BYTES = 4 * 1024 * 1024
@@ -447,17 +448,28 @@ class Classroom:
         self.seen(sid)
 
     def on_camera(self, sid: str, camera) -> None:
-        """The page's 3D camera after a drag becomes the scene's look-at: the CPU image follows."""
+        """The page's 3D camera after a drag becomes the scene's look-at: the CPU image follows.
+
+        An orthographic view (the ``top`` preset) stays orthographic, with the height of the
+        vtk.js camera's parallel scale (the page's view is the picture: no stretch).
+        """
         s = self.sessions.get(sid)
         if s is None or not isinstance(camera, dict):
             return
         eye, target, up = (_finite_triple(camera.get(k)) for k in ("position", "focalPoint", "viewUp"))
         if not (eye and target and up):
             return
-        if s.state.scene.look_at is not None and np.allclose(np.array(s.state.scene.look_at), [eye, target, up]):
+        now = scene_camera(s.state.scene)
+        ortho = {}
+        if now.orthographic:  # an orthographic view stays one, zoomed as vtk.js zoomed it
+            scale = camera.get("parallelScale")
+            ok = isinstance(scale, (int, float)) and np.isfinite(scale) and scale > 0
+            ortho["ortho_height"] = 2.0 * float(scale) if ok else now.ortho_height
+        if s.state.scene.look_at is not None and np.allclose(np.array(s.state.scene.look_at), [eye, target, up]) \
+                and np.isclose(ortho.get("ortho_height", now.ortho_height), now.ortho_height):
             return
         try:
-            self._changed(sid, s.state.with_scene(look_at=(eye, target, up)))
+            self._changed(sid, s.state.with_scene(look_at=(eye, target, up), **ortho))
         except ValueError as exc:
             self._refuse(sid, _one_line(exc))
 
