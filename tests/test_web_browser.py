@@ -3,7 +3,7 @@
 The server runs as the command a teacher types (a subprocess on a free loopback port);
 each page is a separate browser context (tests/web_cdp.py). Checked: the page loads with
 no console errors and vtk.js draws the 3D scene; a slider moved with the mouse changes
-the CPU image and the readout; a click on the image moves the probe; two contexts keep
+the CPU image and the readout; a click on the image moves the probe, a drag drags it; two contexts keep
 separate states. Skipped where chromium or the ``[web]`` extra is missing.
 """
 
@@ -123,6 +123,22 @@ def test_a_click_on_the_image_moves_the_probe(server):
             cx, cy = marker["x"] + marker["width"] / 2, marker["y"] + marker["height"] / 2
             assert abs(cx - (r["x"] + 0.45 * r["width"])) < 6 and abs(cy - (r["y"] + 0.55 * r["height"])) < 6
             assert (marker["x"], marker["y"]) != (marker0["x"], marker0["y"])
+            assert page.errors == [], page.errors
+    run(body())
+
+
+def test_a_drag_on_the_image_drags_the_probe_along(server):
+    async def body():
+        async with Browser(size=(1400, 1000)) as b:
+            page = await open_page(b, server)
+            r = await page.rect("#cpu-image")
+            start = (r["x"] + 0.40 * r["width"], r["y"] + 0.50 * r["height"])
+            end = (r["x"] + 0.60 * r["width"], r["y"] + 0.40 * r["height"])
+            await page.drag(start, end, release=False)  # the probe follows before the button is let go
+            await page.wait_for("(() => { const m = document.querySelector('#cpu-image + div').getBoundingClientRect();"
+                                f" return Math.abs(m.x + m.width / 2 - {end[0]}) < 6"
+                                f" && Math.abs(m.y + m.height / 2 - {end[1]}) < 6; }})()", 30)
+            await page.release(*end)
             assert page.errors == [], page.errors
     run(body())
 

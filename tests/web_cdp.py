@@ -167,6 +167,23 @@ class Page:
         for kind in ("mousePressed", "mouseReleased"):
             await self.send("Input.dispatchMouseEvent", {"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1})
 
+    async def drag(self, start, end, steps=8, release=True):
+        """Press at ``start``, move with the left button held in ``steps`` to ``end``, release (unless not)."""
+        (x0, y0), (x1, y1) = start, end
+        await self.send("Input.dispatchMouseEvent", {"type": "mousePressed", "x": x0, "y": y0, "button": "left",
+                                                     "buttons": 1, "clickCount": 1})
+        for k in range(1, steps + 1):
+            x, y = x0 + (x1 - x0) * k / steps, y0 + (y1 - y0) * k / steps
+            await self.send("Input.dispatchMouseEvent", {"type": "mouseMoved", "x": x, "y": y, "button": "left",
+                                                         "buttons": 1})
+            await asyncio.sleep(0.03)
+        if release:
+            await self.release(x1, y1)
+
+    async def release(self, x, y):
+        await self.send("Input.dispatchMouseEvent", {"type": "mouseReleased", "x": x, "y": y, "button": "left",
+                                                     "buttons": 0, "clickCount": 1})
+
     async def screenshot(self, path=None, clip=None) -> bytes:
         """The page (or the ``clip`` rectangle {x, y, width, height}) as PNG bytes, also written to ``path``."""
         params = {"format": "png"}

@@ -74,7 +74,7 @@ def _keys_script() -> str:
             " const k = map[e.key]; if (!k) return; e.preventDefault(); trigger('key', [k]); })")
 
 
-MOUSE = (("click", "on the surface or the image: move the probe"),
+MOUSE = (("click", "on the surface or the image: move the probe (drag on the image: the probe follows)"),
          ("drag", "in the 3D view: turn the camera (the CPU image follows when you let go)"))
 
 
@@ -175,12 +175,13 @@ class Page:
                                     EndAnimation="trigger('camera', [$event.pokedRenderer.getActiveCamera().get()])")
                     with v3.VCol(cols=12, md=4):
                         with html.Div(classes="pane"):
-                            html.Div("CPU image (the same renderer as the desktop app): click to move the probe",
+                            html.Div("CPU image (the same renderer as the desktop app): click or drag to move the probe",
                                      classes="pane-title")
                             with html.Div(classes="picture"):
-                                html.Img(src=("image",), id="cpu-image", alt="the CPU image",
-                                         click="trigger('pick_image', [$event.offsetX / $event.target.clientWidth,"
-                                               " $event.offsetY / $event.target.clientHeight])")
+                                pick = ("trigger('pick_image', [$event.offsetX / $event.target.clientWidth,"
+                                        " $event.offsetY / $event.target.clientHeight])")
+                                html.Img(src=("image",), id="cpu-image", alt="the CPU image", draggable="false",
+                                         click=pick, mousemove=f"$event.buttons === 1 && {pick}")  # drag: the probe follows
                                 html.Div(classes=("marker && marker.seen ? 'marker' : 'marker hidden'",),
                                          style=("marker ? {left: (100 * marker.x) + '%', top: (100 * marker.y) + '%'}"
                                                 " : {display: 'none'}",))
