@@ -181,8 +181,8 @@ def uv(q) -> np.ndarray:
 def geometry(q):
     """Surface point, tangents and unit normal at each covered pixel (a SurfaceSample).
 
-    On a surface in float64 with the compiled kernels, n, Ou x Ov, n x Ov, n x Ou and the
-    bitangent sign come from one compiled pass (:func:`explorer.render.kernels.tangent_geometry`,
+    On a surface in float64 with the compiled kernels, n, Ou x Ov and the bitangent sign come
+    from one compiled pass (:func:`explorer.render.kernels.tangent_geometry`,
     the same numbers as :func:`explorer.bump.sample_surface` and the sample's own properties);
     with analytic tangents on the four built-in surfaces, O, Ou and Ov come from the same
     pass (:func:`explorer.render.kernels.surface_geometry`; its sines and cosines may differ
@@ -197,17 +197,18 @@ def geometry(q):
     from . import kernels
 
     code = kernels.surface_code(q.surface) if q.scene.tangent_step is None else None
-    point, ou, ov, n, base, n_x_ov, n_x_ou = (np.empty((len(uv), 3)) for _ in range(7))
+    point, ou, ov, n, base = (np.empty((len(uv), 3)) for _ in range(5))
     w = np.empty(len(uv))
     if code is not None:  # analytic tangents: the surface itself evaluated in the same pass
-        kernels.surface_geometry(*code, uv, point, ou, ov, n, base, n_x_ov, n_x_ou, w)
+        kernels.surface_geometry(*code, uv, point, ou, ov, n, base, w)
     else:
         ou, ov = surface_tangents(q.surface, uv, q.scene.tangent_step)
         point = q.surface.point(uv)
-        kernels.tangent_geometry(ou, ov, q.surface.unit_normal(uv), n, base, n_x_ov, n_x_ou, w)
+        kernels.tangent_geometry(ou, ov, q.surface.unit_normal(uv), n, base, w)
     g = SurfaceSample(uv, point, ou, ov, n)
-    g.__dict__.update(normal=base, n_cross_ov=n_x_ov, n_cross_ou=n_x_ou,  # seed the sample's cached properties
-                      handedness=None if np.all(w > 0) else w[:, None])
+    # seed the sample's cached properties (n x Ov and n x Ou are left to whoever needs them: the compiled
+    # G of blinn and offset-map computes them in its own pass)
+    g.__dict__.update(normal=base, handedness=None if np.all(w > 0) else w[:, None])
     return g
 
 
@@ -334,7 +335,7 @@ def blinn(q):
     from . import kernels
 
     bump = np.empty_like(g.n)
-    kernels.blinn_bump(bu, bv, g.n_cross_ov, g.n_cross_ou, bump)  # the same bits as blinn_terms
+    kernels.blinn_bump(bu, bv, g.n, g.ou, g.ov, bump)  # the same bits as blinn_terms
     return blinn_terms_of(g, bump)
 
 

@@ -142,8 +142,19 @@ def stencil(uv, width, height, wrap_u, wrap_v, index, weight):
         weight[2, p], weight[3, p] = (1 - fx) * fy, fx * fy
 
 
+@njit(cache=True, inline="always")
+def _blinn_at(p, bu, bv, n, ou, ov, g):
+    """g[p] = Bu (n x Ov) - Bv (n x Ou), the crosses written as explorer.vecmath.cross computes them."""
+    nx, ny, nz = n[p, 0], n[p, 1], n[p, 2]
+    ax, ay, az = ou[p, 0], ou[p, 1], ou[p, 2]
+    bx, by, bz = ov[p, 0], ov[p, 1], ov[p, 2]
+    g[p, 0] = bu * (ny * bz - nz * by) - bv * (ny * az - nz * ay)
+    g[p, 1] = bu * (nz * bx - nx * bz) - bv * (nz * ax - nx * az)
+    g[p, 2] = bu * (nx * by - ny * bx) - bv * (nx * ay - ny * ax)
+
+
 @njit(cache=True, parallel=True)
-def stencil_blinn(texels, index, weight, n_x_ov, n_x_ou, g):
+def stencil_blinn(texels, index, weight, n, ou, ov, g):
     """G = Bu (n x Ov) - Bv (n x Ou) with (Bu, Bv) a bilinear lookup of a (T, 2) offset map (explorer.bump.blinn_terms)."""
     for p in prange(g.shape[0]):
         i0, i1, i2, i3 = index[0, p], index[1, p], index[2, p], index[3, p]
@@ -156,8 +167,7 @@ def stencil_blinn(texels, index, weight, n_x_ov, n_x_ou, g):
         bv += w1 * texels[i1, 1]
         bv += w2 * texels[i2, 1]
         bv += w3 * texels[i3, 1]
-        for c in range(3):
-            g[p, c] = bu * n_x_ov[p, c] - bv * n_x_ou[p, c]
+        _blinn_at(p, bu, bv, n, ou, ov, g)
 
 
 @njit(cache=True, parallel=True)
@@ -177,7 +187,7 @@ def image_gradient(values, uv, wrap_u, wrap_v, bu, bv):
 
 
 @njit(cache=True, inline="always")
-def _frame_at(p, ax, ay, az, bx, by, bz, fx, fy, fz, n, base, n_x_ov, n_x_ou, w):
+def _frame_at(p, ax, ay, az, bx, by, bz, fx, fy, fz, n, base, w):
     """Point p of :func:`tangent_geometry` from its tangents (a, b) and analytic unit normal f."""
     cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
     base[p, 0], base[p, 1], base[p, 2] = cx, cy, cz
@@ -188,19 +198,17 @@ def _frame_at(p, ax, ay, az, bx, by, bz, fx, fy, fz, n, base, n_x_ov, n_x_ou, w)
     else:
         nx, ny, nz = unit_exact(cx, cy, cz, fx, fy, fz)
     n[p, 0], n[p, 1], n[p, 2] = nx, ny, nz
-    n_x_ov[p, 0], n_x_ov[p, 1], n_x_ov[p, 2] = ny * bz - nz * by, nz * bx - nx * bz, nx * by - ny * bx
-    n_x_ou[p, 0], n_x_ou[p, 1], n_x_ou[p, 2] = ny * az - nz * ay, nz * ax - nx * az, nx * ay - ny * ax
     mirrored = (cx * nx + cy * ny + cz * nz) < 0 and length > 1e-9 * size
     w[p] = -1.0 if mirrored else 1.0
 
 
 @njit(cache=True, parallel=True)
-def tangent_geometry(ou, ov, fallback, n, base, n_x_ov, n_x_ou, w):
-    """Per point: n from the tangents (explorer.surfaces.unit_normal_from_tangents), Ou x Ov, n x Ov,
-    n x Ou and the bitangent sign (explorer.frame.handedness), each as the numpy code computes it."""
+def tangent_geometry(ou, ov, fallback, n, base, w):
+    """Per point: n from the tangents (explorer.surfaces.unit_normal_from_tangents), Ou x Ov and the
+    bitangent sign (explorer.frame.handedness), each as the numpy code computes it."""
     for p in prange(ou.shape[0]):
         _frame_at(p, ou[p, 0], ou[p, 1], ou[p, 2], ov[p, 0], ov[p, 1], ov[p, 2], fallback[p, 0], fallback[p, 1],
-                  fallback[p, 2], n, base, n_x_ov, n_x_ou, w)
+                  fallback[p, 2], n, base, w)
 
 
 # The parametric surfaces the compiled geometry knows (explorer.surfaces; anything else uses numpy).
@@ -251,14 +259,14 @@ def surface_code(surface):
 
 
 @njit(cache=True, parallel=True)
-def surface_geometry(kind, a, b, uv, point, ou, ov, n, base, n_x_ov, n_x_ou, w):
+def surface_geometry(kind, a, b, uv, point, ou, ov, n, base, w):
     """O, analytic Ou and Ov, then everything :func:`tangent_geometry` computes, in one pass over (P, 2) uv."""
     for p in prange(uv.shape[0]):
         px, py, pz, ax, ay, az, bx, by, bz, fx, fy, fz = _surface_at(kind, a, b, uv[p, 0], uv[p, 1])
         point[p, 0], point[p, 1], point[p, 2] = px, py, pz
         ou[p, 0], ou[p, 1], ou[p, 2] = ax, ay, az
         ov[p, 0], ov[p, 1], ov[p, 2] = bx, by, bz
-        _frame_at(p, ax, ay, az, bx, by, bz, fx, fy, fz, n, base, n_x_ov, n_x_ou, w)
+        _frame_at(p, ax, ay, az, bx, by, bz, fx, fy, fz, n, base, w)
 
 
 @njit(cache=True, parallel=True)
@@ -275,11 +283,10 @@ def tangent_frame(ou, ov, n, w, t, b):
 
 
 @njit(cache=True, parallel=True)
-def blinn_bump(bu, bv, n_x_ov, n_x_ou, g):
+def blinn_bump(bu, bv, n, ou, ov, g):
     """G = Bu (n x Ov) - Bv (n x Ou) per point (the twin of explorer.bump.blinn_terms; the same bits)."""
     for p in prange(g.shape[0]):
-        for c in range(3):
-            g[p, c] = bu[p] * n_x_ov[p, c] - bv[p] * n_x_ou[p, c]
+        _blinn_at(p, bu[p], bv[p], n, ou, ov, g)
 
 
 @njit(cache=True, parallel=True)

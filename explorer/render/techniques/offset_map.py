@@ -39,7 +39,7 @@ def offset_blinn(q):
     from .. import kernels
 
     out = np.empty_like(g.n)
-    kernels.stencil_blinn(q.offset_map.texels.reshape(-1, 2), st.index, st.weight, g.n_cross_ov, g.n_cross_ou, out)
+    kernels.stencil_blinn(q.offset_map.texels.reshape(-1, 2), st.index, st.weight, g.n, g.ou, g.ov, out)
     return blinn_terms_of(g, out)
 
 
