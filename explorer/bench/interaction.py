@@ -58,7 +58,8 @@ def interaction_costs(renderer, scene, repeats: int) -> dict[str, float]:
     changes = {
         "camera": lambda: renderer.render(orbit_camera(scene, next(counter))),
         "light": lambda: renderer.render(scene.replace(light=Light.from_angles(az + next(counter) % 7, el))),
-        "amplitude": lambda: renderer.render(scene.replace(amplitude=a0 * (1.0 + 0.01 * (next(counter) % 5 + 1)))),
+        # a new amplitude every step: a repeated one would be a cache hit (baked maps are keyed on it)
+        "amplitude": lambda: renderer.render(scene.replace(amplitude=a0 * (1.0 + 0.001 * next(counter)))),
         "technique": lambda: renderer.render(next(pair_t)),
         "height": lambda: renderer.render(next(pair_h)),
     }
