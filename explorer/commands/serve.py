@@ -13,34 +13,23 @@ import argparse
 from ..options import UsageError
 
 
-def _port(text: str) -> int:
-    try:
-        p = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"a port is a number 0..65535, got {text!r}") from None
-    if not 0 <= p <= 65535:
-        raise argparse.ArgumentTypeError(f"a port is a number 0..65535, got {p}")
-    return p
+def _number(cast, ok, what: str):
+    """An argparse type: ``cast(text)`` if ``ok`` of it, else one line saying what was expected."""
+    def parse(text: str):
+        try:
+            x = cast(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+        if not ok(x):
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text}")
+        return x
+
+    return parse
 
 
-def _positive(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"expected at least 1, got {n}")
-    return n
-
-
-def _seconds(text: str) -> float:
-    try:
-        t = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
-    if not (t > 0 and t < float("inf")):
-        raise argparse.ArgumentTypeError(f"expected a positive number of seconds, got {text}")
-    return t
+_port = _number(int, lambda p: 0 <= p <= 65535, "a port 0..65535")
+_positive = _number(int, lambda n: n >= 1, "a whole number of at least 1")
+_seconds = _number(float, lambda t: 0 < t < float("inf"), "a positive number of seconds")
 
 
 def configure(p: argparse.ArgumentParser) -> None:
