@@ -19,6 +19,7 @@ screen, reset) are methods here, bound to keys by :data:`explorer.app.keys.WINDO
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import sys
 import traceback
@@ -220,13 +221,7 @@ class Explorer:
         changed = [k for k, v in keys.items() if self._keys.get(k, _MISSING) != v or k in redo]
         old, self.state = self.state, new
         sv, iv = self.scene_view, self.image_view
-        vectors = None
-
-        def probe():
-            nonlocal vectors
-            if vectors is None:
-                vectors = self.derived(new).probe_vectors
-            return vectors
+        probe = functools.cache(lambda: self.derived(new).probe_vectors)  # computed once, if a layer needs it
 
         self.applying = True
         try:

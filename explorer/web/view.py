@@ -18,6 +18,7 @@ click's ray (:func:`ray_uv`).
 from __future__ import annotations
 
 import base64
+import functools
 import io
 
 import numpy as np
@@ -156,13 +157,7 @@ class PageView:
         keys = layer_keys(state)
         changed = {k for k, v in keys.items() if self._keys.get(k, _MISSING) != v}
         self.state = state
-        vectors = None
-
-        def probe():
-            nonlocal vectors
-            if vectors is None:
-                vectors = self.derived(state).probe_vectors
-            return vectors
+        probe = functools.cache(lambda: self.derived(state).probe_vectors)  # computed once, if a layer needs it
 
         sv, s = self.scene_view, state.scene
         page: dict = {}
