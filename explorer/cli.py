@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 from .interrupts import Terminated
@@ -27,7 +28,15 @@ COMMANDS = {
 
 
 class OneLineParser(argparse.ArgumentParser):
-    """An ArgumentParser whose errors are one line on stderr (and exit status 2), without the usage dump."""
+    """An ArgumentParser whose errors are one line on stderr (and exit status 2), without the usage dump.
+
+    A value in exponent notation (``--amplitude -1e-3``) is a negative number, as ``-0.001`` is, not an
+    unknown option (argparse's own pattern knows only ``-1`` and ``-.5``).
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
     def error(self, message):
         self.exit(2, f"bump-explorer: error: {message} (see {self.prog} --help)\n")

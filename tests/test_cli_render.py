@@ -66,6 +66,17 @@ def test_toml_preset(tmp_path):
     assert np.asarray(Image.open(out)).shape == (30, 40, 3)
 
 
+def test_a_negative_value_in_exponent_notation_is_a_value_not_an_option(tmp_path, capsys):
+    out = tmp_path / "neg.png"
+    assert main(["render", "--size", "24", "--amplitude", "-1e-2", "-o", str(out)]) == 0 and out.exists()
+    assert "a=-0.01" in capsys.readouterr().out
+    # an absurd one is refused by the amplitude check (one line, exit 2), not taken for an option by argparse
+    assert main(["render", "--size", "24", "--amplitude", "-1e308", "-o", str(tmp_path / "no.png")]) == 2
+    err = capsys.readouterr().err
+    assert "beyond the supported displacement" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "no.png").exists()
+
+
 def test_a_presets_frequency_goes_with_its_height(tmp_path):
     """--height brick over a preset with waves at k = 3 renders the brick (a brick has no k); --k over it is an error."""
     from explorer.commands.render import configure
