@@ -175,7 +175,7 @@ class Page:
                                     EndAnimation="trigger('camera', [$event.pokedRenderer.getActiveCamera().get()])")
                     with v3.VCol(cols=12, md=4):
                         with html.Div(classes="pane"):
-                            html.Div("CPU image (the same renderer as the desktop app): click or drag to move the probe",
+                            html.Div("CPU image (the desktop app's renderer): click or drag to move the probe",
                                      classes="pane-title")
                             with html.Div(classes="picture"):
                                 pick = ("trigger('pick_image', [$event.offsetX / $event.target.clientWidth,"
