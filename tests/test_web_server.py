@@ -221,6 +221,28 @@ def test_teacher_mode_students_follow_and_detach():
     run(body())
 
 
+def test_after_the_warm_up_a_technique_switch_compiles_nothing():
+    """Every kernel a student's switch (technique, Dot3 renormalization, 8-bit map, mistake) needs is
+    compiled before the server listens: nothing new is compiled while the class works."""
+    from explorer.render import jit
+    from explorer.scene import RENORM_MODES, TECHNIQUE_NAMES
+
+    c = Classroom(START, host="127.0.0.1", port=0, log=io.StringIO())
+    try:
+        c.warm_up()
+        compiled = lambda: {k.__name__: len(k.dispatcher.signatures) for k in jit._DECLARED}  # noqa: E731
+        before = compiled()
+        s = START.scene.replace(amplitude=0.02)  # new maps to bake, not cache hits
+        scenes = [s.replace(technique=t) for t in TECHNIQUE_NAMES]
+        scenes += [s.replace(technique="normal-map", renorm=m, normal_bits=b) for m in RENORM_MODES for b in (8, 32)]
+        scenes += [s.replace(technique=t, mistake=True) for t in ("blinn", "offset-map")]
+        for scene in scenes:
+            c.renderer.render(scene)
+        assert compiled() == before
+    finally:
+        run(c.stop())
+
+
 def test_an_idle_session_is_freed_with_its_views():
     async def body():
         async with classroom(grace=0.3) as (c, base):

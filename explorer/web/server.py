@@ -164,10 +164,22 @@ class Classroom:
 
     # ================================================================ life cycle
     def warm_up(self) -> None:
-        """Render the start state once (compiles the kernels before the first student waits for them)."""
+        """Render the start state, then every technique and Dot3 variant on a small picture.
+
+        One render worker serves the whole class, so a kernel numba compiles on a student's
+        first switch (1-3 s each in a fresh install) would stall every page; here each one
+        is compiled, or loaded from numba's cache (about 1 s in all), before the URL is printed.
+        """
+        from ..scene import RENORM_MODES, TECHNIQUE_NAMES
         from .view import PageView
 
         PageView(self.renderer).update(self.sessions.start)
+        small = self.sessions.start.scene.replace(size=(48, 48))
+        variants = [small.replace(technique=t) for t in TECHNIQUE_NAMES]
+        variants += [small.replace(technique="normal-map", renorm=m) for m in RENORM_MODES]
+        variants += [small.replace(technique="normal-map", normal_bits=8), small.replace(technique="blinn", mistake=True)]
+        for scene in variants:
+            self.renderer.render(scene)
 
     async def start(self) -> int:
         """Listen; returns the port."""
