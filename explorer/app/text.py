@@ -78,8 +78,10 @@ def plain(text: str, unicode_ok: bool) -> str:
     return "".join(_ASCII.get(ch, ch) for ch in text)
 
 
-def legend_lines(mistake: bool, displaced: bool, glyphs: bool, field: bool) -> list[tuple[str, tuple]]:
-    """(text, colour) lines naming each arrow shown, with its formula."""
+def legend_lines(mistake: bool, displaced: bool, glyphs: bool, field: bool,
+                 glyph_scale: float = 1.0) -> list[tuple[str, tuple]]:
+    """(text, colour) lines naming each arrow shown, with its formula (and the arrows' scale when
+    they are drawn shorter than to scale, to fit the view)."""
     if not glyphs and not field:
         return [("arrows hidden (g shows them)", (0.7, 0.7, 0.7))]
     names = ["Ou", "Ov", "N", "D", "N'", "L"] if glyphs else ["N'"]
@@ -93,6 +95,10 @@ def legend_lines(mistake: bool, displaced: bool, glyphs: bool, field: bool) -> l
         out.append((text, colour))
     if field:
         out.append(("field: unit N\u2032 over the surface", ARROWS["N'"][0]))
+    if glyphs and glyph_scale < 0.999:
+        from .fonts import DIM
+
+        out.append((f"arrows scaled {glyph_scale:.2f}\u00d7 to fit", DIM))
     return out
 
 
@@ -105,23 +111,24 @@ def _fmt(x: float, digits: int = 3) -> str:
     return f"{x:.{digits}f}"
 
 
-def readout_lines(probe, vectors: dict, light_dir, scene, seen: bool | None, error_deg: float | None) -> list[str]:
+def readout_lines(probe, vectors: dict, scene, seen: bool | None, error_deg: float | None) -> list[str]:
     """The live numbers at the probe.
 
     Parameters
     ----------
     probe : (u, v)
     vectors : dict
-        The probe's ``bu``, ``bv``, ``D``, ``N``, ``N'``, ``angle`` (degrees between n and N') and
-        ``error`` (degrees between N' and the exact displaced normal).
-    light_dir : (3,)
-        Unit L at the probe.
+        The probe's ``point``, ``bu``, ``bv``, ``D``, ``N``, ``N'``, ``angle`` (degrees between n and
+        N') and ``error`` (degrees between N' and the exact displaced normal).
+    scene : Scene
+        Its light gives L at the probe's point.
     seen : bool or None
         Whether the CPU image sees the probe (None: no image shown).
     error_deg : float or None
         The technique's angle error at the probe's pixel (shown with the error map).
     """
     u, v = probe
+    light_dir = np.asarray(scene.light.direction_to(vectors["point"]), dtype=np.float64)  # unit L at the probe
     n_p = np.asarray(vectors["N'"], dtype=np.float64)
     length = float(np.linalg.norm(n_p))
     ndl = float(np.dot(n_p / length, light_dir)) if length > 0 else 0.0

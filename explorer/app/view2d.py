@@ -256,3 +256,26 @@ def pixel_value(raster, values, col: int, row: int):
     if k >= len(raster.index) or raster.index[k] != flat:
         return None
     return np.asarray(values)[k]
+
+
+def frame_picture(frame, error_map: bool) -> np.ndarray:
+    """What the image view shows of ``frame``: its colours, or the angle-error heat map (with its colour
+    bar on the right) while ``error_map`` is on and the technique has an error."""
+    if error_map and frame.error_deg is not None:
+        from ..render.image import error_heatmap
+
+        return error_heatmap(frame.raster.scatter(frame.error_deg), frame.mask)
+    return frame.rgb
+
+
+def probe_pixel_error(frame, error_map: bool, marker) -> float | None:
+    """The technique's angle error at the probe's pixel, only while the error map is shown.
+
+    ``marker`` is :func:`marker_position`'s (x, y, seen), or None. (The error needs the
+    technique's per-pixel normal, which the renderer's fast path does not keep; the heat
+    map computes it anyway, so reading it here costs nothing.)
+    """
+    if not error_map or frame is None or marker is None or not marker[2] or frame.error_deg is None:
+        return None
+    err = pixel_value(frame.raster, frame.error_deg, int(marker[0]), int(marker[1]))
+    return None if err is None else float(err)

@@ -33,7 +33,7 @@ from ..lighting import BACKGROUND
 from ..memo import Memo
 from ..render.context import scene_camera
 from ..scene import Scene
-from .fonts import DESK, DIM, PROJECTOR
+from .fonts import DESK, PROJECTOR
 from .layers import AppContext, layer_keys
 from .layout import compute_layout
 from .state import AppState, is_finite_state
@@ -346,15 +346,11 @@ class Explorer:
         self.input.camera_applied = self.input.camera_tuple()
 
     def _update_image(self, state: AppState) -> None:
-        frame = self.renderer.render(state.scene)
-        self.frame = frame
-        if state.error_map and frame.error_deg is not None:
-            from ..render.image import error_heatmap
+        from .view2d import frame_picture
 
-            image = error_heatmap(frame.raster.scatter(frame.error_deg), frame.mask)
-        else:
-            image = frame.rgb
-        self.image_view.show(image, state.scene.size)  # the colour bar goes over the picture's edge
+        self.frame = self.renderer.render(state.scene)
+        # the error map's colour bar goes over the picture's edge
+        self.image_view.show(frame_picture(self.frame, state.error_map), state.scene.size)
 
     def _update_marker(self, state: AppState, vectors: dict) -> None:
         s = state.scene
@@ -375,32 +371,21 @@ class Explorer:
             self._layout_panel()
 
     def probe_pixel_error(self):
-        """The technique's angle error at the probe's pixel, only while the error map is shown.
+        """The technique's angle error at the probe's pixel, only while the error map is shown
+        (:func:`explorer.app.view2d.probe_pixel_error`)."""
+        from .view2d import probe_pixel_error
 
-        (The error needs the technique's per-pixel normal, which the renderer's fast path
-        does not keep; the heat map computes it anyway, so reading it here costs nothing.)
-        """
-        from .view2d import pixel_value
-
-        iv, frame = self.image_view, self.frame
-        if not self.state.error_map or iv is None or frame is None or iv.marker_pixel is None \
-                or not iv.marker_visible or frame.error_deg is None:
-            return None
-        err = pixel_value(frame.raster, frame.error_deg, int(iv.marker_pixel[0]), int(iv.marker_pixel[1]))
-        return None if err is None else float(err)
+        iv = self.image_view
+        marker = None if iv is None or iv.marker_pixel is None else (*iv.marker_pixel, iv.marker_visible)
+        return probe_pixel_error(self.frame, self.state.error_map, marker)
 
     def _update_readout(self, state: AppState, vectors: dict) -> None:
-        s = state.scene
-        light_dir = np.asarray(s.light.direction_to(vectors["point"]), dtype=np.float64)
         seen = None if self.image_view is None else self.image_view.marker_visible
-        self.panel.set_readout(readout_lines(state.probe, vectors, light_dir, s, seen, self.probe_pixel_error()))
+        self.panel.set_readout(readout_lines(state.probe, vectors, state.scene, seen, self.probe_pixel_error()))
 
     def _update_legend(self) -> None:
         s = self.state
-        lines = legend_lines(s.scene.mistake, s.displaced, s.glyphs, s.field)
-        if s.glyphs and self.glyph_scale < 0.999:
-            lines.append((f"arrows scaled {self.glyph_scale:.2f}\u00d7 to fit", DIM))
-        self.panel.set_legend(lines)
+        self.panel.set_legend(legend_lines(s.scene.mistake, s.displaced, s.glyphs, s.field, self.glyph_scale))
 
     @property
     def readout_lines(self) -> list[str]:

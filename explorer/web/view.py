@@ -26,6 +26,7 @@ import numpy as np
 from ..app.layers import AppContext, layer_keys
 from ..app.state import AppState
 from ..app.text import legend_lines, readout_lines
+from ..app.view2d import frame_picture, marker_position, pixel_uv, probe_pixel_error
 from ..memo import Memo
 from ..render.context import scene_camera
 
@@ -152,8 +153,6 @@ class PageView:
         scene_changed : bool
             The 3D scene changed (the page's vtk.js view needs the new scene).
         """
-        from ..app.view2d import marker_position
-
         keys = layer_keys(state)
         changed = {k for k, v in keys.items() if self._keys.get(k, _MISSING) != v}
         self.state = state
@@ -170,7 +169,7 @@ class PageView:
             self.lamp_actor.SetScale(r, r, r)
         if "image" in changed:
             self.frame = self.renderer.render(s)
-            page["image"] = encode_jpeg(self._picture(state))
+            page["image"] = encode_jpeg(frame_picture(self.frame, state.error_map))  # colour bar on the right
             page["image_size"] = list(s.size)
         if changed & {"marker", "image"}:
             point = probe()["displaced"] if s.technique == "displacement" else probe()["point"]
@@ -192,41 +191,18 @@ class PageView:
         return page, bool(changed & set(SCENE_LAYERS))
 
     # ------------------------------------------------------------ pieces
-    def _picture(self, state: AppState) -> np.ndarray:
-        frame = self.frame
-        if state.error_map and frame.error_deg is not None:
-            from ..render.image import error_heatmap
-
-            return error_heatmap(frame.raster.scatter(frame.error_deg), frame.mask)  # colour bar on the right
-        return frame.rgb
-
-    def probe_pixel_error(self, state: AppState) -> float | None:
-        """The technique's angle error at the probe's pixel, while the error map is shown (as the window)."""
-        from ..app.view2d import pixel_value
-
-        frame, m = self.frame, self.marker
-        if not state.error_map or frame is None or m is None or not m[2] or frame.error_deg is None:
-            return None
-        err = pixel_value(frame.raster, frame.error_deg, int(m[0]), int(m[1]))
-        return None if err is None else float(err)
-
     def _readout(self, state: AppState, vectors: dict) -> list[str]:
-        s = state.scene
-        light_dir = np.asarray(s.light.direction_to(vectors["point"]), dtype=np.float64)
         seen = None if self.marker is None else bool(self.marker[2])
-        return readout_lines(state.probe, vectors, light_dir, s, seen, self.probe_pixel_error(state))
+        error = probe_pixel_error(self.frame, state.error_map, self.marker)
+        return readout_lines(state.probe, vectors, state.scene, seen, error)
 
     def _legend(self, state: AppState) -> list[list[str]]:
-        lines = legend_lines(state.scene.mistake, state.displaced, state.glyphs, state.field)
-        if state.glyphs and self.glyph_scale < 0.999:
-            lines.append((f"arrows scaled {self.glyph_scale:.2f}\u00d7 to fit", (0.7, 0.7, 0.7)))
+        lines = legend_lines(state.scene.mistake, state.displaced, state.glyphs, state.field, self.glyph_scale)
         return [[text, css(colour)] for text, colour in lines]
 
     # ------------------------------------------------------------ picking
     def probe_at_pixel(self, fx: float, fy: float) -> tuple[float, float] | None:
         """(u, v) under the picture point at fractions (fx, fy) of its width and height, or None."""
-        from ..app.view2d import pixel_uv
-
         if self.frame is None or self.state is None:
             return None
         try:
