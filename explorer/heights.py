@@ -361,6 +361,12 @@ PROCEDURAL: dict[str, type[HeightField]] = {c.name: c for c in (Waves, Ripples, 
 HEIGHT_NAMES = (*BUNDLED_IMAGES, *PROCEDURAL)
 
 
+def has_frequency(name: str) -> bool:
+    """Whether the height ``name`` is a procedural field with a frequency ``k`` (waves, ripples, dimples)."""
+    cls = PROCEDURAL.get(name)
+    return cls is not None and "k" in cls.__dataclass_fields__
+
+
 def make_height(spec: str, k: int | None = None) -> HeightField:
     """A height field from a name (brick, gravel, grass, waves, ripples, dimples, constant) or a file path.
 
@@ -368,7 +374,7 @@ def make_height(spec: str, k: int | None = None) -> HeightField:
     """
     if spec in PROCEDURAL:
         cls = PROCEDURAL[spec]
-        if k is not None and "k" in cls.__dataclass_fields__:
+        if k is not None and has_frequency(spec):
             if not (isinstance(k, (int, np.integer)) and 0 < k <= 4096):
                 raise ValueError(f"frequency k must be an integer in 1..4096, got {k}")
             return cls(k=int(k))

@@ -333,13 +333,12 @@ def check_frequency(scene: Scene, given: bool) -> Scene:
     A ``--k`` given on the command line for such a height is a mistake, not silently
     nothing; a preset's ``k`` is dropped when the command line chose another height.
     """
-    from .heights import PROCEDURAL
+    from .heights import PROCEDURAL, has_frequency
 
-    cls = PROCEDURAL.get(scene.height)
-    if scene.k is None or (cls is not None and "k" in cls.__dataclass_fields__):
+    if scene.k is None or has_frequency(scene.height):
         return scene
     if given:
-        with_k = ", ".join(n for n, c in PROCEDURAL.items() if "k" in c.__dataclass_fields__)
+        with_k = ", ".join(n for n in PROCEDURAL if has_frequency(n))
         raise UsageError(f"--k sets the frequency of {with_k}; the height {scene.height!r} has none")
     return scene.replace(k=None)
 
