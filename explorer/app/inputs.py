@@ -172,7 +172,7 @@ class Input:
         ex = self.ex
         cam = scene_camera(ex.state.scene)
         if cam.orthographic:  # VTK's Dolly does nothing to a parallel projection
-            ex.apply(ex.state.with_scene(look_at=(cam.eye, cam.target, cam.up), ortho_height=cam.ortho_height / factor))
+            ex.apply(ex.state.with_camera(cam.eye, cam.target, cam.up, ortho_height=cam.ortho_height / factor))
             return
         c = ex.scene_ren.GetActiveCamera()
         c.Dolly(factor)
@@ -212,12 +212,9 @@ class Input:
             return
         t = time.perf_counter()
         c = ex.scene_ren.GetActiveCamera()
-        look_at = (tuple(c.GetPosition()), tuple(c.GetFocalPoint()), tuple(c.GetViewUp()))
-        cam = scene_camera(ex.state.scene)  # an orthographic view stays one, zoomed as VTK's style zoomed it
-        ortho = {}
-        if cam.orthographic:
-            ortho["ortho_height"] = cam.ortho_height * c.GetParallelScale() / self.camera_applied[9]
-        ex.guard(lambda: ex.apply(ex.state.with_scene(look_at=look_at, **ortho)))
+        # an orthographic view keeps its projection, zoomed as VTK's style zoomed it
+        height = scene_camera(ex.state.scene).ortho_height * c.GetParallelScale() / self.camera_applied[9]
+        ex.guard(lambda: ex.apply(ex.state.with_camera(c.GetPosition(), c.GetFocalPoint(), c.GetViewUp(), height)))
         self.syncs += 1
         self._last_sync = time.perf_counter()
         self._sync_cost = self._last_sync - t

@@ -113,6 +113,20 @@ class AppState:
         """A new state whose scene has some fields changed."""
         return self.replace(scene=self.scene.replace(**changes))
 
+    def with_camera(self, eye, target, up, ortho_height: float | None = None) -> "AppState":
+        """The 3D view's camera as the scene's look-at (both views then show it).
+
+        An orthographic view (the ``top`` preset, or an ``ortho_height`` look-at) stays
+        orthographic, with ``ortho_height`` if given (a zoom) or its own height; a
+        perspective view stays perspective and ignores it.
+        """
+        from ..render.context import scene_camera
+
+        cam = scene_camera(self.scene)
+        ortho = {"ortho_height": cam.ortho_height if ortho_height is None else float(ortho_height)} \
+            if cam.orthographic else {}
+        return self.with_scene(look_at=(tuple(eye), tuple(target), tuple(up)), **ortho)
+
     # ------------------------------------------------------------ light as the sliders see it
     @property
     def light_angles(self) -> tuple[float, float]:

@@ -471,17 +471,14 @@ class Classroom:
         eye, target, up = (_finite_triple(camera.get(k)) for k in ("position", "focalPoint", "viewUp"))
         if not (eye and target and up):
             return
+        scale = camera.get("parallelScale")  # an orthographic view keeps its projection, zoomed as vtk.js zoomed it
+        height = 2.0 * float(scale) if isinstance(scale, (int, float)) and np.isfinite(scale) and scale > 0 else None
         now = scene_camera(s.state.scene)
-        ortho = {}
-        if now.orthographic:  # an orthographic view stays one, zoomed as vtk.js zoomed it
-            scale = camera.get("parallelScale")
-            ok = isinstance(scale, (int, float)) and np.isfinite(scale) and scale > 0
-            ortho["ortho_height"] = 2.0 * float(scale) if ok else now.ortho_height
         if s.state.scene.look_at is not None and np.allclose(np.array(s.state.scene.look_at), [eye, target, up]) \
-                and np.isclose(ortho.get("ortho_height", now.ortho_height), now.ortho_height):
+                and (not now.orthographic or height is None or np.isclose(height, now.ortho_height)):
             return
         try:
-            self._changed(sid, s.state.with_scene(look_at=(eye, target, up), **ortho))
+            self._changed(sid, s.state.with_camera(eye, target, up, height))
         except ValueError as exc:
             self._refuse(sid, _one_line(exc))
 
