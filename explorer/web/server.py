@@ -216,15 +216,8 @@ class Classroom:
 
         if not self.sessions.has_room(request.query.get("teacher")):
             return web.Response(status=503, content_type="text/html",
-                                text=FULL_PAGE.format(message=self._full_message()))
+                                text=FULL_PAGE.format(message=self.sessions.full_message))
         return web.FileResponse(Path(self._www) / "index.html", headers={"Cache-Control": "no-store"})
-
-    def _full_message(self) -> str:
-        try:
-            self.sessions.open()
-        except ClassFull as exc:
-            return str(exc)
-        raise AssertionError("unreachable: the class has room")  # pragma: no cover
 
     async def _launch(self, request):
         """trame's launcher protocol: a new session, ``{sessionURL, secret}`` (or 503 and why)."""

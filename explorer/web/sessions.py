@@ -124,6 +124,12 @@ class Sessions:
         """Whether :meth:`open` would succeed now."""
         return self.is_teacher_token(teacher_token) or self.students < self.max_sessions
 
+    @property
+    def full_message(self) -> str:
+        """What a student who finds no room is told (one line)."""
+        return (f"The class is full: {self.max_sessions} of {self.max_sessions} places are taken. "
+                "Close another tab, or ask the teacher to start the server with a larger --max-sessions.")
+
     def open(self, teacher_token=None) -> Session:
         """A new session (a teacher's if ``teacher_token`` is the teacher token).
 
@@ -134,8 +140,7 @@ class Sessions:
         """
         teacher = self.is_teacher_token(teacher_token)
         if not teacher and self.students >= self.max_sessions:
-            raise ClassFull(f"The class is full: {self.max_sessions} of {self.max_sessions} places are taken. "
-                            "Close another tab, or ask the teacher to start the server with a larger --max-sessions.")
+            raise ClassFull(self.full_message)
         sid = secrets.token_hex(16)  # lowercase: the trame client lowercases its websocket URL
         following = self.follow_mode and not teacher
         state = self.lesson if following or teacher else self.start
