@@ -16,7 +16,8 @@ import pytest
 from explorer.render.camera import Camera, preset_camera
 from explorer.render.mesh import TriMesh, load_mesh, tessellate
 from explorer.render.raster import Raster, rasterize, rasterize_reference
-from explorer.render.raster_kernels import rasterize_fast
+from explorer.render import raster_kernels
+from explorer.render.raster_kernels import project, rasterize_fast
 from explorer.surfaces import make_surface
 
 TESSELLATION = {"plane": (32, 32), "sphere": (96, 48), "torus": (96, 48), "cylinder": (96, 24)}
@@ -193,6 +194,36 @@ def test_parallel_and_serial_kernels_agree():
         a = rasterize_fast(px, py, pz, mesh.faces, 203, 157, cam.orthographic, parallel=False)
         b = rasterize_fast(px, py, pz, mesh.faces, 203, 157, cam.orthographic, parallel=True)
         for x, y in zip(a, b):
+            assert np.array_equal(x, y)
+
+
+def test_chunked_setup_and_binning_do_not_depend_on_the_chunks():
+    """A fine grid (the default displacement tessellation) is set up and binned in several chunks on the
+    parallel path and in one on the serial path: the same record, and the reference's."""
+    mesh = tessellate(make_surface("sphere"), 384, 192)
+    cam = _cameras("sphere")["default"]
+    px, py, pz = cam.project(mesh.positions, 256, 256)
+    assert len(mesh.faces) // 4096 > 2  # several chunks
+    a = rasterize_fast(px, py, pz, mesh.faces, 256, 256, False, parallel=False)
+    b = rasterize_fast(px, py, pz, mesh.faces, 256, 256, False, parallel=True)
+    for x, y in zip(a, b):
+        assert np.array_equal(x, y)
+    assert_same_raster(rasterize(mesh, cam, 256, 256), rasterize_reference(mesh, cam, 256, 256))
+
+
+@pytest.mark.parametrize("orthographic", [False, True])
+@pytest.mark.parametrize("n", [7, raster_kernels.PARALLEL_VERTICES + 3])
+def test_compiled_projection_is_camera_project_bit_for_bit(orthographic, n):
+    """raster_kernels.project (serial below PARALLEL_VERTICES, parallel above) gives Camera.project's doubles,
+    points behind the eye and on its plane included."""
+    rng = np.random.default_rng(n)
+    cam = Camera(eye=(2.4, -3.6, 2.2), target=(0.1, 0.2, -0.3), up=(0, 0, 1), fov_deg=37.0,
+                 orthographic=orthographic, ortho_height=2.7)
+    points = rng.normal(0, 3, (n, 3))
+    points[0] = cam.eye
+    points[1] = np.add(cam.eye, cam.basis()[0])  # depth exactly 0
+    for w, h in ((512, 512), (203, 157)):
+        for x, y in zip(project(cam, points, w, h), cam.project(points, w, h)):
             assert np.array_equal(x, y)
 
 

@@ -314,13 +314,15 @@ def test_dot3_8bit_vertex_colours_quantize_the_light_measurably():
     assert 1e-4 < d.max() < 4 / 255, d.max()
 
 
-def test_amplitude_change_rebakes_maps_but_reuses_the_lookup_stencil():
-    r = Renderer()
+@pytest.mark.parametrize("compiled", [True, False])
+def test_amplitude_change_rebakes_maps_but_reuses_the_lookup_stencil(compiled):
+    """The numpy path keeps the stencil; the compiled lookups recompute it per pixel from the cached uv."""
+    r = Renderer(compiled=compiled)
     s = Scene(technique="normal-map", size=(48, 48), map_size=64)
     r.render(s)
     r.render(s.replace(amplitude=0.02))
-    assert r.memo.computed["normal_map"] == 2 and r.memo.computed["map_stencil"] == 1
-    assert r.memo.computed["raster"] == 1 and r.memo.computed["texel_terms"] == 1
+    assert r.memo.computed["normal_map"] == 2 and r.memo.computed["map_stencil"] == (0 if compiled else 1)
+    assert r.memo.computed["raster"] == 1 and r.memo.computed["uv"] == 1 and r.memo.computed["texel_terms"] == 1
 
 
 def test_stencil_lookup_equals_direct_bilinear_lookup():
@@ -407,8 +409,8 @@ def test_a_small_one_shot_render_never_starts_numba(tmp_path):
 @pytest.mark.parametrize("where", ["sphere", "torus", "cylinder-gravel", "plane-top", "steps", "waves", "mesh", "float32",
                                    "sphere-pole"])
 def test_compiled_per_pixel_inputs_equal_numpy_bit_for_bit(where):
-    """uv, B, Bu, Bv, O, Ou, Ov, n, Ou x Ov, n x Ov, n x Ou, G, V, the map stencil and the offset map's G by the
-    compiled kernels are numpy's, to the bit."""
+    """uv, B, Bu, Bv, O, Ou, Ov, n, Ou x Ov, n x Ov, n x Ou, G, V, the normal map's lookup and the offset map's G
+    by the compiled kernels are numpy's, to the bit."""
     kw = {"sphere": {}, "torus": dict(surface="torus"), "cylinder-gravel": dict(surface="cylinder", height="gravel"),
           "plane-top": dict(surface="plane", camera="top"), "steps": dict(tangent_step=1e-3),
           "waves": dict(height="waves"), "mesh": dict(surface="mesh", mesh_path="assets/pebble.obj"),
@@ -424,8 +426,7 @@ def test_compiled_per_pixel_inputs_equal_numpy_bit_for_bit(where):
     np.testing.assert_array_equal(a.blinn.g, b.blinn.g)
     np.testing.assert_array_equal(a.blinn.base, b.blinn.base)
     np.testing.assert_array_equal(a.view_dirs, b.view_dirs)
-    np.testing.assert_array_equal(a.map_stencil.index, b.map_stencil.index)
-    np.testing.assert_array_equal(a.map_stencil.weight, b.map_stencil.weight)
+    np.testing.assert_array_equal(a.map_normal_tangent, b.map_normal_tangent)  # a lookup per pixel: the stencil's
     np.testing.assert_array_equal(a.offset_blinn.g, b.offset_blinn.g)
     np.testing.assert_array_equal(a.frame.t, b.frame.t)
     np.testing.assert_array_equal(a.frame.b, b.frame.b)

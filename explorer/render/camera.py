@@ -78,16 +78,28 @@ class Camera:
         """
         r, u, f = self.basis()
         d = np.asarray(points, dtype=np.float64) - np.asarray(self.eye)
-        x, y, z = d @ r, d @ u, d @ f
+        # dot products written out, summed left to right: the compiled twin
+        # (raster_kernels.project) gets the same bits, which a BLAS ``d @ r`` would not promise
+        dx, dy, dz = d[..., 0], d[..., 1], d[..., 2]
+        x = dx * r[0] + dy * r[1] + dz * r[2]
+        y = dx * u[0] + dy * u[1] + dz * u[2]
+        z = dx * f[0] + dy * f[1] + dz * f[2]
+        sx, sy = self.screen_scale(width, height)
+        if self.orthographic:
+            nx, ny = x / sx, y / sy
+        else:
+            zs = np.where(z > 1e-9, z, 1e-9)
+            nx, ny = x / (zs * sx), y / (zs * sy)
+        return (nx + 1) * 0.5 * width, (1 - ny) * 0.5 * height, z
+
+    def screen_scale(self, width: int, height: int) -> tuple[float, float]:
+        """The view-space x and y (divided by depth for a perspective camera) at the image's right and top edges."""
         aspect = width / height
         if self.orthographic:
             half = self.ortho_height / 2
-            nx, ny = x / (half * aspect), y / half
-        else:
-            t = np.tan(np.radians(self.fov_deg) / 2)
-            zs = np.where(z > 1e-9, z, 1e-9)
-            nx, ny = x / (zs * t * aspect), y / (zs * t)
-        return (nx + 1) * 0.5 * width, (1 - ny) * 0.5 * height, z
+            return half * aspect, half
+        t = float(np.tan(np.radians(self.fov_deg) / 2))
+        return t * aspect, t
 
     def view_vectors(self, points) -> np.ndarray:
         """Unit vectors V from surface points (..., 3) towards the eye."""

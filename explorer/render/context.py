@@ -12,6 +12,7 @@ technique's module under :mod:`explorer.render.techniques`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -24,7 +25,7 @@ from ..lighting import BACKGROUND, half_vector
 from ..representations import range_compress_8bit
 from ..scene import Scene, ScopedScene
 from ..surfaces import make_surface
-from ..texture import Stencil, bilinear_stencil
+from ..texture import bilinear_stencil
 from ..vecmath import normalize
 from .camera import Camera, preset_camera
 from .mesh import load_mesh, mesh_geometry, tessellate
@@ -55,10 +56,16 @@ def scene_camera(scene) -> Camera:
     if scene.look_at is not None:
         eye, target, up = scene.look_at
         ortho = getattr(scene, "ortho_height", None)  # a ScopedScene reading "view" has it too
-        return Camera(eye=tuple(eye), target=tuple(target), up=tuple(up), orthographic=ortho is not None,
-                      ortho_height=ortho or 2.0)
+        return _look_at_camera(tuple(eye), tuple(target), tuple(up), ortho)
     scale = 1.0 if scene.surface == "mesh" else make_surface(scene.surface).scale
     return preset_camera(scene.camera, "plane" if scene.surface == "plane" else "solid", scale)
+
+
+@lru_cache(maxsize=32)
+def _look_at_camera(eye, target, up, ortho_height) -> Camera:
+    """One Camera per look-at (a camera step asks for its scene's camera several times; each check costs)."""
+    return Camera(eye=eye, target=target, up=up, orthographic=ortho_height is not None,
+                  ortho_height=ortho_height or 2.0)
 
 
 class ShadeContext(Derived):
@@ -427,13 +434,9 @@ def map_resolution(q) -> tuple[int, int]:
 
 @derived(uses=("uv", "map_resolution"))
 def map_stencil(q):
-    """Where bilinear lookups in the baked maps read, per covered pixel (amplitude-free)."""
-    w, h = q.map_resolution
-    uv = q.uv
-    if not (q.options.compiled and uv.dtype == np.float64):
-        return bilinear_stencil(uv, w, h, (True, True))
-    from . import kernels
+    """Where bilinear lookups in the baked maps read, per covered pixel (amplitude-free; numpy paths).
 
-    index, weight = np.empty((4, len(uv)), dtype=np.intp), np.empty((4, len(uv)))
-    kernels.stencil(uv, w, h, True, True, index, weight)
-    return Stencil(index, weight, w, h, (True, True))
+    The compiled lookups compute it per pixel where they read (:func:`kernels.texel_stencil`).
+    """
+    w, h = q.map_resolution
+    return bilinear_stencil(q.uv, w, h, (True, True))

@@ -85,7 +85,7 @@ def bilinear(values, uv, wrap_u, wrap_v, out):
     Row 0 is v = 1 (explorer.texture.texel_coords); wrap or clamp per direction.
     """
     for p in prange(out.shape[0]):
-        out[p] = _bilinear_at(values, uv[p, 0], uv[p, 1], wrap_u, wrap_v)
+        out[p] = bilinear_at(values, uv[p, 0], uv[p, 1], wrap_u, wrap_v)
 
 
 @njit(cache=True, parallel=True)
@@ -110,18 +110,30 @@ def _corners(u, v, w, h, wrap_u, wrap_v):
     fx, fy = x - x0, y - y0
     i0, j0 = int(x0), int(y0)
     if wrap_u:
-        xa, xb = i0 % w, (i0 + 1) % w
+        xa, xb = _wrap_pair(i0, w)
     else:
         xa, xb = min(max(i0, 0), w - 1), min(max(i0 + 1, 0), w - 1)
     if wrap_v:
-        ya, yb = j0 % h, (j0 + 1) % h
+        ya, yb = _wrap_pair(j0, h)
     else:
         ya, yb = min(max(j0, 0), h - 1), min(max(j0 + 1, 0), h - 1)
     return xa, xb, ya, yb, fx, fy
 
 
 @njit(cache=True, inline="always")
-def _bilinear_at(values, u, v, wrap_u, wrap_v):
+def _wrap_pair(i, n):
+    """(i mod n, (i + 1) mod n) without an integer division where (u, v) lies in [0, 1], the usual case:
+    a division costs as much as the rest of a bilinear lookup."""
+    if 0 <= i and i < n - 1:
+        return i, i + 1
+    if i == n - 1 or i == -1:
+        return n - 1, 0
+    return i % n, (i + 1) % n
+
+
+@njit(cache=True, inline="always")
+def bilinear_at(values, u, v, wrap_u, wrap_v):
+    """One bilinear sample of a (H, W) image at (u, v): a point of explorer.texture.sample_bilinear."""
     h, w = values.shape
     xa, xb, ya, yb, fx, fy = _corners(u, v, w, h, wrap_u, wrap_v)
     a = (1 - fx) * (1 - fy) * values[ya, xa]
@@ -131,15 +143,28 @@ def _bilinear_at(values, u, v, wrap_u, wrap_v):
     return a
 
 
-@njit(cache=True, parallel=True)
-def stencil(uv, width, height, wrap_u, wrap_v, index, weight):
-    """The twin of explorer.texture.bilinear_stencil for float64 (P, 2) uv: index, weight (4, P)."""
-    for p in prange(uv.shape[0]):
-        xa, xb, ya, yb, fx, fy = _corners(uv[p, 0], uv[p, 1], width, height, wrap_u, wrap_v)
-        index[0, p], index[1, p] = ya * width + xa, ya * width + xb
-        index[2, p], index[3, p] = yb * width + xa, yb * width + xb
-        weight[0, p], weight[1, p] = (1 - fx) * (1 - fy), fx * (1 - fy)
-        weight[2, p], weight[3, p] = (1 - fx) * fy, fx * fy
+@njit(cache=True, inline="always")
+def texel_stencil(u, v, width, height, wrap_u, wrap_v):
+    """The four flat texel indices and weights a bilinear lookup at (u, v) of a W x H map reads: one
+    point of explorer.texture.bilinear_stencil (its expressions; the same bits).
+
+    Computed where it is read, per pixel, instead of stored: four indices and four
+    weights per pixel cost more to write and read back than to recompute from (u, v).
+    """
+    xa, xb, ya, yb, fx, fy = _corners(u, v, width, height, wrap_u, wrap_v)
+    return (ya * width + xa, ya * width + xb, yb * width + xa, yb * width + xb,
+            (1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy)
+
+
+@njit(cache=True, inline="always")
+def blend(texels, st, c):
+    """Channel c of the bilinear blend of flat ``texels`` (T, C) with a :func:`texel_stencil` ``st``,
+    summed in the order of explorer.texture.apply_stencil."""
+    a = st[4] * texels[st[0], c]
+    a += st[5] * texels[st[1], c]
+    a += st[6] * texels[st[2], c]
+    a += st[7] * texels[st[3], c]
+    return a
 
 
 @njit(cache=True, inline="always")
@@ -154,20 +179,12 @@ def _blinn_at(p, bu, bv, n, ou, ov, g):
 
 
 @njit(cache=True, parallel=True)
-def stencil_blinn(texels, index, weight, n, ou, ov, g):
-    """G = Bu (n x Ov) - Bv (n x Ou) with (Bu, Bv) a bilinear lookup of a (T, 2) offset map (explorer.bump.blinn_terms)."""
+def lookup_blinn(texels, uv, width, height, n, ou, ov, g):
+    """G = Bu (n x Ov) - Bv (n x Ou) with (Bu, Bv) a bilinear lookup (wrapping) of a W x H offset map, flat
+    (T, 2), at (P, 2) uv (explorer.bump.blinn_terms of the lookup; the same bits)."""
     for p in prange(g.shape[0]):
-        i0, i1, i2, i3 = index[0, p], index[1, p], index[2, p], index[3, p]
-        w0, w1, w2, w3 = weight[0, p], weight[1, p], weight[2, p], weight[3, p]
-        bu = w0 * texels[i0, 0]
-        bu += w1 * texels[i1, 0]
-        bu += w2 * texels[i2, 0]
-        bu += w3 * texels[i3, 0]
-        bv = w0 * texels[i0, 1]
-        bv += w1 * texels[i1, 1]
-        bv += w2 * texels[i2, 1]
-        bv += w3 * texels[i3, 1]
-        _blinn_at(p, bu, bv, n, ou, ov, g)
+        st = texel_stencil(uv[p, 0], uv[p, 1], width, height, True, True)
+        _blinn_at(p, blend(texels, st, 0), blend(texels, st, 1), n, ou, ov, g)
 
 
 @njit(cache=True, parallel=True)
@@ -180,9 +197,9 @@ def image_gradient(values, uv, wrap_u, wrap_v, bu, bv):
     du, dv = 1.0 / w, 1.0 / h
     for p in prange(uv.shape[0]):
         u, v = uv[p, 0], uv[p, 1]
-        bu[p] = (_bilinear_at(values, u + du, v, wrap_u, wrap_v) - _bilinear_at(values, u - du, v, wrap_u, wrap_v)) \
+        bu[p] = (bilinear_at(values, u + du, v, wrap_u, wrap_v) - bilinear_at(values, u - du, v, wrap_u, wrap_v)) \
             * (w / 2.0)
-        bv[p] = (_bilinear_at(values, u, v + dv, wrap_u, wrap_v) - _bilinear_at(values, u, v - dv, wrap_u, wrap_v)) \
+        bv[p] = (bilinear_at(values, u, v + dv, wrap_u, wrap_v) - bilinear_at(values, u, v - dv, wrap_u, wrap_v)) \
             * (h / 2.0)
 
 
@@ -352,29 +369,15 @@ def unit_exact(x, y, z, fx, fy, fz):
     return x / r, y / r, z / r
 
 
-@njit(cache=True, inline="always")
-def stencil_blend(texels, index, weight, p, c):
-    """Channel c of pixel p's bilinear blend: sum_k weight[k, p] texels[index[k, p], c], summed in the
-    order of explorer.texture.apply_stencil (scalars: no per-pixel array)."""
-    a = weight[0, p] * texels[index[0, p], c]
-    a += weight[1, p] * texels[index[1, p], c]
-    a += weight[2, p] * texels[index[2, p], c]
-    a += weight[3, p] * texels[index[3, p], c]
-    return a
-
-
 @njit(cache=True, parallel=True)
-def bilinear_unit(texels, index, weight, out):
-    """Unit vectors of bilinear blends: out[p] = normalize(sum_k weight[k, p] texels[index[k, p]]).
-
-    ``texels`` (T, 3) is a map's flat texels, ``index``/``weight`` (4, P) a
-    :class:`explorer.texture.Stencil`; the blend is summed in the order of
-    :func:`explorer.texture.apply_stencil` and normalized as :func:`unit_exact`.
-    """
+def lookup_unit(texels, uv, width, height, out):
+    """Unit vectors of bilinear lookups (wrapping) of a W x H map of vectors, flat (T, 3), at (P, 2) uv:
+    normalize(map.sample(uv)) summed in the order of explorer.texture.apply_stencil and normalized as
+    :func:`unit_exact` (the same bits)."""
     for p in prange(out.shape[0]):
-        x, y, z = (stencil_blend(texels, index, weight, p, 0), stencil_blend(texels, index, weight, p, 1),
-                   stencil_blend(texels, index, weight, p, 2))
-        out[p, 0], out[p, 1], out[p, 2] = unit_exact(x, y, z, 0.0, 0.0, 1.0)
+        st = texel_stencil(uv[p, 0], uv[p, 1], width, height, True, True)
+        out[p, 0], out[p, 1], out[p, 2] = unit_exact(blend(texels, st, 0), blend(texels, st, 1),
+                                                     blend(texels, st, 2), 0.0, 0.0, 1.0)
 
 
 @njit(cache=True, parallel=True)

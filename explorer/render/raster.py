@@ -24,7 +24,7 @@ import numpy as np
 
 from .camera import Camera
 from .mesh import TriMesh
-from .raster_kernels import rasterize_fast
+from .raster_kernels import project, rasterize_fast
 
 CHUNK_CANDIDATES = 4_000_000
 
@@ -101,7 +101,7 @@ def rasterize(mesh: TriMesh, camera: Camera, width: int, height: int) -> Raster:
         The same record as :func:`rasterize_reference` (see
         :mod:`explorer.render.raster_kernels`).
     """
-    px, py, pz = camera.project(mesh.positions, width, height)
+    px, py, pz = project(camera, mesh.positions, width, height)
     index, tri, bary, depth = rasterize_fast(
         px, py, pz, mesh.faces, width, height, camera.orthographic)
     return Raster(width, height, index, tri, bary, depth, mesh)

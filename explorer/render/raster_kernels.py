@@ -9,14 +9,18 @@ The numpy function :func:`explorer.render.raster.rasterize_reference` is the
 nearest depth wins and on equal depth the lowest triangle index). This module
 computes the same record with loops instead of whole-array temporaries; tests assert
 the same covered pixels and triangles, and barycentrics and depth to 1e-9 (they are
-in fact the same doubles). Only the vertex projection stays in numpy.
+in fact the same doubles).
 
 Algorithm
 ---------
+0. *Projection* of the vertices (:func:`project`, the twin of ``Camera.project``).
 1. *Setup*, per triangle: the signed doubled area and the clipped pixel box, with the
    reference's expressions; dropped triangles get an empty box.
 2. *Binning*: the image is cut into bands of :data:`BAND_ROWS` rows; every live
-   triangle is listed in each band its box touches, in ascending index order.
+   triangle is listed in each band its box touches, in ascending index order. Setup
+   and binning run over contiguous chunks of the triangles in parallel (counts per
+   chunk and band, then offsets, then the fill), so the lists are the same whatever
+   the number of chunks.
 3. *Scan*, band by band (in parallel over bands for large images: each band owns its
    rows of the buffers and sees its triangles in ascending order, so the result does
    not depend on the threads). Per triangle and row, a conservative span of columns
@@ -188,51 +192,136 @@ def _setup_one(f, px, py, pz, faces, fw, fh, area, box):
             box[f, 0], box[f, 1], box[f, 2], box[f, 3] = c0, c1, r0, r1
 
 
-@njit(**_JIT)
-def _setup_serial(px, py, pz, faces, width, height, area, box):
-    """:func:`_setup_one` for every triangle."""
-    for f in range(faces.shape[0]):
-        _setup_one(f, px, py, pz, faces, float(width), float(height), area, box)
+@njit(inline="always", **_JIT)
+def _setup_chunk(c, nchunks, px, py, pz, faces, width, height, area, box, counts, spreads):
+    """Chunk c of the triangles: :func:`_setup_one` for each, live ones counted per band of rows.
 
-
-@njit(parallel=True, **_JIT)
-def _setup_parallel(px, py, pz, faces, width, height, area, box):
-    """:func:`_setup_one` for every triangle, in parallel."""
-    for f in prange(faces.shape[0]):
-        _setup_one(f, px, py, pz, faces, float(width), float(height), area, box)
-
-
-@njit(**_JIT)
-def _bin_count(box, pz, faces, nb):
-    """Triangles per band of rows, as offsets (nb + 1,), and the largest spread of a live triangle.
-
-    The spread of a triangle is max z / min z over its corners: it scales the rounding
-    of the depth keys of :func:`_scan_serial`.
+    ``counts[c, b]``: the chunk's live triangles touching band b; ``spreads[c]``: their
+    largest depth spread max z / min z (NaN if any is NaN, so the maximum does not
+    depend on the chunks; it scales the rounding of the depth keys of :func:`_scan_band`).
     """
-    start = np.zeros(nb + 1, dtype=np.int64)
-    max_spread = 1.0
-    for f in range(box.shape[0]):
+    nf = faces.shape[0]
+    per = (nf + nchunks - 1) // nchunks
+    lo, hi = c * per, min(nf, (c + 1) * per)
+    fw, fh = float(width), float(height)
+    m = 1.0
+    for f in range(lo, hi):
+        _setup_one(f, px, py, pz, faces, fw, fh, area, box)
         if box[f, 3] >= box[f, 2]:
             z0, z1, z2 = pz[faces[f, 0]], pz[faces[f, 1]], pz[faces[f, 2]]
             spread = max(z0, max(z1, z2)) / min(z0, min(z1, z2))
-            if not spread <= max_spread:  # NaN too
-                max_spread = spread
+            if spread != spread or spread > m:  # NaN sticks
+                m = spread
             for b in range(box[f, 2] // BAND_ROWS, box[f, 3] // BAND_ROWS + 1):
-                start[b + 1] += 1
-    for b in range(nb):
-        start[b + 1] += start[b]
-    return start, max_spread
+                counts[c, b] += 1
+    spreads[c] = m
+
+
+@njit(inline="always", **_JIT)
+def _fill_chunk(c, nchunks, box, fill, listed):
+    """Chunk c's live triangles into their bands' lists, from ``fill[c, b]`` on (ascending within the chunk)."""
+    nf = box.shape[0]
+    per = (nf + nchunks - 1) // nchunks
+    for f in range(c * per, min(nf, (c + 1) * per)):
+        if box[f, 3] >= box[f, 2]:
+            for b in range(box[f, 2] // BAND_ROWS, box[f, 3] // BAND_ROWS + 1):
+                listed[fill[c, b]] = f
+                fill[c, b] += 1
 
 
 @njit(**_JIT)
-def _bin_fill(box, start, listed):
-    """``listed[start[b]:start[b + 1]]``: the live triangles touching band b, ascending."""
-    fill = start[:-1].copy()
-    for f in range(box.shape[0]):
-        if box[f, 3] >= box[f, 2]:
-            for b in range(box[f, 2] // BAND_ROWS, box[f, 3] // BAND_ROWS + 1):
-                listed[fill[b]] = f
-                fill[b] += 1
+def _bin_offsets(counts, spreads):
+    """Where each band's list starts (nb + 1,), where each chunk's part of it starts (nchunks, nb), and the
+    largest spread. Chunks are contiguous runs of triangles in order, so each band lists its triangles in
+    ascending index order whatever the number of chunks."""
+    nchunks, nb = counts.shape
+    start = np.zeros(nb + 1, dtype=np.int64)
+    fill = np.empty_like(counts)
+    for b in range(nb):
+        k = start[b]
+        for c in range(nchunks):
+            fill[c, b] = k
+            k += counts[c, b]
+        start[b + 1] = k
+    m = 1.0
+    for c in range(nchunks):
+        if spreads[c] != spreads[c] or spreads[c] > m:
+            m = spreads[c]
+    return start, fill, m
+
+
+@njit(**_JIT)
+def _setup_serial(px, py, pz, faces, width, height, area, box, counts, spreads):
+    """:func:`_setup_chunk` for every chunk, in order."""
+    for c in range(counts.shape[0]):
+        _setup_chunk(c, counts.shape[0], px, py, pz, faces, width, height, area, box, counts, spreads)
+
+
+@njit(parallel=True, **_JIT)
+def _setup_parallel(px, py, pz, faces, width, height, area, box, counts, spreads):
+    """:func:`_setup_chunk` for every chunk, in parallel (each chunk writes its own triangles and row of counts)."""
+    for c in prange(counts.shape[0]):
+        _setup_chunk(c, counts.shape[0], px, py, pz, faces, width, height, area, box, counts, spreads)
+
+
+@njit(**_JIT)
+def _fill_serial(box, fill, listed):
+    for c in range(fill.shape[0]):
+        _fill_chunk(c, fill.shape[0], box, fill, listed)
+
+
+@njit(parallel=True, **_JIT)
+def _fill_parallel(box, fill, listed):
+    """:func:`_fill_chunk` for every chunk, in parallel (chunks write disjoint slots of ``listed``)."""
+    for c in prange(fill.shape[0]):
+        _fill_chunk(c, fill.shape[0], box, fill, listed)
+
+
+@njit(inline="always", **_JIT)
+def _project_one(k, points, eye, r, u, f, sx, sy, width, height, orthographic, px, py, pz):
+    """Vertex k of :func:`project`: explorer.render.camera.Camera.project, operation for operation."""
+    dx, dy, dz = points[k, 0] - eye[0], points[k, 1] - eye[1], points[k, 2] - eye[2]
+    x = dx * r[0] + dy * r[1] + dz * r[2]
+    y = dx * u[0] + dy * u[1] + dz * u[2]
+    z = dx * f[0] + dy * f[1] + dz * f[2]
+    if orthographic:
+        nx, ny = x / sx, y / sy
+    else:
+        zs = z if z > 1e-9 else 1e-9
+        nx, ny = x / (zs * sx), y / (zs * sy)
+    px[k] = (nx + 1) * 0.5 * width
+    py[k] = (1 - ny) * 0.5 * height
+    pz[k] = z
+
+
+@njit(**_JIT)
+def _project_serial(points, eye, r, u, f, sx, sy, width, height, orthographic, px, py, pz):
+    for k in range(points.shape[0]):
+        _project_one(k, points, eye, r, u, f, sx, sy, width, height, orthographic, px, py, pz)
+
+
+@njit(parallel=True, **_JIT)
+def _project_parallel(points, eye, r, u, f, sx, sy, width, height, orthographic, px, py, pz):
+    for k in prange(points.shape[0]):
+        _project_one(k, points, eye, r, u, f, sx, sy, width, height, orthographic, px, py, pz)
+
+
+PARALLEL_VERTICES = 32768
+"""Meshes of at least this many vertices are projected on numba's threads (see :func:`project`)."""
+
+
+def project(camera, points, width: int, height: int):
+    """Pixel x, pixel y and view depth of (V, 3) world points: the compiled twin of ``Camera.project``
+    (the same bits, tested)."""
+    points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
+    r, u, f = camera.basis()
+    sx, sy = camera.screen_scale(width, height)
+    n = len(points)
+    out = np.empty((3, n))
+    run = _project_parallel if n >= PARALLEL_VERTICES and numba_threads() > 1 else _project_serial
+    run(points, np.asarray(camera.eye, dtype=np.float64), r, u, f, float(sx), float(sy), float(width),
+        float(height), bool(camera.orthographic), out[0], out[1], out[2])
+    return out[0], out[1], out[2]
 
 
 @njit(inline="always", **_JIT)
@@ -413,6 +502,13 @@ def _gather_parallel(px, py, pz, faces, area, best_tri, width, height, orthograp
 _POOL = threading.local()
 
 
+def numba_threads() -> int:
+    """numba's thread count (numba is imported on the kernels' first call anyway)."""
+    import numba
+
+    return numba.get_num_threads()
+
+
 def _scratch(name: str, n: int, dtype) -> np.ndarray:
     """A length-n work array, kept for the next call on this thread while it is at most SCRATCH_BYTES.
 
@@ -480,21 +576,23 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
     orthographic = bool(orthographic)
     if parallel is None:
-        import numba  # the kernels below import it on their first call anyway
-
-        parallel = width * height >= PARALLEL_PIXELS and numba.get_num_threads() > 1
-    setup, scan, gather = (_setup_parallel, _scan_parallel, _gather_parallel) if parallel else \
-        (_setup_serial, _scan_serial, _gather_serial)
+        parallel = width * height >= PARALLEL_PIXELS and numba_threads() > 1
+    setup, binfill, scan, gather = (_setup_parallel, _fill_parallel, _scan_parallel, _gather_parallel) if parallel \
+        else (_setup_serial, _fill_serial, _scan_serial, _gather_serial)
     nb = (height + BAND_ROWS - 1) // BAND_ROWS
     nf = len(faces)
     if nf >= 2**31:
         raise ValueError(f"at most 2**31 - 1 triangles, got {nf}")
     area = _scratch("area", nf, np.float64)
     box = _scratch("box", 4 * nf, np.int32).reshape(nf, 4)
-    setup(px, py, pz, faces, width, height, area, box)
-    start, max_spread = _bin_count(box, pz, faces, nb)
+    # a few chunks per thread: a chunk of the image's dense part costs more than one of its empty part
+    nchunks = max(1, min(4 * numba_threads(), nf // 4096)) if parallel else 1
+    counts = np.zeros((nchunks, nb), dtype=np.int64)
+    spreads = np.empty(nchunks)
+    setup(px, py, pz, faces, width, height, area, box, counts, spreads)
+    start, fill, max_spread = _bin_offsets(counts, spreads)
     listed = _scratch("listed", int(start[-1]), np.int64)
-    _bin_fill(box, start, listed)
+    binfill(box, fill, listed)
     pw = _scratch("pw", len(pz), np.float64)
     with np.errstate(divide="ignore", invalid="ignore"):  # only live triangles' corners (z > 1e-6) are read
         if orthographic:

@@ -69,6 +69,25 @@ def _shifted(tri, bary, faces, uv, shift_v, length_v, uv_out, weight_out):
 
 
 @njit(cache=True, parallel=True)
+def _shade_image(tri, bary, faces, uv, shift_v, length_v, values, wrap_u, wrap_v, n, points, view, light, point_light,
+                 b0, kd_scale, ka, kd, ks, shin, albedo, lc, index, out):
+    """:func:`_shifted`, the bilinear B1 of a (H, W) height image at the shifted (u, v), and :func:`_shade`, in one
+    pass (the same numbers: no per-pixel array between them)."""
+    for p in prange(n.shape[0]):
+        i0, i1, i2 = faces[tri[p], 0], faces[tri[p], 1], faces[tri[p], 2]
+        w0, w1, w2 = bary[p, 0], bary[p, 1], bary[p, 2]
+        u1 = uv[p, 0] + (shift_v[i0, 0] * w0 + shift_v[i1, 0] * w1 + shift_v[i2, 0] * w2)
+        v1 = uv[p, 1] + (shift_v[i0, 1] * w0 + shift_v[i1, 1] * w1 + shift_v[i2, 1] * w2)
+        weight = length_v[i0] * w0 + length_v[i1] * w1 + length_v[i2] * w2
+        b1 = kernels.bilinear_at(values, u1, v1, wrap_u, wrap_v)
+        lx, ly, lz, hx, hy, hz = kernels.light_and_half(points[p, 0], points[p, 1], points[p, 2], light, point_light,
+                                                        view[p, 0], view[p, 1], view[p, 2])
+        extra = kd_scale * weight * (b0[p] - b1)
+        kernels.lit(n[p, 0], n[p, 1], n[p, 2], lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out,
+                    index[p])
+
+
+@njit(cache=True, parallel=True)
 def _shade(n, points, view, light, point_light, b0, b1, weight, kd_scale, ka, kd, ks, shin, albedo, lc, index, out):
     """Colours: smooth N.L and (N.H)^s with extra = kd a r / shift |l'_xy| (B0 - B1) added to the diffuse."""
     for p in prange(n.shape[0]):
@@ -83,20 +102,22 @@ def fast(ctx, out) -> None:
     """The compiled twin of :func:`shade` and the lighting, for every height (image heights sampled compiled)."""
     s, r, g = ctx.scene, ctx.raster, ctx.geometry
     shift_v, length = vertex_shifts(ctx)
-    uv1 = np.empty((len(r.index), 2))
-    weight = np.empty(len(r.index))
-    _shifted(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, np.ascontiguousarray(length), uv1, weight)
+    length = np.ascontiguousarray(length)
     height = ctx.height
     values = getattr(height, "values", None)
-    if values is not None and values.dtype == np.float64:
-        b1 = np.empty(len(r.index))
-        kernels.bilinear(values, uv1, height.wrap[0], height.wrap[1], b1)
-    else:  # a procedural height: evaluated by its own (vectorized) formula
-        b1 = np.asarray(height.height(uv1), dtype=np.float64)
     light = np.asarray(s.light.vector, dtype=np.float64)
     ka, kd, ks, shin, albedo, lc = kernels.material_args(s.material, s.light)
-    _shade(g.n, g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, b1, weight, kd * _scale(ctx),
-           ka, kd, ks, shin, albedo, lc, r.index, out)
+    lighting = (kd * _scale(ctx), ka, kd, ks, shin, albedo, lc, r.index, out)
+    if values is not None and values.dtype == np.float64:
+        _shade_image(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, length, values, height.wrap[0], height.wrap[1], g.n,
+                     g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, *lighting)
+        return
+    # a procedural height: evaluated at the shifted (u, v) by its own (vectorized) formula
+    uv1 = np.empty((len(r.index), 2))
+    weight = np.empty(len(r.index))
+    _shifted(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, length, uv1, weight)
+    b1 = np.asarray(height.height(uv1), dtype=np.float64)
+    _shade(g.n, g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, b1, weight, *lighting)
 
 
 def inputs(ctx) -> list:

@@ -122,18 +122,19 @@ def normal_map(q) -> TextureMap:
     return TextureMap(out.reshape(h, w, 3))
 
 
-@derived(uses=("normal_map", "map_stencil", "dtype"))
+@derived(uses=("normal_map", "map_stencil", "uv", "dtype"))
 def map_normal_tangent(q) -> np.ndarray:
     """Tangent-space N' fetched bilinearly from the normal map at each pixel, renormalized.
 
-    Compiled (:func:`explorer.render.kernels.bilinear_unit`); the same numbers as
-    ``normalize(normal_map.sample(None, stencil))``.
+    Compiled (:func:`explorer.render.kernels.lookup_unit`); the same numbers as
+    ``normalize(normal_map.sample(None, map_stencil))``.
     """
-    st = q.map_stencil
-    if not q.options.compiled:
-        return normalize(q.normal_map.sample(None, st)).astype(q.dtype)
-    out = np.empty((st.index.shape[1], 3))
-    kernels.bilinear_unit(q.normal_map.texels.reshape(-1, 3), st.index, st.weight, out)
+    uv = q.uv
+    if not (q.options.compiled and uv.dtype == np.float64):
+        return normalize(q.normal_map.sample(None, q.map_stencil)).astype(q.dtype)
+    texels = q.normal_map.texels
+    out = np.empty((len(uv), 3))
+    kernels.lookup_unit(texels.reshape(-1, 3), uv, texels.shape[1], texels.shape[0], out)
     return out.astype(q.dtype, copy=False)
 
 

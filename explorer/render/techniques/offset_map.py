@@ -25,21 +25,22 @@ def offset_map(q):
     return bake_offset_map(q.bump_field, w, h)
 
 
-@derived(uses=("offset_map", "map_stencil", "geometry", "dtype"))
+@derived(uses=("offset_map", "map_stencil", "uv", "geometry", "dtype"))
 def offset_blinn(q):
     """Blinn's terms at each pixel with (Bu, Bv) fetched bilinearly from the offset map.
 
-    Compiled (:func:`explorer.render.kernels.stencil_blinn`) in float64: the same numbers
+    Compiled (:func:`explorer.render.kernels.lookup_blinn`) in float64: the same numbers
     as the lookup followed by :func:`explorer.bump.blinn_terms`.
     """
-    g, st = q.geometry, q.map_stencil
-    if not (q.options.compiled and g.n.dtype == np.float64):
-        buv = q.offset_map.sample(None, st).astype(q.dtype)
+    g, uv = q.geometry, q.uv
+    if not (q.options.compiled and g.n.dtype == np.float64 and uv.dtype == np.float64):
+        buv = q.offset_map.sample(None, q.map_stencil).astype(q.dtype)
         return blinn_terms(g, buv[:, 0], buv[:, 1])
     from .. import kernels
 
+    texels = q.offset_map.texels
     out = np.empty_like(g.n)
-    kernels.stencil_blinn(q.offset_map.texels.reshape(-1, 2), st.index, st.weight, g.n, g.ou, g.ov, out)
+    kernels.lookup_blinn(texels.reshape(-1, 2), uv, texels.shape[1], texels.shape[0], g.n, g.ou, g.ov, out)
     return blinn_terms_of(g, out)
 
 

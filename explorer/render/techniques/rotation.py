@@ -46,12 +46,14 @@ def _quaternions(normals, out):
 
 
 @njit(cache=True, parallel=True)
-def _rotate_z(quats, index, weight, t, b, n, out):
-    """World N' per pixel: the bilinear blend of four quaternions, renormalized (identity if zero),
-    rotating +z (v + 2w (r x v) + 2 r x (r x v)), taken to world space with the pixel's frame."""
+def _rotate_z(quats, uv, width, height, t, b, n, out):
+    """World N' per pixel: the bilinear blend (wrapping) of the four quaternions of a W x H map around
+    (u, v), renormalized (identity if zero), rotating +z (v + 2w (r x v) + 2 r x (r x v)), taken to world
+    space with the pixel's frame."""
     for p in prange(out.shape[0]):
-        q0, q1 = kernels.stencil_blend(quats, index, weight, p, 0), kernels.stencil_blend(quats, index, weight, p, 1)
-        q2, q3 = kernels.stencil_blend(quats, index, weight, p, 2), kernels.stencil_blend(quats, index, weight, p, 3)
+        st = kernels.texel_stencil(uv[p, 0], uv[p, 1], width, height, True, True)
+        q0, q1 = kernels.blend(quats, st, 0), kernels.blend(quats, st, 1)
+        q2, q3 = kernels.blend(quats, st, 2), kernels.blend(quats, st, 3)
         length = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
         if length > 1e-300:
             w, x, y, z = q0 / length, q1 / length, q2 / length, q3 / length
@@ -77,15 +79,16 @@ def rotation_map(q) -> TextureMap:
     return TextureMap(out.reshape(h, w, 4))
 
 
-@derived(uses=("rotation_map", "map_stencil", "frame", "dtype"))
+@derived(uses=("rotation_map", "map_stencil", "uv", "frame", "dtype"))
 def rotated_normal(q) -> np.ndarray:
     """World N' = frame(q z q*) with q the nlerp-blended quaternion map at each pixel (compiled twin of
     :func:`rotated_reference`)."""
-    st, f = q.map_stencil, q.frame
-    if not q.options.compiled:
-        return rotated_reference(q.rotation_map, st, f).astype(q.dtype)
-    out = np.empty((st.index.shape[1], 3))
-    _rotate_z(q.rotation_map.texels.reshape(-1, 4), st.index, st.weight, f.t, f.b, f.n, out)
+    f, uv = q.frame, q.uv
+    if not (q.options.compiled and uv.dtype == np.float64):
+        return rotated_reference(q.rotation_map, q.map_stencil, f).astype(q.dtype)
+    quats = q.rotation_map.texels
+    out = np.empty((len(uv), 3))
+    _rotate_z(quats.reshape(-1, 4), uv, quats.shape[1], quats.shape[0], f.t, f.b, f.n, out)
     return out.astype(q.dtype, copy=False)
 
 
