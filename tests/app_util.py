@@ -26,6 +26,7 @@ def explorer_fixtures(window):
 
     @pytest.fixture
     def fresh(ex, tmp_path):
+        ex.input.camera_drag, ex.input.wheel_until = False, 0.0  # no drag or zoom left going on
         ex.apply(base_state())
         ex.errors.clear()
         ex.save_dir = tmp_path

@@ -138,6 +138,40 @@ def test_equal_depth_goes_to_the_lowest_triangle_index():
         assert 1 in first_two.tri and 2 not in first_two.tri
 
 
+def test_ties_go_to_the_lowest_index_whichever_side_is_drawn_first():
+    """The kernel draws a band's triangles of one screen winding first (the side facing the camera) and
+    the others after, culling those surely hidden: a tie between a copy of either winding still goes to
+    the lower index, and a hidden triangle of the second pass changes nothing."""
+    pos = np.array([[0.1, 0.1, 0.0], [0.9, 0.1, 0.0], [0.5, 0.9, 0.0], [0.0, 0.0, -0.5], [1.0, 0.0, -0.5],
+                    [0.5, 1.0, -0.5]])
+    cams = (Camera(eye=(0.5, 0.5, 3.0), target=(0.5, 0.5, 0.0), up=(0, 1, 0), orthographic=True, ortho_height=1.0),
+            Camera(eye=(0.5, 0.5, 3.0), target=(0.5, 0.5, 0.0), up=(0, 1, 0), fov_deg=30))
+    # the flipped copy (1, 0, 2) has the same depths with the other winding; several of the near winding
+    # make it the first pass's side, the far triangles behind them are culled in the second
+    near = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [0, 1, 2]]
+    for faces in ([[3, 4, 5], [1, 0, 2], *near], [[0, 1, 2], [1, 0, 2], [3, 5, 4], [4, 3, 5]], [[1, 0, 2], [0, 1, 2]]):
+        mesh = _raw_mesh(pos, np.array(faces))
+        for cam in cams:
+            fast, ref = rasterize(mesh, cam, 37, 37), rasterize_reference(mesh, cam, 37, 37)
+            assert_same_raster(fast, ref)
+            lowest_near = min(i for i, f in enumerate(faces) if max(f) <= 2)
+            assert np.sum(fast.tri == lowest_near) > 100
+
+
+def test_a_triangle_of_the_second_pass_just_in_front_is_drawn():
+    """The culling of the second pass is conservative: a triangle of the other winding 1% nearer than what
+    the first pass drew over its tiles is drawn, not culled."""
+    pos = np.array([[-1.0, -1.0, 0.0], [3.0, -1.0, 0.0], [-1.0, 3.0, 0.0],  # A: far, the whole view
+                    [1.0, 1.0, 1.5], [0.2, 1.0, 1.5], [1.0, 0.2, 1.5],  # C: near, same winding (makes it the first)
+                    [0.3, 0.3, 0.03], [0.5, 0.7, 0.03], [0.7, 0.3, 0.03]])  # B: the other winding, 1% nearer than A
+    mesh = _raw_mesh(pos, np.array([[0, 1, 2], [3, 4, 5], [6, 7, 8]]))
+    for cam in (Camera(eye=(0.5, 0.5, 3.0), target=(0.5, 0.5, 0.0), up=(0, 1, 0), orthographic=True, ortho_height=1.0),
+                Camera(eye=(0.5, 0.5, 3.0), target=(0.5, 0.5, 0.0), up=(0, 1, 0), fov_deg=30)):
+        fast, ref = rasterize(mesh, cam, 64, 64), rasterize_reference(mesh, cam, 64, 64)
+        assert_same_raster(fast, ref)
+        assert np.sum(fast.tri == 2) > 100 and np.sum(fast.tri == 1) > 50
+
+
 def _raw_mesh(pos, faces):
     pos = np.asarray(pos, dtype=np.float64)
     n = len(pos)

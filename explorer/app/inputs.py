@@ -21,7 +21,10 @@ scene last applied is read back as the scene's ``look_at`` and applied, so the C
 image follows *during* the drag, in the same frame: the scene's look-at stays the
 single source of truth and the CPU image renders exactly ``state.scene``. When a
 re-render costs more than the frame budget, intermediate frames skip the sync (at most
-half of the time goes to it); the release always syncs.
+half of the time goes to it); the release always syncs. While the camera moves (a
+button held in the 3D view, or less than :data:`WHEEL_PAUSE` after a wheel step) the
+image may be a coarser preview (:mod:`explorer.app.preview`); the release, or the pause
+after the wheel, shows the full picture.
 
 The image, text and control viewports never move their cameras: their mouse events
 are consumed after the widgets have seen them.
@@ -41,6 +44,7 @@ MOUSE_EVENTS = ("LeftButtonPressEvent", "LeftButtonReleaseEvent", "MouseMoveEven
                 "MiddleButtonPressEvent", "MouseWheelForwardEvent", "MouseWheelBackwardEvent")
 FRAME_BUDGET = 1 / 30  # seconds: a sync cheaper than this runs on every frame of a drag
 WHEEL_FACTOR = 1.1  # a wheel step's dolly (VTK's trackball style takes the same)
+WHEEL_PAUSE = 0.3  # seconds without a wheel step after which the zoom is over (the full picture comes back)
 
 
 class Input:
@@ -56,6 +60,9 @@ class Input:
         self.press = None
         self.dragging_probe = False
         self.dragging_handle = False
+        self.camera_drag = False  # a button is held in the 3D view (orbit, zoom or pan)
+        self.wheel_until = 0.0  # perf_counter() time until which a wheel zoom counts as going on
+        self._frame_start = None
         self.camera_applied = None
         self.syncs = 0  # camera syncs so far (tests: the image followed during a drag)
         self.throttle = True  # skip syncs of a drag that cost more than the frame budget (the benchmark turns it off)
@@ -79,6 +86,7 @@ class Input:
         add("ConfigureEvent", lambda o, e: explorer.guard(explorer.relayout), 0.0)
         explorer.render_window.AddObserver("WindowResizeEvent", lambda o, e: explorer.guard(explorer.relayout))
         explorer.render_window.AddObserver("StartEvent", self._before_render)
+        explorer.render_window.AddObserver("EndEvent", self._after_render)
         for key in ("Up", "Down", "v", "b", "C", "plus", "minus", "q", "e"):
             explorer.plotter.clear_events_for_key(key, raise_on_missing=False)
         self.bind_style()
@@ -98,6 +106,7 @@ class Input:
 
     def _on_style_release(self, obj, event) -> None:
         x, y = self.ex.interactor.GetEventPosition()
+        self.camera_drag = False
         press, self.press = self.press, None
         if press is not None and not self.dragging_handle and abs(press[0] - x) + abs(press[1] - y) <= 4 \
                 and self.poked(x, y) == "scene":
@@ -148,6 +157,7 @@ class Input:
                 self._abort(event, 0.25)
             return
         if event == "LeftButtonReleaseEvent":  # only seen when the style did not grab the mouse
+            self.camera_drag = False
             if self.dragging_probe:
                 self.dragging_probe = False
                 self._abort(event, 0.25)
@@ -160,8 +170,12 @@ class Input:
         if where == "scene":
             if event == "LeftButtonPressEvent":
                 self.press = (x, y)
+            if event.endswith("ButtonPressEvent"):
+                self.camera_drag = True
             elif event.startswith("MouseWheel") and self.ex.scene_view is not None:
+                self.wheel_until = time.perf_counter() + WHEEL_PAUSE
                 self.ex.guard(lambda: self._zoom(WHEEL_FACTOR if "Forward" in event else 1 / WHEEL_FACTOR))
+                self.ex.later("wheel", WHEEL_PAUSE, self.ex.refine)
                 self._abort(event, 0.25)  # one redraw (the style's zoom redraws twice)
             return
         self._abort(event, 0.25)  # image, text and control viewports keep their cameras
@@ -186,6 +200,8 @@ class Input:
 
     def _probe_from_image(self, x, y) -> None:
         ex = self.ex
+        self.wheel_until = 0.0  # a click on the image ends a zoom: the probe is picked on the full picture
+        ex.refine()
         if ex.frame is None:
             return
         px = ex.image_view.display_to_pixel(x, y)
@@ -201,6 +217,11 @@ class Input:
     def camera_tuple(self):
         c = self.ex.scene_ren.GetActiveCamera()
         return (*c.GetPosition(), *c.GetFocalPoint(), *c.GetViewUp(), c.GetParallelScale(), c.GetViewAngle())
+
+    @property
+    def camera_moving(self) -> bool:
+        """Whether the user is moving the camera: a button held in the 3D view, or a wheel zoom going on."""
+        return self.camera_drag or time.perf_counter() < self.wheel_until
 
     def camera_moved(self) -> bool:
         return self.camera_applied is not None and self.camera_tuple() != self.camera_applied
@@ -222,15 +243,25 @@ class Input:
     def _before_render(self, obj, event) -> None:
         """Every redraw VTK starts (the style's orbit, pan, zoom) first brings the scene to its camera."""
         ex = self.ex
-        if ex.applying or not self.camera_moved():
-            return
-        if self.throttle and self._sync_cost > FRAME_BUDGET and time.perf_counter() - self._last_sync < self._sync_cost:
-            return  # too dear for every frame: skip this one (the release syncs)
-        with ex.rendering():
-            self.sync_camera()
+        self._frame_start = None
+        if not ex.applying and self.camera_moved() and not (
+                self.throttle and self._sync_cost > FRAME_BUDGET
+                and time.perf_counter() - self._last_sync < self._sync_cost):  # too dear for every frame: skip
+            with ex.rendering():
+                self.sync_camera()
+        self._frame_start = time.perf_counter()
+
+    def _after_render(self, obj, event) -> None:
+        """VTK's own share of the redraw just finished: the budget of the CPU image's previews."""
+        if self._frame_start is not None:
+            self.ex.preview.vtk_frames.append(time.perf_counter() - self._frame_start)
+            self._frame_start = None
 
     def after_camera_interaction(self, obj=None, event=None) -> None:
+        """A button released after moving the camera: the last sync, and the full picture."""
+        self.camera_drag = False
         self.sync_camera()
+        self.ex.guard(self.ex.refine)
 
     # ------------------------------------------------------------ the light handle
     def make_light_handle(self) -> None:

@@ -94,14 +94,24 @@ class ImageView:
         self.actor.GetMapper().SetInputData(image)
         self.fit_camera()
 
-    def show(self, rgb, content_size: tuple[int, int]) -> None:
+    def show(self, rgb, content_size: tuple[int, int], enlarge: int = 1) -> None:
         """Write an (H, W, 3) picture, float in [0, 1] or uint8, into the buffer (rows flipped).
 
         Columns beyond ``content_size`` (the error map's colour bar) go to the bar actor
-        over the picture's right edge; the picture keeps its place and size.
+        over the picture's right edge; the picture keeps its place and size. ``enlarge``
+        = k > 1: ``rgb`` is a preview with k times fewer pixels a side (no bar), each
+        pixel shown as k x k (:mod:`explorer.app.preview`).
         """
         a = np.asarray(rgb)
         cw = int(content_size[0])
+        if enlarge > 1:
+            self._show_bar(None, cw)
+            self._ensure_buffer(int(content_size[1]), cw)
+            from ..render import kernels
+
+            kernels.to_rgb8(np.ascontiguousarray(a[..., :3], dtype=np.float32), int(enlarge), self.buffer)
+            self._shown(content_size)
+            return
         self._show_bar(a[:, cw:] if a.shape[1] > cw else None, cw)
         a = a[:, :cw]
         h, w = a.shape[:2]
@@ -111,12 +121,15 @@ class ImageView:
         elif a.dtype == np.float32 and a.shape[2] == 3:
             from ..render import kernels
 
-            kernels.to_rgb8(a, self.buffer)  # the numpy lines below in one compiled pass
+            kernels.to_rgb8(a, 1, self.buffer)  # the numpy lines below in one compiled pass
         else:
             np.multiply(a[::-1, :, :3], 255.0, out=self._scratch, casting="unsafe")
             np.add(self._scratch, 0.5, out=self._scratch)
             np.clip(self._scratch, 0, 255, out=self._scratch)
             self.buffer[...] = self._scratch  # truncation after +0.5: rounding
+        self._shown(content_size)
+
+    def _shown(self, content_size) -> None:
         self.image_size = content_size
         self._scalars.Modified()
         self._image.Modified()
@@ -227,7 +240,9 @@ def marker_position(camera: Camera, point, size: tuple[int, int], raster, probe)
     if not (0 <= x < w and 0 <= y < h and float(depth) > 0):
         return None
     seen = False
-    uv = pixel_uv(raster, int(x), int(y))
+    col, row = (int(x), int(y)) if (raster.width, raster.height) == (w, h) else \
+        (int(x * raster.width / w), int(y * raster.height / h))  # a preview's raster (explorer.app.preview)
+    uv = pixel_uv(raster, col, row)
     if uv is not None:
         du = abs(uv[0] - probe[0])
         du = min(du, 1 - du)

@@ -22,6 +22,7 @@ import contextlib
 import functools
 import os
 import sys
+import time
 import traceback
 from collections import Counter
 from pathlib import Path
@@ -36,6 +37,7 @@ from ..scene import Scene
 from .fonts import DESK, PROJECTOR
 from .layers import AppContext, layer_keys
 from .layout import compute_layout
+from .preview import PreviewPolicy, preview_size
 from .state import AppState, is_finite_state
 from .text import font_file, legend_lines, readout_lines
 
@@ -152,7 +154,10 @@ class Explorer:
         self._step_callbacks: list[Callable[[int], None]] = []
         self._shown = False
         self._size = None
-        self._notice_timer = None
+        self._timer = None
+        self._later: dict[str, tuple[float, Callable[[], None]]] = {}
+        self.preview = PreviewPolicy()
+        self.preview_factor = 1  # the picture shown: 1 full, k a preview with 1/k of the pixels a side
 
         pv.global_theme.multi_samples = self.msaa
         self.plotter = pv.Plotter(off_screen=off_screen, window_size=[w, h], lighting="none", border=False,
@@ -219,6 +224,8 @@ class Explorer:
             raise ValueError(f"apply needs an AppState, got {type(new).__name__}")
         keys = layer_keys(new, self.panes)
         changed = [k for k, v in keys.items() if self._keys.get(k, _MISSING) != v or k in redo]
+        if self.preview_factor > 1 and "image" not in changed and not self.input.camera_moving:
+            changed.append("image")  # the camera came to rest: the full picture
         old, self.state = self.state, new
         sv, iv = self.scene_view, self.image_view
         probe = functools.cache(lambda: self.derived(new).probe_vectors)  # computed once, if a layer needs it
@@ -233,7 +240,7 @@ class Explorer:
                 sv.apply_layers(new, changed, probe, place_handle=not self.input.dragging_handle)
             if iv is not None:
                 if "image" in changed:
-                    self._update_image(new)
+                    self._update_image(new, camera_changed="camera" in changed or self.preview_factor > 1)
                 if "marker" in changed or "image" in changed:
                     self._update_marker(new, probe())
             if sv is not None and {"labels", "glyphs", "light", "camera", "marker", "image"} & set(changed):
@@ -310,23 +317,33 @@ class Explorer:
             self.apply(self.start_state)
 
     def _clear_notice_later(self, text: str) -> None:
+        def clear():
+            if self.state.notice == text:
+                self.apply(self.state.replace(notice=None))
+
+        self.later("notice", NOTICE_SECONDS, clear)
+
+    def later(self, name: str, seconds: float, fn: Callable[[], None]) -> None:
+        """Run ``fn`` once, ``seconds`` from now, in the event loop (shown windows only); a later call with the
+        same ``name`` replaces the pending one."""
         if not self._shown:
             return
-
-        def clear(obj=None, event=None):
-            if self.state.notice == text:
-                self.guard(lambda: self.apply(self.state.replace(notice=None)))
-
-        if self._notice_timer is None:
-            self._notice_timer = self.interactor.AddObserver("TimerEvent", lambda o, e: self._on_timer())
-        self._notice_pending = clear
-        self.interactor.CreateOneShotTimer(int(NOTICE_SECONDS * 1000))
+        if self._timer is None:
+            self._timer = self.interactor.AddObserver("TimerEvent", lambda o, e: self._on_timer())
+        self._later[name] = (time.perf_counter() + seconds, fn)
+        self.interactor.CreateOneShotTimer(max(1, int(seconds * 1000)))
 
     def _on_timer(self) -> None:
-        pending = getattr(self, "_notice_pending", None)
-        if pending is not None:
-            self._notice_pending = None
-            pending()
+        now = time.perf_counter() + 0.05  # a timer may fire a little early
+        for name, (due, fn) in list(self._later.items()):
+            if due <= now:
+                del self._later[name]
+                self.guard(fn)
+
+    def refine(self) -> None:
+        """Replace a preview by the full picture once the camera has come to rest (:mod:`explorer.app.preview`)."""
+        if self.preview_factor > 1 and not self.input.camera_moving:
+            self.apply(self.state)
 
     # ================================================================ derived quantities
     def derived(self, state: AppState) -> AppContext:
@@ -345,12 +362,26 @@ class Explorer:
             self.scene_view.apply_camera(scene_camera(scene))
         self.input.camera_applied = self.input.camera_tuple()
 
-    def _update_image(self, state: AppState) -> None:
+    def _update_image(self, state: AppState, camera_changed: bool = False) -> None:
+        """Render the CPU image of ``state``: a preview while the camera moves and the full picture would lag
+        VTK's frame (:mod:`explorer.app.preview`), else the full picture (its cost after a camera change is
+        what that decision reads)."""
         from .view2d import frame_picture
 
-        self.frame = self.renderer.render(state.scene)
-        # the error map's colour bar goes over the picture's edge
-        self.image_view.show(frame_picture(self.frame, state.error_map), state.scene.size)
+        s = state.scene
+        moving, refining = self.input.camera_moving, self.preview_factor > 1
+        k = self.preview.factor(moving, s.size, state.error_map) if camera_changed else 1
+        if k > 1:
+            self.frame = self.renderer.render(s.replace(size=preview_size(s.size, k)))
+            self.image_view.show(self.frame.rgb, s.size, enlarge=k)
+        else:
+            t = time.perf_counter()
+            self.frame = self.renderer.render(s)
+            if camera_changed and (moving or refining):  # not a first picture's compile
+                self.preview.full_cost = time.perf_counter() - t
+            # the error map's colour bar goes over the picture's edge
+            self.image_view.show(frame_picture(self.frame, state.error_map), s.size)
+        self.preview_factor = k
 
     def _update_marker(self, state: AppState, vectors: dict) -> None:
         s = state.scene

@@ -6,7 +6,9 @@ value and ``EndInteractionEvent``; a mouse move with the button down in the 3D v
 one step of an orbit; a wheel step; the technique and surface selectors) and times
 until the window has been redrawn and the GPU has finished (``WaitForCompletion``).
 The orbit and zoom rows include the CPU image following the camera in the same
-frame (see :mod:`explorer.app.inputs`). Beside
+frame (see :mod:`explorer.app.inputs`): first as the app runs (a coarser preview
+while the camera moves when the full picture costs more than VTK's frame, see
+:mod:`explorer.app.preview`), then with the full picture at every step. Beside
 it: the time VTK alone takes to redraw the same window with nothing changed, and
 where the update's time went (the CPU renderer's shading, the copy into the image
 buffer, the rest: VTK's redraw and the 3D layers). Medians of ``--repeats`` runs
@@ -88,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
     def finish():
         rw.WaitForCompletion()
 
-    def measure(change, n, warm=1):
+    def measure(change, n, warm=1, record=None):
         for i in range(warm):
             change(-i)  # warm-up (first use of each value, caches)
         finish()
@@ -100,6 +102,8 @@ def run(args: argparse.Namespace) -> int:
             finish()
             total.append(time.perf_counter() - t)
             parts.append((spent["shade"], spent["upload"]))
+            if record is not None:
+                record.append(ex.preview_factor)
         return np.median(total) * 1e3, np.median([p[0] for p in parts]) * 1e3, np.median([p[1] for p in parts]) * 1e3
 
     bare = []
@@ -141,14 +145,26 @@ def run(args: argparse.Namespace) -> int:
     ]
     rows = [(name, *measure(change, args.repeats)) for name, change in kinds]
     rasters = ex.renderer.memo.computed["raster"] - rasters_before
-    start_orbit()
     ex.input.throttle = False  # time every step of the drag with the CPU image following it
-    rows.append(("orbit step (3D drag)", *measure(orbit, args.repeats)))
+    previews = []  # the preview factor of each timed camera step (1: the full picture)
+
+    def camera_rows(full: bool) -> None:
+        ex.preview.enabled = not full
+        what = ", full picture" if full else ""
+        start_orbit()
+        rows.append((f"orbit step (3D drag){what}", *measure(orbit, args.repeats, record=previews)))
+        mouse(cx, cy, "LeftButtonReleaseEvent")
+        # out for the warm-up, then in at every timed step: each step a camera never rendered before
+        rows.append((f"wheel zoom step{what}", *measure(lambda i: driver.wheel(ex, cx, cy, forward=i > 0),
+                                                        args.repeats, warm=args.repeats // 2 + 1, record=previews)))
+        ex.input.wheel_until = 0.0  # the pause after the last wheel step: the full picture comes back
+        ex.refine()
+
+    camera_rows(full=False)
+    preview_factors = sorted(set(previews))
+    camera_rows(full=True)
+    ex.preview.enabled = True
     ex.input.throttle = True
-    mouse(cx, cy, "LeftButtonReleaseEvent")
-    # out for the warm-up, then in at every timed step: each step a camera never rendered before
-    rows.append(("wheel zoom step", *measure(lambda i: driver.wheel(ex, cx, cy, forward=i > 0), args.repeats,
-                                             warm=args.repeats // 2 + 1)))
     rows.append(("technique switch", *measure(
         lambda i: driver.set_slider(ex, "technique", others[i % len(others)]), args.repeats, warm=len(others))))
     rows.append(("surface switch", *measure(
@@ -168,13 +184,18 @@ def run(args: argparse.Namespace) -> int:
     for name, total, shade, upload in rows:
         rest = max(0.0, total - shade - upload)
         print(f"  {name:<30} {total:7.1f} ms  {total / bare_ms:6.2f}x  {shade:8.1f} ms  {upload:7.1f} ms  {rest:7.1f} ms")
+    budget = ex.preview.budget()
+    shown = ", ".join(f"1/{k}" if k > 1 else "full" for k in preview_factors) or "none"
+    print(f"  camera steps: the app's picture while the camera moves ({shown} pixels a side; previews when a full "
+          f"re-render costs more than VTK's frame, {ex.preview.full_cost * 1e3:.1f} against "
+          f"{(budget or 0) * 1e3:.1f} ms here), then always the full picture")
     worst = max(r[1] for r in rows[:3])
     verdict = "met" if worst <= GOAL_MS else "NOT met"
     print(f"  goal <= {GOAL_MS:.0f} ms per slider update: {verdict} (slowest slider {worst:.1f} ms, of which "
           f"{rows[[r[1] for r in rows].index(worst)][2]:.1f} ms is the CPU renderer)")
-    over = [name for name, total, *_ in rows if total > 2 * bare_ms or total > GOAL_MS]
-    print(f"  goal every row <= 2x the bare redraw ({2 * bare_ms:.1f} ms) and <= {GOAL_MS:.0f} ms: "
-          + ("met" if not over else "NOT met by " + ", ".join(over)))
+    over = [name for name, total, *_ in rows if (total > 2 * bare_ms or total > GOAL_MS) and "full picture" not in name]
+    print(f"  goal every row <= 2x the bare redraw ({2 * bare_ms:.1f} ms) and <= {GOAL_MS:.0f} ms (the app as it "
+          "runs; the full-picture rows for comparison): " + ("met" if not over else "NOT met by " + ", ".join(over)))
     print(f"  rasterizations during the light and amplitude changes: {rasters} (the light never re-rasterizes)")
     if load > 0.75 * cores:
         print(f"  note: other processes were busy (load {load:.1f} on {cores} cores); the times are inflated, the ratios less so")

@@ -316,18 +316,19 @@ def towards(eye, points, out):
 
 
 @njit(cache=True, parallel=True)
-def to_rgb8(rgb, out):
-    """(H, W, 3) float32 colours in [0, 1] to uint8 with the rows flipped (VTK's row 0 is the bottom).
+def to_rgb8(rgb, k, out):
+    """(h, w, 3) float32 colours in [0, 1] to uint8 with the rows flipped (VTK's row 0 is the bottom), each
+    pixel repeated k x k times (a preview enlarged; 1: as it is) into ``out`` (H <= k h, W <= k w, 3).
 
     The twin of the numpy conversion in explorer.app.view2d (float32 x 255 + 0.5, clipped,
     truncated: rounding).
     """
-    h = rgb.shape[0]
+    h = out.shape[0]
     scale, half, top = np.float32(255.0), np.float32(0.5), np.float32(255.0)
     for j in prange(h):
-        for i in range(rgb.shape[1]):
+        for i in range(out.shape[1]):
             for c in range(3):
-                x = rgb[j, i, c] * scale + half
+                x = rgb[j // k, i // k, c] * scale + half
                 x = min(max(x, np.float32(0.0)), top)
                 out[h - 1 - j, i, c] = np.uint8(x)
 

@@ -34,9 +34,14 @@ Algorithm
    ``2e-13`` times the largest depth spread max z / min z of a triangle for the depth
    test). Anything closer -- a pixel centre within 1e-13 of an edge's threshold, two
    depths tying up to rounding (shared edges, coplanar triangles), NaN or huge values --
-   takes the *exact path*: the reference's divisions for both triangles and its strict
-   ``<`` (lower index kept on equal depth). Every decision is therefore the
-   reference's. The z-buffer holds only the key and the triangle per pixel.
+   takes the *exact path*: the reference's divisions for both triangles, the nearer kept
+   and on equal depth the lower index. Every decision is therefore the reference's, in
+   whatever order the triangles come. Each band is scanned in two passes: first the
+   triangles of the screen winding that is nearer on average (the side of a closed
+   surface facing the camera), then the others, each skipped if it is surely behind the
+   farthest key of every 8 x 8 tile its box touches (:func:`_hidden`): the far side of a
+   closed surface costs its setup only (-20 % at the default tessellation and at the
+   displacement grid). The z-buffer holds only the key and the triangle per pixel.
 4. *Gather*: the covered pixels in row-major order, with the winners' barycentrics and
    depth computed once by the reference's expressions (the same operations in the same
    order; numba neither reassociates nor fuses them without ``fastmath``).
@@ -58,6 +63,9 @@ from .jit import njit, prange
 
 BAND_ROWS = 32
 """Image rows per band: the unit of parallel work and of triangle binning."""
+
+TILE = 8
+"""Pixels a side of the tiles whose farthest depth culls hidden triangles in a band's second pass."""
 
 SCRATCH_BYTES = 16 * 2**20
 """Work arrays up to this size (each) are kept per thread between calls (the z-buffer of a 1024^2 image is 12 MiB)."""
@@ -165,7 +173,8 @@ def _exact_wins(px, py, pz, faces, area, f, t, sx, sy, orthographic):
         return False
     if t < 0:
         return r[4] < np.inf
-    return r[4] < _exact(px, py, pz, faces, area, t, sx, sy, orthographic)[4]
+    d = _exact(px, py, pz, faces, area, t, sx, sy, orthographic)[4]
+    return r[4] < d or (r[4] == d and f < t)  # the nearest; on a tie the lower index, in whatever order they come
 
 
 @njit(inline="always", **_JIT)
@@ -193,10 +202,12 @@ def _setup_one(f, px, py, pz, faces, fw, fh, area, box):
 
 
 @njit(inline="always", **_JIT)
-def _setup_chunk(c, nchunks, px, py, pz, faces, width, height, area, box, counts, spreads):
+def _setup_chunk(c, nchunks, px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides):
     """Chunk c of the triangles: :func:`_setup_one` for each, live ones counted per band of rows.
 
-    ``counts[c, b]``: the chunk's live triangles touching band b; ``spreads[c]``: their
+    ``counts[c, b]``: the chunk's live triangles touching band b; ``sides[c]``: the sums of
+    their screen areas and of their areas times their corners' depth keys, for the positive
+    (0, 1) and the negative (2, 3) ones; ``spreads[c]``: their
     largest depth spread max z / min z (NaN if any is NaN, so the maximum does not
     depend on the chunks; it scales the rounding of the depth keys of :func:`_scan_band`).
     """
@@ -208,6 +219,10 @@ def _setup_chunk(c, nchunks, px, py, pz, faces, width, height, area, box, counts
     for f in range(lo, hi):
         _setup_one(f, px, py, pz, faces, fw, fh, area, box)
         if box[f, 3] >= box[f, 2]:
+            j = 0 if area[f] > 0.0 else 2
+            weight = abs(area[f])
+            sides[c, j] += weight
+            sides[c, j + 1] += weight * (pw[faces[f, 0]] + pw[faces[f, 1]] + pw[faces[f, 2]])
             z0, z1, z2 = pz[faces[f, 0]], pz[faces[f, 1]], pz[faces[f, 2]]
             spread = max(z0, max(z1, z2)) / min(z0, min(z1, z2))
             if spread != spread or spread > m:  # NaN sticks
@@ -251,17 +266,17 @@ def _bin_offsets(counts, spreads):
 
 
 @njit(**_JIT)
-def _setup_serial(px, py, pz, faces, width, height, area, box, counts, spreads):
+def _setup_serial(px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides):
     """:func:`_setup_chunk` for every chunk, in order."""
     for c in range(counts.shape[0]):
-        _setup_chunk(c, counts.shape[0], px, py, pz, faces, width, height, area, box, counts, spreads)
+        _setup_chunk(c, counts.shape[0], px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides)
 
 
 @njit(parallel=True, **_JIT)
-def _setup_parallel(px, py, pz, faces, width, height, area, box, counts, spreads):
+def _setup_parallel(px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides):
     """:func:`_setup_chunk` for every chunk, in parallel (each chunk writes its own triangles and row of counts)."""
     for c in prange(counts.shape[0]):
-        _setup_chunk(c, counts.shape[0], px, py, pz, faces, width, height, area, box, counts, spreads)
+        _setup_chunk(c, counts.shape[0], px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides)
 
 
 @njit(**_JIT)
@@ -325,9 +340,144 @@ def project(camera, points, width: int, height: int):
 
 
 @njit(inline="always", **_JIT)
+def _scan_triangle(f, row_a, row_b, px, py, pz, pw, faces, area, box, width, fw, fh, orthographic, key, best_tri,
+                   margin, fast, ks):
+    """Triangle ``f`` over the rows [row_a, row_b) of its band: the z-buffer test at each pixel centre it may cover."""
+    i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    x0, x1, x2 = px[i0], px[i1], px[i2]
+    y0, y1, y2 = py[i0], py[i1], py[i2]
+    w0, w1, w2 = pw[i0], pw[i1], pw[i2]  # key = w . q: 1 / depth (perspective) or -depth (orthographic)
+    a = area[f]
+    inv_a = 1.0 / a
+    sgn = 1.0 if a > 0.0 else -1.0
+    slack = _SPAN_EPS * abs(a)
+    # The three edges as bounds on the columns of a row (edge 2 is the reference's
+    # b2 = 1 - b0 - b1). Every product of coordinates, or of coordinates less a pixel
+    # centre, that any of the roundings involve is at most mag.
+    c0, c1 = box[f, 0], box[f, 1]
+    if c1 - c0 >= _SPAN_MIN - 1:
+        mag = (abs(x0) + abs(x1) + abs(x2) + fw + 1.0) * (abs(y0) + abs(y1) + abs(y2) + fh + 1.0)
+        q = 4.0 * mag + abs(a) + slack
+        kd0, al0, be0 = _edge_line(x1, y1, x2, y2, sgn, slack, q)
+        kd1, al1, be1 = _edge_line(x2, y2, x0, y0, sgn, slack, q)
+        kd2, al2, be2 = _edge_line(x0, y0, x1, y1, sgn, slack, q)
+    else:  # a box this narrow is scanned whole
+        kd0, al0, be0 = 0, 0.0, 0.0
+        kd1, al1, be1 = 0, 0.0, 0.0
+        kd2, al2, be2 = 0, 0.0, 0.0
+    r0 = max(box[f, 2], row_a)
+    r1 = min(box[f, 3], row_b - 1)
+    for cy in range(r0, r1 + 1):
+        sy = cy + 0.5
+        row = cy * width
+        flo, fhi = float(c0), float(c1)
+        flo, fhi = _clip_span(kd0, al0, be0, sy, flo, fhi)
+        flo, fhi = _clip_span(kd1, al1, be1, sy, flo, fhi)
+        flo, fhi = _clip_span(kd2, al2, be2, sy, flo, fhi)
+        lo, hi = int(flo), int(fhi)
+        cx = lo
+        while cx <= hi:
+            # The common path: a tight loop that leaves at a decision too close to call.
+            while cx <= hi:
+                sx = cx + 0.5
+                # The reference's edge-function numerators, bit for bit, times 1/a.
+                e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
+                e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
+                q0 = e0 * inv_a
+                q1 = e1 * inv_a
+                q2 = 1.0 - q0 - q1
+                if (q0 < _EPS - _SURE) | (q1 < _EPS - _SURE) | (q2 < _EPS - _SURE):
+                    cx += 1  # surely outside (NaN is not: it goes on to the exact path)
+                    continue
+                p = np.uint64(row + cx)  # unsigned: no negative-index wraparound code
+                t = best_tri[p]
+                kt = key[p]
+                # ~ 1/depth (perspective) or -depth (orthographic): larger is nearer. Both are
+                # within ~1.2e-14 spread relative of the reference's, which margin covers.
+                # A stored key is trusted (sign ks, magnitude in (1e-300, 1e299)), the empty
+                # key, or NaN, which no comparison passes: the exact path decides there.
+                kc = q0 * w0 + q1 * w1 + q2 * w2
+                nearer = kc > kt + margin * (ks * kt)
+                farther = kc < kt - margin * (ks * kt)
+                inside = (q0 >= _EPS + _SURE) & (q1 >= _EPS + _SURE) & (q2 >= _EPS + _SURE)
+                # The candidate's key is trusted in the same range (then so is a depth < inf,
+                # which the reference requires to store a candidate).
+                trusted = (kc * ks > _TINY_KEY) & (kc * ks < _BIG_KEY)
+                if not (inside & fast & trusted & (nearer | farther)):
+                    break  # on an edge, too close to call, or not finite
+                take = inside & nearer & (not farther)
+                key[p] = kc if take else kt  # unconditional stores: no unpredictable branch
+                best_tri[p] = f if take else t
+                cx += 1
+            if cx <= hi:  # the exact path, rare
+                sx = cx + 0.5
+                p = np.uint64(row + cx)
+                t = best_tri[p]
+                if _exact_wins(px, py, pz, faces, area, f, t, sx, sy, orthographic):
+                    e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
+                    e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
+                    q0 = e0 * inv_a
+                    q1 = e1 * inv_a
+                    kc = q0 * w0 + q1 * w1 + (1.0 - q0 - q1) * w2
+                    trusted = (kc * ks > _TINY_KEY) & (kc * ks < _BIG_KEY)
+                    key[p] = kc if fast and trusted else np.nan  # NaN: later candidates go exact here
+                    best_tri[p] = f
+                cx += 1
+
+
+@njit(inline="always", **_JIT)
+def _hidden(f, row_a, row_b, pw, faces, box, tiles, tiles_w, tol):
+    """Whether triangle ``f`` is surely behind what every tile of its box (in this band) already shows.
+
+    Its key at any pixel it covers is a blend of its corners' keys with barycentrics
+    >= -1e-9 - 1e-13 (the widest the inside test lets through), so at most the largest
+    corner key plus 1e-8 of their magnitudes; a tile's farthest stored key less ``tol``
+    of it is below every key the tile holds by more than the depth test's margin. So
+    each of its pixels would have been *surely farther* (or outside): skipping it
+    changes nothing.
+    """
+    i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    w0, w1, w2 = pw[i0], pw[i1], pw[i2]
+    top = max(w0, max(w1, w2)) + 1e-8 * (abs(w0) + abs(w1) + abs(w2))
+    r0 = max(box[f, 2], row_a)
+    r1 = min(box[f, 3], row_b - 1)
+    for ty in range((r0 - row_a) // TILE, (r1 - row_a) // TILE + 1):
+        for tx in range(box[f, 0] // TILE, box[f, 1] // TILE + 1):
+            m = tiles[ty * tiles_w + tx]
+            if not (top < m - tol * abs(m)):  # NaN: not hidden
+                return False
+    return True
+
+
+@njit(inline="always", **_JIT)
+def _farthest_per_tile(row_a, row_b, width, key, tiles, tiles_w):
+    """tiles[t]: the farthest (smallest) key of tile t's pixels in this band; -inf where one is NaN."""
+    for t in range(tiles.shape[0]):
+        tiles[t] = np.inf
+    for cy in range(row_a, row_b):
+        base = ((cy - row_a) // TILE) * tiles_w
+        row = cy * width
+        for cx in range(width):
+            k = key[row + cx]
+            t = base + cx // TILE
+            if k != k:
+                tiles[t] = -np.inf
+            elif k < tiles[t]:
+                tiles[t] = k
+
+
+@njit(inline="always", **_JIT)
 def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
-               covered, margin, fast, ks):
-    """Band ``b`` of :func:`_scan_serial`: its rows of ``best_tri`` and ``key``, and ``covered[b]``."""
+               covered, margin, fast, ks, first_sign):
+    """Band ``b`` of :func:`_scan_serial`: its rows of ``best_tri`` and ``key``, and ``covered[b]``.
+
+    Two passes over the band's triangles, each in ascending index order: first those whose
+    screen area has ``first_sign`` (the side facing the camera, for most meshes), then the
+    others, each skipped where :func:`_hidden` shows it surely behind what the first pass
+    drew (the far side of a closed surface, mostly). Which triangle a pixel keeps does not
+    depend on the order: the nearest, and on an exact tie the lowest index
+    (:func:`_exact_wins`).
+    """
     fw = float(width)
     fh = float(height)
     row_a = b * BAND_ROWS
@@ -338,86 +488,22 @@ def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height
         key[p] = empty_key
     for k in range(start[b], start[b + 1]):
         f = listed[k]
-        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-        x0, x1, x2 = px[i0], px[i1], px[i2]
-        y0, y1, y2 = py[i0], py[i1], py[i2]
-        w0, w1, w2 = pw[i0], pw[i1], pw[i2]  # key = w . q: 1 / depth (perspective) or -depth (orthographic)
-        a = area[f]
-        inv_a = 1.0 / a
-        sgn = 1.0 if a > 0.0 else -1.0
-        slack = _SPAN_EPS * abs(a)
-        # The three edges as bounds on the columns of a row (edge 2 is the reference's
-        # b2 = 1 - b0 - b1). Every product of coordinates, or of coordinates less a pixel
-        # centre, that any of the roundings involve is at most mag.
-        c0, c1 = box[f, 0], box[f, 1]
-        if c1 - c0 >= _SPAN_MIN - 1:
-            mag = (abs(x0) + abs(x1) + abs(x2) + fw + 1.0) * (abs(y0) + abs(y1) + abs(y2) + fh + 1.0)
-            q = 4.0 * mag + abs(a) + slack
-            kd0, al0, be0 = _edge_line(x1, y1, x2, y2, sgn, slack, q)
-            kd1, al1, be1 = _edge_line(x2, y2, x0, y0, sgn, slack, q)
-            kd2, al2, be2 = _edge_line(x0, y0, x1, y1, sgn, slack, q)
-        else:  # a box this narrow is scanned whole
-            kd0, al0, be0 = 0, 0.0, 0.0
-            kd1, al1, be1 = 0, 0.0, 0.0
-            kd2, al2, be2 = 0, 0.0, 0.0
-        r0 = max(box[f, 2], row_a)
-        r1 = min(box[f, 3], row_b - 1)
-        for cy in range(r0, r1 + 1):
-            sy = cy + 0.5
-            row = cy * width
-            flo, fhi = float(c0), float(c1)
-            flo, fhi = _clip_span(kd0, al0, be0, sy, flo, fhi)
-            flo, fhi = _clip_span(kd1, al1, be1, sy, flo, fhi)
-            flo, fhi = _clip_span(kd2, al2, be2, sy, flo, fhi)
-            lo, hi = int(flo), int(fhi)
-            cx = lo
-            while cx <= hi:
-                # The common path: a tight loop that leaves at a decision too close to call.
-                while cx <= hi:
-                    sx = cx + 0.5
-                    # The reference's edge-function numerators, bit for bit, times 1/a.
-                    e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
-                    e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
-                    q0 = e0 * inv_a
-                    q1 = e1 * inv_a
-                    q2 = 1.0 - q0 - q1
-                    if (q0 < _EPS - _SURE) | (q1 < _EPS - _SURE) | (q2 < _EPS - _SURE):
-                        cx += 1  # surely outside (NaN is not: it goes on to the exact path)
-                        continue
-                    p = np.uint64(row + cx)  # unsigned: no negative-index wraparound code
-                    t = best_tri[p]
-                    kt = key[p]
-                    # ~ 1/depth (perspective) or -depth (orthographic): larger is nearer. Both are
-                    # within ~1.2e-14 spread relative of the reference's, which margin covers.
-                    # A stored key is trusted (sign ks, magnitude in (1e-300, 1e299)), the empty
-                    # key, or NaN, which no comparison passes: the exact path decides there.
-                    kc = q0 * w0 + q1 * w1 + q2 * w2
-                    nearer = kc > kt + margin * (ks * kt)
-                    farther = kc < kt - margin * (ks * kt)
-                    inside = (q0 >= _EPS + _SURE) & (q1 >= _EPS + _SURE) & (q2 >= _EPS + _SURE)
-                    # The candidate's key is trusted in the same range (then so is a depth < inf,
-                    # which the reference requires to store a candidate).
-                    trusted = (kc * ks > _TINY_KEY) & (kc * ks < _BIG_KEY)
-                    if not (inside & fast & trusted & (nearer | farther)):
-                        break  # on an edge, too close to call, or not finite
-                    take = inside & nearer & (not farther)
-                    key[p] = kc if take else kt  # unconditional stores: no unpredictable branch
-                    best_tri[p] = f if take else t
-                    cx += 1
-                if cx <= hi:  # the exact path, rare
-                    sx = cx + 0.5
-                    p = np.uint64(row + cx)
-                    t = best_tri[p]
-                    if _exact_wins(px, py, pz, faces, area, f, t, sx, sy, orthographic):
-                        e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
-                        e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
-                        q0 = e0 * inv_a
-                        q1 = e1 * inv_a
-                        kc = q0 * w0 + q1 * w1 + (1.0 - q0 - q1) * w2
-                        trusted = (kc * ks > _TINY_KEY) & (kc * ks < _BIG_KEY)
-                        key[p] = kc if fast and trusted else np.nan  # NaN: later candidates go exact here
-                        best_tri[p] = f
-                    cx += 1
+        if (area[f] > 0.0) == (first_sign > 0.0):
+            _scan_triangle(f, row_a, row_b, px, py, pz, pw, faces, area, box, width, fw, fh, orthographic, key,
+                           best_tri, margin, fast, ks)
+    tiles_w = (width + TILE - 1) // TILE
+    tiles = np.empty(((BAND_ROWS + TILE - 1) // TILE) * tiles_w)
+    cull = fast and start[b + 1] > start[b]
+    if cull:
+        _farthest_per_tile(row_a, row_b, width, key, tiles, tiles_w)
+    tol = max(1e-8, 4.0 * margin)
+    for k in range(start[b], start[b + 1]):
+        f = listed[k]
+        if (area[f] > 0.0) != (first_sign > 0.0):
+            if cull and _hidden(f, row_a, row_b, pw, faces, box, tiles, tiles_w, tol):
+                continue
+            _scan_triangle(f, row_a, row_b, px, py, pz, pw, faces, area, box, width, fw, fh, orthographic, key,
+                           best_tri, margin, fast, ks)
     n = 0
     for p in range(row_a * width, row_b * width):
         if best_tri[p] >= 0:
@@ -437,7 +523,7 @@ def _scan_constants(max_spread, orthographic):
 
 @njit(**_JIT)
 def _scan_serial(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key,
-                 best_tri, covered):
+                 best_tri, covered, first_sign):
     """Visit each band's triangles in ascending order; fill the band's ``best_tri``, ``key``, ``covered[b]``.
 
     ``key`` is a division-free stand-in for the depth (1/depth for perspective, -depth
@@ -452,17 +538,17 @@ def _scan_serial(px, py, pz, pw, faces, area, max_spread, box, start, listed, wi
     margin, fast, ks = _scan_constants(max_spread, orthographic)
     for b in range(start.shape[0] - 1):
         _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
-                   covered, margin, fast, ks)
+                   covered, margin, fast, ks, first_sign)
 
 
 @njit(parallel=True, **_JIT)
 def _scan_parallel(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key,
-                   best_tri, covered):
+                   best_tri, covered, first_sign):
     """:func:`_scan_serial` with the bands in parallel (each pixel is still written by one band only)."""
     margin, fast, ks = _scan_constants(max_spread, orthographic)
     for b in prange(start.shape[0] - 1):
         _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
-                   covered, margin, fast, ks)
+                   covered, margin, fast, ks, first_sign)
 
 
 @njit(inline="always", **_JIT)
@@ -587,23 +673,27 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     box = _scratch("box", 4 * nf, np.int32).reshape(nf, 4)
     # a few chunks per thread: a chunk of the image's dense part costs more than one of its empty part
     nchunks = max(1, min(4 * numba_threads(), nf // 4096)) if parallel else 1
-    counts = np.zeros((nchunks, nb), dtype=np.int64)
-    spreads = np.empty(nchunks)
-    setup(px, py, pz, faces, width, height, area, box, counts, spreads)
-    start, fill, max_spread = _bin_offsets(counts, spreads)
-    listed = _scratch("listed", int(start[-1]), np.int64)
-    binfill(box, fill, listed)
     pw = _scratch("pw", len(pz), np.float64)
     with np.errstate(divide="ignore", invalid="ignore"):  # only live triangles' corners (z > 1e-6) are read
         if orthographic:
             np.negative(pz, out=pw)
         else:
             np.divide(1.0, pz, out=pw)
+    counts = np.zeros((nchunks, nb), dtype=np.int64)
+    spreads = np.empty(nchunks)
+    sides = np.zeros((nchunks, 4))
+    setup(px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides)
+    start, fill, max_spread = _bin_offsets(counts, spreads)
+    listed = _scratch("listed", int(start[-1]), np.int64)
+    binfill(box, fill, listed)
+    pos, neg = sides.sum(axis=0).reshape(2, 2)
+    # first the side nearer on average (area-weighted): the one facing the camera on a closed surface
+    first_sign = -1.0 if pos[1] * neg[0] < neg[1] * pos[0] else 1.0
     key = _scratch("key", width * height, np.float64)
     best_tri = _scratch("best_tri", width * height, np.int32)
     covered = np.empty(nb, dtype=np.int64)
     scan(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri,
-         covered)
+         covered, first_sign)
     offsets = np.zeros(nb + 1, dtype=np.int64)
     np.cumsum(covered, out=offsets[1:])
     n = int(offsets[-1])

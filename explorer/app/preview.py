@@ -1,0 +1,72 @@
+"""Coarser CPU pictures while the camera moves, when the full one would lag VTK's own frame.
+
+VTK redraws the 3D view of every step of an orbit, pan or wheel zoom; the CPU image
+follows in the same frame (:mod:`explorer.app.inputs`). A full re-render after a
+camera change re-rasterizes and recomputes every per-pixel input, which on a slow
+machine costs more than VTK's whole frame (at 512^2 on two cores: about 14 ms against
+10). Then, only while the camera is being moved, the picture is rendered with k times
+fewer pixels in each direction, the same camera and scene otherwise, and shown
+enlarged k times (nearest texel); the release, or a pause after the last wheel step,
+brings the full picture back. This is interactive level of detail as VTK's LOD
+actors and ParaView's interactive image reduction do it; the policy is pure so the
+window and the tests share it.
+
+k is the smallest whole factor that brings the measured full cost within the budget,
+assuming cost proportional to pixels (it is not quite: rasterization has a per-triangle
+part), at most :data:`MAX_FACTOR`, and never below :data:`MIN_PIXELS` pixels a side.
+The budget is the median of VTK's recent frames in this window (the time from the end
+of the camera sync to the end of the redraw), so a machine whose GPU draws in 2 ms
+gets previews sooner, and one whose CPU renders within the frame never sees them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from statistics import median
+
+MAX_FACTOR = 4
+MIN_PIXELS = 64
+FRAMES_KEPT = 9
+
+
+@dataclass
+class PreviewPolicy:
+    """When and how coarse the CPU image is while the camera moves.
+
+    Attributes
+    ----------
+    enabled : bool
+        False: always the full picture (``bench app`` times both).
+    full_cost : float
+        Seconds of the last full-resolution re-render after a camera change (0: none yet).
+    vtk_frames : deque of float
+        Seconds of VTK's recent redraws, without the CPU image's share.
+    """
+
+    enabled: bool = True
+    full_cost: float = 0.0
+    vtk_frames: deque = field(default_factory=lambda: deque(maxlen=FRAMES_KEPT))
+
+    def budget(self) -> float | None:
+        """The median of VTK's recent frames (s), or None before any."""
+        return median(self.vtk_frames) if self.vtk_frames else None
+
+    def factor(self, moving: bool, size: tuple[int, int], error_map: bool = False) -> int:
+        """1 for the full picture, or k > 1: render 1/k of the pixels in each direction.
+
+        Only while the camera is ``moving``; never for the error map (its colour bar and
+        numbers are read, not glanced at) nor below :data:`MIN_PIXELS` pixels a side.
+        """
+        budget = self.budget()
+        if not (self.enabled and moving) or error_map or budget is None or budget <= 0 or self.full_cost <= budget:
+            return 1
+        k = math.ceil(math.sqrt(self.full_cost / budget))
+        return max(1, min(MAX_FACTOR, k, min(size) // MIN_PIXELS))
+
+
+def preview_size(size: tuple[int, int], k: int) -> tuple[int, int]:
+    """The picture size of a 1/k preview: each side rounded up (enlarged k times it covers the full one)."""
+    w, h = size
+    return -(-int(w) // k), -(-int(h) // k)

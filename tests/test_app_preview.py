@@ -1,0 +1,163 @@
+"""Coarser CPU pictures while the camera moves (explorer.app.preview): when, how coarse, what is shown,
+and the full picture back on release or after the wheel's pause (issue 10, off screen)."""
+
+import numpy as np
+import pytest
+
+from explorer.app.preview import MAX_FACTOR, MIN_PIXELS, PreviewPolicy, preview_size
+
+# ---------------------------------------------------------------- the policy (pure)
+
+
+def policy(full_ms, vtk_ms):
+    p = PreviewPolicy(full_cost=full_ms / 1e3)
+    p.vtk_frames.extend(t / 1e3 for t in vtk_ms)
+    return p
+
+
+def test_full_picture_unless_moving_and_dearer_than_vtks_frame():
+    dear = policy(40.0, [9.0, 10.0, 30.0])  # budget: the median, 10 ms
+    assert dear.budget() == pytest.approx(0.010)
+    assert dear.factor(True, (512, 512)) == 2  # ceil(sqrt(40 / 10))
+    assert dear.factor(False, (512, 512)) == 1  # at rest: always the full picture
+    assert dear.factor(True, (512, 512), error_map=True) == 1  # the error map is read, not glanced at
+    assert policy(9.0, [10.0]).factor(True, (512, 512)) == 1  # within VTK's frame: full
+    assert policy(40.0, []).factor(True, (512, 512)) == 1  # no VTK frame measured yet
+    assert PreviewPolicy(full_cost=0.0).factor(True, (512, 512)) == 1  # no full re-render measured yet
+    off = policy(40.0, [10.0])
+    off.enabled = False
+    assert off.factor(True, (512, 512)) == 1
+
+
+def test_the_factor_grows_with_the_cost_and_stops_at_the_limits():
+    assert [policy(c, [10.0]).factor(True, (4096, 4096)) for c in (10.1, 40.0, 40.1, 90.1, 1e4)] == \
+        [2, 2, 3, 4, MAX_FACTOR]
+    assert policy(1e4, [10.0]).factor(True, (3 * MIN_PIXELS + 5, 4096)) == 3  # never below MIN_PIXELS a side
+    assert policy(1e4, [10.0]).factor(True, (2 * MIN_PIXELS - 1, 4096)) == 1
+
+
+@pytest.mark.parametrize("size, k", [((512, 512), 2), ((511, 300), 2), ((200, 150), 3), ((7, 5), 4)])
+def test_a_preview_enlarged_covers_the_picture(size, k):
+    w, h = preview_size(size, k)
+    assert w * k >= size[0] > (w - 1) * k and h * k >= size[1] > (h - 1) * k
+
+
+# ---------------------------------------------------------------- in the window
+
+pytest.importorskip("vtk")
+pytest.importorskip("pyvista")
+
+from app_util import base_state, explorer_fixtures  # noqa: E402
+from explorer.app import driver  # noqa: E402
+from explorer.render.context import scene_camera  # noqa: E402
+
+BIG = (200, 150)  # 2 x MIN_PIXELS fits: a 1/2 preview is 100 x 75
+ex, fresh = explorer_fixtures((800, 400))
+
+
+def made_slow(ex, full_cost=0.1):
+    """VTK's frame 10 ms (a full deque: the few real frames a test adds do not move the median)."""
+    ex.preview.full_cost = full_cost
+    ex.preview.vtk_frames.clear()
+    ex.preview.vtk_frames.extend([0.01] * ex.preview.vtk_frames.maxlen)
+
+
+@pytest.fixture
+def slow(fresh):
+    """The window on a BIG picture whose full re-render is (made out to be) 10x VTK's frame."""
+    fresh.apply(base_state().with_scene(size=BIG))
+    fresh.input.throttle = False
+    made_slow(fresh)
+    yield fresh
+    fresh.input.throttle = True
+    fresh.input.wheel_until = 0.0
+    fresh.preview.enabled = True
+
+
+def shown(ex):
+    """The image buffer as rows from the top."""
+    return ex.image_view.buffer[::-1]
+
+
+def enlarged(frame, k, size):
+    rgb8 = np.clip(frame.rgb * np.float32(255) + np.float32(0.5), 0, 255).astype(np.uint8)
+    return np.repeat(np.repeat(rgb8, k, 0), k, 1)[:size[1], :size[0]]
+
+
+def scene_centre(ex):
+    vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
+    return (vx0 + vx1) / 2, (vy0 + vy1) / 2
+
+
+def mouse(ex, x, y, event):
+    ex.interactor.SetEventInformation(int(x), int(y), 0, 0, "\0", 0, "")
+    driver.fire(ex.interactor, event)
+
+
+def test_an_orbit_shows_previews_while_dragged_and_the_full_picture_on_release(slow):
+    ex = slow
+    x, y = scene_centre(ex)
+    mouse(ex, x, y, "MouseMoveEvent")
+    mouse(ex, x, y, "LeftButtonPressEvent")
+    mouse(ex, x + 40, y + 5, "MouseMoveEvent")  # the button is still down
+    assert ex.preview_factor == 2
+    s = ex.state.scene
+    assert ex.frame.scene.size == (100, 75) and ex.frame.scene == s.replace(size=(100, 75))  # same camera
+    c = ex.scene_ren.GetActiveCamera()
+    np.testing.assert_allclose(c.GetPosition(), scene_camera(s).eye, atol=1e-9)  # both views, one camera
+    assert ex.image_view.buffer.shape == (150, 200, 3)  # the picture keeps its place and size
+    np.testing.assert_array_equal(shown(ex), enlarged(ex.frame, 2, BIG))
+    mouse(ex, x + 40, y + 5, "LeftButtonReleaseEvent")
+    assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene == s  # the full picture, same camera
+    np.testing.assert_array_equal(shown(ex), enlarged(ex.frame, 1, BIG))
+    assert 0 < ex.preview.full_cost < 0.1  # the release's full re-render measured the real cost
+
+
+def test_a_wheel_zoom_shows_previews_until_its_pause(slow):
+    ex = slow
+    x, y = scene_centre(ex)
+    driver.wheel(ex, x, y, forward=True)
+    driver.wheel(ex, x, y, forward=True)
+    assert ex.input.camera_moving and ex.preview_factor == 2
+    assert ex.frame.scene == ex.state.scene.replace(size=(100, 75))
+    ex.refine()
+    assert ex.preview_factor == 2  # the zoom is still going on
+    ex.input.wheel_until = 0.0  # its pause is over (the window's timer then calls refine)
+    ex.refine()
+    assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene
+    np.testing.assert_array_equal(shown(ex), enlarged(ex.frame, 1, BIG))
+
+
+def test_any_change_after_the_pause_brings_the_full_picture(slow):
+    ex = slow
+    x, y = scene_centre(ex)
+    driver.wheel(ex, x, y, forward=False)
+    assert ex.preview_factor == 2
+    ex.input.wheel_until = 0.0  # no timer off screen: the pause ends, then a light key
+    driver.press_key(ex, "Left")
+    assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene
+
+
+def test_a_click_on_the_image_after_a_zoom_picks_on_the_full_picture(slow):
+    ex = slow
+    x, y = scene_centre(ex)
+    driver.wheel(ex, x, y, forward=True)
+    assert ex.preview_factor == 2
+    driver.click_image_pixel(ex, 100, 75)
+    assert ex.preview_factor == 1 and ex.frame.scene.size == BIG
+    assert ex.state.probe != base_state().probe
+
+
+def test_no_previews_when_the_full_picture_keeps_up_or_the_error_map_is_on(slow):
+    ex = slow
+    x, y = scene_centre(ex)
+    ex.apply(ex.state.replace(error_map=True))
+    driver.drag(ex, (x, y), (x + 30, y))
+    made_slow(ex)
+    driver.wheel(ex, x, y, forward=True)
+    assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene
+    ex.apply(ex.state.replace(error_map=False))
+    ex.input.wheel_until = 0.0
+    made_slow(ex, full_cost=0.005)  # within VTK's 10 ms
+    driver.wheel(ex, x, y, forward=True)
+    assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene
