@@ -432,6 +432,34 @@ def test_compiled_per_pixel_inputs_equal_numpy_bit_for_bit(where):
     np.testing.assert_array_equal(a.frame.b, b.frame.b)
 
 
+@pytest.mark.parametrize("where", ["sphere", "sphere-pole", "torus", "mesh"])
+def test_rotation_lookup_with_its_own_frame_is_the_frame_quantitys(where):
+    """The compiled rotation lookup computes each pixel's frame where it uses it; its N' is the one from the
+    frame quantity's (t, b, n), to the bit, the pole (where the frame's fallbacks are taken) included."""
+    from explorer.render.techniques import rotation
+
+    kw = {"sphere": {}, "sphere-pole": dict(camera="top"), "torus": dict(surface="torus"),
+          "mesh": dict(surface="mesh", mesh_path="assets/pebble.obj")}[where]
+    ctx = Renderer().context(Scene(technique="rotation", size=(97, 81) if where == "sphere-pole" else (96, 80), **kw))
+    quats, f, uv = ctx.rotation_map.texels, ctx.frame, ctx.uv
+    expected = np.empty((len(uv), 3))
+    rotation._rotate_z(quats.reshape(-1, 4), uv, quats.shape[1], quats.shape[0], f.t, f.b, f.n, expected)
+    np.testing.assert_array_equal(ctx.rotated_normal, expected)
+    # where Ou has no direction off n the kernel leaves the pixel and counts it (the caller then takes the
+    # frame quantity's fallbacks for all): here three pixels with Ou zeroed
+    g = ctx.geometry
+    ou = g.ou.copy()
+    ou[[0, 7, len(ou) - 1]] = 0.0
+    out = np.full((len(uv), 3), 5.0)
+    lost = rotation._rotate_z_framed(quats.reshape(-1, 4), uv, quats.shape[1], quats.shape[0], ou, g.n,
+                                     np.ones(len(uv)), out)
+    kept = np.ones(len(uv), dtype=bool)
+    kept[[0, 7, len(ou) - 1]] = False
+    assert lost == 3 and np.all(out[~kept] == 5.0)
+    if g.handedness is None:
+        np.testing.assert_array_equal(out[kept], expected[kept])
+
+
 def test_compiled_tangent_frame_marks_exactly_the_points_that_need_fallbacks():
     """Where Ou has no direction off n the kernel leaves NaN (the frame quantity then takes numpy's
     fallbacks there); everywhere else t and b = w (n x t) are TangentFrame.from_tangents', to the bit."""

@@ -151,6 +151,7 @@ def run(args: argparse.Namespace) -> int:
     def camera_rows(full: bool) -> None:
         ex.preview.enabled = not full
         what = ", full picture" if full else ""
+        driver.press_key(ex, "Home")  # both passes from the preset view (the zoom row ends closer)
         start_orbit()
         rows.append((f"orbit step (3D drag){what}", *measure(orbit, args.repeats, record=previews)))
         mouse(cx, cy, "LeftButtonReleaseEvent")

@@ -286,17 +286,22 @@ def surface_geometry(kind, a, b, uv, point, ou, ov, n, base, w):
         _frame_at(p, ax, ay, az, bx, by, bz, fx, fy, fz, n, base, w)
 
 
+@njit(cache=True, inline="always")
+def frame_at(p, ou, n, s):
+    """t = normalize(Ou - (Ou.n) n) and b = s (n x t) at point p: 6 numbers (one point of
+    TangentFrame.from_tangents; the same bits). t is NaN where Ou has no direction off n."""
+    nx, ny, nz = n[p, 0], n[p, 1], n[p, 2]
+    d = ou[p, 0] * nx + ou[p, 1] * ny + ou[p, 2] * nz
+    tx, ty, tz = unit_exact(ou[p, 0] - d * nx, ou[p, 1] - d * ny, ou[p, 2] - d * nz, math.nan, math.nan, math.nan)
+    return tx, ty, tz, s * (ny * tz - nz * ty), s * (nz * tx - nx * tz), s * (nx * ty - ny * tx)
+
+
 @njit(cache=True, parallel=True)
 def tangent_frame(ou, ov, n, w, t, b):
     """t = normalize(Ou - (Ou.n) n) and b = w (n x t) per point (the twin of TangentFrame.from_tangents;
     the same bits). Where Ou has no direction off n, t is NaN: the caller takes the numpy fallbacks there."""
     for p in prange(ou.shape[0]):
-        nx, ny, nz = n[p, 0], n[p, 1], n[p, 2]
-        d = ou[p, 0] * nx + ou[p, 1] * ny + ou[p, 2] * nz
-        tx, ty, tz = unit_exact(ou[p, 0] - d * nx, ou[p, 1] - d * ny, ou[p, 2] - d * nz, math.nan, math.nan, math.nan)
-        t[p, 0], t[p, 1], t[p, 2] = tx, ty, tz
-        s = w[p]
-        b[p, 0], b[p, 1], b[p, 2] = s * (ny * tz - nz * ty), s * (nz * tx - nx * tz), s * (nx * ty - ny * tx)
+        t[p, 0], t[p, 1], t[p, 2], b[p, 0], b[p, 1], b[p, 2] = frame_at(p, ou, n, w[p])
 
 
 @njit(cache=True, parallel=True)
@@ -323,14 +328,22 @@ def to_rgb8(rgb, k, out):
     The twin of the numpy conversion in explorer.app.view2d (float32 x 255 + 0.5, clipped,
     truncated: rounding).
     """
-    h = out.shape[0]
+    h, w = out.shape[0], out.shape[1]
     scale, half, top = np.float32(255.0), np.float32(0.5), np.float32(255.0)
     for j in prange(h):
-        for i in range(out.shape[1]):
+        oj, sj = h - 1 - j, j // k
+        if k == 1:  # the plain copy: the inner loop below costs twice as much
+            for i in range(w):
+                for c in range(3):
+                    x = rgb[j, i, c] * scale + half
+                    out[oj, i, c] = np.uint8(min(max(x, np.float32(0.0)), top))
+            continue
+        for si in range(-(-w // k)):
             for c in range(3):
-                x = rgb[j // k, i // k, c] * scale + half
-                x = min(max(x, np.float32(0.0)), top)
-                out[h - 1 - j, i, c] = np.uint8(x)
+                x = rgb[sj, si, c] * scale + half
+                v = np.uint8(min(max(x, np.float32(0.0)), top))
+                for i in range(si * k, min(si * k + k, w)):  # the source pixel k times (once when k = 1)
+                    out[oj, i, c] = v
 
 
 @njit(cache=True, inline="always")

@@ -45,26 +45,47 @@ def _quaternions(normals, out):
         out[k, 0], out[k, 1], out[k, 2], out[k, 3] = w / r, x / r, y / r, 0.0
 
 
+@njit(cache=True, inline="always")
+def _rotated_z(quats, uv, width, height, p):
+    """Tangent-space N' at pixel p: the bilinear blend (wrapping) of the four quaternions of a W x H map
+    around (u, v), renormalized (identity if zero), rotating +z (v + 2w (r x v) + 2 r x (r x v))."""
+    st = kernels.texel_stencil(uv[p, 0], uv[p, 1], width, height, True, True)
+    q0, q1 = kernels.blend(quats, st, 0), kernels.blend(quats, st, 1)
+    q2, q3 = kernels.blend(quats, st, 2), kernels.blend(quats, st, 3)
+    length = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    if length > 1e-300:
+        w, x, y, z = q0 / length, q1 / length, q2 / length, q3 / length
+    else:
+        w, x, y, z = 1.0, 0.0, 0.0, 0.0
+    tx, ty = 2.0 * y, -2.0 * x  # t = 2 r x (0, 0, 1)
+    return w * tx + (y * 0.0 - z * ty), w * ty + (z * tx - x * 0.0), 1.0 + (x * ty - y * tx)
+
+
 @njit(cache=True, parallel=True)
 def _rotate_z(quats, uv, width, height, t, b, n, out):
-    """World N' per pixel: the bilinear blend (wrapping) of the four quaternions of a W x H map around
-    (u, v), renormalized (identity if zero), rotating +z (v + 2w (r x v) + 2 r x (r x v)), taken to world
-    space with the pixel's frame."""
+    """World N' per pixel: :func:`_rotated_z` taken to world space with the pixel's frame (t, b, n)."""
     for p in prange(out.shape[0]):
-        st = kernels.texel_stencil(uv[p, 0], uv[p, 1], width, height, True, True)
-        q0, q1 = kernels.blend(quats, st, 0), kernels.blend(quats, st, 1)
-        q2, q3 = kernels.blend(quats, st, 2), kernels.blend(quats, st, 3)
-        length = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-        if length > 1e-300:
-            w, x, y, z = q0 / length, q1 / length, q2 / length, q3 / length
-        else:
-            w, x, y, z = 1.0, 0.0, 0.0, 0.0
-        tx, ty = 2.0 * y, -2.0 * x  # t = 2 r x (0, 0, 1)
-        vx = w * tx + (y * 0.0 - z * ty)
-        vy = w * ty + (z * tx - x * 0.0)
-        vz = 1.0 + (x * ty - y * tx)
+        vx, vy, vz = _rotated_z(quats, uv, width, height, p)
         for c in range(3):
             out[p, c] = vx * t[p, c] + vy * b[p, c] + vz * n[p, c]
+
+
+@njit(cache=True, parallel=True)
+def _rotate_z_framed(quats, uv, width, height, ou, n, w, out):
+    """:func:`_rotate_z` with each pixel's frame computed where it is used (kernels.frame_at: the frame
+    quantity's bits, without its two (P, 3) arrays). Returns how many pixels had no frame (Ou without a
+    direction off n); then the caller redoes them all with the frame quantity's fallbacks."""
+    lost = 0
+    for p in prange(out.shape[0]):
+        tx, ty, tz, bx, by, bz = kernels.frame_at(p, ou, n, w[p])
+        if tx != tx:
+            lost += 1
+            continue
+        vx, vy, vz = _rotated_z(quats, uv, width, height, p)
+        out[p, 0] = vx * tx + vy * bx + vz * n[p, 0]
+        out[p, 1] = vx * ty + vy * by + vz * n[p, 1]
+        out[p, 2] = vx * tz + vy * bz + vz * n[p, 2]
+    return lost
 
 
 @derived(uses=("normal_map",))
@@ -79,16 +100,20 @@ def rotation_map(q) -> TextureMap:
     return TextureMap(out.reshape(h, w, 4))
 
 
-@derived(uses=("rotation_map", "map_stencil", "uv", "frame", "dtype"))
+@derived(uses=("rotation_map", "map_stencil", "uv", "geometry", "frame", "dtype"))
 def rotated_normal(q) -> np.ndarray:
     """World N' = frame(q z q*) with q the nlerp-blended quaternion map at each pixel (compiled twin of
     :func:`rotated_reference`)."""
-    f, uv = q.frame, q.uv
-    if not (q.options.compiled and uv.dtype == np.float64):
-        return rotated_reference(q.rotation_map, q.map_stencil, f).astype(q.dtype)
+    uv, g = q.uv, q.geometry
+    if not (q.options.compiled and uv.dtype == np.float64 and g.n.dtype == np.float64):
+        return rotated_reference(q.rotation_map, q.map_stencil, q.frame).astype(q.dtype)
     quats = q.rotation_map.texels
+    flat, (h, w) = quats.reshape(-1, 4), quats.shape[:2]
     out = np.empty((len(uv), 3))
-    _rotate_z(quats.reshape(-1, 4), uv, quats.shape[1], quats.shape[0], f.t, f.b, f.n, out)
+    hand = np.ones(len(uv)) if g.handedness is None else np.ascontiguousarray(g.handedness[:, 0], dtype=np.float64)
+    if _rotate_z_framed(flat, uv, w, h, g.ou, g.n, hand, out):  # a pixel on a pole: the frame's fallbacks
+        f = q.frame
+        _rotate_z(flat, uv, w, h, f.t, f.b, f.n, out)
     return out.astype(q.dtype, copy=False)
 
 
