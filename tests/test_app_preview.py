@@ -75,13 +75,24 @@ def slow(fresh):
 
 
 def shown(ex):
-    """The image buffer as rows from the top."""
-    return ex.image_view.buffer[::-1]
+    """What the image actor shows, as rows from the top: the full buffer, or the preview's."""
+    iv = ex.image_view
+    image = iv.actor.GetMapper().GetInput()
+    return (iv.buffer if image is iv._image else iv.preview_buffer)[::-1]
 
 
-def enlarged(frame, k, size):
-    rgb8 = np.clip(frame.rgb * np.float32(255) + np.float32(0.5), 0, 255).astype(np.uint8)
-    return np.repeat(np.repeat(rgb8, k, 0), k, 1)[:size[1], :size[0]]
+def rgb8(frame):
+    return np.clip(frame.rgb * np.float32(255) + np.float32(0.5), 0, 255).astype(np.uint8)
+
+
+def assert_preview_over_the_picture(ex, k):
+    """The preview's pixel (i, j) sits at the centre of the full pixels it stands for, k i .. k i + k - 1."""
+    image, (w, h) = ex.image_view.actor.GetMapper().GetInput(), ex.frame.scene.size
+    full_h = ex.state.scene.size[1]
+    assert image.GetDimensions()[:2] == (w, h) and image.GetSpacing()[:2] == (k, k)
+    for i, j in ((0, 0), (w - 1, h - 1), (3, 5)):
+        x, y, _ = image.GetPoint(i + (h - 1 - j) * w)  # buffer rows count from the bottom
+        assert x == pytest.approx(k * i + (k - 1) / 2) and y == pytest.approx(full_h - 1 - (k * j + (k - 1) / 2))
 
 
 def scene_centre(ex):
@@ -105,11 +116,12 @@ def test_an_orbit_shows_previews_while_dragged_and_the_full_picture_on_release(s
     assert ex.frame.scene.size == (100, 75) and ex.frame.scene == s.replace(size=(100, 75))  # same camera
     c = ex.scene_ren.GetActiveCamera()
     np.testing.assert_allclose(c.GetPosition(), scene_camera(s).eye, atol=1e-9)  # both views, one camera
-    assert ex.image_view.buffer.shape == (150, 200, 3)  # the picture keeps its place and size
-    np.testing.assert_array_equal(shown(ex), enlarged(ex.frame, 2, BIG))
+    np.testing.assert_array_equal(shown(ex), rgb8(ex.frame))
+    assert_preview_over_the_picture(ex, 2)  # the picture keeps its place and size
     mouse(ex, x + 40, y + 5, "LeftButtonReleaseEvent")
     assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene == s  # the full picture, same camera
-    np.testing.assert_array_equal(shown(ex), enlarged(ex.frame, 1, BIG))
+    assert ex.image_view.buffer.shape == (150, 200, 3)
+    np.testing.assert_array_equal(shown(ex), rgb8(ex.frame))
     assert 0 < ex.preview.full_cost < 0.1  # the release's full re-render measured the real cost
 
 
@@ -125,7 +137,7 @@ def test_a_wheel_zoom_shows_previews_until_its_pause(slow):
     ex.input.wheel_until = 0.0  # its pause is over (the window's timer then calls refine)
     ex.refine()
     assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene
-    np.testing.assert_array_equal(shown(ex), enlarged(ex.frame, 1, BIG))
+    np.testing.assert_array_equal(shown(ex), rgb8(ex.frame))
 
 
 def test_any_change_after_the_pause_brings_the_full_picture(slow):
@@ -161,3 +173,15 @@ def test_no_previews_when_the_full_picture_keeps_up_or_the_error_map_is_on(slow)
     made_slow(ex, full_cost=0.005)  # within VTK's 10 ms
     driver.wheel(ex, x, y, forward=True)
     assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene
+
+
+def test_an_odd_sized_picture_gets_a_preview_in_place(slow):
+    """201 x 151: the preview (101 x 76) reaches one full row and column past the picture's edge."""
+    ex = slow
+    ex.apply(ex.state.with_scene(size=(201, 151)))
+    made_slow(ex)
+    x, y = scene_centre(ex)
+    driver.wheel(ex, x, y, forward=True)
+    assert ex.preview_factor == 2 and ex.frame.scene.size == (101, 76)
+    assert_preview_over_the_picture(ex, 2)
+    np.testing.assert_array_equal(shown(ex), rgb8(ex.frame))

@@ -176,12 +176,8 @@ def test_image_buffer_is_the_frame_rounded_with_rows_flipped(fresh):
                         np.array([-1.0, -0.0, 0.0, 1.0, 1.5, 1e30], dtype=np.float32)])
     x = np.resize(x, 3 * 4 * 71).reshape(4, 71, 3)
     out = np.empty(x.shape, dtype=np.uint8)
-    kernels.to_rgb8(x, 1, out)
-    expected = np.clip(x * np.float32(255) + np.float32(0.5), 0, 255).astype(np.uint8)[::-1]
-    np.testing.assert_array_equal(out, expected)
-    big = np.empty((4 * 3 - 1, 71 * 3 - 2, 3), dtype=np.uint8)  # a preview enlarged 3 times, cropped to odd sizes
-    kernels.to_rgb8(x, 3, big)
-    np.testing.assert_array_equal(big, np.repeat(np.repeat(expected[::-1], 3, 0), 3, 1)[:11, :211][::-1])
+    kernels.to_rgb8(x, out)
+    np.testing.assert_array_equal(out, np.clip(x * np.float32(255) + np.float32(0.5), 0, 255).astype(np.uint8)[::-1])
 
 
 # ---------------------------------------------------------------- glyphs = the core at the probe

@@ -22,6 +22,20 @@ MARKER_ON = (0.2, 0.95, 0.95)
 MARKER_HIDDEN = (0.55, 0.55, 0.6)
 
 
+def _image_data(width: int, height: int):
+    """A (height, width, 3) uint8 buffer and the vtkImageData whose scalars it is (no copy)."""
+    import vtk
+    from vtkmodules.util.numpy_support import numpy_to_vtk
+
+    buffer = np.zeros((height, width, 3), dtype=np.uint8)
+    image = vtk.vtkImageData()
+    image.SetDimensions(width, height, 1)
+    scalars = numpy_to_vtk(buffer.reshape(-1, 3), deep=False)
+    scalars.SetName("rgb")
+    image.GetPointData().SetScalars(scalars)
+    return buffer, image, scalars
+
+
 class ImageView:
     """The image actor, its buffer and the probe marker."""
 
@@ -36,6 +50,7 @@ class ImageView:
         self.buffer: np.ndarray | None = None
         self._image = None
         self._scratch = None
+        self._preview = None  # (buffer, image data, scalars, k) of the last preview's size
         self.image_size = (0, 0)  # (W, H) of the picture content (without the colour bar)
         self.uploads = 0
         self.bar = vtk.vtkImageActor()
@@ -77,21 +92,12 @@ class ImageView:
         self.marker_visible = False
 
     def _ensure_buffer(self, height: int, width: int) -> None:
-        import vtk
-        from vtkmodules.util.numpy_support import numpy_to_vtk
-
         if self.buffer is not None and self.buffer.shape[:2] == (height, width):
             return
-        self.buffer = np.zeros((height, width, 3), dtype=np.uint8)
+        self.buffer, self._image, self._scalars = _image_data(width, height)
         self._scratch = np.empty((height, width, 3), dtype=np.float32)
-        image = vtk.vtkImageData()
-        image.SetDimensions(width, height, 1)
-        scalars = numpy_to_vtk(self.buffer.reshape(-1, 3), deep=False)
-        scalars.SetName("rgb")
-        image.GetPointData().SetScalars(scalars)
-        self._image = image
-        self._scalars = scalars
-        self.actor.GetMapper().SetInputData(image)
+        self._preview = None
+        self.actor.GetMapper().SetInputData(self._image)
         self.fit_camera()
 
     def show(self, rgb, content_size: tuple[int, int], enlarge: int = 1) -> None:
@@ -99,41 +105,63 @@ class ImageView:
 
         Columns beyond ``content_size`` (the error map's colour bar) go to the bar actor
         over the picture's right edge; the picture keeps its place and size. ``enlarge``
-        = k > 1: ``rgb`` is a preview with k times fewer pixels a side (no bar), each
-        pixel shown as k x k (:mod:`explorer.app.preview`).
+        = k > 1: ``rgb`` is a preview with k times fewer pixels a side (no bar, float32;
+        :mod:`explorer.app.preview`), shown in the same place by an image of its own size
+        whose pixels are k apart: 1/k^2 of the copy and of the texture upload.
         """
         a = np.asarray(rgb)
         cw = int(content_size[0])
         if enlarge > 1:
-            self._show_bar(None, cw)
             self._ensure_buffer(int(content_size[1]), cw)
-            from ..render import kernels
-
-            kernels.to_rgb8(np.ascontiguousarray(a[..., :3], dtype=np.float32), int(enlarge), self.buffer)
-            self._shown(content_size)
+            self._show_bar(None, cw)
+            self._show_preview(np.ascontiguousarray(a[..., :3], dtype=np.float32), int(enlarge), int(content_size[1]))
+            self.image_size = content_size
+            self.uploads += 1
             return
         self._show_bar(a[:, cw:] if a.shape[1] > cw else None, cw)
         a = a[:, :cw]
-        h, w = a.shape[:2]
-        self._ensure_buffer(h, w)
+        self._ensure_buffer(*a.shape[:2])
         if a.dtype == np.uint8:
             self.buffer[...] = a[::-1, :, :3]
         elif a.dtype == np.float32 and a.shape[2] == 3:
             from ..render import kernels
 
-            kernels.to_rgb8(a, 1, self.buffer)  # the numpy lines below in one compiled pass
+            kernels.to_rgb8(a, self.buffer)  # the numpy lines below in one compiled pass
         else:
             np.multiply(a[::-1, :, :3], 255.0, out=self._scratch, casting="unsafe")
             np.add(self._scratch, 0.5, out=self._scratch)
             np.clip(self._scratch, 0, 255, out=self._scratch)
             self.buffer[...] = self._scratch  # truncation after +0.5: rounding
-        self._shown(content_size)
-
-    def _shown(self, content_size) -> None:
+        if self.actor.GetMapper().GetInput() is not self._image:
+            self.actor.GetMapper().SetInputData(self._image)
         self.image_size = content_size
         self._scalars.Modified()
         self._image.Modified()
         self.uploads += 1
+
+    def _show_preview(self, a, k: int, full_height: int) -> None:
+        """A 1/k preview (h, w, 3) over the full picture: its pixel (i, j from the top) covers the full
+        picture's pixels k i .. k i + k - 1 (columns) and k j .. k j + k - 1 (rows), so it sits at their
+        centre, world ((k - 1) / 2 + k i, H - 1 - (k - 1) / 2 - k j)."""
+        h, w = a.shape[:2]
+        if self._preview is None or self._preview[0].shape[:2] != (h, w) or self._preview[3] != k:
+            buffer, image, scalars = _image_data(w, h)
+            image.SetSpacing(k, k, 1.0)
+            image.SetOrigin((k - 1) / 2, full_height - 1 - (k - 1) / 2 - k * (h - 1), 0.0)
+            self._preview = (buffer, image, scalars, k)
+        buffer, image, scalars, _ = self._preview
+        from ..render import kernels
+
+        kernels.to_rgb8(a, buffer)
+        scalars.Modified()
+        image.Modified()
+        if self.actor.GetMapper().GetInput() is not image:
+            self.actor.GetMapper().SetInputData(image)
+
+    @property
+    def preview_buffer(self) -> np.ndarray | None:
+        """The uint8 buffer of the last preview shown (rows from the bottom), or None."""
+        return None if self._preview is None else self._preview[0]
 
     def _show_bar(self, bar, content_w: int) -> None:
         if bar is None or bar.shape[1] == 0:

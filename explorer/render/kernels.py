@@ -321,29 +321,20 @@ def towards(eye, points, out):
 
 
 @njit(cache=True, parallel=True)
-def to_rgb8(rgb, k, out):
-    """(h, w, 3) float32 colours in [0, 1] to uint8 with the rows flipped (VTK's row 0 is the bottom), each
-    pixel repeated k x k times (a preview enlarged; 1: as it is) into ``out`` (H <= k h, W <= k w, 3).
+def to_rgb8(rgb, out):
+    """(H, W, 3) float32 colours in [0, 1] to uint8 with the rows flipped (VTK's row 0 is the bottom).
 
     The twin of the numpy conversion in explorer.app.view2d (float32 x 255 + 0.5, clipped,
     truncated: rounding).
     """
-    h, w = out.shape[0], out.shape[1]
+    h = rgb.shape[0]
     scale, half, top = np.float32(255.0), np.float32(0.5), np.float32(255.0)
     for j in prange(h):
-        oj, sj = h - 1 - j, j // k
-        if k == 1:  # the plain copy: the inner loop below costs twice as much
-            for i in range(w):
-                for c in range(3):
-                    x = rgb[j, i, c] * scale + half
-                    out[oj, i, c] = np.uint8(min(max(x, np.float32(0.0)), top))
-            continue
-        for si in range(-(-w // k)):
+        for i in range(rgb.shape[1]):
             for c in range(3):
-                x = rgb[sj, si, c] * scale + half
-                v = np.uint8(min(max(x, np.float32(0.0)), top))
-                for i in range(si * k, min(si * k + k, w)):  # the source pixel k times (once when k = 1)
-                    out[oj, i, c] = v
+                x = rgb[j, i, c] * scale + half
+                x = min(max(x, np.float32(0.0)), top)
+                out[h - 1 - j, i, c] = np.uint8(x)
 
 
 @njit(cache=True, inline="always")
