@@ -5,35 +5,47 @@ import numpy as np
 import pytest
 
 from explorer.app.preview import MAX_FACTOR, MIN_PIXELS, PreviewPolicy, preview_size
+from explorer.scene import Scene
 
 # ---------------------------------------------------------------- the policy (pure)
 
 
-def policy(full_ms, vtk_ms):
-    p = PreviewPolicy(full_cost=full_ms / 1e3)
+def sized(w, h=None, **fields):
+    return Scene(size=(w, h or w), **fields)
+
+
+def policy(full_ms, vtk_ms, scene=None):
+    p = PreviewPolicy()
+    p.measured(scene or sized(512), full_ms / 1e3)
     p.vtk_frames.extend(t / 1e3 for t in vtk_ms)
     return p
 
 
 def test_full_picture_unless_moving_and_dearer_than_vtks_frame():
+    s = sized(512)
     dear = policy(40.0, [9.0, 10.0, 30.0])  # budget: the median, 10 ms
     assert dear.budget() == pytest.approx(0.010)
-    assert dear.factor(True, (512, 512)) == 2  # ceil(sqrt(40 / 10))
-    assert dear.factor(False, (512, 512)) == 1  # at rest: always the full picture
-    assert dear.factor(True, (512, 512), error_map=True) == 1  # the error map is read, not glanced at
-    assert policy(9.0, [10.0]).factor(True, (512, 512)) == 1  # within VTK's frame: full
-    assert policy(40.0, []).factor(True, (512, 512)) == 1  # no VTK frame measured yet
-    assert PreviewPolicy(full_cost=0.0).factor(True, (512, 512)) == 1  # no full re-render measured yet
+    assert dear.factor(True, s) == 2  # ceil(sqrt(40 / 10))
+    assert dear.factor(True, s.replace(light=s.light.from_angles(10, 20), amplitude=0.03)) == 2  # same cost
+    assert dear.factor(False, s) == 1  # at rest: always the full picture
+    assert dear.factor(True, s, error_map=True) == 1  # the error map is read, not glanced at
+    assert dear.factor(True, s.replace(technique="normal-map")) == 1  # not measured on this one: full, measured
+    assert policy(9.0, [10.0]).factor(True, s) == 1  # within VTK's frame: full
+    assert policy(40.0, []).factor(True, s) == 1  # no VTK frame measured yet
+    assert PreviewPolicy().factor(True, s) == 1  # no full re-render measured yet
     off = policy(40.0, [10.0])
     off.enabled = False
-    assert off.factor(True, (512, 512)) == 1
+    assert off.factor(True, s) == 1
 
 
 def test_the_factor_grows_with_the_cost_and_stops_at_the_limits():
-    assert [policy(c, [10.0]).factor(True, (4096, 4096)) for c in (10.1, 40.0, 40.1, 90.1, 1e4)] == \
+    big = sized(4096)
+    assert [policy(c, [10.0], big).factor(True, big) for c in (10.1, 40.0, 40.1, 90.1, 1e4)] == \
         [2, 2, 3, 4, MAX_FACTOR]
-    assert policy(1e4, [10.0]).factor(True, (3 * MIN_PIXELS + 5, 4096)) == 3  # never below MIN_PIXELS a side
-    assert policy(1e4, [10.0]).factor(True, (2 * MIN_PIXELS - 1, 4096)) == 1
+    narrow = sized(3 * MIN_PIXELS + 5, 4096)
+    assert policy(1e4, [10.0], narrow).factor(True, narrow) == 3  # never below MIN_PIXELS a side
+    narrower = sized(2 * MIN_PIXELS - 1, 4096)
+    assert policy(1e4, [10.0], narrower).factor(True, narrower) == 1
 
 
 @pytest.mark.parametrize("size, k", [((512, 512), 2), ((511, 300), 2), ((200, 150), 3), ((7, 5), 4)])
@@ -56,8 +68,9 @@ ex, fresh = explorer_fixtures((800, 400))
 
 
 def made_slow(ex, full_cost=0.1):
-    """VTK's frame 10 ms (a full deque: the few real frames a test adds do not move the median)."""
-    ex.preview.full_cost = full_cost
+    """The window's scene costs ``full_cost`` s a full re-render; VTK's frame 10 ms (a full deque: the few real
+    frames a test adds do not move the median)."""
+    ex.preview.measured(ex.state.scene, full_cost)
     ex.preview.vtk_frames.clear()
     ex.preview.vtk_frames.extend([0.01] * ex.preview.vtk_frames.maxlen)
 

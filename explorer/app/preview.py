@@ -48,22 +48,37 @@ class PreviewPolicy:
     enabled: bool = True
     full_cost: float = 0.0
     vtk_frames: deque = field(default_factory=lambda: deque(maxlen=FRAMES_KEPT))
+    cost_of: tuple | None = None
+
+    def measured(self, scene, seconds: float) -> None:
+        """A full re-render of ``scene`` after a camera change took ``seconds``."""
+        self.full_cost, self.cost_of = seconds, cost_key(scene)
 
     def budget(self) -> float | None:
         """The median of VTK's recent frames (s), or None before any."""
         return median(self.vtk_frames) if self.vtk_frames else None
 
-    def factor(self, moving: bool, size: tuple[int, int], error_map: bool = False) -> int:
-        """1 for the full picture, or k > 1: render 1/k of the pixels in each direction.
+    def factor(self, moving: bool, scene, error_map: bool = False) -> int:
+        """1 for the full picture, or k > 1: render 1/k of the pixels of ``scene`` in each direction.
 
-        Only while the camera is ``moving``; never for the error map (its colour bar and
-        numbers are read, not glanced at) nor below :data:`MIN_PIXELS` pixels a side.
+        Only while the camera is ``moving`` and the full cost was measured on a scene like
+        this one (:func:`cost_key`; else the full picture, which measures it); never for the
+        error map (its colour bar and numbers are read, not glanced at) nor below
+        :data:`MIN_PIXELS` pixels a side.
         """
         budget = self.budget()
-        if not (self.enabled and moving) or error_map or budget is None or budget <= 0 or self.full_cost <= budget:
+        if not (self.enabled and moving) or error_map or budget is None or budget <= 0 or self.full_cost <= budget \
+                or self.cost_of != cost_key(scene):
             return 1
+        size = scene.size
         k = math.ceil(math.sqrt(self.full_cost / budget))
         return max(1, min(MAX_FACTOR, k, min(size) // MIN_PIXELS))
+
+
+def cost_key(scene) -> tuple:
+    """What a camera step's cost depends on besides the camera (the light and the amplitude hardly matter)."""
+    return (scene.technique, scene.surface, scene.mesh_path, scene.size, scene.samples, scene.height,
+            scene.tessellation, scene.displace_tessellation)
 
 
 def preview_size(size: tuple[int, int], k: int) -> tuple[int, int]:

@@ -370,7 +370,7 @@ class Explorer:
 
         s = state.scene
         moving, refining = self.input.camera_moving, self.preview_factor > 1
-        k = self.preview.factor(moving, s.size, state.error_map) if camera_changed else 1
+        k = self.preview.factor(moving, s, state.error_map) if camera_changed else 1
         if k > 1:
             self.frame = self.renderer.render(s.replace(size=preview_size(s.size, k)))
             self.image_view.show(self.frame.rgb, s.size, enlarge=k)
@@ -378,7 +378,7 @@ class Explorer:
             t = time.perf_counter()
             self.frame = self.renderer.render(s)
             if camera_changed and (moving or refining):  # not a first picture's compile
-                self.preview.full_cost = time.perf_counter() - t
+                self.preview.measured(s, time.perf_counter() - t)
             # the error map's colour bar goes over the picture's edge
             self.image_view.show(frame_picture(self.frame, state.error_map), s.size)
         self.preview_factor = k
