@@ -408,9 +408,9 @@ def test_a_small_one_shot_render_never_starts_numba(tmp_path):
 
 @pytest.mark.parametrize("where", ["sphere", "torus", "cylinder-gravel", "plane-top", "steps", "waves", "mesh", "float32",
                                    "sphere-pole"])
-def test_compiled_per_pixel_inputs_equal_numpy_bit_for_bit(where):
-    """uv, B, Bu, Bv, O, Ou, Ov, n, Ou x Ov, n x Ov, n x Ou, G, V, the normal map's lookup and the offset map's G
-    by the compiled kernels are numpy's, to the bit."""
+def test_compiled_per_pixel_inputs_equal_numpys(where):
+    """uv, B, Bu, Bv and the normal map's lookup by the compiled kernels are numpy's, to the bit; so are O, Ou,
+    Ov, n, Ou x Ov, n x Ov, n x Ou, G, V, the frame and the offset map's G where the surface takes no sine."""
     kw = {"sphere": {}, "torus": dict(surface="torus"), "cylinder-gravel": dict(surface="cylinder", height="gravel"),
           "plane-top": dict(surface="plane", camera="top"), "steps": dict(tangent_step=1e-3),
           "waves": dict(height="waves"), "mesh": dict(surface="mesh", mesh_path="assets/pebble.obj"),
@@ -421,15 +421,50 @@ def test_compiled_per_pixel_inputs_equal_numpy_bit_for_bit(where):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     for x, y in zip(a.gradient, b.gradient):
         np.testing.assert_array_equal(x, y)
-    for name in ("point", "ou", "ov", "n", "normal", "n_cross_ov", "n_cross_ou"):
-        np.testing.assert_array_equal(getattr(a.geometry, name), getattr(b.geometry, name))
-    np.testing.assert_array_equal(a.blinn.g, b.blinn.g)
-    np.testing.assert_array_equal(a.blinn.base, b.blinn.base)
-    np.testing.assert_array_equal(a.view_dirs, b.view_dirs)
     np.testing.assert_array_equal(a.map_normal_tangent, b.map_normal_tangent)  # a lookup per pixel: the stencil's
-    np.testing.assert_array_equal(a.offset_blinn.g, b.offset_blinn.g)
-    np.testing.assert_array_equal(a.frame.t, b.frame.t)
-    np.testing.assert_array_equal(a.frame.b, b.frame.b)
+
+    # Downstream of the surface: the same bits where it takes no sine (plane, meshes); elsewhere within a few
+    # ulp, the compiled surface's sines and cosines being kernels.sincos's (within 1 ulp of libm's here)
+    def same(x, y):
+        if s.surface in ("plane", "mesh"):
+            np.testing.assert_array_equal(x, y)
+        else:
+            np.testing.assert_allclose(x, y, rtol=0, atol=1e-14 * max(1.0, float(np.abs(y).max())))
+
+    for name in ("point", "ou", "ov", "n", "normal", "n_cross_ov", "n_cross_ou"):
+        same(getattr(a.geometry, name), getattr(b.geometry, name))
+    same(a.blinn.g, b.blinn.g)
+    same(a.blinn.base, b.blinn.base)
+    same(a.view_dirs, b.view_dirs)
+    same(a.offset_blinn.g, b.offset_blinn.g)
+    same(a.frame.t, b.frame.t)
+    same(a.frame.b, b.frame.b)
+
+
+def test_compiled_sincos_is_within_two_ulp_of_libm():
+    """kernels.sincos (one reduction, fdlibm's polynomials, no call) against numpy's sin and cos: the angles
+    the surfaces take (a few turns), far ones up to 2^19, quarter turns, and libm's own answer beyond."""
+    from explorer.render import kernels
+    from explorer.render.jit import compile_all
+
+    compile_all()
+    import numba
+
+    @numba.njit
+    def run(x, sn, cs):
+        for i in range(x.shape[0]):
+            sn[i], cs[i] = kernels.sincos(x[i])
+
+    rng = np.random.default_rng(5)
+    x = np.concatenate([rng.uniform(-8, 8, 200_000), rng.uniform(-5e5, 5e5, 20_000), np.arange(-40, 41) * np.pi / 4,
+                        [0.0, -0.0, 5e-324, 1e-9, 2 * np.pi * 0.999999, 6e5, -1e300, np.inf, -np.inf, np.nan]])
+    sn, cs = np.empty_like(x), np.empty_like(x)
+    run(x, sn, cs)
+    with np.errstate(invalid="ignore"):
+        for got, ref in ((sn, np.sin(x)), (cs, np.cos(x))):
+            finite = np.isfinite(ref)
+            assert np.array_equal(np.isnan(got), ~finite)
+            assert np.all(np.abs(got[finite] - ref[finite]) <= 2 * np.spacing(np.abs(ref[finite])))
 
 
 @pytest.mark.parametrize("where", ["sphere", "sphere-pole", "torus", "mesh"])

@@ -63,6 +63,9 @@ def interaction_costs(renderer, scene, repeats: int) -> dict[str, float]:
         "technique": lambda: renderer.render(next(pair_t)),
         "height": lambda: renderer.render(next(pair_h)),
     }
+    for fn in changes.values():  # first steps of a kind pay the allocator's and the threads' warm-up
+        for _ in range(3):
+            fn()
     return {name: median_ms(fn, repeats) for name, fn in changes.items()}
 
 

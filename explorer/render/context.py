@@ -192,8 +192,8 @@ def geometry(q):
     from one compiled pass (:func:`explorer.render.kernels.tangent_geometry`,
     the same numbers as :func:`explorer.bump.sample_surface` and the sample's own properties);
     with analytic tangents on the four built-in surfaces, O, Ou and Ov come from the same
-    pass (:func:`explorer.render.kernels.surface_geometry`; its sines and cosines may differ
-    from numpy's in the last bit).
+    pass (:func:`explorer.render.kernels.surface_geometry`; its sines and cosines are
+    :func:`explorer.render.kernels.sincos`'s, within 1 ulp of numpy's at these angles).
     """
     r = q.raster
     if q.surface is None:

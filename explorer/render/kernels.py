@@ -233,28 +233,65 @@ PLANE, SPHERE, TORUS, CYLINDER = 0, 1, 2, 3
 _TWO_PI = 2.0 * math.pi
 
 
+# fdlibm's split of pi/2 (33 bits, 33 bits, then 53: e_rem_pio2.c) and its minimax polynomials of
+# sin and cos on [-pi/4, pi/4] (k_sin.c, k_cos.c; error below one ulp there)
+_PIO2_1, _PIO2_2, _PIO2_2T = 1.57079632673412561417e+00, 6.07710050630396597660e-11, 2.02226624879595063154e-21
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+
+
+@njit(cache=True, inline="always")
+def sincos(x):
+    """(sin x, cos x) within 2 ulp of libm's, in one reduction and two short polynomials with no call (libm's
+    sin and cos cost 12 ns each here: three quarters of the surface pass of a sphere).
+
+    x = k pi/2 + r with |r| <= pi/4 (Cody and Waite's reduction with fdlibm's three-part pi/2: k times
+    each of the first two parts is exact for |x| < 2^19), then fdlibm's kernels without their tail
+    term. Beyond 2^19 or for NaN: libm.
+    """
+    if not abs(x) < 524288.0:
+        return math.sin(x), math.cos(x)
+    k = math.floor(x * 0.6366197723675814 + 0.5)  # nearest whole number of quarter turns
+    r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_2T
+    z = r * r
+    sn = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+    hz = 0.5 * z
+    w = 1.0 - hz
+    cs = w + (((1.0 - w) - hz) + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6))))))
+    q = int(k) & 3
+    if q == 0:
+        return sn, cs
+    if q == 1:
+        return cs, -sn
+    if q == 2:
+        return -sn, -cs
+    return -cs, sn
+
+
 @njit(cache=True, inline="always")
 def _surface_at(kind, a, b, u, v):
     """O, Ou, Ov and the analytic unit normal of surface ``kind`` (dimensions a, b) at (u, v): 12 numbers.
 
     The twin of the ``point``, ``tangents`` and ``unit_normal`` methods of
-    :mod:`explorer.surfaces` (the same expressions in the same order; only the sines
-    and cosines may differ from numpy's in the last bit).
+    :mod:`explorer.surfaces` (the same expressions in the same order; the sines and
+    cosines are :func:`sincos`'s, within 2 ulp of numpy's).
     """
     if kind == SPHERE:  # a = radius
         phi, lat = _TWO_PI * u, math.pi * v - math.pi / 2
-        c, s, C, S = math.cos(phi), math.sin(phi), math.cos(lat), math.sin(lat)
+        (s, c), (S, C) = sincos(phi), sincos(lat)
         return (a * C * c, a * C * s, a * S, -_TWO_PI * a * C * s, _TWO_PI * a * C * c, 0.0,
                 -math.pi * a * S * c, -math.pi * a * S * s, math.pi * a * C, C * c, C * s, S)
     if kind == TORUS:  # a = major, b = minor radius
         phi, th = _TWO_PI * u, _TWO_PI * v
-        c, s, C, S = math.cos(phi), math.sin(phi), math.cos(th), math.sin(th)
+        (s, c), (S, C) = sincos(phi), sincos(th)
         ring = a + b * C
         return (ring * c, ring * s, b * S, -_TWO_PI * ring * s, _TWO_PI * ring * c, 0.0,
                 -_TWO_PI * b * S * c, -_TWO_PI * b * S * s, _TWO_PI * b * C, C * c, C * s, S)
     if kind == CYLINDER:  # a = radius, b = height
         phi = _TWO_PI * u
-        c, s = math.cos(phi), math.sin(phi)
+        s, c = sincos(phi)
         return (a * c, a * s, b * (v - 0.5), -_TWO_PI * a * s, _TWO_PI * a * c, 0.0, 0.0, 0.0, b, c, s, 0.0)
     return (u, v, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)  # PLANE
 
