@@ -162,7 +162,7 @@ def run(args: argparse.Namespace) -> int:
         ex.refine()
 
     camera_rows(full=False)
-    preview_factors = sorted(set(previews))
+    preview_factors = list(previews)
     camera_rows(full=True)
     ex.preview.enabled = True
     ex.input.throttle = True
@@ -186,10 +186,11 @@ def run(args: argparse.Namespace) -> int:
         rest = max(0.0, total - shade - upload)
         print(f"  {name:<30} {total:7.1f} ms  {total / bare_ms:6.2f}x  {shade:8.1f} ms  {upload:7.1f} ms  {rest:7.1f} ms")
     budget = ex.preview.budget()
-    shown = ", ".join(f"1/{k}" if k > 1 else "full" for k in preview_factors) or "none"
-    print(f"  camera steps: the app's picture while the camera moves ({shown} pixels a side; previews when a full "
-          f"re-render costs more than VTK's frame, {ex.preview.full_cost * 1e3:.1f} against "
-          f"{(budget or 0) * 1e3:.1f} ms here), then always the full picture")
+    shown = ", ".join(f"{preview_factors.count(k)} at {f'1/{k}' if k > 1 else 'full'} size"
+                      for k in sorted(set(preview_factors)))
+    print(f"  camera steps: first as the app runs (of {len(preview_factors)} timed steps, {shown}: a preview when a "
+          f"full re-render costs more than VTK's frame, {ex.preview.full_cost * 1e3:.1f} against "
+          f"{(budget or 0) * 1e3:.1f} ms at the end), then always the full picture")
     worst = max(r[1] for r in rows[:3])
     verdict = "met" if worst <= GOAL_MS else "NOT met"
     print(f"  goal <= {GOAL_MS:.0f} ms per slider update: {verdict} (slowest slider {worst:.1f} ms, of which "
