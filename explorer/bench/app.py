@@ -94,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
         for i in range(warm):
             change(-i)  # warm-up (first use of each value, caches)
         finish()
-        total, parts = [], []
+        total, parts, bare_here = [], [], []
         for i in range(1, n + 1):
             spent["shade"] = spent["upload"] = 0.0
             t = time.perf_counter()
@@ -104,18 +104,25 @@ def run(args: argparse.Namespace) -> int:
             parts.append((spent["shade"], spent["upload"]))
             if record is not None:
                 record.append(ex.preview_factor)
-        return np.median(total) * 1e3, np.median([p[0] for p in parts]) * 1e3, np.median([p[1] for p in parts]) * 1e3
+            bare_here.append(bare_redraw())  # the same window redrawn unchanged, right after: this row's yardstick
+        bare.extend(bare_here)
+        return (np.median(total) * 1e3, np.median([p[0] for p in parts]) * 1e3, np.median([p[1] for p in parts]) * 1e3,
+                np.median(bare_here) * 1e3)
 
-    bare = []
-    for _ in range(3):
-        rw.Render()
-    finish()
-    for _ in range(max(args.repeats, 10)):
+    def bare_redraw() -> float:
+        kept = list(ex.preview.vtk_frames)  # a frame of no change is not what a drag's previews are budgeted on
         t = time.perf_counter()
         rw.Render()
         finish()
-        bare.append(time.perf_counter() - t)
-    bare_ms = float(np.median(bare) * 1e3)
+        dt = time.perf_counter() - t
+        ex.preview.vtk_frames.clear()
+        ex.preview.vtk_frames.extend(kept)
+        return dt
+
+    for _ in range(3):
+        rw.Render()
+    finish()
+    bare = [bare_redraw() for _ in range(max(args.repeats, 10))]
 
     lo, hi = ex.state.amplitude_range
     rasters_before = ex.renderer.memo.computed["raster"]
@@ -180,11 +187,15 @@ def run(args: argparse.Namespace) -> int:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"bench app: window {w}x{h}, CPU image {args.size}x{args.size} ({args.surface}, {state.scene.height}, {args.technique}), {aa}")
     print(f"  OpenGL: {gl}; {cores} cores, load average {load:.1f} at the end; Python {platform.python_version()}")
-    print(f"  {'change':<30} {'median':>9}  {'vs bare':>7}  {'CPU shading':>11}  {'image copy':>10}  {'VTK and 3D':>10}")
-    print(f"  {'VTK redraw, nothing changed':<30} {bare_ms:7.1f} ms  {1.0:6.2f}x  {'':>11}  {'':>10}  {bare_ms:7.1f} ms")
-    for name, total, shade, upload in rows:
+    bare_ms = float(np.median(bare) * 1e3)
+    print(f"  {'change':<36} {'median':>9}  {'vs bare':>7}  {'CPU shading':>11}  {'image copy':>10}  {'VTK and 3D':>10}")
+    print(f"  {'VTK redraw, nothing changed (all)':<36} {bare_ms:7.1f} ms  {1.0:6.2f}x  {'':>11}  {'':>10}  "
+          f"{bare_ms:7.1f} ms")
+    for name, total, shade, upload, bare_row in rows:
         rest = max(0.0, total - shade - upload)
-        print(f"  {name:<30} {total:7.1f} ms  {total / bare_ms:6.2f}x  {shade:8.1f} ms  {upload:7.1f} ms  {rest:7.1f} ms")
+        print(f"  {name:<36} {total:7.1f} ms  {total / bare_row:6.2f}x  {shade:8.1f} ms  {upload:7.1f} ms  "
+              f"{rest:7.1f} ms")
+    print("  (vs bare: against the unchanged redraw timed right after each step of the row, medians)")
     budget = ex.preview.budget()
     shown = ", ".join(f"{preview_factors.count(k)} at {f'1/{k}' if k > 1 else 'full'} size"
                       for k in sorted(set(preview_factors)))
@@ -195,8 +206,8 @@ def run(args: argparse.Namespace) -> int:
     verdict = "met" if worst <= GOAL_MS else "NOT met"
     print(f"  goal <= {GOAL_MS:.0f} ms per slider update: {verdict} (slowest slider {worst:.1f} ms, of which "
           f"{rows[[r[1] for r in rows].index(worst)][2]:.1f} ms is the CPU renderer)")
-    over = [name for name, total, *_ in rows if (total > 2 * bare_ms or total > GOAL_MS) and "full picture" not in name]
-    print(f"  goal every row <= 2x the bare redraw ({2 * bare_ms:.1f} ms) and <= {GOAL_MS:.0f} ms (the app as it "
+    over = [r[0] for r in rows if (r[1] > 2 * r[4] or r[1] > GOAL_MS) and "full picture" not in r[0]]
+    print(f"  goal every row <= 2x the bare redraw and <= {GOAL_MS:.0f} ms (the app as it "
           "runs; the full-picture rows for comparison): " + ("met" if not over else "NOT met by " + ", ".join(over)))
     print(f"  rasterizations during the light and amplitude changes: {rasters} (the light never re-rasterizes)")
     if load > 0.75 * cores:
