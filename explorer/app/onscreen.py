@@ -5,7 +5,8 @@ Two rules of the 3D view, computed with the scene's own camera
 
 * :func:`fit_scale`: the arrows are drawn to scale, but at a large amplitude N' and D
   grow past the edge of the view. The largest factor k <= 1 for which every arrow's
-  tip (and room for its label) stays inside the viewport is found by bisection; the
+  tip (and room for its label) stays inside the viewport is found by a batched
+  bisection (a grid of scales projected at once, three times); the
   arrows are drawn k times their lecture length and the legend says so. The camera is
   never moved for the arrows (the CPU image renders exactly the scene's camera).
 * :func:`place_labels`: each label goes near its arrow's tip, at the first of a ring
@@ -35,7 +36,7 @@ def project(camera, points, picture: tuple[float, float]) -> np.ndarray:
 
 
 def fit_scale(camera, starts: dict, vectors: dict, picture: tuple[float, float], bounds: Box,
-              margin: float = 0.0, iterations: int = 14) -> float:
+              margin: float = 0.0, rounds: int = 3, grid: int = 32) -> float:
     """The largest k in [MIN_SCALE, 1] with every ``starts[n] + k * vectors[n]`` inside ``bounds``.
 
     Parameters
@@ -52,6 +53,10 @@ def fit_scale(camera, starts: dict, vectors: dict, picture: tuple[float, float],
         The viewport in picture pixels (it may extend beyond the picture).
     margin : float
         Pixels kept free inside ``bounds`` (room for a label beside a tip).
+    rounds, grid : int
+        The search: ``rounds`` times, ``grid`` scales evenly between the last that fits
+        and the first that does not, all projected at once (a bisection ``rounds``
+        log2(grid + 1) steps deep, in ``rounds`` numpy calls: k to 3e-5).
     """
     if not vectors:
         return 1.0
@@ -62,21 +67,24 @@ def fit_scale(camera, starts: dict, vectors: dict, picture: tuple[float, float],
     x0, y0, x1, y1 = bounds
     x0, y0, x1, y1 = x0 + margin, y0 + margin, x1 - margin, y1 - margin
 
-    def fits(k):
-        tips = origin + k * (rel_start + vec)
-        starts_k = origin + k * rel_start
-        p = project(camera, np.concatenate((tips, starts_k)), picture)
-        return bool(np.all((p[:, 0] >= x0) & (p[:, 0] <= x1) & (p[:, 1] >= y0) & (p[:, 1] <= y1)))
+    def fits(ks):  # (m,) scales -> (m,) whether every tip and start at that scale is inside
+        ks = np.asarray(ks, dtype=np.float64)[:, None, None]
+        points = np.concatenate((origin + ks * (rel_start + vec), origin + ks * rel_start), axis=1)
+        p = project(camera, points.reshape(-1, 3), picture).reshape(len(ks), -1, 2)
+        return np.all((p[..., 0] >= x0) & (p[..., 0] <= x1) & (p[..., 1] >= y0) & (p[..., 1] <= y1), axis=1)
 
-    if fits(1.0):
+    ends = fits([1.0, MIN_SCALE])
+    if ends[0]:
         return 1.0
-    lo, hi = MIN_SCALE, 1.0
-    if not fits(lo):
-        return lo
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if fits(mid) else (lo, mid)
-    return lo
+    if not ends[1]:
+        return MIN_SCALE
+    lo, hi = MIN_SCALE, 1.0  # fits at lo, not at hi
+    for _ in range(rounds):
+        ks = np.linspace(lo, hi, grid + 2)[1:-1]
+        ok = fits(ks)
+        first = int(np.argmin(ok)) if not ok.all() else grid  # the first that does not fit
+        lo, hi = (ks[first - 1] if first else lo), (ks[first] if first < grid else hi)
+    return float(lo)
 
 
 def _overlap(a: Box, b: Box) -> float:

@@ -381,9 +381,7 @@ class SceneView:
             self.labels[name].VisibilityOff()
             return
         vm = vtk.vtkMatrix4x4()
-        for i in range(4):
-            for j in range(4):
-                vm.SetElement(i, j, m[i, j])
+        vm.DeepCopy([float(x) for x in np.asarray(m, dtype=np.float64).ravel()])  # row-major, one call
         actor.SetUserMatrix(vm)
         actor.VisibilityOn()
 
