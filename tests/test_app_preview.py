@@ -147,8 +147,7 @@ def test_a_wheel_zoom_shows_previews_until_its_pause(slow):
     assert ex.frame.scene == ex.state.scene.replace(size=(100, 75))
     ex.refine()
     assert ex.preview_factor == 2  # the zoom is still going on
-    ex.input.wheel_until = 0.0  # its pause is over (the window's timer then calls refine)
-    ex.refine()
+    ex.input.end_zoom()  # its pause is over (the window's timer calls this, even if it fires a little early)
     assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene
     np.testing.assert_array_equal(shown(ex), rgb8(ex.frame))
 

@@ -150,3 +150,21 @@ def test_lesson_caption_text_is_at_least_as_tall_as_the_slider_labels(display, t
     assert ready["size"] == [1400, 860]
     assert final["caption_font"] >= final["slider_font"]
     assert final["caption_heights"] and min(final["caption_heights"]) >= 0.9 * max(final["slider_heights"])
+
+
+def test_a_wheel_zoom_shows_previews_then_the_full_picture_after_its_pause(display, tmp_path):
+    """In the event loop: wheel steps over the 3D view show previews (the full picture made out to cost a
+    second); 0.3 s after the last one the window's timer brings the full picture back with no other input."""
+    def drive(wid, ready):
+        w, h = ready["size"]
+        xdo(display, "mousemove", "--window", wid, str(w // 5), str(h // 3))
+        for _ in range(3):
+            xdo(display, "click", "4")
+            time.sleep(0.05)
+        time.sleep(1.5)  # the pause, and the full re-render after it
+
+    ready, final = run_probe(display, tmp_path, ["previews", "1280x680"], drive)
+    full = final["scene_size"]
+    sizes = final["picture_sizes"]
+    assert any(s[0] < full[0] for s in sizes), sizes  # previews while zooming
+    assert sizes[-1] == full, sizes  # then the full picture, from the timer alone

@@ -175,7 +175,7 @@ class Input:
             elif event.startswith("MouseWheel") and self.ex.scene_view is not None:
                 self.wheel_until = time.perf_counter() + WHEEL_PAUSE
                 self.ex.guard(lambda: self._zoom(WHEEL_FACTOR if "Forward" in event else 1 / WHEEL_FACTOR))
-                self.ex.later("wheel", WHEEL_PAUSE, self.ex.refine)
+                self.ex.later("wheel", WHEEL_PAUSE, self.end_zoom)
                 self._abort(event, 0.25)  # one redraw (the style's zoom redraws twice)
             return
         self._abort(event, 0.25)  # image, text and control viewports keep their cameras
@@ -200,8 +200,7 @@ class Input:
 
     def _probe_from_image(self, x, y) -> None:
         ex = self.ex
-        self.wheel_until = 0.0  # a click on the image ends a zoom: the probe is picked on the full picture
-        ex.refine()
+        self.end_zoom()  # a click on the image ends a zoom: the probe is picked on the full picture
         if ex.frame is None:
             return
         px = ex.image_view.display_to_pixel(x, y)
@@ -222,6 +221,12 @@ class Input:
     def camera_moving(self) -> bool:
         """Whether the user is moving the camera: a button held in the 3D view, or a wheel zoom going on."""
         return self.camera_drag or time.perf_counter() < self.wheel_until
+
+    def end_zoom(self) -> None:
+        """The pause after the last wheel step (the window's timer): the zoom is over, the full picture back.
+        (The timer may fire a little before ``wheel_until``; a later wheel step would have replaced it.)"""
+        self.wheel_until = 0.0
+        self.ex.refine()
 
     def camera_moved(self) -> bool:
         return self.camera_applied is not None and self.camera_tuple() != self.camera_applied

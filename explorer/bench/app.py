@@ -165,8 +165,7 @@ def run(args: argparse.Namespace) -> int:
         # out for the warm-up, then in at every timed step: each step a camera never rendered before
         rows.append((f"wheel zoom step{what}", *measure(lambda i: driver.wheel(ex, cx, cy, forward=i > 0),
                                                         args.repeats, warm=args.repeats // 2 + 1, record=previews)))
-        ex.input.wheel_until = 0.0  # the pause after the last wheel step: the full picture comes back
-        ex.refine()
+        ex.input.end_zoom()  # the pause after the last wheel step: the full picture comes back
 
     camera_rows(full=False)
     preview_factors = list(previews)

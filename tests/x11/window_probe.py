@@ -1,6 +1,9 @@
 """Run the explorer in a real X window for the X-tier tests; print JSON facts before and after its event loop.
 
-Usage: python window_probe.py explore WxH | lesson NAME WxH
+Usage: python window_probe.py explore WxH | lesson NAME WxH | previews WxH
+
+``previews``: the explorer with its full picture made out to cost a second, so that a
+camera move shows previews; the picture's size after each image update is recorded.
 
 Before the loop: one JSON line ``{"ready": ...}`` with the window size and the amplitude
 slider's knob and far-end positions (VTK display pixels, y up). After the loop ends
@@ -35,6 +38,16 @@ def main(argv):
         ex, _ = open_lesson(argv[1], window_size=size)
     else:
         ex = Explorer(AppState(), window_size=size)
+    sizes = []
+    if mode == "previews":
+        ex.preview.measured(ex.state.scene, 1.0)
+        update = ex._update_image
+
+        def recorded(state, **kw):
+            update(state, **kw)
+            sizes.append(list(ex.frame.scene.size))
+
+        ex._update_image = recorded
     amp = ex.sliders["amplitude"]
     lo, hi = ex.state.amplitude_range
     print(json.dumps({"ready": True, "size": size, "knob": amp.display_position(ex.state.scene.effective_amplitude),
@@ -51,6 +64,8 @@ def main(argv):
         "slider_heights": boxes_of(ex.controls_ren, [s.label for s in ex.sliders.values()]),
         "slider_font": ex.layout.control_font,
         "errors": ex.errors,
+        "picture_sizes": sizes,
+        "scene_size": list(ex.state.scene.size),
     }
     print(json.dumps(final), flush=True)
     ex.close()
