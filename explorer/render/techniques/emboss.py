@@ -80,22 +80,24 @@ def _shade_image(tri, bary, faces, uv, shift_v, length_v, values, wrap_u, wrap_v
         v1 = uv[p, 1] + (shift_v[i0, 1] * w0 + shift_v[i1, 1] * w1 + shift_v[i2, 1] * w2)
         weight = length_v[i0] * w0 + length_v[i1] * w1 + length_v[i2] * w2
         b1 = kernels.bilinear_at(values, u1, v1, wrap_u, wrap_v)
-        lx, ly, lz, hx, hy, hz = kernels.light_and_half(points[p, 0], points[p, 1], points[p, 2], light, point_light,
-                                                        view[p, 0], view[p, 1], view[p, 2])
-        extra = kd_scale * weight * (b0[p] - b1)
-        kernels.lit(n[p, 0], n[p, 1], n[p, 2], lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out,
-                    index[p])
+        _lit(p, n, points, view, light, point_light, kd_scale * weight * (b0[p] - b1), ka, kd, ks, shin, albedo, lc,
+             index, out)
 
 
 @njit(cache=True, parallel=True)
 def _shade(n, points, view, light, point_light, b0, b1, weight, kd_scale, ka, kd, ks, shin, albedo, lc, index, out):
     """Colours: smooth N.L and (N.H)^s with extra = kd a r / shift |l'_xy| (B0 - B1) added to the diffuse."""
     for p in prange(n.shape[0]):
-        lx, ly, lz, hx, hy, hz = kernels.light_and_half(points[p, 0], points[p, 1], points[p, 2], light, point_light,
-                                                        view[p, 0], view[p, 1], view[p, 2])
-        extra = kd_scale * weight[p] * (b0[p] - b1[p])
-        kernels.lit(n[p, 0], n[p, 1], n[p, 2], lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out,
-                          index[p])
+        _lit(p, n, points, view, light, point_light, kd_scale * weight[p] * (b0[p] - b1[p]), ka, kd, ks, shin, albedo,
+             lc, index, out)
+
+
+@njit(cache=True, inline="always")
+def _lit(p, n, points, view, light, point_light, extra, ka, kd, ks, shin, albedo, lc, index, out):
+    """Pixel p lit with the smooth normal, ``extra`` (the embossed difference) added to its diffuse term."""
+    lx, ly, lz, hx, hy, hz = kernels.light_and_half(points[p, 0], points[p, 1], points[p, 2], light, point_light,
+                                                    view[p, 0], view[p, 1], view[p, 2])
+    kernels.lit(n[p, 0], n[p, 1], n[p, 2], lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out, index[p])
 
 
 def fast(ctx, out) -> None:
