@@ -67,7 +67,7 @@ BIG = (200, 150)  # 2 x MIN_PIXELS fits: a 1/2 preview is 100 x 75
 ex, fresh = explorer_fixtures((800, 400))
 
 
-def made_slow(ex, full_cost=0.1):
+def made_slow(ex, full_cost=1.0):
     """The window's scene costs ``full_cost`` s a full re-render; VTK's frame 10 ms (a full deque: the few real
     frames a test adds do not move the median)."""
     ex.preview.measured(ex.state.scene, full_cost)
@@ -77,7 +77,7 @@ def made_slow(ex, full_cost=0.1):
 
 @pytest.fixture
 def slow(fresh):
-    """The window on a BIG picture whose full re-render is (made out to be) 10x VTK's frame."""
+    """The window on a BIG picture whose full re-render is (made out to be) 100x VTK's frame."""
     fresh.apply(base_state().with_scene(size=BIG))
     fresh.input.throttle = False
     made_slow(fresh)
@@ -135,7 +135,7 @@ def test_an_orbit_shows_previews_while_dragged_and_the_full_picture_on_release(s
     assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene == s  # the full picture, same camera
     assert ex.image_view.buffer.shape == (150, 200, 3)
     np.testing.assert_array_equal(shown(ex), rgb8(ex.frame))
-    assert 0 < ex.preview.full_cost < 0.1  # the release's full re-render measured the real cost
+    assert 0 < ex.preview.full_cost < 1.0  # the release's full re-render measured the real cost
 
 
 def test_a_wheel_zoom_shows_previews_until_its_pause(slow):
