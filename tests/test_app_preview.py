@@ -113,17 +113,12 @@ def scene_centre(ex):
     return (vx0 + vx1) / 2, (vy0 + vy1) / 2
 
 
-def mouse(ex, x, y, event):
-    ex.interactor.SetEventInformation(int(x), int(y), 0, 0, "\0", 0, "")
-    driver.fire(ex.interactor, event)
-
-
 def test_an_orbit_shows_previews_while_dragged_and_the_full_picture_on_release(slow):
     ex = slow
     x, y = scene_centre(ex)
-    mouse(ex, x, y, "MouseMoveEvent")
-    mouse(ex, x, y, "LeftButtonPressEvent")
-    mouse(ex, x + 40, y + 5, "MouseMoveEvent")  # the button is still down
+    driver.mouse(ex, x, y, "MouseMoveEvent")
+    driver.mouse(ex, x, y, "LeftButtonPressEvent")
+    driver.mouse(ex, x + 40, y + 5, "MouseMoveEvent")  # the button is still down
     assert ex.preview_factor == 2
     s = ex.state.scene
     assert ex.frame.scene.size == (100, 75) and ex.frame.scene == s.replace(size=(100, 75))  # same camera
@@ -131,7 +126,7 @@ def test_an_orbit_shows_previews_while_dragged_and_the_full_picture_on_release(s
     np.testing.assert_allclose(c.GetPosition(), scene_camera(s).eye, atol=1e-9)  # both views, one camera
     np.testing.assert_array_equal(shown(ex), rgb8(ex.frame))
     assert_preview_over_the_picture(ex, 2)  # the picture keeps its place and size
-    mouse(ex, x + 40, y + 5, "LeftButtonReleaseEvent")
+    driver.mouse(ex, x + 40, y + 5, "LeftButtonReleaseEvent")
     assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene == s  # the full picture, same camera
     assert ex.image_view.buffer.shape == (150, 200, 3)
     np.testing.assert_array_equal(shown(ex), rgb8(ex.frame))

@@ -192,19 +192,16 @@ def test_an_orbit_rerenders_the_cpu_image_before_the_drag_ends(fresh):
     rasters = ex.renderer.memo.computed["raster"]
     vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
     x, y = vx0 + 30, (vy0 + vy1) / 2
-    iren = ex.interactor
     ex.input.throttle = False  # on a busy machine a dear re-render may skip frames of a drag
-    iren.SetEventInformation(int(x), int(y), 0, 0, "\0", 0, "")
-    driver.fire(iren, "MouseMoveEvent")
-    driver.fire(iren, "LeftButtonPressEvent")
-    iren.SetEventInformation(int(x + 40), int(y + 5), 0, 0, "\0", 0, "")
-    driver.fire(iren, "MouseMoveEvent")  # the button is still down
+    driver.mouse(ex, x, y, "MouseMoveEvent")
+    driver.mouse(ex, x, y, "LeftButtonPressEvent")
+    driver.mouse(ex, x + 40, y + 5, "MouseMoveEvent")  # the button is still down
     assert ex.renderer.memo.computed["raster"] > rasters
     c = ex.scene_ren.GetActiveCamera()
     cam = scene_camera(ex.state.scene)
     np.testing.assert_allclose(c.GetPosition(), cam.eye, atol=1e-9)
     np.testing.assert_allclose(c.GetFocalPoint(), cam.target, atol=1e-9)
-    driver.fire(iren, "LeftButtonReleaseEvent")
+    driver.fire(ex.interactor, "LeftButtonReleaseEvent")
     ex.input.throttle = True
 
 

@@ -35,6 +35,13 @@ def _move(ex, x, y):
     ex.interactor.SetEventInformation(int(round(x)), int(round(y)), 0, 0, "\0", 0, "")
 
 
+def mouse(ex, x: float, y: float, event: str) -> None:
+    """One mouse event (``MouseMoveEvent``, ``LeftButtonPressEvent``...) at display position (x, y); a drag
+    in steps, with the button held between them, is a press, moves and a release."""
+    _move(ex, x, y)
+    fire(ex.interactor, event)
+
+
 def click(ex, x: float, y: float) -> None:
     """A left click (press and release without moving) at display position (x, y)."""
     _move(ex, x, y)

@@ -224,7 +224,7 @@ class Explorer:
             raise ValueError(f"apply needs an AppState, got {type(new).__name__}")
         keys = layer_keys(new, self.panes)
         changed = [k for k, v in keys.items() if self._keys.get(k, _MISSING) != v or k in redo]
-        if self.preview_factor > 1 and "image" not in changed and not self.input.camera_moving:
+        if self._preview_at_rest() and "image" not in changed:
             changed.append("image")  # the camera came to rest: the full picture
         old, self.state = self.state, new
         sv, iv = self.scene_view, self.image_view
@@ -342,8 +342,12 @@ class Explorer:
 
     def refine(self) -> None:
         """Replace a preview by the full picture once the camera has come to rest (:mod:`explorer.app.preview`)."""
-        if self.preview_factor > 1 and not self.input.camera_moving:
-            self.apply(self.state)
+        if self._preview_at_rest():
+            self.apply(self.state)  # apply adds the image to what changed
+
+    def _preview_at_rest(self) -> bool:
+        """A preview is shown though the camera no longer moves."""
+        return self.preview_factor > 1 and not self.input.camera_moving
 
     # ================================================================ derived quantities
     def derived(self, state: AppState) -> AppContext:

@@ -128,18 +128,13 @@ def run(args: argparse.Namespace) -> int:
     rasters_before = ex.renderer.memo.computed["raster"]
     vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
     cx, cy = (vx0 + vx1) / 2, (vy0 + vy1) / 2
-    iren = ex.interactor
-
-    def mouse(x, y, event):
-        iren.SetEventInformation(int(x), int(y), 0, 0, "\0", 0, "")
-        driver.fire(iren, event)
 
     def orbit(i):  # one mouse move of a drag that goes back and forth
-        mouse(cx + 12 * ((i % 8) - 4), cy + 3 * ((i % 4) - 2), "MouseMoveEvent")
+        driver.mouse(ex, cx + 12 * ((i % 8) - 4), cy + 3 * ((i % 4) - 2), "MouseMoveEvent")
 
     def start_orbit():
-        mouse(cx, cy, "MouseMoveEvent")
-        mouse(cx, cy, "LeftButtonPressEvent")
+        driver.mouse(ex, cx, cy, "MouseMoveEvent")
+        driver.mouse(ex, cx, cy, "LeftButtonPressEvent")
 
     surfaces = [n for n in ("torus", "sphere") if n != args.surface] + [args.surface]
     others = [t for t in TECHNIQUE_NAMES if t != "displacement"]
@@ -161,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
         driver.press_key(ex, "Home")  # both passes from the preset view (the zoom row ends closer)
         start_orbit()
         rows.append((f"orbit step (3D drag){what}", *measure(orbit, args.repeats, record=previews)))
-        mouse(cx, cy, "LeftButtonReleaseEvent")
+        driver.mouse(ex, cx, cy, "LeftButtonReleaseEvent")
         # out for the warm-up, then in at every timed step: each step a camera never rendered before
         rows.append((f"wheel zoom step{what}", *measure(lambda i: driver.wheel(ex, cx, cy, forward=i > 0),
                                                         args.repeats, warm=args.repeats // 2 + 1, record=previews)))

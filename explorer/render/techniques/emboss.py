@@ -61,11 +61,17 @@ def shade(ctx) -> Shading:
 def _shifted(tri, bary, faces, uv, shift_v, length_v, uv_out, weight_out):
     """Per pixel: (u, v) plus the interpolated shift, and the interpolated |(lx', ly')|."""
     for p in prange(uv_out.shape[0]):
-        i0, i1, i2 = faces[tri[p], 0], faces[tri[p], 1], faces[tri[p], 2]
-        b0, b1, b2 = bary[p, 0], bary[p, 1], bary[p, 2]
-        for c in range(2):
-            uv_out[p, c] = uv[p, c] + (shift_v[i0, c] * b0 + shift_v[i1, c] * b1 + shift_v[i2, c] * b2)
-        weight_out[p] = length_v[i0] * b0 + length_v[i1] * b1 + length_v[i2] * b2
+        uv_out[p, 0], uv_out[p, 1], weight_out[p] = _shifted_at(p, tri, bary, faces, uv, shift_v, length_v)
+
+
+@njit(cache=True, inline="always")
+def _shifted_at(p, tri, bary, faces, uv, shift_v, length_v):
+    """Pixel p's (u, v) plus its interpolated shift, and its interpolated |(lx', ly')|."""
+    i0, i1, i2 = faces[tri[p], 0], faces[tri[p], 1], faces[tri[p], 2]
+    b0, b1, b2 = bary[p, 0], bary[p, 1], bary[p, 2]
+    return (uv[p, 0] + (shift_v[i0, 0] * b0 + shift_v[i1, 0] * b1 + shift_v[i2, 0] * b2),
+            uv[p, 1] + (shift_v[i0, 1] * b0 + shift_v[i1, 1] * b1 + shift_v[i2, 1] * b2),
+            length_v[i0] * b0 + length_v[i1] * b1 + length_v[i2] * b2)
 
 
 @njit(cache=True, parallel=True)
@@ -74,11 +80,7 @@ def _shade_image(tri, bary, faces, uv, shift_v, length_v, values, wrap_u, wrap_v
     """:func:`_shifted`, the bilinear B1 of a (H, W) height image at the shifted (u, v), and :func:`_shade`, in one
     pass (the same numbers: no per-pixel array between them)."""
     for p in prange(n.shape[0]):
-        i0, i1, i2 = faces[tri[p], 0], faces[tri[p], 1], faces[tri[p], 2]
-        w0, w1, w2 = bary[p, 0], bary[p, 1], bary[p, 2]
-        u1 = uv[p, 0] + (shift_v[i0, 0] * w0 + shift_v[i1, 0] * w1 + shift_v[i2, 0] * w2)
-        v1 = uv[p, 1] + (shift_v[i0, 1] * w0 + shift_v[i1, 1] * w1 + shift_v[i2, 1] * w2)
-        weight = length_v[i0] * w0 + length_v[i1] * w1 + length_v[i2] * w2
+        u1, v1, weight = _shifted_at(p, tri, bary, faces, uv, shift_v, length_v)
         b1 = kernels.bilinear_at(values, u1, v1, wrap_u, wrap_v)
         _lit(p, n, points, view, light, point_light, kd_scale * weight * (b0[p] - b1), ka, kd, ks, shin, albedo, lc,
              index, out)
