@@ -350,7 +350,7 @@ def test_the_window_drawn_into_a_slide_has_no_text_under_11_px(window):
         e.screenshot()
         p = e.panel
         actors = [p.legend_title, p.readout_title, p.readout, *[a for a in p.legend if a.GetVisibility()]]
-        actors += [a for a in e.scene_view.labels.values()]
+        actors += [a.GetMapper() for a in e.scene_view.labels.values()]  # text mappers under 2D actors
         assert min(a.GetTextProperty().GetFontSize() for a in actors) >= 11
         lines = p.readout.GetInput().split("\n")
         assert lines[-1] in ("\u2026", "...") or len(lines) >= len(p.readout_lines)

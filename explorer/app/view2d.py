@@ -23,17 +23,23 @@ MARKER_HIDDEN = (0.55, 0.55, 0.6)
 
 
 def _image_data(width: int, height: int):
-    """A (height, width, 3) uint8 buffer and the vtkImageData whose scalars it is (no copy)."""
+    """A (height, width, 4) uint8 RGBA buffer, opaque, and the vtkImageData whose scalars it is (no copy).
+
+    RGBA rather than RGB: Mesa uploads four channels a texel without converting them, a
+    quarter less time for a 512 x 512 picture (the image actor is told it is opaque, so
+    the alpha channel costs no blending pass).
+    """
     import vtk
     from vtkmodules.util.numpy_support import numpy_to_vtk
 
-    buffer = np.zeros((height, width, 3), dtype=np.uint8)
+    pixels = np.zeros((height, width, 4), dtype=np.uint8)
+    pixels[..., 3] = 255
     image = vtk.vtkImageData()
     image.SetDimensions(width, height, 1)
-    scalars = numpy_to_vtk(buffer.reshape(-1, 3), deep=False)
-    scalars.SetName("rgb")
+    scalars = numpy_to_vtk(pixels.reshape(-1, 4), deep=False)
+    scalars.SetName("rgba")
     image.GetPointData().SetScalars(scalars)
-    return buffer, image, scalars
+    return pixels, image, scalars
 
 
 class ImageView:
@@ -45,9 +51,11 @@ class ImageView:
         self.renderer = renderer
         self.actor = vtk.vtkImageActor()
         self.actor.InterpolateOn()
+        self.actor.ForceOpaqueOn()  # RGBA pixels, all opaque
         self.actor.SetPickable(False)
         renderer.AddActor(self.actor)
-        self.buffer: np.ndarray | None = None
+        self._pixels: np.ndarray | None = None  # (H, W, 4) RGBA, the image data's scalars
+        self.buffer: np.ndarray | None = None  # its (H, W, 3) RGB view, rows from the bottom
         self._image = None
         self._scratch = None
         self._preview = None  # (buffer, image data, scalars, k) of the last preview's size
@@ -94,7 +102,8 @@ class ImageView:
     def _ensure_buffer(self, height: int, width: int) -> None:
         if self.buffer is not None and self.buffer.shape[:2] == (height, width):
             return
-        self.buffer, self._image, self._scalars = _image_data(width, height)
+        self._pixels, self._image, self._scalars = _image_data(width, height)
+        self.buffer = self._pixels[..., :3]
         self._scratch = np.empty((height, width, 3), dtype=np.float32)
         self._preview = None
         self.actor.GetMapper().SetInputData(self._image)
@@ -126,7 +135,7 @@ class ImageView:
         elif a.dtype == np.float32 and a.shape[2] == 3:
             from ..render import kernels
 
-            kernels.to_rgb8(a, self.buffer)  # the numpy lines below in one compiled pass
+            kernels.to_rgb8(a, self._pixels)  # the numpy lines below in one compiled pass (alpha kept)
         else:
             np.multiply(a[::-1, :, :3], 255.0, out=self._scratch, casting="unsafe")
             np.add(self._scratch, 0.5, out=self._scratch)
@@ -152,7 +161,7 @@ class ImageView:
         buffer, image, scalars, _ = self._preview
         from ..render import kernels
 
-        kernels.to_rgb8(a, buffer)
+        kernels.to_rgb8(a, buffer)  # RGB of the RGBA buffer (alpha kept)
         scalars.Modified()
         image.Modified()
         if self.actor.GetMapper().GetInput() is not image:
@@ -160,8 +169,8 @@ class ImageView:
 
     @property
     def preview_buffer(self) -> np.ndarray | None:
-        """The uint8 buffer of the last preview shown (rows from the bottom), or None."""
-        return None if self._preview is None else self._preview[0]
+        """The (h, w, 3) uint8 RGB of the last preview shown (rows from the bottom), or None."""
+        return None if self._preview is None else self._preview[0][..., :3]
 
     def _show_bar(self, bar, content_w: int) -> None:
         if bar is None or bar.shape[1] == 0:

@@ -150,10 +150,14 @@ class SceneView:
             self.arrows[name] = a
             # A 2D text anchored at a world point: much cheaper under llvmpipe than a billboard
             # text actor (about 0.7 ms each per frame here), and never hidden behind the surface.
-            label = vtk.vtkTextActor()
-            label.SetInput({"N'": "N\u2032", "exact": "exact"}.get(name, name) if font_file() else name)
+            # A text mapper under a 2D actor, not a vtkTextActor: that one renders its text again
+            # whenever it moves (0.1 ms a label a frame here); the mapper only when the text changes.
+            text = vtk.vtkTextMapper()
+            text.SetInput({"N'": "N\u2032", "exact": "exact"}.get(name, name) if font_file() else name)
+            label = vtk.vtkActor2D()
+            label.SetMapper(text)
             label.GetPositionCoordinate().SetCoordinateSystemToDisplay()
-            tp = label.GetTextProperty()
+            tp = text.GetTextProperty()
             style_text(tp, 18, colour, bold=True)
             tp.SetShadow(True)
             tp.SetJustificationToCentered()
@@ -301,7 +305,7 @@ class SceneView:
         # N and N' end close together when D is short: one label "N, N'" then; D's label only when D is long
         ratio = np.linalg.norm(d) / base_len if base_len > 1e-12 else 0.0
         prime = "N\u2032" if font_file() else "N'"
-        self.labels["N'"].SetInput(f"N, {prime}" if ratio < 0.15 else prime)
+        self.labels["N'"].GetMapper().SetInput(f"N, {prime}" if ratio < 0.15 else prime)
         self._merged = {"N": ratio < 0.15, "D": ratio < 0.3}  # labels not drawn: N inside "N, N'", D too short
         for name, key in (("Ou", "Ou"), ("Ov", "Ov"), ("N", "N"), ("D", "D"), ("N'", "N'"), ("exact", "exact")):
             if name in draws:
@@ -450,7 +454,7 @@ class SceneView:
             dirs[n] = tip - base
             if n == "D":
                 dirs[n] = np.array([-(tip - base)[1], (tip - base)[0]])  # beside D, not along it
-            text = self.labels[n].GetInput() or n
+            text = self.labels[n].GetMapper().GetInput() or n
             sizes[n] = (text_width(text, f) + 0.4 * f, 1.25 * f)
         o = pts[-1]
         dot = 0.6 * f
@@ -536,4 +540,4 @@ class SceneView:
     def set_label_size(self, px: int) -> None:
         self._label_px = int(px)
         for label in self.labels.values():
-            label.GetTextProperty().SetFontSize(int(px))
+            label.GetMapper().GetTextProperty().SetFontSize(int(px))

@@ -361,6 +361,8 @@ def towards(eye, points, out):
 def to_rgb8(rgb, out):
     """(H, W, 3) float32 colours in [0, 1] to uint8 with the rows flipped (VTK's row 0 is the bottom).
 
+    ``out`` is (H, W, 3) or (H, W, 4): only its first three channels are written.
+
     The twin of the numpy conversion in explorer.app.view2d (float32 x 255 + 0.5, clipped,
     truncated: rounding).
     """

@@ -70,8 +70,10 @@ TILE = 8
 SCRATCH_BYTES = 16 * 2**20
 """Work arrays up to this size (each) are kept per thread between calls (the z-buffer of a 1024^2 image is 12 MiB)."""
 
-PARALLEL_PIXELS = 512 * 512
-"""Images of at least this many pixels are rasterized on numba's threads (see :func:`rasterize_fast`)."""
+PARALLEL_PIXELS = 256 * 256
+"""Images of at least this many pixels are rasterized on numba's threads (see :func:`rasterize_fast`):
+the app's 1/2 previews of a 512 x 512 picture included (256^2 on two threads: 1.5-1.65 ms against
+2.1 serial, sphere 96 x 48)."""
 
 _EPS = -1e-9  # inside-test tolerance, as in the reference
 _MIN_AREA = 1e-12  # |signed doubled area| at or below this: dropped
