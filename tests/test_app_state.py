@@ -182,3 +182,12 @@ def test_fit_scale_is_the_largest_that_keeps_every_tip_inside():
     small = {n: 0.01 * v for n, v in vectors.items()}
     small_starts = {"N": origin, "D": origin + small["N"], "N'": origin}
     assert fit_scale(cam, small_starts, small, (200, 200), bounds) == 1.0  # nothing to shrink
+
+
+@pytest.mark.parametrize("k, says", [(1.0, None), (0.997, None), (0.994, "0.99"), (0.5, "0.50")])
+def test_the_legend_names_the_arrows_scale_only_when_it_shows_below_one(k, says):
+    """'arrows scaled 1.00x to fit' would contradict itself: a scale that rounds to 1.00 is drawn to scale."""
+    from explorer.app.text import legend_lines
+
+    scaled = [t for t, _ in legend_lines(False, False, True, False, k) if "scaled" in t]
+    assert scaled == ([] if says is None else [f"arrows scaled {says}\u00d7 to fit"])

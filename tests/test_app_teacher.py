@@ -78,7 +78,7 @@ def test_arrows_stay_in_the_3d_view_at_every_amplitude(fresh, surface, probe):
     for a in (0.2 * hi, 0.6 * hi, hi):
         driver.set_slider(ex, "amplitude", a)
         assert_glyphs_inside(ex)
-    if ex.glyph_scale < 1:  # the legend says the arrows were scaled
+    if ex.glyph_scale < 0.995:  # the legend says the arrows were scaled (what rounds to 1.00 is to scale)
         assert any("scaled" in t for t, _ in ex.legend_lines)
     # a small amplitude needs no scaling on the default probe
     if probe is None:

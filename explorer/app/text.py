@@ -95,7 +95,7 @@ def legend_lines(mistake: bool, displaced: bool, glyphs: bool, field: bool,
         out.append((text, colour))
     if field:
         out.append(("field: unit N\u2032 over the surface", ARROWS["N'"][0]))
-    if glyphs and glyph_scale < 0.999:
+    if glyphs and glyph_scale < 0.995:  # what rounds to 1.00 is drawn to scale
         from .fonts import DIM
 
         out.append((f"arrows scaled {glyph_scale:.2f}\u00d7 to fit", DIM))

@@ -399,9 +399,8 @@ class Explorer:
             self.glyph_scale = 1.0
             return
         seen = self.image_view.marker_visible if self.image_view is not None and self.frame is not None else None
-        k = self.scene_view.fit(self.state, lay.pictures["scene"], lay.views["scene"], seen)
-        if abs(k - self.glyph_scale) > 1e-3:
-            self.glyph_scale = k
+        self.glyph_scale = self.scene_view.fit(self.state, lay.pictures["scene"], lay.views["scene"], seen)
+        if self._legend() != self.panel.legend_lines:  # the legend says how much the arrows were scaled
             self._update_legend()
             self._layout_panel()
 
@@ -418,9 +417,12 @@ class Explorer:
         seen = None if self.image_view is None else self.image_view.marker_visible
         self.panel.set_readout(readout_lines(state.probe, vectors, state.scene, seen, self.probe_pixel_error()))
 
-    def _update_legend(self) -> None:
+    def _legend(self) -> list:
         s = self.state
-        self.panel.set_legend(legend_lines(s.scene.mistake, s.displaced, s.glyphs, s.field, self.glyph_scale))
+        return legend_lines(s.scene.mistake, s.displaced, s.glyphs, s.field, self.glyph_scale)
+
+    def _update_legend(self) -> None:
+        self.panel.set_legend(self._legend())
 
     @property
     def readout_lines(self) -> list[str]:
