@@ -515,3 +515,30 @@ def test_compiled_tangent_frame_marks_exactly_the_points_that_need_fallbacks():
     assert lost[:8].all() and not lost[12:].any()
     np.testing.assert_array_equal(t[~lost], ref.t[~lost])
     np.testing.assert_array_equal(b[~lost], ref.b[~lost])
+
+
+@pytest.mark.parametrize("surface, height", [("sphere", "brick"), ("torus", "waves"), ("cylinder", "gravel"),
+                                             ("plane", "dimples")])
+def test_compiled_displacement_is_numpys_bit_for_bit(surface, height):
+    """The amplitude step of ``displacement`` (O' = O + a B n and the exact normal per vertex) by its compiled
+    twin equals the numpy reference to the bit, at mirrored vertices (w = -1) and ones without a normal too."""
+    import dataclasses
+
+    from explorer.heights import make_height
+    from explorer.render.mesh import displacement_grid
+    from explorer.surfaces import make_surface
+
+    g = displacement_grid(make_surface(surface), make_height(height), 40, 24)
+    assert g.handedness.min() == 1.0  # a parametric surface has no mirrored chart ...
+    ov = g.ov.copy()
+    ov[::7] *= -1.0  # ... so mirror some vertices (w = -1 there) ...
+    ou, b, n = g.ou.copy(), g.b.copy(), g.n.copy()
+    ou[3::11], ov[3::11], b[3::11] = 0.0, 0.0, 0.0  # ... and give others no direction at all (the fallback n)
+    for samples in (g, dataclasses.replace(g, ou=ou, ov=ov, b=b, n=n)):
+        for a in (0.0, 0.012, -0.3, 1e3):
+            ref, fast = samples.displace(a), samples.displace(a, compiled=True)
+            np.testing.assert_array_equal(fast.positions, ref.positions)
+            np.testing.assert_array_equal(fast.normals, ref.normals)
+            assert fast.label == ref.label and fast.faces is ref.faces
+    mirrored = dataclasses.replace(g, ov=np.where((np.arange(len(ov)) % 7 == 0)[:, None], -g.ov, g.ov)).handedness
+    assert (mirrored < 0).any() and np.all(np.flatnonzero(mirrored < 0) % 7 == 0)  # w = -1 exactly where mirrored

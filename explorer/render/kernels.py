@@ -414,6 +414,36 @@ def unit_exact(x, y, z, fx, fy, fz):
 
 
 @njit(cache=True, parallel=True)
+def displace_exact(points, ou, ov, n, dn_du, dn_dv, b, bu, bv, w, amplitude, out_points, out_normals):
+    """O' = O + a B n and the unit exact displaced normal at every vertex (slide "Surface Displacement").
+
+    The twin of :meth:`explorer.render.mesh.DisplacementSamples.displace` on a parametric
+    surface, operation for operation (the same bits, tested): the normal is
+    w (Ou + a (Bu n + B dn/du)) x (Ov + a (Bv n + B dn/dv)) normalized as
+    :func:`unit_exact` (n where it has no direction), w the bitangent sign
+    (:func:`explorer.frame.handedness`, amplitude-free: computed once per grid).
+    Nothing is dropped: this is the reference's normal, not Blinn's.
+    """
+    a = amplitude
+    for k in prange(points.shape[0]):
+        nx, ny, nz = n[k, 0], n[k, 1], n[k, 2]
+        tux = ou[k, 0] + a * (bu[k] * nx + b[k] * dn_du[k, 0])
+        tuy = ou[k, 1] + a * (bu[k] * ny + b[k] * dn_du[k, 1])
+        tuz = ou[k, 2] + a * (bu[k] * nz + b[k] * dn_du[k, 2])
+        tvx = ov[k, 0] + a * (bv[k] * nx + b[k] * dn_dv[k, 0])
+        tvy = ov[k, 1] + a * (bv[k] * ny + b[k] * dn_dv[k, 1])
+        tvz = ov[k, 2] + a * (bv[k] * nz + b[k] * dn_dv[k, 2])
+        cx = w[k] * (tuy * tvz - tuz * tvy)
+        cy = w[k] * (tuz * tvx - tux * tvz)
+        cz = w[k] * (tux * tvy - tuy * tvx)
+        out_normals[k, 0], out_normals[k, 1], out_normals[k, 2] = unit_exact(cx, cy, cz, nx, ny, nz)
+        ab = a * b[k]
+        out_points[k, 0] = points[k, 0] + ab * nx
+        out_points[k, 1] = points[k, 1] + ab * ny
+        out_points[k, 2] = points[k, 2] + ab * nz
+
+
+@njit(cache=True, parallel=True)
 def lookup_unit(texels, uv, width, height, out):
     """Unit vectors of bilinear lookups (wrapping) of a W x H map of vectors, flat (T, 3), at (P, 2) uv:
     normalize(map.sample(uv)) summed in the order of explorer.texture.apply_stencil and normalized as

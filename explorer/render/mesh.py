@@ -13,11 +13,13 @@ unnormalized edge vectors), the usual construction for normal mapping.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
 from ..bump import SurfaceSample, displace, exact_displaced_normal, perturb_blinn
+from ..frame import handedness
 from ..heights import HeightField
 from ..limits import check_bump
 from ..memo import ContentKeyed, array_key
@@ -111,16 +113,40 @@ class DisplacementSamples:
     dn_du: np.ndarray | None = None  # None for a loaded mesh: it carries no curvature
     dn_dv: np.ndarray | None = None
 
-    def displace(self, amplitude: float) -> TriMesh:
-        """O' = O + a B n, with the exact displaced normals per vertex (Blinn's N' on a loaded mesh)."""
+    def displace(self, amplitude: float, compiled: bool = False) -> TriMesh:
+        """O' = O + a B n, with the exact displaced normals per vertex (Blinn's N' on a loaded mesh).
+
+        ``compiled``: on a parametric surface, by :func:`explorer.render.kernels.displace_exact`
+        in one pass (the same bits; 0.3 against 8 ms at the sphere's 74k vertices), the
+        amplitude slider's step with ``displacement``.
+        """
         check_bump(amplitude, self.b, self.bu, self.bv)  # a height field from Python may be beyond the range
+        label = f"{self.label}+{amplitude:g}"
         if self.dn_du is None:
             normal = normalize(perturb_blinn(self.ou, self.ov, self.n, self.bu, self.bv, amplitude), fallback=self.n)
+        elif compiled and self._float64:
+            from . import kernels
+
+            points, normal = np.empty_like(self.points), np.empty_like(self.n)
+            kernels.displace_exact(self.points, self.ou, self.ov, self.n, self.dn_du, self.dn_dv, self.b, self.bu,
+                                   self.bv, self.handedness, float(amplitude), points, normal)
+            return TriMesh(points, self.uv, self.faces, self.ou, self.ov, normal, label=label)
         else:
             normal = normalize(exact_displaced_normal(self.ou, self.ov, self.n, self.dn_du, self.dn_dv, self.b, self.bu,
                                                       self.bv, amplitude), fallback=self.n)
         return TriMesh(displace(self.points, self.n, self.b, amplitude), self.uv, self.faces, self.ou, self.ov, normal,
-                       label=f"{self.label}+{amplitude:g}")
+                       label=label)
+
+    @cached_property
+    def handedness(self) -> np.ndarray:
+        """The bitangent sign w per vertex (:func:`explorer.frame.handedness`): amplitude-free, computed once."""
+        return np.ascontiguousarray(handedness(self.ou, self.ov, self.n), dtype=np.float64)
+
+    @cached_property
+    def _float64(self) -> bool:
+        """Every per-vertex array float64 and C-contiguous, as the compiled displacement reads them."""
+        arrays = (self.points, self.ou, self.ov, self.n, self.dn_du, self.dn_dv, self.b, self.bu, self.bv)
+        return all(x.dtype == np.float64 and x.flags.c_contiguous for x in arrays)
 
 
 def displacement_grid(surface: Surface, height: HeightField, nu: int, nv: int) -> DisplacementSamples:

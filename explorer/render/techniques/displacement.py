@@ -33,7 +33,7 @@ def displacement_samples(q):
 @derived(uses=("displacement_samples", "amplitude"))
 def displaced_mesh(q):
     """The truly displaced surface: exact normals on a parametric surface, Blinn's at a loaded mesh's vertices."""
-    return q.displacement_samples.displace(q.amplitude)
+    return q.displacement_samples.displace(q.amplitude, compiled=q.options.compiled)
 
 
 @derived(reads=("view.size",), uses=("displaced_mesh", "camera"))
