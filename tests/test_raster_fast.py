@@ -237,7 +237,7 @@ def test_chunked_setup_and_binning_do_not_depend_on_the_chunks():
     mesh = tessellate(make_surface("sphere"), 384, 192)
     cam = _cameras("sphere")["default"]
     px, py, pz = cam.project(mesh.positions, 256, 256)
-    assert len(mesh.faces) // 4096 > 2  # several chunks
+    assert len(mesh.faces) >= raster_kernels.PARALLEL_TRIANGLES and len(mesh.faces) // 4096 > 2  # several chunks
     a = rasterize_fast(px, py, pz, mesh.faces, 256, 256, False, parallel=False)
     b = rasterize_fast(px, py, pz, mesh.faces, 256, 256, False, parallel=True)
     for x, y in zip(a, b):

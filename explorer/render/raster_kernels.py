@@ -323,6 +323,11 @@ def _project_parallel(points, eye, r, u, f, sx, sy, width, height, orthographic,
         _project_one(k, points, eye, r, u, f, sx, sy, width, height, orthographic, px, py, pz)
 
 
+PARALLEL_TRIANGLES = 16384
+"""Meshes of at least this many triangles are set up and binned on numba's threads when the image is
+rasterized in parallel (below it, waking the threads costs more than it saves: 0.30 against 0.15 ms
+serial at the default 9216 triangles)."""
+
 PARALLEL_VERTICES = 32768
 """Meshes of at least this many vertices are projected on numba's threads (see :func:`project`)."""
 
@@ -631,8 +636,8 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     orthographic : bool
         Affine barycentrics and depth if True, perspective-correct otherwise.
     parallel : bool, optional
-        Run setup, scan and gather on numba's threads. The result is the same either
-        way. Default: only from :data:`PARALLEL_PIXELS` pixels up and with more than
+        Run the scan and the gather on numba's threads, and the setup and binning too
+        from :data:`PARALLEL_TRIANGLES` triangles. The result is the same either way. Default: only from :data:`PARALLEL_PIXELS` pixels up and with more than
         one numba thread -- below that a fork-join costs more than it saves, and far
         more on a loaded machine, where a thread waiting at the barrier can lose a
         whole scheduler slice.
@@ -665,16 +670,17 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     orthographic = bool(orthographic)
     if parallel is None:
         parallel = width * height >= PARALLEL_PIXELS and numba_threads() > 1
-    setup, binfill, scan, gather = (_setup_parallel, _fill_parallel, _scan_parallel, _gather_parallel) if parallel \
-        else (_setup_serial, _fill_serial, _scan_serial, _gather_serial)
     nb = (height + BAND_ROWS - 1) // BAND_ROWS
     nf = len(faces)
     if nf >= 2**31:
         raise ValueError(f"at most 2**31 - 1 triangles, got {nf}")
+    chunked = parallel and nf >= PARALLEL_TRIANGLES
+    setup, binfill = (_setup_parallel, _fill_parallel) if chunked else (_setup_serial, _fill_serial)
+    scan, gather = (_scan_parallel, _gather_parallel) if parallel else (_scan_serial, _gather_serial)
     area = _scratch("area", nf, np.float64)
     box = _scratch("box", 4 * nf, np.int32).reshape(nf, 4)
     # a few chunks per thread: a chunk of the image's dense part costs more than one of its empty part
-    nchunks = max(1, min(4 * numba_threads(), nf // 4096)) if parallel else 1
+    nchunks = max(1, min(4 * numba_threads(), nf // 4096)) if chunked else 1
     pw = _scratch("pw", len(pz), np.float64)
     with np.errstate(divide="ignore", invalid="ignore"):  # only live triangles' corners (z > 1e-6) are read
         if orthographic:
