@@ -6,8 +6,8 @@ camera change re-rasterizes and recomputes every per-pixel input, which on a slo
 machine costs more than VTK's whole frame (at 512^2 on two cores: about 14 ms against
 10). Then, only while the camera is being moved, the picture is rendered with k times
 fewer pixels in each direction, the same camera and scene otherwise, and shown
-enlarged k times (nearest texel); the release, or a pause after the last wheel step,
-brings the full picture back. This is interactive level of detail as VTK's LOD
+enlarged k times (interpolated linearly, as the full picture is); the release, or a
+pause after the last wheel step, brings the full picture back. This is interactive level of detail as VTK's LOD
 actors and ParaView's interactive image reduction do it; the policy is pure so the
 window and the tests share it.
 
