@@ -7,9 +7,9 @@ machine costs more than VTK's whole frame (at 512^2 on two cores: about 14 ms ag
 10). Then, only while the camera is being moved, the picture is rendered with k times
 fewer pixels in each direction, the same camera and scene otherwise, and shown
 enlarged k times (interpolated linearly, as the full picture is); the release, or a
-pause after the last wheel step, brings the full picture back. This is interactive level of detail as VTK's LOD
-actors and ParaView's interactive image reduction do it; the policy is pure so the
-window and the tests share it.
+pause after the last wheel step, brings the full picture back. This is interactive
+level of detail as VTK's LOD actors and ParaView's interactive image reduction do it;
+the policy is pure so the window and the tests share it.
 
 k is the smallest whole factor that brings the measured full cost within the budget,
 assuming cost proportional to pixels (it is not quite: rasterization has a per-triangle

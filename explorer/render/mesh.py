@@ -117,7 +117,7 @@ class DisplacementSamples:
         """O' = O + a B n, with the exact displaced normals per vertex (Blinn's N' on a loaded mesh).
 
         ``compiled``: on a parametric surface, by :func:`explorer.render.kernels.displace_exact`
-        in one pass (the same bits; 0.3 against 8 ms at the sphere's 74k vertices), the
+        in one pass (the same bits; about 1 against 8 ms at the sphere's 74k vertices), the
         amplitude slider's step with ``displacement``.
         """
         check_bump(amplitude, self.b, self.bu, self.bv)  # a height field from Python may be beyond the range

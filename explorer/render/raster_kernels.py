@@ -72,8 +72,8 @@ SCRATCH_BYTES = 16 * 2**20
 
 PARALLEL_PIXELS = 256 * 256
 """Images of at least this many pixels are rasterized on numba's threads (see :func:`rasterize_fast`):
-the app's 1/2 previews of a 512 x 512 picture included (256^2 on two threads: 1.5-1.65 ms against
-2.1 serial, sphere 96 x 48)."""
+the app's 1/2 previews of a 512 x 512 picture included (256^2 on two threads: 1.15 ms against 2.1
+serial, sphere 96 x 48)."""
 
 _EPS = -1e-9  # inside-test tolerance, as in the reference
 _MIN_AREA = 1e-12  # |signed doubled area| at or below this: dropped
@@ -637,10 +637,11 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
         Affine barycentrics and depth if True, perspective-correct otherwise.
     parallel : bool, optional
         Run the scan and the gather on numba's threads, and the setup and binning too
-        from :data:`PARALLEL_TRIANGLES` triangles. The result is the same either way. Default: only from :data:`PARALLEL_PIXELS` pixels up and with more than
-        one numba thread -- below that a fork-join costs more than it saves, and far
-        more on a loaded machine, where a thread waiting at the barrier can lose a
-        whole scheduler slice.
+        from :data:`PARALLEL_TRIANGLES` triangles. The result is the same either way.
+        Default: only from :data:`PARALLEL_PIXELS` pixels up and with more than one
+        numba thread -- below that a fork-join costs more than it saves, and far more
+        on a loaded machine, where a thread waiting at the barrier can lose a whole
+        scheduler slice.
 
     Returns
     -------
