@@ -291,34 +291,68 @@ class BumpVectors:
         return angle_between(self.n_prime, self.n_exact)
 
 
-def bump_vectors(surface: Surface, height: HeightField, amplitude: float, uv, mistake: bool = False) -> BumpVectors:
-    """Evaluate Ou, Ov, n, B, Bu, Bv, D, N', the exact normal and O' at ``uv``.
+@dataclass(frozen=True)
+class BumpSamples:
+    """The amplitude-free half of :func:`bump_vectors` at a set of points.
 
-    The one function the glyphs, the readout and the lessons call; N' comes from
-    :func:`blinn_terms`, as in every technique of the CPU image, so the VTK scene
-    shows exactly what the image shades.
+    O, Ou, Ov, n, B, Bu, Bv and dn/du, dn/dv, read once; :meth:`vectors` turns them into
+    every vector of the figure for any amplitude with a few multiply-adds (the amplitude
+    slider re-samples neither the surface nor the height, as
+    :class:`explorer.render.mesh.DisplacementSamples` does for the displaced mesh).
     """
+
+    geometry: SurfaceSample
+    b: np.ndarray
+    bu: np.ndarray
+    bv: np.ndarray
+    dn_du: np.ndarray
+    dn_dv: np.ndarray
+
+    @cached_property
+    def terms(self) -> "BlinnTerms":
+        """Blinn's amplitude-free terms Ou x Ov, n and G (:func:`blinn_terms`)."""
+        return blinn_terms(self.geometry, self.bu, self.bv)
+
+    def vectors(self, amplitude: float, mistake: bool = False) -> BumpVectors:
+        """:class:`BumpVectors` at amplitude ``amplitude`` (see :func:`bump_vectors`)."""
+        g, b, bu, bv = self.geometry, self.b, self.bu, self.bv
+        check_bump(amplitude, b, bu, bv)  # refuse what would overflow (explorer/limits.py): never inf/NaN vectors
+        terms = self.terms
+        n_blinn = terms.normal(amplitude)
+        return BumpVectors(
+            geometry=g,
+            b=b,
+            bu=bu,
+            bv=bv,
+            amplitude=float(amplitude),
+            mistake=bool(mistake),
+            d=terms.offset(amplitude),
+            base=terms.origin(mistake),
+            n_blinn=n_blinn,
+            n_prime=terms.normal(amplitude, mistake) if mistake else n_blinn,
+            n_exact=exact_displaced_normal(g.ou, g.ov, g.n, self.dn_du, self.dn_dv, b, bu, bv, amplitude),
+            displaced=displace(g.point, g.n, b, amplitude),
+        )
+
+
+def bump_samples(surface: Surface, height: HeightField, uv) -> BumpSamples:
+    """Sample the surface (O, Ou, Ov, n, dn/du, dn/dv) and the height (B, Bu, Bv) at ``uv``."""
     g = sample_surface(surface, uv)
     b = height.height(g.uv)
     bu, bv = height.gradient(g.uv)
-    check_bump(amplitude, b, bu, bv)  # refuse what would overflow (explorer/limits.py): never inf/NaN vectors
     dn_du, dn_dv = surface.normal_derivatives(g.uv)
-    terms = blinn_terms(g, bu, bv)
-    n_blinn = terms.normal(amplitude)
-    return BumpVectors(
-        geometry=g,
-        b=b,
-        bu=bu,
-        bv=bv,
-        amplitude=float(amplitude),
-        mistake=bool(mistake),
-        d=terms.offset(amplitude),
-        base=terms.origin(mistake),
-        n_blinn=n_blinn,
-        n_prime=terms.normal(amplitude, mistake) if mistake else n_blinn,
-        n_exact=exact_displaced_normal(g.ou, g.ov, g.n, dn_du, dn_dv, b, bu, bv, amplitude),
-        displaced=displace(g.point, g.n, b, amplitude),
-    )
+    return BumpSamples(g, b, bu, bv, dn_du, dn_dv)
+
+
+def bump_vectors(surface: Surface, height: HeightField, amplitude: float, uv, mistake: bool = False) -> BumpVectors:
+    """Evaluate Ou, Ov, n, B, Bu, Bv, D, N', the exact normal and O' at ``uv``.
+
+    The one function the glyphs, the readout and the lessons call (the app keeps its
+    amplitude-free half, :func:`bump_samples`, between amplitude steps); N' comes from
+    :func:`blinn_terms`, as in every technique of the CPU image, so the VTK scene
+    shows exactly what the image shades.
+    """
+    return bump_samples(surface, height, uv).vectors(amplitude, mistake)
 
 
 def angle_between(a, b) -> np.ndarray:

@@ -59,12 +59,18 @@ def test_amplitude_slider_scales_d_and_keeps_the_raster(fresh):
     d0 = ex.scene_view.glyph_vectors["D"].copy()
     a0 = ex.state.scene.effective_amplitude
     raster = ex.renderer.memo.computed["raster"]
+    samples, vectors = ex.memo.computed["probe_samples"], ex.memo.computed["probe_vectors"]
     before = image(ex)
     driver.set_slider(ex, "amplitude", 2 * a0)
     assert ex.state.scene.amplitude == pytest.approx(2 * a0)
     np.testing.assert_allclose(ex.scene_view.glyph_vectors["D"], 2 * d0, rtol=1e-9, atol=1e-12)
     assert ex.renderer.memo.computed["raster"] == raster
     assert not np.array_equal(image(ex), before)
+    # the probe's vectors are recomputed from its amplitude-free samples, which are not: the core's vectors
+    assert ex.memo.computed["probe_samples"] == samples and ex.memo.computed["probe_vectors"] == vectors + 1
+    core = core_vectors(ex.state)
+    np.testing.assert_array_equal(ex.derived(ex.state).probe_vectors["N'"], core.n_prime)
+    np.testing.assert_array_equal(ex.derived(ex.state).probe_vectors["exact"], core.n_exact)
 
 
 def test_slider_dragged_with_the_mouse(fresh):
@@ -412,8 +418,9 @@ def test_hidden_panes_compute_nothing():
         scene_only.close()
     image_only = Explorer(base_state(), window_size=(400, 300), off_screen=True, panes="image", controls=False)
     try:
-        # the probe's vectors (marker and readout), and nothing of the 3D view: no poly data, texture or field
-        assert ex_computed(image_only) == {"probe_vectors"}
+        # the probe's vectors and their amplitude-free samples (marker and readout), and nothing of the
+        # 3D view: no poly data, texture or field
+        assert ex_computed(image_only) == {"probe_samples", "probe_vectors"}
         assert "mesh" in ex_computed(image_only.renderer)  # the CPU image's own mesh
         assert image_only.renderer.memo.computed["raster"] == 1
     finally:

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..bump import bump_vectors
+from ..bump import BumpSamples, bump_samples, bump_vectors
 from ..derive import Derived, Registry
 from ..render.context import QUANTITIES as RENDER
 from ..render.mesh import grid_uv
@@ -91,14 +91,19 @@ for _name in SHARED:  # declared with exactly the reads the renderer declares fo
     derived(reads=RENDER.reads_of(_name), cached=False, name=_name)(_computed_by_the_renderer)
 
 
-@derived(reads=("shape.surface", "bump", "probe"), uses=("height",))
+@derived(reads=("shape.surface", "probe"), uses=("height",))
+def probe_samples(q) -> BumpSamples:
+    """The amplitude-free samples at the probe (:func:`explorer.bump.bump_samples`): an amplitude step reuses them."""
+    return bump_samples(make_surface(q.state.surface), q.height, np.asarray(q.state.probe, dtype=np.float64))
+
+
+@derived(reads=("shape.surface", "bump"), uses=("probe_samples",))
 def probe_vectors(q) -> dict:
     """The probe's vectors: ``Ou``, ``Ov``, ``N`` (the base normal: Ou x Ov, or the unit n in the
     mistake), ``n``, ``D``, ``N'``, ``exact``, ``point`` (O), ``displaced`` (O') as (3,) arrays, and
     floats ``bu``, ``bv``, ``b``, ``angle`` (degrees between n and N') and ``error`` (N' to exact)."""
     s = q.state
-    bv = bump_vectors(make_surface(s.surface), q.height, s.effective_amplitude, np.asarray(s.probe, dtype=np.float64),
-                      mistake=s.mistake)
+    bv = q.probe_samples.vectors(s.effective_amplitude, mistake=s.mistake)
     g = bv.geometry
     return {
         "Ou": np.array(g.ou), "Ov": np.array(g.ov), "N": np.array(bv.base), "n": np.array(g.n), "D": np.array(bv.d),

@@ -98,6 +98,7 @@ class ImageView:
         renderer.AddActor(self.marker)
         self.marker_pixel: tuple[float, float] | None = None
         self.marker_visible = False
+        self._marker_key = None  # what the marker was last placed from
 
     def _ensure_buffer(self, height: int, width: int) -> None:
         if self.buffer is not None and self.buffer.shape[:2] == (height, width):
@@ -219,6 +220,10 @@ class ImageView:
         The marker is bright where the pixel under it sees the probe's (u, v), grey where
         something else covers it (or it falls off the picture); see :func:`marker_position`.
         """
+        key = (camera, tuple(float(x) for x in np.ravel(point)), tuple(size), tuple(probe))
+        if self._marker_key is not None and self._marker_key[0] is raster and self._marker_key[1] == key:
+            return  # the same camera, point, picture and pixels (a light or amplitude step): where it was
+        self._marker_key = (raster, key)
         w, h = size
         where = marker_position(camera, point, size, raster, probe)
         self.marker_pixel = None if where is None else where[:2]
@@ -236,6 +241,7 @@ class ImageView:
 
     def hide_marker(self) -> None:
         self.marker.VisibilityOff()
+        self._marker_key = None
 
     def display_to_pixel(self, x: float, y: float) -> tuple[int, int] | None:
         """Display coordinates -> (column, row from the top) of the picture content, or None outside it."""
