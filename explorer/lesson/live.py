@@ -87,8 +87,11 @@ def open_lesson(name: str, window_size=(1400, 860), off_screen: bool = False, st
     from ..app.state import AppState
     from ..app.window import Explorer
 
+    from ..render.jit import announce_first_compile
+
     stepper = Stepper(name)
     first = stepper.current
+    announce_first_compile()  # a first run compiles for half a minute before the window opens
     ex = Explorer(AppState(scene=first.scene, probe=first.probe), window_size=window_size, off_screen=off_screen,
                   projector=projector)
     st = attach(ex, stepper.lesson)

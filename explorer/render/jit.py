@@ -79,6 +79,41 @@ def compile_all() -> None:
     _READY = True
 
 
+def cold_kernels() -> int:
+    """How many declared kernels have nothing in numba's on-disk cache yet: their first call compiles.
+
+    Imports numba (the app is about to anyway). 0 where numba's cache layout is not the
+    expected one: then nothing is announced.
+    """
+    compile_all()
+    cold = 0
+    for kernel in _DECLARED:
+        if kernel.options.get("inline") == "always" or not kernel.options.get("cache"):
+            continue  # inlined into their callers: never cached on their own
+        try:
+            index = kernel.dispatcher._cache._cache_file._index_path
+        except AttributeError:
+            return 0
+        cold += not os.path.exists(index)
+    return cold
+
+
+def announce_first_compile(stream=None) -> bool:
+    """Say in one line, on an interactive terminal, that a first run compiles the kernels (about half a
+    minute on two cores before the first picture, with nothing else to show for it); True if said.
+
+    Silent when ``stream`` (default stderr) is not a terminal, so scripts and tests see no extra line.
+    """
+    stream = sys.stderr if stream is None else stream
+    if not (hasattr(stream, "isatty") and stream.isatty()):
+        return False
+    n = cold_kernels()
+    if n:
+        print("bump-explorer: first run on this machine: compiling the renderer (about half a minute before the "
+              "first picture; later runs start in seconds)", file=stream, flush=True)
+    return bool(n)
+
+
 def loaded() -> bool:
     """Whether numba is imported (the kernels then cost no start-up)."""
     return "numba" in sys.modules
