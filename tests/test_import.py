@@ -54,7 +54,7 @@ print(cold)
 
 
 def test_a_first_run_says_it_compiles_once_and_a_warm_cache_is_recognized(tmp_path):
-    """On a terminal, a first run announces its half minute of numba compiling in one line; scripts hear
+    """On a terminal, a first run announces its 20 s of numba compiling in one line; scripts hear
     nothing; a kernel compiled once (cached on disk) no longer counts, in this process or the next."""
     def run(mode):
         r = subprocess.run([sys.executable, "-c", FIRST_RUN, str(tmp_path), mode], capture_output=True, text=True,

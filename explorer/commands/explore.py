@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     size = args.window_size or DEFAULT_WINDOW
     from ..render.jit import announce_first_compile
 
-    announce_first_compile()  # a first run compiles for half a minute before any window or file
+    announce_first_compile()  # a first run compiles for 20 s before any window or file
     headless = not args.screenshot and not has_display() and not args.force_window
     if headless:
         args.screenshot = HEADLESS_FILE

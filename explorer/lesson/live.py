@@ -91,7 +91,7 @@ def open_lesson(name: str, window_size=(1400, 860), off_screen: bool = False, st
 
     stepper = Stepper(name)
     first = stepper.current
-    announce_first_compile()  # a first run compiles for half a minute before the window opens
+    announce_first_compile()  # a first run compiles for 20 s before the window opens
     ex = Explorer(AppState(scene=first.scene, probe=first.probe), window_size=window_size, off_screen=off_screen,
                   projector=projector)
     st = attach(ex, stepper.lesson)

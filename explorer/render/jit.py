@@ -99,8 +99,8 @@ def cold_kernels() -> int:
 
 
 def announce_first_compile(stream=None) -> bool:
-    """Say in one line, on an interactive terminal, that a first run compiles the kernels (about half a
-    minute on two cores before the first picture, with nothing else to show for it); True if said.
+    """Say in one line, on an interactive terminal, that a first run compiles the kernels (18-20 s on two
+    cores here before the first picture, with nothing else to show for it); True if said.
 
     Silent when ``stream`` (default stderr) is not a terminal, so scripts and tests see no extra line.
     """
@@ -109,8 +109,8 @@ def announce_first_compile(stream=None) -> bool:
         return False
     n = cold_kernels()
     if n:
-        print("bump-explorer: first run on this machine: compiling the renderer (about half a minute before the "
-              "first picture; later runs start in seconds)", file=stream, flush=True)
+        print("bump-explorer: first run on this machine: compiling the renderer (20-30 s before the first "
+              "picture; later runs start in seconds)", file=stream, flush=True)
     return bool(n)
 
 

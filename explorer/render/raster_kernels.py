@@ -473,7 +473,7 @@ def _farthest_per_tile(row_a, row_b, width, key, tiles, tiles_w):
                 tiles[t] = k
 
 
-@njit(inline="always", **_JIT)
+@njit(**_JIT)  # not inlined: compiled once for the serial and the parallel scan (inlined into a parfor it took 13 s)
 def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
                covered, margin, fast, ks, first_sign):
     """Band ``b`` of :func:`_scan_serial`: its rows of ``best_tri`` and ``key``, and ``covered[b]``.
@@ -553,12 +553,12 @@ def _scan_parallel(px, py, pz, pw, faces, area, max_spread, box, start, listed, 
                    best_tri, covered, first_sign):
     """:func:`_scan_serial` with the bands in parallel (each pixel is still written by one band only)."""
     margin, fast, ks = _scan_constants(max_spread, orthographic)
-    for b in prange(start.shape[0] - 1):
-        _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
-                   covered, margin, fast, ks, first_sign)
+    for b in prange(start.shape[0] - 1):  # int64(b): the serial scan's signature (a parfor index is uint64)
+        _scan_band(np.int64(b), px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key,
+                   best_tri, covered, margin, fast, ks, first_sign)
 
 
-@njit(inline="always", **_JIT)
+@njit(**_JIT)  # not inlined: compiled once, called per band
 def _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
     """Band ``b`` of :func:`_gather_serial`."""
     k = offsets[b]
@@ -588,8 +588,8 @@ def _gather_serial(px, py, pz, faces, area, best_tri, width, height, orthographi
 def _gather_parallel(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
     """:func:`_gather_serial` with the bands in parallel."""
     for b in prange(offsets.shape[0] - 1):
-        _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary,
-                     depth)
+        _gather_band(np.int64(b), px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri,
+                     bary, depth)
 
 
 _POOL = threading.local()
