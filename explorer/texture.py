@@ -13,7 +13,7 @@ appears upright on the plane seen from +z with +y up (as ``pv.Texture`` does).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import InitVar, dataclass
 
 import numpy as np
 
@@ -141,13 +141,19 @@ def check_map(values, what="height map") -> np.ndarray:
         raise ValueError(f"{what} is empty or not 2D (shape {a.shape})")
     if a.shape[0] * a.shape[1] > MAX_TEXELS:
         raise ValueError(f"{what} of {a.shape[1]}x{a.shape[0]} texels exceeds the limit of {MAX_TEXELS} texels")
-    if a.dtype.kind == "f":
-        bad = ~np.isfinite(a)
-        if bad.any():
-            n_nan = int(np.isnan(a).sum())
-            n_inf = int(bad.sum()) - n_nan
-            parts = [f"{n} {kind}" for n, kind in ((n_nan, "NaN"), (n_inf, "infinite")) if n]
-            raise ValueError(f"{what} contains {' and '.join(parts)} value(s)")
+    if a.dtype.kind != "f":
+        return a
+    # A finite sum is a sum of finite values (NaN and inf propagate): one pass, no temporary;
+    # only a sum that is not finite (a bad value, or finite values overflowing) is looked into.
+    with np.errstate(over="ignore", invalid="ignore"):
+        if np.isfinite(a.sum(dtype=np.float64)):
+            return a
+    bad = ~np.isfinite(a)
+    if bad.any():
+        n_nan = int(np.isnan(a).sum())
+        n_inf = int(bad.sum()) - n_nan
+        parts = [f"{n} {kind}" for n, kind in ((n_nan, "NaN"), (n_inf, "infinite")) if n]
+        raise ValueError(f"{what} contains {' and '.join(parts)} value(s)")
     return a
 
 
@@ -163,9 +169,13 @@ class TextureMap(ContentKeyed):
 
     texels: np.ndarray
     wrap: tuple[bool, bool] = (True, True)
+    copy: InitVar[bool] = True
 
-    def __post_init__(self):
-        t = np.array(check_map(self.texels, what="texture"))
+    def __post_init__(self, copy: bool):
+        """Checked (:func:`check_map`) and made read-only; ``copy=False``: the caller hands a new array over
+        (a bake's own output), which is then not copied."""
+        t = check_map(self.texels, what="texture")
+        t = np.array(t) if copy else np.asarray(t)
         t.setflags(write=False)
         object.__setattr__(self, "texels", t)
 

@@ -358,3 +358,33 @@ def test_bundled_photos_read_without_skimage_io_are_skimage_s_own(name):
     from explorer.images import _bundled_pixels
 
     np.testing.assert_array_equal(_bundled_pixels(name), getattr(data, name)())
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_a_map_with_any_non_finite_value_is_refused_and_a_huge_finite_one_is_not(dtype):
+    """check_map looks at every value only when their sum is not finite: a NaN, an inf, +inf beside -inf
+    (their sum is NaN) are each found and counted; finite values whose sum overflows pass."""
+    from explorer.texture import check_map
+
+    for bad, says in ((np.nan, "1 NaN"), (np.inf, "1 infinite"), (-np.inf, "1 infinite")):
+        a = np.zeros((5, 7, 3), dtype=dtype)
+        a[2, 3, 1] = bad
+        with pytest.raises(ValueError, match=says):
+            check_map(a, "texture")
+    a = np.zeros((4, 4), dtype=dtype)
+    a[0, 0], a[3, 3] = np.inf, -np.inf
+    with pytest.raises(ValueError, match="2 infinite"):
+        check_map(a)
+    huge = np.full((64, 64, 3), np.finfo(dtype).max / 2, dtype=dtype)  # the sum overflows; every value is finite
+    assert check_map(huge) is huge
+
+
+def test_a_texture_map_copies_what_it_is_given_unless_handed_over():
+    from explorer.texture import TextureMap
+
+    a = np.random.default_rng(1).random((8, 6, 3))
+    kept = TextureMap(a)
+    assert not np.shares_memory(kept.texels, a) and a.flags.writeable and not kept.texels.flags.writeable
+    given = TextureMap(a, copy=False)
+    assert np.shares_memory(given.texels, a) and not given.texels.flags.writeable
+    assert kept == given  # equal contents, equal maps (copy is no field)

@@ -119,7 +119,7 @@ def normal_map(q) -> TextureMap:
     out = np.empty((h * w, 3))
     _bake(t.base.reshape(-1, 3), t.g.reshape(-1, 3), float(q.amplitude), bool(s.mistake), s.normal_bits == 8,
           green_sign(s.green), out)
-    return TextureMap(out.reshape(h, w, 3))
+    return TextureMap(out.reshape(h, w, 3), copy=False)  # a new array, handed over
 
 
 @derived(uses=("normal_map", "map_stencil", "uv", "dtype"))

@@ -97,7 +97,7 @@ def rotation_map(q) -> TextureMap:
     h, w = texels.shape[:2]
     out = np.empty((h * w, 4))
     _quaternions(texels.reshape(-1, 3), out)
-    return TextureMap(out.reshape(h, w, 4))
+    return TextureMap(out.reshape(h, w, 4), copy=False)  # a new array, handed over
 
 
 @derived(uses=("rotation_map", "map_stencil", "uv", "geometry", "frame", "dtype"))
