@@ -120,7 +120,7 @@ class DisplacementSamples:
         in one pass (the same bits; about 1 against 8 ms at the sphere's 74k vertices), the
         amplitude slider's step with ``displacement``.
         """
-        check_bump(amplitude, self.b, self.bu, self.bv)  # a height field from Python may be beyond the range
+        check_bump(amplitude, *self._extremes)  # a height field from Python may be beyond the range
         label = f"{self.label}+{amplitude:g}"
         if self.dn_du is None:
             normal = normalize(perturb_blinn(self.ou, self.ov, self.n, self.bu, self.bv, amplitude), fallback=self.n)
@@ -136,6 +136,13 @@ class DisplacementSamples:
                                                       self.bv, amplitude), fallback=self.n)
         return TriMesh(displace(self.points, self.n, self.b, amplitude), self.uv, self.faces, self.ou, self.ov, normal,
                        label=label)
+
+    @cached_property
+    def _extremes(self) -> tuple:
+        """max |B|, max |Bu|, max |Bv| (NaN or inf where a value is), each as a one-element array of its
+        dtype: all that :func:`explorer.limits.check_bump` reads of them, found once (0.5 ms at 74k vertices)."""
+        return tuple(np.abs(x).max(keepdims=True).ravel() if np.size(x) else np.asarray(x)
+                     for x in (self.b, self.bu, self.bv))
 
     @cached_property
     def handedness(self) -> np.ndarray:
