@@ -99,7 +99,7 @@ def cold_kernels() -> int:
 
 
 def announce_first_compile(stream=None) -> bool:
-    """Say in one line, on an interactive terminal, that a first run compiles the kernels (18-20 s on two
+    """Say in one line, on an interactive terminal, that a first run compiles the kernels (about 20 s on two
     cores here before the first picture, with nothing else to show for it); True if said.
 
     Silent when ``stream`` (default stderr) is not a terminal, so scripts and tests see no extra line.

@@ -473,7 +473,7 @@ def _farthest_per_tile(row_a, row_b, width, key, tiles, tiles_w):
                 tiles[t] = k
 
 
-@njit(**_JIT)  # not inlined: compiled once for the serial and the parallel scan (inlined into a parfor it took 13 s)
+@njit(inline="always", **_JIT)  # inlined: 15 % faster at 147k triangles than called from the parallel loop
 def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
                covered, margin, fast, ks, first_sign):
     """Band ``b`` of :func:`_scan_serial`: its rows of ``best_tri`` and ``key``, and ``covered[b]``.
@@ -493,20 +493,21 @@ def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height
     for p in range(row_a * width, row_b * width):
         best_tri[p] = -1
         key[p] = empty_key
-    for k in range(start[b], start[b + 1]):
-        f = listed[k]
-        if (area[f] > 0.0) == (first_sign > 0.0):
-            _scan_triangle(f, row_a, row_b, px, py, pz, pw, faces, area, box, width, fw, fh, orthographic, key,
-                           best_tri, margin, fast, ks)
     tiles_w = (width + TILE - 1) // TILE
     tiles = np.empty(((BAND_ROWS + TILE - 1) // TILE) * tiles_w)
-    cull = fast and start[b + 1] > start[b]
-    if cull:
-        _farthest_per_tile(row_a, row_b, width, key, tiles, tiles_w)
     tol = max(1e-8, 4.0 * margin)
-    for k in range(start[b], start[b + 1]):
-        f = listed[k]
-        if (area[f] > 0.0) != (first_sign > 0.0):
+    cull = False
+    # one loop for both passes: one inlined copy of _scan_triangle (two took 13 s to compile in the parallel
+    # scan, most of a first run's wait; one takes 5)
+    for second in (False, True):
+        if second:
+            cull = fast and start[b + 1] > start[b]
+            if cull:
+                _farthest_per_tile(row_a, row_b, width, key, tiles, tiles_w)
+        for k in range(start[b], start[b + 1]):
+            f = listed[k]
+            if ((area[f] > 0.0) == (first_sign > 0.0)) == second:
+                continue  # not this pass's side
             if cull and _hidden(f, row_a, row_b, pw, faces, box, tiles, tiles_w, tol):
                 continue
             _scan_triangle(f, row_a, row_b, px, py, pz, pw, faces, area, box, width, fw, fh, orthographic, key,
@@ -553,9 +554,9 @@ def _scan_parallel(px, py, pz, pw, faces, area, max_spread, box, start, listed, 
                    best_tri, covered, first_sign):
     """:func:`_scan_serial` with the bands in parallel (each pixel is still written by one band only)."""
     margin, fast, ks = _scan_constants(max_spread, orthographic)
-    for b in prange(start.shape[0] - 1):  # int64(b): the serial scan's signature (a parfor index is uint64)
-        _scan_band(np.int64(b), px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key,
-                   best_tri, covered, margin, fast, ks, first_sign)
+    for b in prange(start.shape[0] - 1):
+        _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
+                   covered, margin, fast, ks, first_sign)
 
 
 @njit(**_JIT)  # not inlined: compiled once, called per band
@@ -587,7 +588,7 @@ def _gather_serial(px, py, pz, faces, area, best_tri, width, height, orthographi
 @njit(parallel=True, **_JIT)
 def _gather_parallel(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth):
     """:func:`_gather_serial` with the bands in parallel."""
-    for b in prange(offsets.shape[0] - 1):
+    for b in prange(offsets.shape[0] - 1):  # int64(b): the serial gather's signature (a parfor index is uint64)
         _gather_band(np.int64(b), px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri,
                      bary, depth)
 
