@@ -86,7 +86,6 @@ def open_lesson(name: str, window_size=(1400, 860), off_screen: bool = False, st
     """
     from ..app.state import AppState
     from ..app.window import Explorer
-
     from ..render.jit import announce_first_compile
 
     stepper = Stepper(name)

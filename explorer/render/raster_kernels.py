@@ -498,7 +498,7 @@ def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height
     tol = max(1e-8, 4.0 * margin)
     cull = False
     # one loop for both passes: one inlined copy of _scan_triangle (two took 13 s to compile in the parallel
-    # scan, most of a first run's wait; one takes 5)
+    # scan, half of a first run's wait; one takes 6)
     for second in (False, True):
         if second:
             cull = fast and start[b + 1] > start[b]
