@@ -43,25 +43,30 @@ class Terminal(io.StringIO):
 
 quiet = io.StringIO()
 assert not jit.announce_first_compile(quiet) and quiet.getvalue() == ""  # not a terminal: nothing said
-cold = jit.cold_kernels()
+first = ("raster_kernels._bin_offsets",)  # a cheap kernel stands for the first picture's
 said = Terminal()
-assert (jit.announce_first_compile(said) == (cold > 0)) and said.getvalue().count("\\n") == int(cold > 0)
+told = jit.announce_first_compile(said, first)
+assert said.getvalue().count("\\n") == int(told) and (not told or "compiling" in said.getvalue())
+cold = jit.cold_kernels()
+assert set(jit.FIRST_PICTURE) <= {jit._name(k) for k in jit._DECLARED}  # the real sentinels are kernels
 if sys.argv[2] == "compile":
     raster_kernels._bin_offsets(np.zeros((1, 2), dtype=np.int64), np.ones(1))  # one kernel compiled and cached
-    assert jit.cold_kernels() == cold - 1
-print(cold)
+    assert jit.cold_kernels() == [k for k in cold if k != first[0]]
+    assert not jit.announce_first_compile(Terminal(), first)  # no longer a first run
+print(len(cold), int(told))
 """
 
 
 def test_a_first_run_says_it_compiles_once_and_a_warm_cache_is_recognized(tmp_path):
-    """On a terminal, a first run announces its 20 s of numba compiling in one line; scripts hear
-    nothing; a kernel compiled once (cached on disk) no longer counts, in this process or the next."""
+    """On a terminal, a first run (its first picture's kernels not cached) announces its 20 s of numba
+    compiling in one line; scripts hear nothing; a kernel compiled once (cached on disk) no longer counts,
+    in this process or the next, and with it cached the next start says nothing."""
     def run(mode):
         r = subprocess.run([sys.executable, "-c", FIRST_RUN, str(tmp_path), mode], capture_output=True, text=True,
                            timeout=300)
         assert r.returncode == 0, r.stderr
-        return int(r.stdout.split()[-1])
+        return [int(x) for x in r.stdout.split()[-2:]]
 
-    cold = run("compile")
-    assert cold > 10  # an empty cache: every cached kernel is cold
-    assert run("look") == cold - 1
+    cold, told = run("compile")
+    assert cold > 10 and told == 1  # an empty cache: every cached kernel is cold, and it is a first run
+    assert run("look") == [cold - 1, 0]

@@ -79,39 +79,54 @@ def compile_all() -> None:
     _READY = True
 
 
-def cold_kernels() -> int:
-    """How many declared kernels have nothing in numba's on-disk cache yet: their first call compiles.
+FIRST_PICTURE = ("raster_kernels._scan_serial", "raster_kernels._scan_parallel")
+"""The kernels any first picture compiles, one of them (the rasterizer's scan, the longest compile):
+while neither is in numba's disk cache, this is a first run."""
 
-    Imports numba (the app is about to anyway). 0 where numba's cache layout is not the
+
+def _name(kernel: "Kernel") -> str:
+    return f"{kernel.fn.__module__.rpartition('.')[2]}.{kernel.fn.__name__}"
+
+
+def cold_kernels(names=None) -> list[str]:
+    """The declared kernels (``module.function``; all of them, or those in ``names``) that numba's on-disk
+    cache does not hold yet: their first call compiles.
+
+    Imports numba (the app is about to anyway). Empty where numba's cache layout is not the
     expected one: then nothing is announced.
     """
     compile_all()
-    cold = 0
+    cold = []
     for kernel in _DECLARED:
         if kernel.options.get("inline") == "always" or not kernel.options.get("cache"):
             continue  # inlined into their callers: never cached on their own
+        if names is not None and _name(kernel) not in names:
+            continue
         try:
             index = kernel.dispatcher._cache._cache_file._index_path
         except AttributeError:
-            return 0
-        cold += not os.path.exists(index)
+            return []
+        if not os.path.exists(index):
+            cold.append(_name(kernel))
     return cold
 
 
-def announce_first_compile(stream=None) -> bool:
+def announce_first_compile(stream=None, first=FIRST_PICTURE) -> bool:
     """Say in one line, on an interactive terminal, that a first run compiles the kernels (about 20 s on two
     cores here before the first picture, with nothing else to show for it); True if said.
 
+    A first run is one where none of the kernels ``first`` is cached yet (kernels of a technique
+    never used stay uncached, and compile in a few seconds when it is first chosen: no line then).
     Silent when ``stream`` (default stderr) is not a terminal, so scripts and tests see no extra line.
     """
     stream = sys.stderr if stream is None else stream
     if not (hasattr(stream, "isatty") and stream.isatty()):
         return False
-    n = cold_kernels()
-    if n:
-        print("bump-explorer: first run on this machine: compiling the renderer (20-30 s before the first "
-              "picture; later runs start in seconds)", file=stream, flush=True)
-    return bool(n)
+    if len(cold_kernels(first)) < len(first):
+        return False
+    print("bump-explorer: first run on this machine: compiling the renderer (20-30 s before the first "
+          "picture; later runs start in seconds)", file=stream, flush=True)
+    return True
 
 
 def loaded() -> bool:
