@@ -121,21 +121,21 @@ class DisplacementSamples:
         amplitude slider's step with ``displacement``.
         """
         check_bump(amplitude, *self._extremes)  # a height field from Python may be beyond the range
-        label = f"{self.label}+{amplitude:g}"
-        if self.dn_du is None:
-            normal = normalize(perturb_blinn(self.ou, self.ov, self.n, self.bu, self.bv, amplitude), fallback=self.n)
-        elif compiled and self._float64:
+        if compiled and self.dn_du is not None and self._float64:
             from . import kernels
 
             points, normal = np.empty_like(self.points), np.empty_like(self.n)
             kernels.displace_exact(self.points, self.ou, self.ov, self.n, self.dn_du, self.dn_dv, self.b, self.bu,
                                    self.bv, self.handedness, float(amplitude), points, normal)
-            return TriMesh(points, self.uv, self.faces, self.ou, self.ov, normal, label=label)
         else:
-            normal = normalize(exact_displaced_normal(self.ou, self.ov, self.n, self.dn_du, self.dn_dv, self.b, self.bu,
-                                                      self.bv, amplitude), fallback=self.n)
-        return TriMesh(displace(self.points, self.n, self.b, amplitude), self.uv, self.faces, self.ou, self.ov, normal,
-                       label=label)
+            points = displace(self.points, self.n, self.b, amplitude)
+            if self.dn_du is None:
+                normal = perturb_blinn(self.ou, self.ov, self.n, self.bu, self.bv, amplitude)
+            else:
+                normal = exact_displaced_normal(self.ou, self.ov, self.n, self.dn_du, self.dn_dv, self.b, self.bu,
+                                                self.bv, amplitude)
+            normal = normalize(normal, fallback=self.n)
+        return TriMesh(points, self.uv, self.faces, self.ou, self.ov, normal, label=f"{self.label}+{amplitude:g}")
 
     @cached_property
     def _extremes(self) -> tuple:
