@@ -416,17 +416,8 @@ def _scan_triangle(f, row_a, row_b, px, py, pz, pw, faces, area, box, width, fw,
                 key[p] = kc if take else kt  # unconditional stores: no unpredictable branch
                 best_tri[p] = f if take else t
                 cx += 1
-            if cx <= hi:  # the exact path, rare
-                sx = cx + 0.5
-                p = np.uint64(row + cx)
-                t = best_tri[p]
+            if cx <= hi:  # the exact path, rare, at the pixel the tight loop left (its sx, p, t, kc, trusted)
                 if _exact_wins(px, py, pz, faces, area, f, t, sx, sy, orthographic):
-                    e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
-                    e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
-                    q0 = e0 * inv_a
-                    q1 = e1 * inv_a
-                    kc = q0 * w0 + q1 * w1 + (1.0 - q0 - q1) * w2
-                    trusted = (kc * ks > _TINY_KEY) & (kc * ks < _BIG_KEY)
                     key[p] = kc if fast and trusted else np.nan  # NaN: later candidates go exact here
                     best_tri[p] = f
                 cx += 1
