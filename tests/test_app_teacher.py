@@ -97,6 +97,33 @@ def test_the_scaled_triangle_still_closes(fresh):
     np.testing.assert_allclose(tip["D"], tip["N'"], atol=1e-9)  # and ends at N''s: N + D = N'
 
 
+def _glyph_placement(ex):
+    sv = ex.scene_view
+    arrows = {n: (a.GetVisibility(), tuple(a.GetUserMatrix().GetElement(i, j) for i in range(4) for j in range(4)))
+              for n, a in sv.arrows.items() if a.GetUserMatrix() is not None}
+    labels = {n: (lab.GetVisibility(), lab.GetPositionCoordinate().GetValue()) for n, lab in sv.labels.items()}
+    return arrows, labels, dict(sv.label_boxes), ex.glyph_scale
+
+
+@pytest.mark.parametrize("change", ["technique", "light", "amplitude", "camera", "probe"])
+def test_arrows_and_labels_after_a_change_are_where_a_fresh_fit_puts_them(fresh, change):
+    """The fit is skipped when nothing it reads moved (a new picture under the same camera): what
+    stands then is what fitting again from scratch gives, after every kind of change."""
+    ex = fresh
+    driver.set_slider(ex, "amplitude", ex.state.amplitude_range[1])  # arrows scaled: k < 1
+    apply = {"technique": lambda: driver.set_slider(ex, "technique", "emboss"),
+             "light": lambda: driver.set_slider(ex, "azimuth", 40.0),
+             "amplitude": lambda: driver.set_slider(ex, "amplitude", 0.7 * ex.state.amplitude_range[1]),
+             "camera": lambda: ex.apply(ex.state.with_scene(camera="top")),
+             "probe": lambda: ex.apply(ex.state.replace(probe=(0.9, 0.72)))}
+    apply[change]()
+    shown = _glyph_placement(ex)
+    ex.scene_view._fitted = None
+    ex._fit_glyphs()
+    assert _glyph_placement(ex) == shown
+    assert any(vis for vis, _ in shown[1].values())
+
+
 # ---------------------------------------------------------------- defects 5 and 7: labels
 
 

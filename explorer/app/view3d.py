@@ -102,6 +102,7 @@ class SceneView:
         self._draws: dict = {}  # name -> (start, vector, width cap) at k = 1
         self._normal = None
         self._label_px = 18
+        self._fitted = None  # (what the last fit read, its k): the arrows and labels already stand there
 
         renderer.RemoveAllLights()
         self.lamp = vtk.vtkLight()
@@ -266,6 +267,7 @@ class SceneView:
 
     def update_glyphs(self, state: AppState, vectors: dict | None) -> None:
         """Arrows at the probe (``vectors`` from :func:`probe_vectors`); None hides them."""
+        self._fitted = None  # arrows placed at k = 1 again: the next fit places them
         if vectors is None:
             for name in ARROWS:
                 if name != "L":
@@ -321,6 +323,7 @@ class SceneView:
 
     def update_light(self, state: AppState, vectors: dict | None, place_handle: bool = True) -> None:
         """The lamp of the 3D view, the light handle and the light arrow at the probe."""
+        self._fitted = None
         s = state.scene
         centre = np.asarray(surface_centre(s.surface))
         direction = np.asarray(s.light.direction_to(centre), dtype=np.float64)
@@ -407,6 +410,15 @@ class SceneView:
             self.label_boxes = {}
             return 1.0
         cam = scene_camera(state.scene)
+        key = (cam, tuple(picture), tuple(view), seen, self._label_px)
+        if self._fitted is not None and self._fitted[0] == key:  # nothing moved since (a new picture, same camera)
+            return self._fitted[1]
+        k = self._fit(cam, picture, view, seen, draws)
+        self._fitted = (key, k)
+        return k
+
+    def _fit(self, cam, picture, view, seen, draws) -> float:
+        """:meth:`fit` itself: arrows scaled by the k found, labels placed."""
         px0, py0, px1, py1 = picture
         pw, ph = max(1.0, px1 - px0), max(1.0, py1 - py0)
         bounds = (view[0] - px0, py1 - view[3], view[2] - px0, py1 - view[1])  # the viewport, picture pixels

@@ -25,6 +25,7 @@ import numpy as np
 from .jit import njit, prange
 
 _TINY = 1e-150
+_UNIT_LO, _UNIT_HI = 1e-200, 1e200
 
 
 @njit(cache=True, inline="always")
@@ -378,6 +379,10 @@ def to_rgb8(rgb, out):
 
 @njit(cache=True, inline="always")
 def unit(x, y, z, fx, fy, fz):
+    s = x * x + y * y + z * z
+    if _UNIT_LO < s < _UNIT_HI:  # |v|^2 neither underflows nor overflows: one square root, one division
+        inv = 1.0 / math.sqrt(s)
+        return x * inv, y * inv, z * inv
     m = max(abs(x), abs(y), abs(z))
     if m <= _TINY:
         return fx, fy, fz
