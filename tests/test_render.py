@@ -157,6 +157,20 @@ def test_fused_kernels_equal_the_numpy_reference(renderer, technique, variant):
     assert np.abs(f.rgb[f.mask] - ref).max() < 2e-6
 
 
+@pytest.mark.parametrize("scale", [1.0, 1e-90, 1e-120, 1e-149, 1e95, 1e120, 1e300])
+def test_the_kernels_unit_vector_is_numpys_normalize_on_both_of_its_paths(scale):
+    """kernels.unit takes one square root where |v|^2 is representable and scales by the largest
+    component first elsewhere (tiny and huge vectors): both agree with the core's normalize."""
+    from explorer.render import kernels
+
+    rng = np.random.default_rng(3)
+    for v in rng.normal(size=(200, 3)) * scale:
+        got = np.array(kernels.unit(*v, 0.0, 0.0, 1.0))
+        np.testing.assert_allclose(got, normalize(v), rtol=0, atol=4e-16)
+    assert kernels.unit(1e-151, 0.0, 0.0, 0.3, 0.4, 0.5) == (0.3, 0.4, 0.5)  # no direction: the fallback
+    assert kernels.unit(0.0, 0.0, 0.0, 0.0, 0.0, 1.0) == (0.0, 0.0, 1.0)
+
+
 def _big_triangle_dot3(renorm, cube_size=16):
     # Two triangles over the whole plane, a light close to it: the interpolated L' is far from unit length.
     scene = PLANE_TOP.replace(height="constant", technique="normal-map", tessellation=(1, 1), renorm=renorm,

@@ -379,6 +379,12 @@ def to_rgb8(rgb, out):
 
 @njit(cache=True, inline="always")
 def unit(x, y, z, fx, fy, fz):
+    """(x, y, z) / |(x, y, z)|, or the fallback f where it has no direction (largest component <= 1e-150).
+
+    Where |v|^2 is in (1e-200, 1e200), one square root and one division; elsewhere (tiny or
+    huge vectors: zero or huge amplitude) the components are scaled by the largest first, so
+    nothing underflows or overflows. Within a few ulp of :func:`explorer.vecmath.normalize`.
+    """
     s = x * x + y * y + z * z
     if _UNIT_LO < s < _UNIT_HI:  # |v|^2 neither underflows nor overflows: one square root, one division
         inv = 1.0 / math.sqrt(s)
