@@ -351,6 +351,24 @@ def test_a_live_step_moves_a_hidden_probe_into_sight():
             ex.close()
 
 
+
+def test_a_deferred_lesson_window_moves_the_probe_once_its_first_picture_is_made():
+    """A first run's lesson window opens before its picture: the step's probe (here on the far side)
+    is checked when the picture comes, and ends where the window opened directly puts it."""
+    direct, _ = open_lesson("emboss", window_size=WINDOW, off_screen=True, step=4)
+    ex, st = open_lesson("emboss", window_size=WINDOW, off_screen=True, step=4, defer_picture=True)
+    try:
+        assert ex.picture_pending and ex.frame is None and ex.renderer.memo.computed["raster"] == 0
+        assert ex.state.probe == st.current.probe  # not moved yet: no picture to see it in
+        ex.make_first_picture()
+        assert ex.state == direct.state and ex.image_view.marker_visible
+        np.testing.assert_array_equal(ex.image_view.buffer, direct.image_view.buffer)
+        assert ex.errors == []
+    finally:
+        ex.close()
+        direct.close()
+
+
 # ---------------------------------------------------------------- --projector
 
 

@@ -186,6 +186,31 @@ def test_image_buffer_is_the_frame_rounded_with_rows_flipped(fresh):
     np.testing.assert_array_equal(out, np.clip(x * np.float32(255) + np.float32(0.5), 0, 255).astype(np.uint8)[::-1])
 
 
+def test_a_deferred_window_says_what_it_waits_for_then_shows_the_same_picture(ex):
+    """A first run opens the window before the CPU image (its kernels compile for 20 s): until the
+    first picture is made the image view holds the message and the renderer has drawn nothing."""
+    from explorer.app.window import FIRST_RUN_MESSAGE
+
+    d = Explorer(base_state(), window_size=WINDOW, off_screen=True, defer_picture=True)
+    try:
+        assert d.picture_pending and d.frame is None and d.renderer.memo.computed["raster"] == 0
+        iv = d.image_view
+        assert iv.message.GetVisibility() and iv.message.GetInput() == FIRST_RUN_MESSAGE
+        assert not iv.actor.GetVisibility()
+        assert not any("hidden" in line for line in d.panel.readout.GetInput().splitlines())  # no verdict yet
+        driver.set_slider(d, "azimuth", 40.0)  # changes before the picture: still the message
+        assert d.frame is None and iv.message.GetVisibility()
+        assert np.asarray(d.screenshot()).std() > 0  # the 3D view, panel and words are drawn meanwhile
+        d.make_first_picture()
+        assert not d.picture_pending and not iv.message.GetVisibility() and iv.actor.GetVisibility()
+        ex.apply(d.state)
+        np.testing.assert_array_equal(image(d), image(ex))
+        assert d.image_view.marker_visible == ex.image_view.marker_visible
+        assert d.errors == []
+    finally:
+        d.close()
+
+
 # ---------------------------------------------------------------- glyphs = the core at the probe
 
 

@@ -168,3 +168,25 @@ def test_a_wheel_zoom_shows_previews_then_the_full_picture_after_its_pause(displ
     sizes = final["picture_sizes"]
     assert any(s[0] < full[0] for s in sizes), sizes  # previews while zooming
     assert sizes[-1] == full, sizes  # then the full picture, from the timer alone
+
+
+def test_a_first_run_opens_the_window_before_its_compile_ends(display, tmp_path):
+    """With numba's cache empty the first picture waits for the renderer's compile (20 s here): the
+    window is on screen before that, saying so, and the picture follows in the same window."""
+    env = dict(app_env(display), NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+    t0 = time.time()
+    proc = subprocess.Popen([sys.executable, str(PROBE), "first", "1200x640"], cwd=tmp_path, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        ready = json.loads(proc.stdout.readline())
+        assert ready["pending"]  # an empty cache is a first run: the picture is deferred
+        wid = window_id(display, proc, timeout=60)
+        shown_at = time.time()
+        xdo(display, "key", "--window", wid, "q")  # handled once the picture is made
+        out, err = proc.communicate(timeout=240)
+        final = json.loads(out.strip().splitlines()[-1])
+        assert final["quit"] and final["errors"] == [], err
+        assert final["picture"] and not final["pending"]
+        assert len(final["picture_at"]) == 1 and shown_at < final["picture_at"][0], (t0, shown_at, final["picture_at"])
+    finally:
+        stop(proc)

@@ -100,6 +100,29 @@ class ImageView:
         self.marker_visible = False
         self._marker_key = None  # what the marker was last placed from
 
+        self.message = vtk.vtkTextActor()  # words where the picture will be (see :meth:`say`)
+        self.message.GetPositionCoordinate().SetCoordinateSystemToNormalizedViewport()
+        self.message.SetPosition(0.5, 0.5)
+        self.message.SetPickable(False)
+        self.message.VisibilityOff()
+        renderer.AddViewProp(self.message)
+
+    def say(self, text: str | None, font_px: int = 16) -> None:
+        """Show ``text`` centred where the picture goes, over the background (None: hide it)."""
+        from .fonts import TEXT, style_text
+
+        self.actor.SetVisibility(text is None)  # no picture under the words (nor an image without data)
+        if text is None:
+            self.message.VisibilityOff()
+            return
+        tp = self.message.GetTextProperty()
+        style_text(tp, font_px, TEXT)
+        tp.SetJustificationToCentered()
+        tp.SetVerticalJustificationToCentered()
+        tp.SetLineSpacing(1.3)
+        self.message.SetInput(text)
+        self.message.VisibilityOn()
+
     def _ensure_buffer(self, height: int, width: int) -> None:
         if self.buffer is not None and self.buffer.shape[:2] == (height, width):
             return

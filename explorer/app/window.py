@@ -44,6 +44,8 @@ from .text import font_file, legend_lines, readout_lines
 DEFAULT_WINDOW = (1280, 680)
 PANEL = (0.075, 0.08, 0.10)
 NOTICE_SECONDS = 2.5
+FIRST_RUN_MESSAGE = ("First run on this machine:\ncompiling the CPU renderer (20-30 s).\n"
+                     "Later runs start in seconds.")
 _MISSING = object()
 
 
@@ -98,6 +100,11 @@ class Explorer:
     sizes : explorer.app.fonts.Sizes, optional
         Text and arrow sizes; overrides ``projector`` (lessons draw the window into slides
         with :data:`explorer.app.fonts.SLIDE`, text never under 11 px).
+    defer_picture : bool
+        Open the window before the first CPU image (a first run, whose picture waits
+        about 20 s for numba to compile the renderer): until :meth:`show` has put the
+        window on screen, the image view says what is happening instead
+        (:data:`FIRST_RUN_MESSAGE`), then the picture is made in the event loop.
 
     Attributes
     ----------
@@ -116,7 +123,7 @@ class Explorer:
 
     def __init__(self, state=None, window_size=DEFAULT_WINDOW, off_screen: bool = False, panes: str = "both",
                  controls: bool = True, side: bool = True, msaa: int = 0, title: str = "bump-explorer",
-                 projector: bool = False, save_dir=None, sizes=None):
+                 projector: bool = False, save_dir=None, sizes=None, defer_picture: bool = False):
         if off_screen:
             prepare_offscreen()
         import pyvista as pv
@@ -188,6 +195,8 @@ class Explorer:
         self.scene_view = SceneView(self.scene_ren, self.memo, self.derived, self.sizes) \
             if panes in ("both", "scene") else None
         self.image_view = ImageView(self.image_ren) if panes in ("both", "image") else None
+        self.picture_pending = bool(defer_picture) and self.image_view is not None  # see make_first_picture
+        self.first_picture_hooks: list[Callable[[], None]] = []  # run once the deferred picture is made
         if self.scene_view is None:
             self.scene_ren.SetDraw(False)
             self.scene_ren.SetInteractive(False)
@@ -238,7 +247,9 @@ class Explorer:
                 self._apply_camera(new.scene)
             if sv is not None:
                 sv.apply_layers(new, changed, probe, place_handle=not self.input.dragging_handle)
-            if iv is not None:
+            if iv is not None and self.picture_pending:
+                iv.say(FIRST_RUN_MESSAGE, round(self.layout.font * 1.2))
+            elif iv is not None:
                 if "image" in changed:
                     self._update_image(new, camera_changed="camera" in changed or self.preview_factor > 1)
                 if "marker" in changed or "image" in changed:
@@ -414,7 +425,7 @@ class Explorer:
         return probe_pixel_error(self.frame, self.state.error_map, marker)
 
     def _update_readout(self, state: AppState, vectors: dict) -> None:
-        seen = None if self.image_view is None else self.image_view.marker_visible
+        seen = None if self.image_view is None or self.frame is None else self.image_view.marker_visible
         self.panel.set_readout(readout_lines(state.probe, vectors, state.scene, seen, self.probe_pixel_error()))
 
     def _legend(self) -> list:
@@ -526,7 +537,19 @@ class Explorer:
         """Open the window and run its event loop until it is closed or ``q`` / ``Esc`` is pressed."""
         self._shown = True
         self.input.bind_style()
+        if self.picture_pending:
+            self.later("first picture", 0.05, self.make_first_picture)  # the window is drawn first
         self.plotter.show(auto_close=False)
+
+    def make_first_picture(self) -> None:
+        """The CPU image a deferred window was opened without (see ``defer_picture``)."""
+        if not self.picture_pending:
+            return
+        self.picture_pending = False
+        self.image_view.say(None)
+        self.apply(self.state, redo=("image", "marker"))
+        for hook in self.first_picture_hooks:
+            self.guard(hook)
 
     def close(self) -> None:
         if self.ui is not None:

@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
     size = args.window_size or DEFAULT_WINDOW
     from ..render.jit import announce_first_compile
 
-    announce_first_compile()  # a first run compiles for 20 s before any window or file
+    announce_first_compile()  # a first run compiles for 20 s before the first picture
     headless = not args.screenshot and not has_display() and not args.force_window
     if headless:
         args.screenshot = HEADLESS_FILE
@@ -109,7 +109,9 @@ def run(args: argparse.Namespace) -> int:
         return 0
     from ..app.window import Explorer
 
-    ex = Explorer(state, window_size=size, off_screen=False, projector=args.projector)
+    from ..render.jit import first_run
+
+    ex = Explorer(state, window_size=size, off_screen=False, projector=args.projector, defer_picture=first_run())
     try:
         ex.show()
     finally:

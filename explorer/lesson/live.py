@@ -50,6 +50,9 @@ def show_step(explorer, stepper: Stepper) -> None:
     """Put the stepper's current step on the explorer: its scene, a probe it sees, its live caption."""
     step = stepper.current
     state = explorer.state.replace(scene=step.scene, probe=step.probe, caption=stepper.live_caption(), notice=None)
+    if explorer.picture_pending:  # a first run's window, open before its picture
+        explorer.apply(state)  # the probe is checked against the picture once there is one (see open_lesson)
+        return
     explorer.apply(visible_probe(explorer, state))
 
 
@@ -79,22 +82,26 @@ def attach(explorer, lesson) -> Stepper:
 
 
 def open_lesson(name: str, window_size=(1400, 860), off_screen: bool = False, step: int = 1,
-                projector: bool = False):
+                projector: bool = False, defer_picture: bool | None = None):
     """An :class:`explorer.app.window.Explorer` showing lesson ``name`` at ``step`` (1-based).
 
-    Returns (explorer, stepper); the explorer's n / b keys walk the stepper.
+    ``defer_picture`` (None: a window on a first run, see :func:`explorer.render.jit.first_run`)
+    opens the window before the first CPU image; the step's probe is then checked against the
+    picture once it is made. Returns (explorer, stepper); the explorer's n / b keys walk the stepper.
     """
     from ..app.state import AppState
     from ..app.window import Explorer
-    from ..render.jit import announce_first_compile
+    from ..render.jit import announce_first_compile, first_run
 
     stepper = Stepper(name)
     first = stepper.current
-    announce_first_compile()  # a first run compiles for 20 s before the window opens
+    announce_first_compile()  # a first run compiles for 20 s before the first picture
     ex = Explorer(AppState(scene=first.scene, probe=first.probe), window_size=window_size, off_screen=off_screen,
-                  projector=projector)
+                  projector=projector, defer_picture=(not off_screen and first_run()) if defer_picture is None
+                  else defer_picture)
     st = attach(ex, stepper.lesson)
     for _ in range(max(0, min(step, len(st.steps)) - 1)):
         st.next()
     show_step(ex, st)
+    ex.first_picture_hooks.append(lambda: show_step(ex, st))  # a deferred first picture: the probe it sees
     return ex, st

@@ -111,18 +111,25 @@ def cold_kernels(names=None) -> list[str]:
     return cold
 
 
+def first_run(first=FIRST_PICTURE) -> bool:
+    """Whether none of the kernels ``first`` is in numba's disk cache: the next picture waits for their
+    compile (about 20 s on two cores here). Kernels of a technique never used stay uncached and
+    compile in a few seconds when it is first chosen: that is not a first run."""
+    return len(cold_kernels(first)) == len(first)
+
+
 def announce_first_compile(stream=None, first=FIRST_PICTURE) -> bool:
     """Say in one line, on an interactive terminal, that a first run compiles the kernels (about 20 s on two
-    cores here before the first picture, with nothing else to show for it); True if said.
+    cores here before the first picture); True if said. The window says it too (``defer_picture`` of
+    :class:`explorer.app.window.Explorer`); a screenshot has only this line.
 
-    A first run is one where none of the kernels ``first`` is cached yet (kernels of a technique
-    never used stay uncached, and compile in a few seconds when it is first chosen: no line then).
-    Silent when ``stream`` (default stderr) is not a terminal, so scripts and tests see no extra line.
+    A first run: see :func:`first_run`. Silent when ``stream`` (default stderr) is not a terminal, so
+    scripts and tests see no extra line.
     """
     stream = sys.stderr if stream is None else stream
     if not (hasattr(stream, "isatty") and stream.isatty()):
         return False
-    if len(cold_kernels(first)) < len(first):
+    if not first_run(first):
         return False
     print("bump-explorer: first run on this machine: compiling the renderer (20-30 s before the first "
           "picture; later runs start in seconds)", file=stream, flush=True)

@@ -1,9 +1,11 @@
 """Run the explorer in a real X window for the X-tier tests; print JSON facts before and after its event loop.
 
-Usage: python window_probe.py explore WxH | lesson NAME WxH | previews WxH
+Usage: python window_probe.py explore WxH | lesson NAME WxH | previews WxH | first WxH
 
 ``previews``: the explorer with its full picture made out to cost a second, so that a
 camera move shows previews; the picture's size after each image update is recorded.
+``first``: opened as ``bump-explorer explore`` opens it (the picture deferred on a first run);
+the wall-clock time when the first picture was done is recorded.
 
 Before the loop: one JSON line ``{"ready": ...}`` with the window size and the amplitude
 slider's knob and far-end positions (VTK display pixels, y up). After the loop ends
@@ -14,6 +16,7 @@ heights and the slider titles' heights.
 
 import json
 import sys
+import time
 
 
 def boxes_of(ren, actors):
@@ -36,8 +39,20 @@ def main(argv):
         from explorer.lesson.live import open_lesson
 
         ex, _ = open_lesson(argv[1], window_size=size)
+    elif mode == "first":
+        from explorer.render.jit import first_run
+
+        ex = Explorer(AppState(), window_size=size, defer_picture=first_run())  # as explorer.commands.explore
     else:
         ex = Explorer(AppState(), window_size=size)
+    picture_at = []
+    make = ex.make_first_picture
+
+    def timed_first_picture():
+        make()
+        picture_at.append(time.time())
+
+    ex.make_first_picture = timed_first_picture
     sizes = []
     if mode == "previews":
         ex.preview.measured(ex.state.scene, 1.0)
@@ -50,7 +65,7 @@ def main(argv):
         ex._update_image = recorded
     amp = ex.sliders["amplitude"]
     lo, hi = ex.state.amplitude_range
-    print(json.dumps({"ready": True, "size": size, "knob": amp.display_position(ex.state.scene.effective_amplitude),
+    print(json.dumps({"ready": True, "pending": ex.picture_pending, "size": size, "knob": amp.display_position(ex.state.scene.effective_amplitude),
                       "far": amp.display_position(hi), "max": hi}), flush=True)
     ex.show()
     final = {
@@ -66,6 +81,9 @@ def main(argv):
         "errors": ex.errors,
         "picture_sizes": sizes,
         "scene_size": list(ex.state.scene.size),
+        "pending": ex.picture_pending,
+        "picture": ex.frame is not None,
+        "picture_at": picture_at,
     }
     print(json.dumps(final), flush=True)
     ex.close()
