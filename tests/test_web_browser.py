@@ -157,3 +157,31 @@ def test_two_browser_contexts_keep_separate_states(server):
             assert await two.eval(title) == "light azimuth  -60\u00b0" != await one.eval(title)
             assert one.errors == [] and two.errors == []
     run(body())
+
+
+def test_a_drag_in_the_3d_view_turns_the_cpu_image_before_the_button_is_let_go(server):
+    """vtk.js's frames of the drag send the camera: the CPU image follows while the button is held, the
+    3D view is not pulled back to a camera one round trip old (it stays put while the mouse rests and
+    at the release), and the drag moves no probe; a click (no drag) in the 3D view does."""
+    async def body():
+        async with Browser(size=(1400, 1000)) as b:
+            page = await open_page(b, server)
+            await asyncio.sleep(1.5)  # vtk.js draws the scene
+            before, probe = await image_src(page), (await readout(page))[0]
+            r = await page.rect("canvas")
+            start = (r["x"] + 0.45 * r["width"], r["y"] + 0.55 * r["height"])
+            end = (r["x"] + 0.60 * r["width"], r["y"] + 0.50 * r["height"])
+            await page.drag(start, end, release=False)
+            await page.wait_for(f"document.querySelector('#cpu-image').src !== {before!r}", 30)
+            await asyncio.sleep(1.0)  # the pictures of the drag arrive
+            held = pixels(await page.screenshot(clip=r))
+            await asyncio.sleep(1.0)
+            assert np.abs(pixels(await page.screenshot(clip=r)) - held).max() <= 2  # no camera pushed back
+            await page.release(*end)
+            await asyncio.sleep(1.0)
+            assert np.abs(pixels(await page.screenshot(clip=r)) - held).max() <= 2  # nor at the end
+            assert (await readout(page))[0] == probe  # a drag is not a pick
+            await page.click(r["x"] + 0.5 * r["width"], r["y"] + 0.5 * r["height"])  # the sphere's middle
+            await page.wait_for(f"document.querySelector('#readout div').textContent !== {probe!r}", 30)
+            assert page.errors == [], page.errors
+    run(body())

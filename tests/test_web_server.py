@@ -201,6 +201,33 @@ def test_a_turned_or_zoomed_top_view_stays_orthographic():
     run(body())
 
 
+def test_a_camera_still_moving_turns_the_cpu_image_and_not_the_pages_own_3d_camera():
+    """During the page's drag (``moving``) the CPU image follows the camera, but the page's VTK view keeps
+    its camera (sent back, a camera one round trip old would pull the drag back); the drag's end puts
+    it there, also when the end is where the drag's last step was."""
+    def vtk_eye(c, sid):
+        return c.sessions.get(sid).data["page"].view.scene_view.renderer.GetActiveCamera().GetPosition()
+
+    async def body():
+        async with classroom() as (c, base):
+            async with PageClient(base) as a:
+                st = await first_image(a)
+                eye0, image0 = vtk_eye(c, a.sid), st["image"]
+                cam = {"position": [4.0, -2.0, 2.0], "focalPoint": [0, 0, 0], "viewUp": [0, 0, 1]}
+                await a.trigger("camera", cam, True)
+                st = await a.until(lambda st: st["image"] != image0)
+                assert c.sessions.get(a.sid).state.scene.look_at[0] == pytest.approx((4.0, -2.0, 2.0))
+                assert vtk_eye(c, a.sid) == pytest.approx(eye0)  # the page's own 3D view left alone
+                pushes = c.renders
+                await a.trigger("camera", cam, False)  # released where the last step was
+                deadline = asyncio.get_running_loop().time() + 10
+                while vtk_eye(c, a.sid) != pytest.approx((4.0, -2.0, 2.0)):
+                    assert asyncio.get_running_loop().time() < deadline, "the drag's end never reached the 3D view"
+                    await asyncio.sleep(0.05)
+                assert c.renders > pushes
+    run(body())
+
+
 def test_teacher_mode_students_follow_and_detach():
     async def body():
         async with classroom(follow=True) as (c, base):

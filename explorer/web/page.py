@@ -20,7 +20,8 @@ The page's protocol (what the bench speaks too): the widgets are trame state key
 (``azimuth``, ``amplitude``, ``technique``, ... ``glyphs``, ``mistake``, ...) sent by
 ``trame.state.update``; an optional ``event_seq`` sent with them comes back as
 ``frame_seq`` with the image that shows the change. Keys, clicks and the camera are
-``trame.trigger`` calls (``key``, ``pick_image``, ``pick_3d``, ``camera``). The server
+``trame.trigger`` calls (``key``, ``pick_image``, ``pick_3d``, ``camera``: the camera and
+whether the drag goes on, see :data:`CAMERA_MOVING`). The server
 pushes ``image`` (a JPEG data URL), ``marker``, ``readout``, ``legend``, ``notice``
 and the widgets' values, and the 3D scene through trame-vtk.
 """
@@ -74,8 +75,22 @@ def _keys_script() -> str:
             " const k = map[e.key]; if (!k) return; e.preventDefault(); trigger('key', [k]); })")
 
 
+_CAMERA = "$event.pokedRenderer.getActiveCamera().get()"
+CAMERA_MOVING = (f"(Date.now() - camera_sent >= {1000 // 25}) && (camera_sent = Date.now(),"
+                 f" trigger('camera', [{_CAMERA}, true]))")
+"""vtk.js's ``Animation`` event, every frame of a drag or wheel zoom in the 3D view: the camera, at most 25
+times a second (the server draws each page's latest state only, one picture at a time)."""
+CAMERA_END = f"trigger('camera', [{_CAMERA}, false])"
+"""``EndAnimation``: the camera where the drag or zoom ended."""
+
+CLICK_SLOP = 4
+"""Pixels the pointer may move between press and release in the 3D view for a click (a pick); farther, it
+was a drag that turned the camera (the browser calls both a click)."""
+PRESS_3D = "pressed_3d = [$event.clientX, $event.clientY]"
+RELEASE_3D = "moved_3d = Math.hypot($event.clientX - pressed_3d[0], $event.clientY - pressed_3d[1])"
+
 MOUSE = (("click", "on the surface or the image: move the probe (drag on the image: the probe follows)"),
-         ("drag", "in the 3D view: turn the camera (the CPU image follows when you let go)"))
+         ("drag", "in the 3D view: turn the camera (the CPU image follows)"))
 
 
 def key_help() -> list[tuple[str, str]]:
@@ -145,7 +160,8 @@ class Page:
         st.trame__title = TITLE
         st.update({"image": "", "image_size": [1, 1], "marker": None, "readout": [], "legend": [], "notice": "",
                    "frame_seq": 0, "event_seq": 0, "following": bool(follow_mode and not teacher), "upload": None,
-                   "picking_modes": ["click"]})
+                   "picking_modes": ["click"], "camera_sent": 0, "pressed_3d": [0, 0], "moved_3d": 0})
+        st.client_only("camera_sent", "pressed_3d", "moved_3d")  # the page's own bookkeeping, never sent
         st.update(page_values(state))
 
         h = handlers
@@ -167,12 +183,14 @@ class Page:
                         with html.Div(classes="pane"):
                             html.Div("3D scene: drag to turn, click the surface to move the probe",
                                      classes="pane-title")
-                            with html.Div(classes="view3d"):
+                            with html.Div(classes="view3d", press_3d=PRESS_3D, release_3d=RELEASE_3D,
+                                          __events=[("press_3d", "pointerdown.capture"),
+                                                    ("release_3d", "pointerup.capture")]):
                                 self.vtk_view = vtk_widgets.VtkLocalView(
                                     view.render_window, ref="scene3d", picking_modes=("picking_modes",),
-                                    click="trigger('pick_3d', [$event])",
-                                    interactor_events=("events", ["EndAnimation"]),
-                                    EndAnimation="trigger('camera', [$event.pokedRenderer.getActiveCamera().get()])")
+                                    click=f"moved_3d <= {CLICK_SLOP} && trigger('pick_3d', [$event])",
+                                    interactor_events=("events", ["Animation", "EndAnimation"]),
+                                    Animation=CAMERA_MOVING, EndAnimation=CAMERA_END)
                     with v3.VCol(cols=12, md=4):
                         with html.Div(classes="pane"):
                             html.Div("CPU image (the desktop app's renderer): click or drag to move the probe",
@@ -255,7 +273,7 @@ class Page:
         srv.controller.trigger("key")(lambda keysym=None: h.on_key(sid, keysym))
         srv.controller.trigger("pick_image")(lambda fx=None, fy=None: h.on_pick_image(sid, fx, fy))
         srv.controller.trigger("pick_3d")(lambda event=None: h.on_pick_3d(sid, event))
-        srv.controller.trigger("camera")(lambda camera=None: h.on_camera(sid, camera))
+        srv.controller.trigger("camera")(lambda camera=None, moving=False: h.on_camera(sid, camera, moving))
 
     def ready(self) -> None:
         """From now on the page's changes are events (called once its trame server has started)."""

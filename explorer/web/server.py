@@ -90,9 +90,9 @@ def static_dirs() -> tuple[str, dict[str, str]]:
     return srv._www, dict(srv.serve)
 
 
-def _draw(page, state):
+def _draw(page, state, camera_moving=False):
     """In the render worker: a page's views for ``state``, and the 3D scene's delta if it changed."""
-    values, scene_changed = page.view.update(state)
+    values, scene_changed = page.view.update(state, camera_moving)
     return values, (page.scene_delta() if scene_changed else None)
 
 
@@ -341,7 +341,7 @@ class Classroom:
             page, state, seq = s.data["page"], s.state, s.data.get("seq")
             self._busy.add(sid)
             try:
-                result = await loop.run_in_executor(self._worker, _draw, page, state)
+                result = await loop.run_in_executor(self._worker, _draw, page, state, s.data.get("camera_moving", False))
             except Exception as exc:  # noqa: BLE001 - one page's failure must not stop the class
                 self._busy.discard(sid)
                 self._error(sid, f"could not draw this state: {_one_line(exc)}")
@@ -452,15 +452,20 @@ class Classroom:
                 return
         self.seen(sid)
 
-    def on_camera(self, sid: str, camera) -> None:
-        """The page's 3D camera after a drag becomes the scene's look-at: the CPU image follows.
+    def on_camera(self, sid: str, camera, moving: bool = False) -> None:
+        """The page's 3D camera becomes the scene's look-at: the CPU image follows, during a drag
+        (``moving``, a few times a second) and at its end.
 
-        An orthographic view (the ``top`` preset) stays orthographic, with the height of the
-        vtk.js camera's parallel scale (the page's view is the picture: no stretch).
+        While ``moving`` the page's VTK view keeps its camera (see :meth:`WebView.update
+        <explorer.web.view.WebView.update>`); the drag's end puts it there. An orthographic
+        view (the ``top`` preset) stays orthographic, with the height of the vtk.js camera's
+        parallel scale (the page's view is the picture: no stretch).
         """
         s = self.sessions.get(sid)
         if s is None or not isinstance(camera, dict):
             return
+        was_moving = s.data.get("camera_moving", False)
+        s.data["camera_moving"] = bool(moving)
         eye, target, up = (_finite_triple(camera.get(k)) for k in ("position", "focalPoint", "viewUp"))
         if not (eye and target and up):
             return
@@ -469,6 +474,8 @@ class Classroom:
         now = scene_camera(s.state.scene)
         if s.state.scene.look_at is not None and np.allclose(np.array(s.state.scene.look_at), [eye, target, up]) \
                 and (not now.orthographic or height is None or np.isclose(height, now.ortho_height)):
+            if was_moving and not moving:
+                self.schedule(sid)  # the drag ended where its last step was: the VTK view takes that camera
             return
         try:
             self._changed(sid, s.state.with_camera(eye, target, up, height))

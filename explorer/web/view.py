@@ -137,12 +137,18 @@ class PageView:
         self.glyph_scale = 1.0
         self.updates: Counter = Counter()
         self._keys: dict = {}
+        self.vtk_camera = None  # the camera on the VTK view (what the page's vtk.js view is sent)
 
     def derived(self, state: AppState) -> AppContext:
         return AppContext(state, self.memo, self.renderer)
 
-    def update(self, state: AppState) -> tuple[dict, bool]:
+    def update(self, state: AppState, camera_moving: bool = False) -> tuple[dict, bool]:
         """Bring the views to ``state``.
+
+        ``camera_moving``: the camera comes from this page's own drag, still going on. The CPU
+        image, the marker and the arrows follow it, but the VTK view keeps its camera: sent to
+        the page, a camera one round trip old would pull the drag back. It takes the camera
+        at the next update that is not moving (the drag's end).
 
         Returns
         -------
@@ -160,8 +166,11 @@ class PageView:
 
         sv, s = self.scene_view, state.scene
         page: dict = {}
-        if "camera" in changed:
-            sv.apply_camera(scene_camera(s))
+        camera = scene_camera(s)
+        camera_applied = not camera_moving and camera != self.vtk_camera
+        if camera_applied:
+            sv.apply_camera(camera)
+            self.vtk_camera = camera
         sv.apply_layers(state, changed, probe)
         if "light" in changed:
             self.lamp_actor.SetPosition(*sv.light_handle_centre)
@@ -188,7 +197,7 @@ class PageView:
         page["legend"] = self._legend(state)
         self._keys = keys
         self.updates.update(changed)
-        return page, bool(changed & set(SCENE_LAYERS))
+        return page, camera_applied or bool(changed & set(SCENE_LAYERS))
 
     # ------------------------------------------------------------ pieces
     def _readout(self, state: AppState, vectors: dict) -> list[str]:
