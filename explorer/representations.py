@@ -108,21 +108,39 @@ def normal_map(surface: Surface, height: HeightField, amplitude: float, width: i
     return TextureMap(terms.unit_normal(amplitude, mistake), wrap=wrap)
 
 
+SNAP8 = 2.0 ** -40
+"""8-bit codes are taken of components first rounded to a multiple of this (exact in binary).
+
+A component that is 0 up to rounding noise (the x and y of a flat texel's normal on a curved
+surface: about 1e-16, of either sign) sits on the tie 127.5 between two codes: unsnapped, the
+noise's sign picked 127 or 128 (5-10 % of the brick's flat texels on the sphere got 127, a
+faint dither of +-0.23 degrees). Snapped, it is exactly 0 and always 128. Noise is far below
+2^-40 (~1e-12) and codes are 1/255 apart, so no other value changes code but one within
+1e-12 of a tie.
+"""
+
+
+def codes8(v) -> np.ndarray:
+    """c = round(255 (x/2 + 1/2)) in [0, 255] (float), x first snapped to a multiple of :data:`SNAP8`."""
+    x = np.rint(np.asarray(v, dtype=np.float64) * (1.0 / SNAP8)) * SNAP8
+    return np.clip(np.rint((x * 0.5 + 0.5) * 255.0), 0, 255)
+
+
 def encode_rgb8(normals, convention: str = "opengl") -> np.ndarray:
-    """Unit tangent-space normals (..., 3) -> uint8 RGB, c = round(255 (x/2 + 1/2))."""
+    """Unit tangent-space normals (..., 3) -> uint8 RGB, c = round(255 (x/2 + 1/2)) (see :func:`codes8`)."""
     v = np.array(normals, dtype=np.float64)
     v[..., 1] *= green_sign(convention)
-    return np.clip(np.rint((v * 0.5 + 0.5) * 255.0), 0, 255).astype(np.uint8)
+    return codes8(v).astype(np.uint8)
 
 
 def range_compress_8bit(v) -> np.ndarray:
-    """What an 8-bit colour carries of a vector in [-1, 1]: c = round(255 (v/2 + 1/2)), read back as 2c/255 - 1.
+    """What an 8-bit colour carries of a vector in [-1, 1]: c = round(255 (v/2 + 1/2)) (:func:`codes8`), read
+    back as 2c/255 - 1.
 
     Dot3 passes its per-vertex light vectors this way (slide "Dot3 Bump Mapping":
     "pass the light vector as the vertex color"); no renormalization.
     """
-    c = np.clip(np.rint((np.asarray(v) * 0.5 + 0.5) * 255.0), 0, 255)
-    return c * (2.0 / 255.0) - 1.0
+    return codes8(v) * (2.0 / 255.0) - 1.0
 
 
 def decode_float(normals, convention: str = "opengl") -> np.ndarray:

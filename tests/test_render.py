@@ -424,7 +424,8 @@ def test_a_small_one_shot_render_never_starts_numba(tmp_path):
                                    "sphere-pole"])
 def test_compiled_per_pixel_inputs_equal_numpys(where):
     """uv, B, Bu, Bv and the normal map's lookup by the compiled kernels are numpy's, to the bit; so are O, Ou,
-    Ov, n, Ou x Ov, n x Ov, n x Ou, G, V, the frame and the offset map's G where the surface takes no sine."""
+    Ov, n, Ou x Ov, n x Ov, n x Ou, G, V, the frame and the offset map's G where the surface takes no sine,
+    and the baked maps' inputs at the texel centres (offset map, normal map's terms) within a few ulp."""
     kw = {"sphere": {}, "torus": dict(surface="torus"), "cylinder-gravel": dict(surface="cylinder", height="gravel"),
           "plane-top": dict(surface="plane", camera="top"), "steps": dict(tangent_step=1e-3),
           "waves": dict(height="waves"), "mesh": dict(surface="mesh", mesh_path="assets/pebble.obj"),
@@ -435,7 +436,9 @@ def test_compiled_per_pixel_inputs_equal_numpys(where):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     for x, y in zip(a.gradient, b.gradient):
         np.testing.assert_array_equal(x, y)
-    np.testing.assert_array_equal(a.map_normal_tangent, b.map_normal_tangent)  # a lookup per pixel: the stencil's
+    # the normal map's lookup per pixel: the stencil's, on the same map (the maps themselves agree to a few ulp)
+    np.testing.assert_array_equal(normalize(b.normal_map.sample(None, a.map_stencil)).astype(a.dtype),
+                                  b.map_normal_tangent)
 
     # Downstream of the surface: the same bits where it takes no sine (plane, meshes); elsewhere within a few
     # ulp, the compiled surface's sines and cosines being kernels.sincos's (within 1 ulp of libm's here)
@@ -453,6 +456,12 @@ def test_compiled_per_pixel_inputs_equal_numpys(where):
     same(a.offset_blinn.g, b.offset_blinn.g)
     same(a.frame.t, b.frame.t)
     same(a.frame.b, b.frame.b)
+    # the baked maps' inputs at the texel centres, by the same compiled passes over the texels
+    # (at a texel centre the central difference's u +- 1/W falls within rounding of a texel edge: a few ulp)
+    same(a.offset_map.texels, b.offset_map.texels)
+    same(a.texel_terms.base, b.texel_terms.base)
+    same(a.texel_terms.g, b.texel_terms.g)
+    assert a.texel_terms.base.shape == b.texel_terms.base.shape == (*a.map_resolution[::-1], 3)
 
 
 def test_compiled_sincos_is_within_two_ulp_of_libm():

@@ -20,6 +20,7 @@ from explorer.representations import (
     offset_map,
     quat_rotate,
     quat_to_matrix,
+    range_compress_8bit,
     rotation_between,
     rotation_map,
     tangent_normals,
@@ -73,6 +74,31 @@ def test_rgb8_flat_normal_and_extremes():
     np.testing.assert_array_equal(encode_rgb8([0.0, 1.0, 0.0], "directx"), [128, 0, 128])
     # Out-of-range input clips instead of wrapping around uint8.
     np.testing.assert_array_equal(encode_rgb8([[2.0, -2.0, 1.5]]), [[255, 0, 255]])
+
+
+def test_rgb8_codes_a_zero_component_128_whatever_the_sign_of_its_rounding_noise():
+    """x = +-1e-16 (a flat texel's tangent-space x on a curved surface, 0 up to rounding) sits on the tie
+    127.5: snapped to 2^-40 first, it always gets 128, so a flat region bakes to one colour."""
+    noisy = [[1e-16, -3e-17, 1.0], [-1e-16, 4e-17, 1.0], [-5.5e-17, 5.5e-17, 1.0], [2e-13, -2e-13, 1.0]]
+    np.testing.assert_array_equal(encode_rgb8(noisy), [[128, 128, 255]] * 4)
+    np.testing.assert_array_equal(range_compress_8bit(np.array(noisy)[:, :2]), np.full((4, 2), 128 * (2 / 255) - 1))
+    # away from a tie nothing moves: the codes of unsnapped values, on 20000 random unit normals
+    n = _upper_unit(20000, seed=51)
+    np.testing.assert_array_equal(encode_rgb8(n), np.clip(np.rint((n * 0.5 + 0.5) * 255), 0, 255).astype(np.uint8))
+
+
+def test_an_8bit_normal_map_of_a_curved_surface_is_one_colour_where_the_height_is_flat():
+    from explorer.render import Renderer
+    from explorer.scene import Scene
+
+    for compiled in (False, True):
+        ctx = Renderer(compiled=compiled).context(Scene(surface="sphere", technique="normal-map", normal_bits=8))
+        flat = np.all(ctx.texel_terms.g == 0, axis=-1)  # the brick's faces: G = 0 exactly
+        assert flat.mean() > 0.05
+        codes = encode_rgb8(ctx.texel_terms.unit_normal(ctx.amplitude))[flat]
+        assert np.all(codes[:, :2] == 128), np.unique(codes[:, :2], return_counts=True)
+        np.testing.assert_array_equal(ctx.normal_map.texels[flat], np.broadcast_to(decode_rgb8([128, 128, 255]),
+                                                                                   (flat.sum(), 3)))
 
 
 @FAST

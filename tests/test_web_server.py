@@ -221,10 +221,9 @@ def test_a_camera_still_moving_turns_the_cpu_image_and_not_the_pages_own_3d_came
                 pushes = c.renders
                 await a.trigger("camera", cam, False)  # released where the last step was
                 deadline = asyncio.get_running_loop().time() + 10
-                while vtk_eye(c, a.sid) != pytest.approx((4.0, -2.0, 2.0)):
+                while vtk_eye(c, a.sid) != pytest.approx((4.0, -2.0, 2.0)) or c.renders == pushes:  # drawn and sent
                     assert asyncio.get_running_loop().time() < deadline, "the drag's end never reached the 3D view"
                     await asyncio.sleep(0.05)
-                assert c.renders > pushes
     run(body())
 
 

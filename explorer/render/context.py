@@ -198,20 +198,25 @@ def geometry(q):
     r = q.raster
     if q.surface is None:
         return mesh_geometry(r.mesh, r.tri, r.bary)
-    uv = q.uv
-    if not (q.options.compiled and uv.dtype == np.float64):
-        return sample_surface(q.surface, uv, q.scene.tangent_step)
+    return geometry_at(q.surface, q.uv, q.scene.tangent_step, q.options.compiled)
+
+
+def geometry_at(surface, uv, tangent_step=None, compiled: bool = True):
+    """:func:`explorer.bump.sample_surface` at any (P, 2) ``uv`` (covered pixels, texel centres), by the
+    compiled kernels where they apply (see :data:`geometry`)."""
+    if not (compiled and uv.dtype == np.float64):
+        return sample_surface(surface, uv, tangent_step)
     from . import kernels
 
-    code = kernels.surface_code(q.surface) if q.scene.tangent_step is None else None
+    code = kernels.surface_code(surface) if tangent_step is None else None
     point, ou, ov, n, base = (np.empty((len(uv), 3)) for _ in range(5))
     w = np.empty(len(uv))
     if code is not None:  # analytic tangents: the surface itself evaluated in the same pass
         kernels.surface_geometry(*code, uv, point, ou, ov, n, base, w)
     else:
-        ou, ov = surface_tangents(q.surface, uv, q.scene.tangent_step)
-        point = q.surface.point(uv)
-        kernels.tangent_geometry(ou, ov, q.surface.unit_normal(uv), n, base, w)
+        ou, ov = surface_tangents(surface, uv, tangent_step)
+        point = surface.point(uv)
+        kernels.tangent_geometry(ou, ov, surface.unit_normal(uv), n, base, w)
     g = SurfaceSample(uv, point, ou, ov, n)
     # seed the sample's cached properties (n x Ov and n x Ou are left to whoever needs them: the compiled
     # G of blinn and offset-map computes them in its own pass)
@@ -226,9 +231,13 @@ def frame(q) -> TangentFrame:
     Compiled in float64 (:func:`explorer.render.kernels.tangent_frame`, the same bits as
     :meth:`TangentFrame.from_tangents`, whose fallbacks it takes at the few points that need them).
     """
-    g = q.geometry
+    return frame_of(q.geometry, q.options.compiled)
+
+
+def frame_of(g, compiled: bool = True) -> TangentFrame:
+    """The tangent frame of a sample ``g`` (P points) with its own bitangent sign (see :data:`frame`)."""
     w = np.ones(len(g.n), dtype=g.n.dtype) if g.handedness is None else g.handedness[:, 0]
-    if not (q.options.compiled and g.n.dtype == np.float64):
+    if not (compiled and g.n.dtype == np.float64):
         return TangentFrame.from_tangents(g.ou, g.ov, g.n, w)
     from . import kernels
 
@@ -316,19 +325,25 @@ def gradient(q) -> tuple[np.ndarray, np.ndarray]:
         rho = np.max(np.hypot(fp[:, :, 0] * tw, fp[:, :, 1] * th), axis=1)
         bu, bv = f.gradient_lod(q.uv, np.log2(np.maximum(rho, 1.0)))
         return bu.astype(q.dtype), bv.astype(q.dtype)
-    values = _image_values(q, f)
-    if values is None:
-        bu, bv = f.gradient(q.uv)
-        return bu.astype(q.dtype), bv.astype(q.dtype)
+    bu, bv = gradient_at(f, q.uv, q.options.compiled)
+    return bu.astype(q.dtype, copy=False), bv.astype(q.dtype, copy=False)
+
+
+def gradient_at(field, uv, compiled: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """(Bu, Bv) of a bump field at any (P, 2) ``uv``, by the compiled lookups where they apply (see
+    :data:`gradient`; no mip levels here)."""
+    values = getattr(field, "values", None)
+    if not (compiled and values is not None and values.dtype == np.float64 and uv.dtype == np.float64):
+        return field.gradient(uv)
     from . import kernels
 
-    bu, bv = np.empty(len(q.uv)), np.empty(len(q.uv))
-    if f.filtered:  # the operator's maps, read bilinearly (never the central-difference kernel)
-        mu, mv = f.derivative_maps
-        kernels.bilinear(mu, q.uv, *f.wrap, bu)
-        kernels.bilinear(mv, q.uv, *f.wrap, bv)
+    bu, bv = np.empty(len(uv)), np.empty(len(uv))
+    if field.filtered:  # the operator's maps, read bilinearly (never the central-difference kernel)
+        mu, mv = field.derivative_maps
+        kernels.bilinear(mu, uv, *field.wrap, bu)
+        kernels.bilinear(mv, uv, *field.wrap, bv)
     else:
-        kernels.image_gradient(values, q.uv, *f.wrap, bu, bv)
+        kernels.image_gradient(values, uv, *field.wrap, bu, bv)
     return bu, bv
 
 
@@ -336,8 +351,12 @@ def gradient(q) -> tuple[np.ndarray, np.ndarray]:
 def blinn(q):
     """Blinn's amplitude- and light-free terms Ou x Ov, n, G at each covered pixel (slide "Bump Mapping")."""
     bu, bv = q.gradient
-    g = q.geometry
-    if not (q.options.compiled and bu.dtype == np.float64 and g.n.dtype == np.float64):
+    return blinn_at(q.geometry, bu, bv, q.options.compiled)
+
+
+def blinn_at(g, bu, bv, compiled: bool = True):
+    """:func:`explorer.bump.blinn_terms` of a sample, by the compiled kernel where it applies (see :data:`blinn`)."""
+    if not (compiled and bu.dtype == np.float64 and g.n.dtype == np.float64):
         return blinn_terms(g, bu, bv)
     from . import kernels
 

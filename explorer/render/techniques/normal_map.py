@@ -32,18 +32,20 @@ import numpy as np
 from ..jit import njit, prange
 
 from ...lighting import diffuse_specular
-from ...representations import decode_float, decode_rgb8, encode_rgb8, green_sign, tangent_terms, tangent_terms_at
+from ...representations import (SNAP8, decode_float, decode_rgb8, encode_rgb8, green_sign, tangent_terms,
+                                 tangent_terms_at)
 from ...texture import TextureMap, texel_centres
 from ...vecmath import dot, normalize
 from .. import kernels
 from ..camera import Camera
-from ..context import derived, rasterizer
+from ..context import blinn_at, derived, frame_of, geometry_at, gradient_at, rasterizer
 from ..mesh import TriMesh, mesh_geometry
 from .base import Shading, Technique
 
 # Looks at the unit uv square from +z: pixel rows run from v = 1 down, as texel rows do.
 UV_CAMERA = Camera(eye=(0.5, 0.5, 2.0), target=(0.5, 0.5, 0.0), up=(0.0, 1.0, 0.0), orthographic=True, ortho_height=1.0)
 RENORM_CODES = {"none": 0, "normalize": 1, "cube": 2}
+_INV_SNAP8 = 1.0 / SNAP8  # as explorer.representations.codes8 multiplies
 
 
 # ------------------------------------------------------------ the map
@@ -61,7 +63,12 @@ def texel_terms(q):
     """
     w, h = q.map_resolution
     if q.surface is not None:
-        return tangent_terms(q.surface, q.bump_field, texel_centres(w, h))
+        if not q.options.compiled:
+            return tangent_terms(q.surface, q.bump_field, texel_centres(w, h))
+        uv = texel_centres(w, h).reshape(-1, 2)  # the pixels' own compiled passes, over the texel centres
+        g = geometry_at(q.surface, uv, None, True)
+        terms = blinn_at(g, *gradient_at(q.bump_field, uv, True), True).in_frame(frame_of(g, True))
+        return type(terms)(terms.base.reshape(h, w, 3), terms.n, terms.g.reshape(h, w, 3))
     m = q.loaded_mesh
     uv_mesh = TriMesh(np.column_stack((m.uv, np.zeros(len(m.uv)))), m.uv, m.faces, m.ou, m.ov, m.normals, "uv")
     r = rasterizer(q.options)(uv_mesh, UV_CAMERA, w, h)
@@ -95,7 +102,8 @@ def _bake(base, g, amplitude, mistake, bits8, green_sign, out):
             y = base[k, 1] + amplitude * g[k, 1]
             z = base[k, 2] + amplitude * g[k, 2]
         x, y, z = kernels.unit_exact(x, y, z, 0.0, 0.0, 1.0)
-        if bits8:  # c = round(255 (x/2 + 1/2)), read back as 2c/255 - 1 and renormalized
+        if bits8:  # c = round(255 (x/2 + 1/2)) of x snapped to SNAP8 (codes8), read back as 2c/255 - 1, renormalized
+            x, y, z = np.rint(x * _INV_SNAP8) * SNAP8, np.rint(y * _INV_SNAP8) * SNAP8, np.rint(z * _INV_SNAP8) * SNAP8
             x = min(max(np.rint((x * 0.5 + 0.5) * 255.0), 0.0), 255.0) * (2.0 / 255.0) - 1.0
             y = (min(max(np.rint((y * 0.5 + 0.5) * 255.0), 0.0), 255.0) * (2.0 / 255.0) - 1.0) * green_sign
             z = min(max(np.rint((z * 0.5 + 0.5) * 255.0), 0.0), 255.0) * (2.0 / 255.0) - 1.0

@@ -14,15 +14,23 @@ import numpy as np
 
 from ...bump import blinn_terms, blinn_terms_of
 from ...representations import offset_map as bake_offset_map
-from ..context import derived
+from ...texture import TextureMap, texel_centres
+from ..context import derived, gradient_at
 from .base import blinn_technique
 
 
 @derived(uses=("bump_field", "map_resolution"))
 def offset_map(q):
-    """The (Bu, Bv) texture, one texel per map texel (image heights: by the scene's gradient operator)."""
+    """The (Bu, Bv) texture, one texel per map texel (image heights: by the scene's gradient operator).
+
+    Compiled: the pixels' own gradient pass over the texel centres (:func:`~explorer.render.context.gradient_at`),
+    the numbers of :func:`explorer.representations.offset_map`.
+    """
     w, h = q.map_resolution
-    return bake_offset_map(q.bump_field, w, h)
+    if not q.options.compiled:
+        return bake_offset_map(q.bump_field, w, h)
+    bu, bv = gradient_at(q.bump_field, texel_centres(w, h).reshape(-1, 2), True)
+    return TextureMap(np.stack((bu, bv), axis=-1).reshape(h, w, 2), copy=False)
 
 
 @derived(uses=("offset_map", "map_stencil", "uv", "geometry", "dtype"))
