@@ -119,6 +119,10 @@ class Explorer:
         Errors raised inside callbacks (shown on stderr; tests assert there are none).
     saved : list of Path
         Files written by ``s``.
+    picture_pending : bool
+        A deferred window's first CPU image is still to be made (:meth:`make_first_picture`).
+    first_picture_hooks : list of callables
+        Called once that picture is made (a lesson checks its step's probe against it).
     """
 
     def __init__(self, state=None, window_size=DEFAULT_WINDOW, off_screen: bool = False, panes: str = "both",

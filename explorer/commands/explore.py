@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
 
     state = _state(args)
     size = args.window_size or DEFAULT_WINDOW
-    from ..render.jit import announce_first_compile
+    from ..render.jit import announce_first_compile, first_run
 
     announce_first_compile()  # a first run compiles for 20 s before the first picture
     headless = not args.screenshot and not has_display() and not args.force_window
@@ -108,8 +108,6 @@ def run(args: argparse.Namespace) -> int:
                   f"probe u={state.probe[0]:.3f} v={state.probe[1]:.3f})")
         return 0
     from ..app.window import Explorer
-
-    from ..render.jit import first_run
 
     ex = Explorer(state, window_size=size, off_screen=False, projector=args.projector, defer_picture=first_run())
     try:

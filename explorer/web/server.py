@@ -338,10 +338,10 @@ class Classroom:
             s = self.sessions.get(sid)
             if s is None or "page" not in s.data:
                 continue
-            page, state, seq = s.data["page"], s.state, s.data.get("seq")
+            page, state, seq, moving = s.data["page"], s.state, s.data.get("seq"), s.data.get("camera_moving", False)
             self._busy.add(sid)
             try:
-                result = await loop.run_in_executor(self._worker, _draw, page, state, s.data.get("camera_moving", False))
+                result = await loop.run_in_executor(self._worker, _draw, page, state, moving)
             except Exception as exc:  # noqa: BLE001 - one page's failure must not stop the class
                 self._busy.discard(sid)
                 self._error(sid, f"could not draw this state: {_one_line(exc)}")
@@ -456,8 +456,8 @@ class Classroom:
         """The page's 3D camera becomes the scene's look-at: the CPU image follows, during a drag
         (``moving``, a few times a second) and at its end.
 
-        While ``moving`` the page's VTK view keeps its camera (see :meth:`WebView.update
-        <explorer.web.view.WebView.update>`); the drag's end puts it there. An orthographic
+        While ``moving`` the page's VTK view keeps its camera (see
+        :meth:`explorer.web.view.PageView.update`); the drag's end puts it there. An orthographic
         view (the ``top`` preset) stays orthographic, with the height of the vtk.js camera's
         parallel scale (the page's view is the picture: no stretch).
         """

@@ -65,7 +65,8 @@ def main(argv):
         ex._update_image = recorded
     amp = ex.sliders["amplitude"]
     lo, hi = ex.state.amplitude_range
-    print(json.dumps({"ready": True, "pending": ex.picture_pending, "size": size, "knob": amp.display_position(ex.state.scene.effective_amplitude),
+    print(json.dumps({"ready": True, "pending": ex.picture_pending, "size": size,
+                      "knob": amp.display_position(ex.state.scene.effective_amplitude),
                       "far": amp.display_position(hi), "max": hi}), flush=True)
     ex.show()
     final = {

@@ -58,8 +58,11 @@ def texel_terms(q):
     Bu, Bv come from the bump field (:data:`explorer.render.context.bump_field`): an image
     height's gradient operator and blur apply to the baked maps too.
 
-    Analytic on a surface; on a mesh, by rasterizing the mesh in uv space (texels no
-    triangle covers stay flat, +z).
+    Analytic on a surface: compiled, by the pixels' own passes over the texel centres
+    (:func:`~explorer.render.context.geometry_at`, ``gradient_at``, ``blinn_at``,
+    ``frame_of``), within a few ulp of :func:`explorer.representations.tangent_terms`, the
+    numpy path. On a mesh, by rasterizing the mesh in uv space (texels no triangle covers
+    stay flat, +z).
     """
     w, h = q.map_resolution
     if q.surface is not None:
