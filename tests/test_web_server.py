@@ -202,11 +202,19 @@ def test_a_turned_or_zoomed_top_view_stays_orthographic():
 
 
 def test_a_camera_still_moving_turns_the_cpu_image_and_not_the_pages_own_3d_camera():
-    """During the page's drag (``moving``) the CPU image follows the camera, but the page's VTK view keeps
-    its camera (sent back, a camera one round trip old would pull the drag back); the drag's end puts
-    it there, also when the end is where the drag's last step was."""
+    """During the page's drag (``moving``) the CPU image follows the camera as a 1/2 preview, but the
+    page's VTK view keeps its camera (sent back, a camera one round trip old would pull the drag back);
+    the drag's end puts it there and brings the full picture, also when the end is where the drag's
+    last step was."""
+    import base64
+
+    from PIL import Image
+
     def vtk_eye(c, sid):
         return c.sessions.get(sid).data["page"].view.scene_view.renderer.GetActiveCamera().GetPosition()
+
+    def picture_size(st):
+        return Image.open(io.BytesIO(base64.b64decode(st["image"].split(",", 1)[1]))).size
 
     async def body():
         async with classroom() as (c, base):
@@ -218,12 +226,15 @@ def test_a_camera_still_moving_turns_the_cpu_image_and_not_the_pages_own_3d_came
                 st = await a.until(lambda st: st["image"] != image0)
                 assert c.sessions.get(a.sid).state.scene.look_at[0] == pytest.approx((4.0, -2.0, 2.0))
                 assert vtk_eye(c, a.sid) == pytest.approx(eye0)  # the page's own 3D view left alone
+                assert picture_size(st) == (48, 48) and st["image_size"] == [96, 96]  # a preview, shown enlarged
                 pushes = c.renders
                 await a.trigger("camera", cam, False)  # released where the last step was
                 deadline = asyncio.get_running_loop().time() + 10
                 while vtk_eye(c, a.sid) != pytest.approx((4.0, -2.0, 2.0)) or c.renders == pushes:  # drawn and sent
                     assert asyncio.get_running_loop().time() < deadline, "the drag's end never reached the 3D view"
                     await asyncio.sleep(0.05)
+                st = await a.until(lambda st: picture_size(st) == (96, 96))  # the full picture again
+                assert st["marker"] is not None
     run(body())
 
 

@@ -3,10 +3,13 @@
 Starts ``bump-explorer serve`` as its own process (so that its CPU time and memory are
 its own), opens N pages through the page's own protocol (:class:`explorer.web.client.PageClient`:
 the launcher POST, the websocket, ``trame.state.update``), and has every student move the
-amplitude slider twice a second (``--rate``) for ``--seconds``, each at a random phase.
-Every move carries an ``event_seq``; the latency of a move is the time from sending it to
-receiving the pushed image whose ``frame_seq`` reaches it (a move the server skipped,
-because a newer one of the same student came first, is answered by that newer image).
+amplitude slider twice a second (``--rate``) for ``--seconds``, each at a random phase;
+``--drag K`` of them drag the 3D view instead, sending the camera 25 times a second as the
+page does during a drag (:data:`explorer.web.page.CAMERA_MOVING`), along an orbit.
+Every move carries an ``event_seq`` (a camera its ``seq``); the latency of a move is the time
+from sending it to receiving the pushed image whose ``frame_seq`` reaches it (a move the
+server skipped, because a newer one of the same student came first, is answered by that
+newer image).
 
 State sharing is checked on every push: each student's two amplitudes are its own
 (no other student sends them), and the readout ("a = ...") pushed with each image must
@@ -36,6 +39,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rate", type=float, default=2.0, metavar="HZ", help="slider moves per student per second (default 2)")
     p.add_argument("--surface", default="sphere", help="surface (default sphere)")
     p.add_argument("--technique", default="blinn", help="technique (default blinn)")
+    p.add_argument("--drag", type=int, default=0, metavar="K",
+                   help="of the students, K drag the 3D view (25 cameras a second) instead of the slider (default 0)")
 
 
 def _proc_cpu_seconds(pid: int) -> float | None:
@@ -73,7 +78,17 @@ def _readout_amplitude(readout) -> float | None:
     return None
 
 
-async def _student(k: int, base: str, seconds: float, rate: float, http, out: dict, start_at: float) -> None:
+DRAG_RATE = 25.0  # cameras a second: the page's throttle during a drag
+
+
+def _orbit_camera(k: int, n: int) -> dict:
+    """Student k's n-th camera of a drag around the sphere (3.5 degrees a step, a phase of its own)."""
+    a = np.radians(3.5 * n + 37.0 * k)
+    return {"position": [4.4 * np.cos(a), 4.4 * np.sin(a), 2.4], "focalPoint": [0.0, 0.0, 0.0], "viewUp": [0, 0, 1]}
+
+
+async def _student(k: int, base: str, seconds: float, rate: float, http, out: dict, start_at: float,
+                   drag: bool = False) -> None:
     from ..web.client import PageClient
 
     page = await PageClient(base).open(http)
@@ -92,7 +107,7 @@ async def _student(k: int, base: str, seconds: float, rate: float, http, out: di
                 if "image" in push and "frame_seq" in push:
                     seq = int(push["frame_seq"])
                     for n in [n for n in sent if n <= seq]:
-                        out["latency"].append(t - sent.pop(n))
+                        out["drag_latency" if drag else "latency"].append(t - sent.pop(n))
                     a = _readout_amplitude(push.get("readout", page.state.get("readout")))
                     if a is not None and round(a, 4) not in allowed:
                         out["shared"].append((k, a))
@@ -106,18 +121,22 @@ async def _student(k: int, base: str, seconds: float, rate: float, http, out: di
         n = 0
         while loop.time() < end:
             n += 1
-            value = mine[n % 2]
             sent[n] = loop.time()
-            await page.update(amplitude=value, event_seq=n)
-            out["events"] += 1
-            await asyncio.sleep(1.0 / rate)
+            if drag:
+                await page.trigger("camera", _orbit_camera(k, n), True, n)
+            else:
+                await page.update(amplitude=mine[n % 2], event_seq=n)
+            out["drags" if drag else "events"] += 1
+            await asyncio.sleep(1.0 / (DRAG_RATE if drag else rate))
+        if drag:
+            await page.trigger("camera", _orbit_camera(k, n), False, n)  # the button let go
         grace = loop.time() + 10.0
         while sent and loop.time() < grace:
             await asyncio.sleep(0.05)
         out["unanswered"] += len(sent)
         task.cancel()
-        last = _readout_amplitude(page.state.get("readout"))
-        if last is None or round(last, 4) != round(mine[n % 2], 4):
+        last, expected = _readout_amplitude(page.state.get("readout")), initial if drag else mine[n % 2]
+        if last is None or expected is None or round(last, 4) != round(expected, 4):
             out["shared"].append((k, last))
     finally:
         await page.close()
@@ -130,7 +149,7 @@ async def _run_students(base: str, args, out: dict) -> float:
         loop = asyncio.get_running_loop()
         start_at = loop.time() + 3.0 + 0.05 * args.students  # every page open before anyone moves
         t0 = time.perf_counter()
-        results = await asyncio.gather(*(_student(k, base, args.seconds, args.rate, http, out, start_at)
+        results = await asyncio.gather(*(_student(k, base, args.seconds, args.rate, http, out, start_at, k < args.drag)
                                          for k in range(args.students)), return_exceptions=True)
         for r in results:
             if isinstance(r, BaseException):
@@ -141,6 +160,8 @@ async def _run_students(base: str, args, out: dict) -> float:
 def run(args: argparse.Namespace) -> int:
     if args.students < 1 or args.seconds <= 0 or args.rate <= 0:
         raise ValueError("--students, --seconds and --rate must be positive")
+    if not 0 <= args.drag <= args.students:
+        raise ValueError(f"--drag must be in 0..{args.students} (the students), got {args.drag}")
     if not 16 <= args.size <= 2048:
         raise ValueError(f"--size must be in 16..2048, got {args.size}")
     from importlib.util import find_spec
@@ -151,7 +172,7 @@ def run(args: argparse.Namespace) -> int:
 
     env = dict(os.environ)
     env.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-    out = {"latency": [], "errors": [], "shared": [], "events": 0, "unanswered": 0}
+    out = {"latency": [], "drag_latency": [], "errors": [], "shared": [], "events": 0, "drags": 0, "unanswered": 0}
     try:
         server, base = spawn_server("--max-sessions", str(args.students + 2), "--size", str(args.size),
                                     "--surface", args.surface, "--technique", args.technique, env=env)
@@ -166,22 +187,25 @@ def run(args: argparse.Namespace) -> int:
         peak = _proc_peak_mb(server.pid)
     finally:
         stop_server(server)
-    lat = np.asarray(out["latency"]) * 1e3
     errors = len(out["errors"]) + out["unanswered"]
-    print(f"bench serve: {args.students} students x {args.seconds:g} s, each moving the amplitude slider "
-          f"{args.rate:g} times a second; {args.size}x{args.size} {args.technique} on the {args.surface}, loopback")
-    if lat.size:
-        p50, p95 = np.percentile(lat, [50, 95])
-        verdict = "met" if p95 <= GOAL_P95_MS else f"missed by {p95 - GOAL_P95_MS:.0f} ms"
-        print(f"  event -> updated image: median {p50:.1f} ms, p95 {p95:.1f} ms, max {lat.max():.1f} ms "
-              f"over {lat.size} moves (goal p95 <= {GOAL_P95_MS:.0f} ms: {verdict})")
-    else:
-        print("  event -> updated image: no image arrived")
+    sliding = args.students - args.drag
+    print(f"bench serve: {args.students} students x {args.seconds:g} s, {sliding} moving the amplitude slider "
+          f"{args.rate:g} times a second, {args.drag} dragging the 3D view ({DRAG_RATE:g} cameras a second); "
+          f"{args.size}x{args.size} {args.technique} on the {args.surface}, loopback")
+    for what, key, n in (("slider move", "latency", sliding), ("drag step", "drag_latency", args.drag)):
+        lat = np.asarray(out[key]) * 1e3
+        if lat.size:
+            p50, p95 = np.percentile(lat, [50, 95])
+            verdict = "met" if p95 <= GOAL_P95_MS else f"missed by {p95 - GOAL_P95_MS:.0f} ms"
+            print(f"  {what} -> updated image: median {p50:.1f} ms, p95 {p95:.1f} ms, max {lat.max():.1f} ms "
+                  f"over {lat.size} answered (goal p95 <= {GOAL_P95_MS:.0f} ms: {verdict})")
+        elif n:
+            print(f"  {what} -> updated image: no image arrived")
     if cpu is not None and cpu0 is not None:
         print(f"  server CPU: {cpu - cpu0:.1f} s in {wall:.1f} s of wall time = {(cpu - cpu0) / wall:.2f} cores "
               f"of {os.cpu_count()}; peak memory {peak:.0f} MB (VmHWM)")
-    print(f"  errors: {errors} ({len(out['errors'])} reported, {out['unanswered']} moves never answered) of "
-          f"{out['events']} moves")
+    print(f"  errors: {errors} ({len(out['errors'])} reported, {out['unanswered']} never answered) of "
+          f"{out['events']} slider moves and {out['drags']} drag steps")
     print("  state shared between students: " + ("none (every readout showed the student's own amplitude)"
                                                  if not out["shared"] else f"{len(out['shared'])} readouts showed "
                                                  f"another amplitude, e.g. {out['shared'][:3]}"))

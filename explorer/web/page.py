@@ -20,8 +20,9 @@ The page's protocol (what the bench speaks too): the widgets are trame state key
 (``azimuth``, ``amplitude``, ``technique``, ... ``glyphs``, ``mistake``, ...) sent by
 ``trame.state.update``; an optional ``event_seq`` sent with them comes back as
 ``frame_seq`` with the image that shows the change. Keys, clicks and the camera are
-``trame.trigger`` calls (``key``, ``pick_image``, ``pick_3d``, ``camera``: the camera and
-whether the drag goes on, see :data:`CAMERA_MOVING`). The server
+``trame.trigger`` calls (``key``, ``pick_image``, ``pick_3d``, ``camera``: the camera,
+whether the drag goes on (see :data:`CAMERA_MOVING`) and optionally an event number answered
+as ``frame_seq``). The server
 pushes ``image`` (a JPEG data URL), ``marker``, ``readout``, ``legend``, ``notice``
 and the widgets' values, and the 3D scene through trame-vtk.
 """
@@ -273,7 +274,8 @@ class Page:
         srv.controller.trigger("key")(lambda keysym=None: h.on_key(sid, keysym))
         srv.controller.trigger("pick_image")(lambda fx=None, fy=None: h.on_pick_image(sid, fx, fy))
         srv.controller.trigger("pick_3d")(lambda event=None: h.on_pick_3d(sid, event))
-        srv.controller.trigger("camera")(lambda camera=None, moving=False: h.on_camera(sid, camera, moving))
+        srv.controller.trigger("camera")(lambda camera=None, moving=False, seq=None: h.on_camera(sid, camera, moving,
+                                                                                                seq))
 
     def ready(self) -> None:
         """From now on the page's changes are events (called once its trame server has started)."""

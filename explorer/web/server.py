@@ -452,18 +452,20 @@ class Classroom:
                 return
         self.seen(sid)
 
-    def on_camera(self, sid: str, camera, moving: bool = False) -> None:
+    def on_camera(self, sid: str, camera, moving: bool = False, seq=None) -> None:
         """The page's 3D camera becomes the scene's look-at: the CPU image follows, during a drag
         (``moving``, a few times a second) and at its end.
 
         While ``moving`` the page's VTK view keeps its camera (see
         :meth:`explorer.web.view.PageView.update`); the drag's end puts it there. An orthographic
         view (the ``top`` preset) stays orthographic, with the height of the vtk.js camera's
-        parallel scale (the page's view is the picture: no stretch).
+        parallel scale (the page's view is the picture: no stretch). ``seq`` (an int) comes back as
+        the ``frame_seq`` of the picture that shows this camera, as a widget's ``event_seq`` does.
         """
         s = self.sessions.get(sid)
         if s is None or not isinstance(camera, dict):
             return
+        seq = int(seq) if isinstance(seq, (int, float)) and np.isfinite(seq) else None
         was_moving = s.data.get("camera_moving", False)
         s.data["camera_moving"] = bool(moving)
         eye, target, up = (_finite_triple(camera.get(k)) for k in ("position", "focalPoint", "viewUp"))
@@ -474,11 +476,11 @@ class Classroom:
         now = scene_camera(s.state.scene)
         if s.state.scene.look_at is not None and np.allclose(np.array(s.state.scene.look_at), [eye, target, up]) \
                 and (not now.orthographic or height is None or np.isclose(height, now.ortho_height)):
-            if was_moving and not moving:
-                self.schedule(sid)  # the drag ended where its last step was: the VTK view takes that camera
+            if (was_moving and not moving) or seq is not None:
+                self.schedule(sid, seq)  # the drag's end puts its camera on the VTK view; a numbered event is answered
             return
         try:
-            self._changed(sid, s.state.with_camera(eye, target, up, height))
+            self._changed(sid, s.state.with_camera(eye, target, up, height), seq)
         except ValueError as exc:
             self._refuse(sid, _one_line(exc))
 

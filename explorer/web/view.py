@@ -31,6 +31,10 @@ from ..memo import Memo
 from ..render.context import scene_camera
 
 JPEG_QUALITY = 90
+DRAG_PREVIEW = 2
+"""During a page's own camera drag the CPU image is drawn with this many times fewer pixels a side
+(:func:`explorer.app.preview.preview_size`, a quarter of the work for a server many pages share) and
+shown enlarged by the browser; the drag's end brings the full picture."""
 SCENE_LAYERS = ("camera", "surface", "texture", "glyphs", "light", "field", "labels")
 LIGHT_COLOUR = (1.0, 1.0, 0.75)
 _MISSING = object()
@@ -138,6 +142,7 @@ class PageView:
         self.updates: Counter = Counter()
         self._keys: dict = {}
         self.vtk_camera = None  # the camera on the VTK view (what the page's vtk.js view is sent)
+        self.preview_shown = False  # the picture shown is a drag's preview (DRAG_PREVIEW)
 
     def derived(self, state: AppState) -> AppContext:
         return AppContext(state, self.memo, self.renderer)
@@ -146,9 +151,10 @@ class PageView:
         """Bring the views to ``state``.
 
         ``camera_moving``: the camera comes from this page's own drag, still going on. The CPU
-        image, the marker and the arrows follow it, but the VTK view keeps its camera: sent to
-        the page, a camera one round trip old would pull the drag back. It takes the camera
-        at the next update that is not moving (the drag's end).
+        image (a 1/:data:`DRAG_PREVIEW` preview), the marker and the arrows follow it, but the
+        VTK view keeps its camera: sent to the page, a camera one round trip old would pull the
+        drag back. It takes the camera, and the picture its full size, at the next update that
+        is not moving (the drag's end).
 
         Returns
         -------
@@ -161,6 +167,8 @@ class PageView:
         """
         keys = layer_keys(state)
         changed = {k for k, v in keys.items() if self._keys.get(k, _MISSING) != v}
+        if self.preview_shown and not camera_moving:
+            changed.add("image")  # the drag ended: the full picture
         self.state = state
         probe = functools.cache(lambda: self.derived(state).probe_vectors)  # computed once, if a layer needs it
 
@@ -177,13 +185,17 @@ class PageView:
             r = 0.04 if s.surface == "plane" else 0.06 * sv.handle_radius(state) / 1.55
             self.lamp_actor.SetScale(r, r, r)
         if "image" in changed:
-            self.frame = self.renderer.render(s)
+            from ..app.preview import preview_size
+
+            self.preview_shown = camera_moving
+            shown = s.replace(size=preview_size(s.size, DRAG_PREVIEW)) if camera_moving else s
+            self.frame = self.renderer.render(shown)
             page["image"] = encode_jpeg(frame_picture(self.frame, state.error_map))  # colour bar on the right
             page["image_size"] = list(s.size)
         if changed & {"marker", "image"}:
             point = probe()["displaced"] if s.technique == "displacement" else probe()["point"]
-            self.marker = marker_position(scene_camera(s), point, s.size, self.frame.raster, state.probe)
-            w, h = s.size
+            w, h = self.frame.scene.size  # the picture's own pixels (a preview's during a drag)
+            self.marker = marker_position(scene_camera(s), point, (w, h), self.frame.raster, state.probe)
             page["marker"] = None if self.marker is None else {
                 "x": self.marker[0] / w, "y": self.marker[1] / h, "seen": bool(self.marker[2])}
         if state.glyphs and changed & {"labels", "glyphs", "light", "camera", "marker", "image"}:
@@ -220,7 +232,7 @@ class PageView:
             return None
         if not (np.isfinite(fx) and np.isfinite(fy)):
             return None
-        w, h = self.state.scene.size
+        w, h = self.frame.scene.size  # the picture shown (a drag's preview has fewer pixels)
         col, row = int(fx * w), int(fy * h)
         return pixel_uv(self.frame.raster, col, row) if 0 <= col < w and 0 <= row < h else None
 
