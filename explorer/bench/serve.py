@@ -4,8 +4,8 @@ Starts ``bump-explorer serve`` as its own process (so that its CPU time and memo
 its own), opens N pages through the page's own protocol (:class:`explorer.web.client.PageClient`:
 the launcher POST, the websocket, ``trame.state.update``), and has every student move the
 amplitude slider twice a second (``--rate``) for ``--seconds``, each at a random phase;
-``--drag K`` of them drag the 3D view instead, sending the camera 25 times a second as the
-page does during a drag (:data:`explorer.web.page.CAMERA_MOVING`), along an orbit.
+``--drag K`` of them drag the 3D view instead, sending the camera as often as the page does
+during a drag (:data:`explorer.web.page.CAMERA_RATE` times a second), along an orbit.
 Every move carries an ``event_seq`` (a camera its ``seq``); the latency of a move is the time
 from sending it to receiving the pushed image whose ``frame_seq`` reaches it (a move the
 server skipped, because a newer one of the same student came first, is answered by that
@@ -40,7 +40,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--surface", default="sphere", help="surface (default sphere)")
     p.add_argument("--technique", default="blinn", help="technique (default blinn)")
     p.add_argument("--drag", type=int, default=0, metavar="K",
-                   help="of the students, K drag the 3D view (25 cameras a second) instead of the slider (default 0)")
+                   help="of the students, K drag the 3D view (as the page sends cameras) instead of the slider "
+                        "(default 0)")
 
 
 def _proc_cpu_seconds(pid: int) -> float | None:
@@ -78,9 +79,6 @@ def _readout_amplitude(readout) -> float | None:
     return None
 
 
-DRAG_RATE = 25.0  # cameras a second: the page's throttle during a drag
-
-
 def _orbit_camera(k: int, n: int) -> dict:
     """Student k's n-th camera of a drag around the sphere (3.5 degrees a step, a phase of its own)."""
     a = np.radians(3.5 * n + 37.0 * k)
@@ -90,6 +88,7 @@ def _orbit_camera(k: int, n: int) -> dict:
 async def _student(k: int, base: str, seconds: float, rate: float, http, out: dict, start_at: float,
                    drag: bool = False) -> None:
     from ..web.client import PageClient
+    from ..web.page import CAMERA_RATE
 
     page = await PageClient(base).open(http)
     try:
@@ -127,7 +126,7 @@ async def _student(k: int, base: str, seconds: float, rate: float, http, out: di
             else:
                 await page.update(amplitude=mine[n % 2], event_seq=n)
             out["drags" if drag else "events"] += 1
-            await asyncio.sleep(1.0 / (DRAG_RATE if drag else rate))
+            await asyncio.sleep(1.0 / (CAMERA_RATE if drag else rate))
         if drag:
             await page.trigger("camera", _orbit_camera(k, n), False, n)  # the button let go
         grace = loop.time() + 10.0
@@ -169,6 +168,7 @@ def run(args: argparse.Namespace) -> int:
     if find_spec("trame") is None:
         raise ValueError("bench serve needs the web extra: pip install 'bump-explorer[web]'")
     from ..web.client import spawn_server, stop_server
+    from ..web.page import CAMERA_RATE
 
     env = dict(os.environ)
     env.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
@@ -190,7 +190,7 @@ def run(args: argparse.Namespace) -> int:
     errors = len(out["errors"]) + out["unanswered"]
     sliding = args.students - args.drag
     print(f"bench serve: {args.students} students x {args.seconds:g} s, {sliding} moving the amplitude slider "
-          f"{args.rate:g} times a second, {args.drag} dragging the 3D view ({DRAG_RATE:g} cameras a second); "
+          f"{args.rate:g} times a second, {args.drag} dragging the 3D view ({CAMERA_RATE} cameras a second); "
           f"{args.size}x{args.size} {args.technique} on the {args.surface}, loopback")
     for what, key, n in (("slider move", "latency", sliding), ("drag step", "drag_latency", args.drag)):
         lat = np.asarray(out[key]) * 1e3

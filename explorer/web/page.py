@@ -77,10 +77,14 @@ def _keys_script() -> str:
 
 
 _CAMERA = "$event.pokedRenderer.getActiveCamera().get()"
-CAMERA_MOVING = (f"(Date.now() - camera_sent >= {1000 // 25}) && (camera_sent = Date.now(),"
+CAMERA_RATE = 15
+"""Cameras a page sends a second at most while its 3D view is dragged: each costs the server the class
+shares a preview (:data:`explorer.web.view.DRAG_PREVIEW`), so a few students dragging at once leave
+room for the others (see ``bump-explorer bench serve --drag``)."""
+CAMERA_MOVING = (f"(Date.now() - camera_sent >= {1000 // CAMERA_RATE}) && (camera_sent = Date.now(),"
                  f" trigger('camera', [{_CAMERA}, true]))")
-"""vtk.js's ``Animation`` event, every frame of a drag or wheel zoom in the 3D view: the camera, at most 25
-times a second (the server draws each page's latest state only, one picture at a time)."""
+"""vtk.js's ``Animation`` event, every frame of a drag or wheel zoom in the 3D view: the camera, at most
+:data:`CAMERA_RATE` times a second (the server draws each page's latest state only, one picture at a time)."""
 CAMERA_END = f"trigger('camera', [{_CAMERA}, false])"
 """``EndAnimation``: the camera where the drag or zoom ended."""
 
