@@ -161,8 +161,9 @@ def test_two_browser_contexts_keep_separate_states(server):
 
 def test_a_drag_in_the_3d_view_turns_the_cpu_image_before_the_button_is_let_go(server):
     """vtk.js's frames of the drag send the camera: the CPU image follows while the button is held, the
-    3D view is not pulled back to a camera one round trip old (it stays put while the mouse rests and
-    at the release), and the drag moves no probe; a click (no drag) in the 3D view does."""
+    3D view is not pulled back to a camera one round trip old (it stays put while the mouse rests; at
+    the release only the arrows, fitted to the view again, move), and the drag moves no probe; a
+    click (no drag) in the 3D view does."""
     async def body():
         async with Browser(size=(1400, 1000)) as b:
             page = await open_page(b, server)
@@ -179,7 +180,9 @@ def test_a_drag_in_the_3d_view_turns_the_cpu_image_before_the_button_is_let_go(s
             assert np.abs(pixels(await page.screenshot(clip=r)) - held).max() <= 2  # no camera pushed back
             await page.release(*end)
             await asyncio.sleep(1.0)
-            assert np.abs(pixels(await page.screenshot(clip=r)) - held).max() <= 2  # nor at the end
+            # nor at the end: only the arrows, fitted again to the view, may change (not the surface)
+            moved = np.abs(pixels(await page.screenshot(clip=r)) - held).max(axis=-1) > 30
+            assert moved.mean() < 0.02, moved.mean()
             assert (await readout(page))[0] == probe  # a drag is not a pick
             await page.click(r["x"] + 0.5 * r["width"], r["y"] + 0.5 * r["height"])  # the sphere's middle
             await page.wait_for(f"document.querySelector('#readout div').textContent !== {probe!r}", 30)

@@ -238,6 +238,46 @@ def test_a_camera_still_moving_turns_the_cpu_image_and_not_the_pages_own_3d_came
     run(body())
 
 
+def test_a_drag_step_changes_no_3d_scene_and_its_end_does():
+    """A moving camera's update draws the preview and moves the marker but leaves the VTK scene (camera,
+    arrows) as it was, so nothing is serialized for vtk.js; the end applies the camera and refits."""
+    from explorer.render import Renderer
+    from explorer.web.view import PageView
+
+    v = PageView(Renderer())
+    v.update(START)
+    arrows = {n: a.GetUserMatrix().GetElement(0, 3) for n, a in v.scene_view.arrows.items() if a.GetUserMatrix()}
+    moved = START.with_camera((4.0, -2.0, 2.0), (0, 0, 0), (0, 0, 1))
+    page, scene_changed = v.update(moved, camera_moving=True)
+    assert not scene_changed and "image" in page and page["marker"] is not None
+    assert v.frame.scene.size == (48, 48) and v.vtk_camera != scene_camera(moved.scene)
+    assert arrows == {n: a.GetUserMatrix().GetElement(0, 3) for n, a in v.scene_view.arrows.items()
+                      if a.GetUserMatrix()}
+    page, scene_changed = v.update(moved, camera_moving=False)
+    assert scene_changed and v.vtk_camera == scene_camera(moved.scene) and v.frame.scene.size == (96, 96)
+
+
+def test_a_dragging_page_is_drawn_only_when_no_other_page_waits():
+    """The render worker takes the queued pages in turn, a page whose camera is being dragged (up to 15
+    pictures a second) only when no other is waiting, and never a page whose picture is still being sent."""
+    c = Classroom(START, host="127.0.0.1", port=0, log=io.StringIO())
+    a, b, d = (c.sessions.open() for _ in range(3))
+    a.data["camera_moving"] = True
+
+    async def order():
+        c._wake = asyncio.Event()
+        for s in (a, b, d):
+            c.schedule(s.id)
+        c._busy.add(d.id)  # its last picture is still being sent
+        first = await c._next()
+        c._busy.discard(d.id)
+        picked = first, await c._next(), await c._next()
+        await c.stop()
+        return picked
+
+    assert asyncio.run(order()) == (b.id, d.id, a.id)
+
+
 def test_teacher_mode_students_follow_and_detach():
     async def body():
         async with classroom(follow=True) as (c, base):

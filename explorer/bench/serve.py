@@ -9,7 +9,9 @@ during a drag (:data:`explorer.web.page.CAMERA_RATE` times a second), along an o
 Every move carries an ``event_seq`` (a camera its ``seq``); the latency of a move is the time
 from sending it to receiving the pushed image whose ``frame_seq`` reaches it (a move the
 server skipped, because a newer one of the same student came first, is answered by that
-newer image).
+newer image). The server's own share, from receiving an event to pushing its picture, is
+what it prints when it stops (:func:`explorer.web.server.answer_summary`); the rest is
+loopback and this client process, which decodes every page's pushes on the same cores.
 
 State sharing is checked on every push: each student's two amplitudes are its own
 (no other student sends them), and the readout ("a = ...") pushed with each image must
@@ -187,6 +189,7 @@ def run(args: argparse.Namespace) -> int:
         peak = _proc_peak_mb(server.pid)
     finally:
         stop_server(server)
+    said = re.search(r"answered \d+ numbered events, (.*)", server.stdout.read() if server.stdout else "")
     errors = len(out["errors"]) + out["unanswered"]
     sliding = args.students - args.drag
     print(f"bench serve: {args.students} students x {args.seconds:g} s, {sliding} moving the amplitude slider "
@@ -201,6 +204,8 @@ def run(args: argparse.Namespace) -> int:
                   f"over {lat.size} answered (goal p95 <= {GOAL_P95_MS:.0f} ms: {verdict})")
         elif n:
             print(f"  {what} -> updated image: no image arrived")
+    if said:  # what the client's figures include besides the server: loopback, the pages' decoding, this process
+        print(f"  server side, all events: {said.group(1)}")
     if cpu is not None and cpu0 is not None:
         print(f"  server CPU: {cpu - cpu0:.1f} s in {wall:.1f} s of wall time = {(cpu - cpu0) / wall:.2f} cores "
               f"of {os.cpu_count()}; peak memory {peak:.0f} MB (VmHWM)")

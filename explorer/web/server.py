@@ -35,6 +35,7 @@ import hashlib
 import shutil
 import sys
 import tempfile
+import time
 from collections import deque
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -149,8 +150,10 @@ class Classroom:
         self.log = log or sys.stderr
         # one cache for every page: keys are scenes, so pages on the same surface share one raster
         self.renderer = Renderer(memo=Memo(capacity=max(8, min(int(max_sessions), 48))))
+        self.drag_renderer = Renderer(memo=Memo(capacity=16))  # drags' previews: see PageView
         self.errors: list[str] = []
         self.renders = 0
+        self.answer_seconds: list[float] = []  # per numbered event: received to its picture pushed (server side)
         self.reap_every = REAP_SECONDS
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="bump-render")
         self._queue: deque[str] = deque()
@@ -265,7 +268,7 @@ class Classroom:
         s = self.sessions.open(teacher_token)
         loop = asyncio.get_running_loop()
         try:
-            view = PageView(self.renderer)
+            view = PageView(self.renderer, self.drag_renderer)
             first, _ = await loop.run_in_executor(self._worker, view.update, s.state)
             page = Page(s.id, view, self, s.state, follow_mode=self.sessions.follow_mode, teacher=s.teacher)
             page.server.state.update(first)
@@ -313,6 +316,7 @@ class Classroom:
             return
         if seq is not None:
             s.data["seq"] = max(int(s.data.get("seq", 0)), int(seq))
+            s.data.setdefault("received", {})[int(seq)] = time.perf_counter()
         if sid not in self._queued:
             self._queued.add(sid)
             self._queue.append(sid)
@@ -320,16 +324,27 @@ class Classroom:
                 self._wake.set()
 
     async def _next(self) -> str:
+        """The next page to draw: the first queued one whose last picture has been sent, a page whose
+        camera is being dragged only when no other is waiting.
+
+        A drag asks for a picture up to :data:`explorer.web.page.CAMERA_RATE` times a second, a
+        slider move a few times: served in plain turns, two students dragging took the render
+        worker from the other 28 (measured with ``bench serve --drag``: p50 24 to 206 ms for their
+        moves). A drag then gets the worker's spare time, which is most of it in a class.
+        """
         while True:
-            for _ in range(len(self._queue)):
-                sid = self._queue.popleft()
-                if sid in self._busy:
-                    self._queue.append(sid)  # its last picture is still being sent: after it
-                    continue
+            ready = [sid for sid in self._queue if sid not in self._busy]  # busy: its picture is being sent
+            if ready:
+                sid = next((x for x in ready if not self._dragging(x)), ready[0])
+                self._queue.remove(sid)
                 self._queued.discard(sid)
                 return sid
             self._wake.clear()
             await self._wake.wait()
+
+    def _dragging(self, sid: str) -> bool:
+        s = self.sessions.get(sid)
+        return s is not None and bool(s.data.get("camera_moving"))
 
     async def _pump(self) -> None:
         loop = asyncio.get_running_loop()
@@ -356,6 +371,11 @@ class Classroom:
             values, delta = result
             page.push(values, delta, s.state, seq, following=s.following)
             self.renders += 1
+            received = s.data.get("received")
+            if seq is not None and received:
+                now = time.perf_counter()
+                for n in [n for n in received if n <= seq]:
+                    self.answer_seconds.append(now - received.pop(n))
         except Exception as exc:  # noqa: BLE001
             self._error(sid, f"could not send the picture: {_one_line(exc)}")
         finally:
@@ -588,4 +608,17 @@ async def serve_forever(classroom: Classroom, out=None, stop: asyncio.Event | No
         await (stop.wait() if stop is not None else asyncio.Event().wait())
     finally:
         await classroom.stop()
+        said = answer_summary(classroom.answer_seconds)
+        if said:
+            print(f"bump-explorer serve: {said}", file=out, flush=True)
+
+
+def answer_summary(seconds) -> str | None:
+    """One line on the numbered events' server-side answer times (received to picture pushed), or None."""
+    if not seconds:
+        return None
+    ms = np.asarray(seconds) * 1e3
+    p50, p95 = np.percentile(ms, [50, 95])
+    return (f"answered {len(ms)} numbered events, received to picture pushed: median {p50:.1f} ms, "
+            f"p95 {p95:.1f} ms, max {ms.max():.1f} ms")
 

@@ -97,6 +97,10 @@ class PageView:
     ----------
     renderer : explorer.render.Renderer
         The CPU renderer (shared by the pages of a server).
+    drag_renderer : explorer.render.Renderer, optional
+        The one that draws the previews of a drag (default ``renderer``). Each step of a drag is
+        a new camera, whose raster and per-pixel inputs would push the other pages' cached
+        ones out of a shared cache; with a cache of their own, they push out only each other.
 
     Attributes
     ----------
@@ -108,7 +112,7 @@ class PageView:
         How many times each layer was updated (tests).
     """
 
-    def __init__(self, renderer):
+    def __init__(self, renderer, drag_renderer=None):
         import vtk
         from collections import Counter
 
@@ -116,6 +120,7 @@ class PageView:
         from ..lighting import BACKGROUND
 
         self.renderer = renderer
+        self.drag_renderer = renderer if drag_renderer is None else drag_renderer
         self.memo = Memo(capacity=3)
         self.render_window = vtk.vtkRenderWindow()
         self.render_window.SetOffScreenRendering(1)
@@ -151,10 +156,11 @@ class PageView:
         """Bring the views to ``state``.
 
         ``camera_moving``: the camera comes from this page's own drag, still going on. The CPU
-        image (a 1/:data:`DRAG_PREVIEW` preview), the marker and the arrows follow it, but the
-        VTK view keeps its camera: sent to the page, a camera one round trip old would pull the
-        drag back. It takes the camera, and the picture its full size, at the next update that
-        is not moving (the drag's end).
+        image (a 1/:data:`DRAG_PREVIEW` preview) and the marker follow it; the VTK view keeps
+        its camera (sent to the page, a camera one round trip old would pull the drag back) and
+        its arrows (refitted to the view, they would change the scene every step: its
+        serialization is the dearest part of a picture). It takes the camera, the arrows' fit
+        and the picture its full size at the next update that is not moving (the drag's end).
 
         Returns
         -------
@@ -189,7 +195,7 @@ class PageView:
 
             self.preview_shown = camera_moving
             shown = s.replace(size=preview_size(s.size, DRAG_PREVIEW)) if camera_moving else s
-            self.frame = self.renderer.render(shown)
+            self.frame = (self.drag_renderer if camera_moving else self.renderer).render(shown)
             page["image"] = encode_jpeg(frame_picture(self.frame, state.error_map))  # colour bar on the right
             page["image_size"] = list(s.size)
         if changed & {"marker", "image"}:
@@ -198,7 +204,9 @@ class PageView:
             self.marker = marker_position(scene_camera(s), point, (w, h), self.frame.raster, state.probe)
             page["marker"] = None if self.marker is None else {
                 "x": self.marker[0] / w, "y": self.marker[1] / h, "seen": bool(self.marker[2])}
-        if state.glyphs and changed & {"labels", "glyphs", "light", "camera", "marker", "image"}:
+        if camera_moving:
+            changed -= {"camera", "labels"}  # the 3D scene as it was: the arrows are fitted to the end's camera
+        if state.glyphs and changed & {"labels", "glyphs", "light", "camera", "marker", "image"} and not camera_moving:
             w, h = s.size
             seen = None if self.marker is None else bool(self.marker[2])
             self.glyph_scale = sv.fit(state, (0, 0, w, h), (0, 0, w, h), seen)
