@@ -91,6 +91,10 @@ def static_dirs() -> tuple[str, dict[str, str]]:
     return srv._www, dict(srv.serve)
 
 
+ANSWERS_KEPT = 200_000
+"""The latest numbered events whose server-side answer times are kept (for the line printed at the stop)."""
+
+
 def _draw(page, state, camera_moving=False):
     """In the render worker: a page's views for ``state``, and the 3D scene's delta if it changed."""
     values, scene_changed = page.view.update(state, camera_moving)
@@ -153,7 +157,7 @@ class Classroom:
         self.drag_renderer = Renderer(memo=Memo(capacity=16))  # drags' previews: see PageView
         self.errors: list[str] = []
         self.renders = 0
-        self.answer_seconds: list[float] = []  # per numbered event: received to its picture pushed (server side)
+        self.answer_seconds: deque[float] = deque(maxlen=ANSWERS_KEPT)  # numbered events: received to pushed
         self.reap_every = REAP_SECONDS
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="bump-render")
         self._queue: deque[str] = deque()
