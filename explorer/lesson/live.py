@@ -103,5 +103,6 @@ def open_lesson(name: str, window_size=(1400, 860), off_screen: bool = False, st
     for _ in range(max(0, min(step, len(st.steps)) - 1)):
         st.next()
     show_step(ex, st)
-    ex.first_picture_hooks.append(lambda: show_step(ex, st))  # a deferred first picture: the probe it sees
+    if ex.picture_pending:
+        ex.first_picture_hooks.append(lambda: show_step(ex, st))  # the probe the deferred picture sees
     return ex, st

@@ -24,6 +24,7 @@ import io
 import numpy as np
 
 from ..app.layers import AppContext, layer_keys
+from ..app.preview import preview_size
 from ..app.state import AppState
 from ..app.text import legend_lines, readout_lines
 from ..app.view2d import frame_picture, marker_position, pixel_uv, probe_pixel_error
@@ -191,8 +192,6 @@ class PageView:
             r = 0.04 if s.surface == "plane" else 0.06 * sv.handle_radius(state) / 1.55
             self.lamp_actor.SetScale(r, r, r)
         if "image" in changed:
-            from ..app.preview import preview_size
-
             self.preview_shown = camera_moving
             shown = s.replace(size=preview_size(s.size, DRAG_PREVIEW)) if camera_moving else s
             self.frame = (self.drag_renderer if camera_moving else self.renderer).render(shown)
