@@ -170,8 +170,7 @@ def run(args: argparse.Namespace) -> int:
     rows.append(("technique switch", *measure(
         lambda i: driver.set_slider(ex, "technique", others[i % len(others)]), args.repeats, warm=len(others))))
     rows.append(("surface switch", *measure(
-        lambda i: driver.set_slider(ex, "surface", surfaces[i % len(surfaces)]), max(3, args.repeats // 3),
-        warm=len(surfaces))))
+        lambda i: driver.set_slider(ex, "surface", surfaces[i % len(surfaces)]), args.repeats, warm=len(surfaces))))
     errors = list(ex.errors)
     gl = _gl_renderer(rw)
     ex.close()

@@ -12,12 +12,21 @@ and numba's own ``prange`` after.
 A command that renders once (``bump-explorer render`` at a small size) uses the
 numpy reference path and never imports numba; the app, the lessons and the benches
 render many frames and use the kernels.
+
+numba's disk cache of a kernel is stale, by numba's own rule, only when the kernel's
+own file changes; but its machine code also holds the code of every kernel it calls
+(``kernels.unit`` inside a technique's kernel), from other files. So each cached
+kernel's stamp here also holds a digest of those files (:func:`kernel_sources`): a
+``git pull`` that changes ``kernels.py`` recompiles the techniques that call into it,
+instead of running their old copy of it.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
 import sys
+import types
 from typing import Callable
 
 prange = range  # replaced by numba.prange in every module that imported it, when the kernels are made
@@ -48,9 +57,7 @@ def njit(**options) -> Callable[[Callable], Kernel]:
 
     def declare(fn: Callable):
         if _READY:  # declared after the kernels were made: make this one now
-            import numba
-
-            return numba.njit(**options)(fn)
+            return _make(fn, options)
         kernel = Kernel(fn, options)
         _DECLARED.append(kernel)
         return kernel
@@ -70,13 +77,91 @@ def compile_all() -> None:
     import numba
 
     for kernel in _DECLARED:
-        kernel.dispatcher = numba.njit(**kernel.options)(kernel.fn)
+        kernel.dispatcher = _make(kernel.fn, kernel.options)
         module_globals = kernel.fn.__globals__
         if module_globals.get(kernel.fn.__name__) is kernel:
             module_globals[kernel.fn.__name__] = kernel.dispatcher
         if module_globals.get("prange") is range:
             module_globals["prange"] = numba.prange
     _READY = True
+
+
+def _make(fn: Callable, options: dict):
+    """``numba.njit(**options)(fn)``, its disk cache stamped with every file its code comes from."""
+    import numba
+
+    dispatcher = numba.njit(**options)(fn)
+    try:
+        cache_file = dispatcher._cache._cache_file  # a numba internal; absent when not cached
+    except AttributeError:
+        return dispatcher
+    # numba's stamp: the own file's mtime and size; a cache saved under another stamp is not loaded
+    cache_file._source_stamp = (cache_file._source_stamp, _digest(kernel_sources(fn)))
+    return dispatcher
+
+
+def _python_function(obj):
+    """The Python function of a declared kernel or of a numba dispatcher; None for anything else."""
+    if isinstance(obj, Kernel):
+        return obj.fn
+    fn = getattr(obj, "py_func", None) if not isinstance(obj, types.ModuleType) else None
+    return fn if isinstance(fn, types.FunctionType) else None
+
+
+def _callees(fn: Callable) -> set:
+    """The Python functions of the kernels ``fn`` may call: the globals it names that are kernels, the
+    kernels of its package's modules it names as attributes (``kernels.unit``), and kernels in its closure.
+
+    Conservative: a name used for anything else that happens to be a kernel's only adds a file.
+    """
+    names, codes = set(), [fn.__code__]
+    while codes:
+        code = codes.pop()
+        names.update(code.co_names)
+        codes.extend(c for c in code.co_consts if isinstance(c, types.CodeType))
+    package = fn.__module__.partition(".")[0]
+    found = [fn.__globals__[n] for n in names if n in fn.__globals__]
+    for module in [m for m in found if isinstance(m, types.ModuleType) and m.__name__.partition(".")[0] == package]:
+        found.extend(vars(module)[n] for n in names if n in vars(module))
+    for cell in fn.__closure__ or ():
+        try:
+            found.append(cell.cell_contents)
+        except ValueError:  # an empty cell
+            pass
+    return {f for f in map(_python_function, found) if f is not None and f is not fn}
+
+
+def kernel_sources(fn: Callable) -> list[str]:
+    """The source files whose code numba compiles into ``fn``'s: its own and those of every kernel it may
+    call, transitively (sorted)."""
+    files, todo, seen = set(), [fn], set()
+    while todo:
+        f = todo.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        files.add(f.__code__.co_filename)
+        todo.extend(_callees(f))
+    return sorted(files)
+
+
+_FILE_DIGESTS: dict[str, str] = {}
+
+
+def _digest(paths) -> str:
+    """SHA-256 of the files' contents, in order (each file read once a process; unreadable: empty)."""
+    h = hashlib.sha256()
+    for path in paths:
+        d = _FILE_DIGESTS.get(path)
+        if d is None:
+            try:
+                with open(path, "rb") as f:
+                    d = hashlib.sha256(f.read()).hexdigest()
+            except OSError:
+                d = ""
+            _FILE_DIGESTS[path] = d
+        h.update(d.encode())
+    return h.hexdigest()
 
 
 FIRST_PICTURE = ("raster_kernels._scan_serial", "raster_kernels._scan_parallel")
@@ -90,7 +175,7 @@ def _name(kernel: "Kernel") -> str:
 
 def cold_kernels(names=None) -> list[str]:
     """The declared kernels (``module.function``; all of them, or those in ``names``) that numba's on-disk
-    cache does not hold yet: their first call compiles.
+    cache does not hold yet, or holds stale (saved from other sources): their first call compiles.
 
     Imports numba (the app is about to anyway). Empty where numba's cache layout is not the
     expected one: then nothing is announced.
@@ -103,10 +188,15 @@ def cold_kernels(names=None) -> list[str]:
         if names is not None and _name(kernel) not in names:
             continue
         try:
-            index = kernel.dispatcher._cache._cache_file._index_path
+            cache_file = kernel.dispatcher._cache._cache_file
+            cache_file._load_index
         except AttributeError:
             return []
-        if not os.path.exists(index):
+        try:
+            fresh = bool(cache_file._load_index())  # {} when missing, stale, or of another numba version
+        except Exception:  # noqa: BLE001 - an unreadable index: numba recompiles, so does this count
+            fresh = False
+        if not fresh:
             cold.append(_name(kernel))
     return cold
 
