@@ -46,6 +46,9 @@ def _cameras(surface_name: str) -> dict[str, Camera]:
     cams["ortho-zoomed"] = Camera(eye=tuple(np.add(top.eye, (0.31, -0.17 - 0.4 * np.linalg.norm(top.eye), 0.0))),
                                   target=tuple(np.add(top.target, (0.31, -0.17, 0.0))), up=top.up, orthographic=True,
                                   ortho_height=top.ortho_height / 3.7)
+    if surface_name == "cylinder":  # exactly along the axis: the open tube's wall is edge-on
+        cams["axis"] = Camera(eye=(0.0, 0.0, 5.0), target=(0.0, 0.0, 0.0), up=(0, 1, 0), orthographic=True,
+                              ortho_height=2.3)
     # Eye just above the surface, looking along it: corners behind the eye, huge screen coordinates.
     t = np.asarray(d.target)
     if surface_name == "plane":
@@ -81,7 +84,7 @@ def test_compiled_equals_reference(mesh_name, camera_name):
     w, h = 161, 120  # odd, non-square
     fast, ref = rasterize(mesh, cam, w, h), rasterize_reference(mesh, cam, w, h)
     # The open cylinder seen exactly along its axis shows only edge-on triangles, which are dropped.
-    assert (len(ref.index) > 0) != (mesh_name == "cylinder" and camera_name == "top")
+    assert (len(ref.index) > 0) != (mesh_name == "cylinder" and camera_name == "axis")
     assert_same_raster(fast, ref)
 
 

@@ -54,6 +54,17 @@ def _diff(f1, f2):
     return np.abs(f1.rgb - f2.rgb)[m]
 
 
+@pytest.mark.parametrize("surface", ["plane", "sphere", "torus", "cylinder"])
+@pytest.mark.parametrize("camera", ["default", "top", "front"])
+def test_every_camera_preset_shows_the_surface(renderer, surface, camera):
+    """No preset looks at a surface edge-on (the open cylinder seen along its axis was an empty picture):
+    each covers at least a tenth of the image, lit and in view, in the CPU image and so in the 3D view."""
+    frame = renderer.render(Scene(surface=surface, camera=camera, size=(64, 64)))
+    covered = frame.raster.mask.mean()
+    assert 0.1 <= covered < 1.0 or (surface == "plane" and camera == "top"), covered  # the plane's top: all of it
+    assert frame.raster.mask.any() and np.isfinite(frame.rgb).all()
+
+
 def test_offset_map_equals_blinn_on_image_heights(renderer):
     scene = PLANE_TOP.replace(height="brick", amplitude=0.004)
     blinn = renderer.render(scene.replace(technique="blinn"))

@@ -109,12 +109,18 @@ class Camera:
         return normalize(np.asarray(self.eye) - points)
 
 
+CYLINDER_TOP_TILT_DEG = 35.0
+"""How far the cylinder's ``top`` camera leans off the z axis (into the tube and onto its wall)."""
+
+
 @lru_cache(maxsize=64)
 def preset_camera(name: str, surface_name: str, scale: float = 1.0) -> Camera:
     """Named cameras: ``default`` (a three-quarter view), ``top`` (orthographic from +z), ``front``.
 
     For the plane every preset looks at the square's centre (1/2, 1/2, 0); ``top``
-    shows exactly the unit square, +y up.
+    shows exactly the unit square, +y up. The open cylinder's ``top`` is tilted
+    :data:`CYLINDER_TOP_TILT_DEG` off its axis towards -y: seen exactly along the axis its
+    wall is edge-on and the picture would be empty.
     """
     if surface_name == "plane":
         c = (0.5, 0.5, 0.0)
@@ -130,6 +136,10 @@ def preset_camera(name: str, surface_name: str, scale: float = 1.0) -> Camera:
             "default": Camera(eye=(2.4 * s, -3.6 * s, 2.2 * s), target=(0, 0, 0), up=(0, 0, 1), fov_deg=30),
             "front": Camera(eye=(0, -4.8 * s, 0.0), target=(0, 0, 0), up=(0, 0, 1), fov_deg=30),
         }
+    if surface_name == "cylinder":
+        t = np.radians(CYLINDER_TOP_TILT_DEG)
+        presets["top"] = Camera(eye=(0, -5 * s * np.sin(t), 5 * s * np.cos(t)), target=(0, 0, 0), up=(0, 1, 0),
+                                orthographic=True, ortho_height=2.3 * s)
     if name not in presets:
         raise ValueError(f"unknown camera preset {name!r}; choose one of {', '.join(presets)}")
     return presets[name]

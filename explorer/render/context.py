@@ -58,7 +58,7 @@ def scene_camera(scene) -> Camera:
         ortho = getattr(scene, "ortho_height", None)  # a ScopedScene reading "view" has it too
         return _look_at_camera(tuple(eye), tuple(target), tuple(up), ortho)
     scale = 1.0 if scene.surface == "mesh" else make_surface(scene.surface).scale
-    return preset_camera(scene.camera, "plane" if scene.surface == "plane" else "solid", scale)
+    return preset_camera(scene.camera, scene.surface, scale)
 
 
 @lru_cache(maxsize=32)
