@@ -136,9 +136,11 @@ class SceneView:
         self._arrow_source = source
         self.arrows = {}
         self.labels = {}
+        # Mappers read fixed data, not a source's port: trame-vtk's serializer (the web page) re-runs a
+        # connected source every time it syncs the scene, and so sees new geometry at every picture.
         for name, (colour, _) in ARROWS.items():
             m = vtk.vtkPolyDataMapper()
-            m.SetInputConnection(source.GetOutputPort())
+            m.SetInputData(source.GetOutput())
             a = vtk.vtkActor()
             a.SetMapper(m)
             a.GetProperty().SetColor(*colour)
@@ -172,8 +174,9 @@ class SceneView:
         ps.SetThetaResolution(20)
         ps.SetPhiResolution(12)
         ps.SetRadius(1.0)
+        ps.Update()
         pm = vtk.vtkPolyDataMapper()
-        pm.SetInputConnection(ps.GetOutputPort())
+        pm.SetInputData(ps.GetOutput())
         self.probe_actor = vtk.vtkActor()
         self.probe_actor.SetMapper(pm)
         self.probe_actor.GetProperty().SetColor(0.2, 0.95, 0.95)
@@ -191,9 +194,11 @@ class SceneView:
         self.field_actor.VisibilityOff()
         renderer.AddActor(self.field_actor)
 
-        self.ray = vtk.vtkLineSource()
+        ray = vtk.vtkLineSource()
+        ray.Update()
+        self.ray = ray.GetOutput()  # two points, one line: update_light moves the points
         rm = vtk.vtkPolyDataMapper()
-        rm.SetInputConnection(self.ray.GetOutputPort())
+        rm.SetInputData(self.ray)
         self.ray_actor = vtk.vtkActor()
         self.ray_actor.SetMapper(rm)
         self.ray_actor.GetProperty().SetColor(*ARROWS["L"][0])
@@ -336,8 +341,11 @@ class SceneView:
         if self.light_handle is not None and place_handle:
             self.light_handle.SetCenter(*handle)
             self.light_handle.SetRadius(0.06 * surface_scale(s.surface) if s.surface != "plane" else 0.04)
-        self.ray.SetPoint1(*centre)
-        self.ray.SetPoint2(*handle)
+        points = self.ray.GetPoints()
+        points.SetPoint(0, *centre)
+        points.SetPoint(1, *handle)
+        points.Modified()
+        self.ray.Modified()
         if vectors is None:
             self.arrows["L"].VisibilityOff()
             self.labels["L"].VisibilityOff()

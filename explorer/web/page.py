@@ -153,6 +153,9 @@ class Page:
         from trame.widgets import client, html, vtk as vtk_widgets, vuetify3 as v3
         from trame_server import Server
 
+        from .scene_sync import install
+
+        install()  # the scene's delta at the cost of what changed (explorer.web.scene_sync)
         self.sid = sid
         self.view = view
         self.handlers = handlers

@@ -1,0 +1,104 @@
+"""The 3D scene's sync to vtk.js at the cost of what changed: trame-vtk's mapper serialization memoized.
+
+Every picture a page gets comes with the 3D scene's delta for vtk.js
+(:meth:`explorer.web.page.Page.scene_delta`). trame-vtk builds it by serializing the
+whole render window: for each of the scene's dozen mappers it copies the input through
+a ``vtkDataSetSurfaceFilter``, re-exports the cells, hashes every array (MD5) and reads
+its ranges -- about half of a slider move's draw on the server, though a slider move
+changes no mapper: the arrows move by their actors' matrices, the light by its actor.
+
+:func:`install` wraps trame-vtk's mapper serializer so that a mapper whose own state,
+input data and lookup table are unchanged since its last serialization (VTK's
+modification times) returns that serialization again. That is what the serializer
+would compute, but for the mapper's properties: trame-vtk sends only those that changed,
+so the repeat re-sends the last ones, and vtk.js setting a property to its value is a
+no-op. A page mounting its scene (``new_state``: every property sent) is always
+serialized afresh, and so is a mapper any of whose arrays trame-vtk no longer holds
+(the page could not fetch it). The arrays' use times are refreshed as the serializer
+would, so trame-vtk keeps them.
+"""
+
+from __future__ import annotations
+
+import time
+
+_MEMO = "_bump_explorer_mappers"  # on trame-vtk's synchronization context (one per page): mapper id -> (stamp, result)
+
+
+def _stamp(mapper) -> tuple | None:
+    """What the mapper serialization reads: the mapper (its lookup table included), and its input's points,
+    cells and arrays; None for an input other than polygonal data (not memoized).
+
+    The input's own modification time would not do: the serializer hands the input of a
+    pipeline (an arrow source's output) to a filter of its own, which bumps it every time.
+    """
+    algorithm = mapper.GetInputAlgorithm()
+    if algorithm is not None:
+        algorithm.Update()  # as the serializer does first: an upstream filter's output is current
+    data = mapper.GetInputDataObject(0, 0)
+    if data is None or not data.IsA("vtkPolyData"):
+        return None
+    points = data.GetPoints()
+    cells = (data.GetVerts(), data.GetLines(), data.GetPolys(), data.GetStrips())
+    # an object's identity is its VTK address (a Python wrapper's id() changes between calls)
+    return (mapper.GetMTime(), data.__this__, None if points is None else (points.__this__, points.GetMTime()),
+            tuple((c.__this__, c.GetMTime()) for c in cells),
+            data.GetPointData().GetMTime(), data.GetCellData().GetMTime(), data.GetFieldData().GetMTime())
+
+
+def _hashes(result) -> list[str]:
+    """The array hashes a serialized mapper refers to (its dataset's points, cells and fields)."""
+    out = []
+    for dep in result.get("dependencies", ()):
+        for value in dep.get("properties", {}).values():
+            for item in value if isinstance(value, list) else [value]:
+                if isinstance(item, dict) and "hash" in item:
+                    out.append(item["hash"])
+    return out
+
+
+def memoized(serializer):
+    """``serializer`` (trame-vtk's generic mapper serializer) answering unchanged mappers from memory."""
+
+    def serialize_mapper(parent, mapper, mapper_id, context, depth):
+        if not hasattr(mapper, "GetInputDataObject"):
+            return serializer(parent, mapper, mapper_id, context, depth)
+        memo = context.__dict__.setdefault(_MEMO, {})
+        held = memo.get(mapper_id)
+        stamp = _stamp(mapper)
+        if held is not None and stamp is not None and not context.ignore_last_dependencies and held[0] == stamp:
+            cache, now = context.data_array_cache, time.time()
+            hashes = _hashes(held[1])
+            if all(h in cache for h in hashes):
+                for h in hashes:
+                    cache[h]["ts"] = now
+                return held[1]
+        result = serializer(parent, mapper, mapper_id, context, depth)
+        stamp = _stamp(mapper)  # again: a first serialization gives the mapper its default lookup table
+        if result is None or stamp is None:
+            memo.pop(mapper_id, None)
+        else:
+            memo[mapper_id] = (stamp, result)
+        return result
+
+    serialize_mapper.__wrapped__ = serializer
+    return serialize_mapper
+
+
+def install() -> None:
+    """Memoize trame-vtk's serialization of every polygonal mapper class (idempotent).
+
+    trame-vtk registers its serializers again for every page it sets up, from the names
+    in its ``initialize`` module: the memoized one replaces the name there too.
+    """
+    from trame_vtk.modules.vtk.serializers import initialize, mappers
+    from trame_vtk.modules.vtk.serializers.registry import SERIALIZERS
+
+    original = mappers.generic_mapper_serializer
+    wrapped = initialize.generic_mapper_serializer
+    if getattr(wrapped, "__wrapped__", None) is not original:
+        wrapped = memoized(original)
+        initialize.generic_mapper_serializer = wrapped
+    for name, fn in list(SERIALIZERS.items()):
+        if fn is original:
+            SERIALIZERS[name] = wrapped
