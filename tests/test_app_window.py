@@ -52,6 +52,11 @@ def test_light_sliders_move_the_light_and_never_rerasterize(fresh):
     assert ex.renderer.memo.computed["raster"] == raster  # the light never re-rasterizes
     assert dict(ex.memo.computed) == mesh  # nor rebuilds the mesh, the probe vectors or anything else in 3D
     np.testing.assert_allclose(ex.scene_view.glyph_vectors["L"], ex.state.scene.light.direction_to(np.zeros(3)))
+    ray = ex.scene_view.ray  # the dashed line out to the light's handle follows it
+    np.testing.assert_allclose(ray.GetPoint(1), ex.scene_view.light_handle_centre, rtol=1e-6, atol=1e-6)
+    handle = np.subtract(ex.scene_view.light_handle_centre, ray.GetPoint(0))
+    np.testing.assert_allclose(handle / np.linalg.norm(handle), ex.state.scene.light.direction_to(np.zeros(3)),
+                               atol=1e-6)
 
 
 def test_amplitude_slider_scales_d_and_keeps_the_raster(fresh):
