@@ -188,12 +188,11 @@ def cold_kernels(names=None) -> list[str]:
         if names is not None and _name(kernel) not in names:
             continue
         try:
-            cache_file = kernel.dispatcher._cache._cache_file
-            cache_file._load_index
+            load_index = kernel.dispatcher._cache._cache_file._load_index
         except AttributeError:
             return []
         try:
-            fresh = bool(cache_file._load_index())  # {} when missing, stale, or of another numba version
+            fresh = bool(load_index())  # {} when missing, stale, or of another numba version
         except Exception:  # noqa: BLE001 - an unreadable index: numba recompiles, so does this count
             fresh = False
         if not fresh:

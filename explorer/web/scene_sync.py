@@ -4,8 +4,9 @@ Every picture a page gets comes with the 3D scene's delta for vtk.js
 (:meth:`explorer.web.page.Page.scene_delta`). trame-vtk builds it by serializing the
 whole render window: for each of the scene's dozen mappers it copies the input through
 a ``vtkDataSetSurfaceFilter``, re-exports the cells, hashes every array (MD5) and reads
-its ranges -- about half of a slider move's draw on the server, though a slider move
-changes no mapper: the arrows move by their actors' matrices, the light by its actor.
+its ranges -- a third of a slider move's draw on the server (4 of 12-16 ms), though a
+slider move changes one mapper at most (the light's ray): the arrows move by their
+actors' matrices.
 
 :func:`install` wraps trame-vtk's mapper serializer so that a mapper whose own state,
 input data and lookup table are unchanged since its last serialization (VTK's
@@ -13,9 +14,9 @@ modification times) returns that serialization again. That is what the serialize
 would compute, but for the mapper's properties: trame-vtk sends only those that changed,
 so the repeat re-sends the last ones, and vtk.js setting a property to its value is a
 no-op. A page mounting its scene (``new_state``: every property sent) is always
-serialized afresh, and so is a mapper any of whose arrays trame-vtk no longer holds
-(the page could not fetch it). The arrays' use times are refreshed as the serializer
-would, so trame-vtk keeps them.
+serialized afresh, and so is a mapper any of whose arrays trame-vtk has let go of (it
+drops arrays unused for 20 s; a page missing one could not fetch it). The arrays' use
+times are refreshed as the serializer would, so trame-vtk keeps them.
 """
 
 from __future__ import annotations
@@ -27,11 +28,7 @@ _MEMO = "_bump_explorer_mappers"  # on trame-vtk's synchronization context (one 
 
 def _stamp(mapper) -> tuple | None:
     """What the mapper serialization reads: the mapper (its lookup table included), and its input's points,
-    cells and arrays; None for an input other than polygonal data (not memoized).
-
-    The input's own modification time would not do: the serializer hands the input of a
-    pipeline (an arrow source's output) to a filter of its own, which bumps it every time.
-    """
+    cells and arrays; None for an input other than polygonal data (not memoized)."""
     algorithm = mapper.GetInputAlgorithm()
     if algorithm is not None:
         algorithm.Update()  # as the serializer does first: an upstream filter's output is current
