@@ -73,11 +73,15 @@ class Surface:
     wrap_u, wrap_v : bool
         Whether the surface closes on itself in u (v); heights are then sampled
         with wrap-around in that direction.
+    closed : bool
+        Whether it bounds a solid (Ou x Ov pointing out of it): seen from outside, only
+        its front is ever in view.
     """
 
     name: ClassVar[str] = "surface"
     wrap_u: ClassVar[bool] = False
     wrap_v: ClassVar[bool] = False
+    closed: ClassVar[bool] = False
 
     def point(self, uv) -> np.ndarray:
         """Surface point O(u, v), shape (..., 3)."""
@@ -148,6 +152,7 @@ class Sphere(Surface):
 
     radius: float = 1.0
     name: ClassVar[str] = "sphere"
+    closed: ClassVar[bool] = True
     wrap_u: ClassVar[bool] = True
 
     def __post_init__(self):
@@ -202,6 +207,7 @@ class Torus(Surface):
     major: float = 1.0
     minor: float = 0.4
     name: ClassVar[str] = "torus"
+    closed: ClassVar[bool] = True
     wrap_u: ClassVar[bool] = True
     wrap_v: ClassVar[bool] = True
 

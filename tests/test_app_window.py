@@ -459,3 +459,25 @@ def test_hidden_panes_compute_nothing():
 
 def ex_computed(renderer) -> set:
     return {k for k, v in renderer.memo.computed.items() if v}
+
+
+def test_both_views_light_the_back_of_the_plane_alike(fresh):
+    """Under the plane the 3D view (VTK lights a back by its flipped normal) and the CPU image agree:
+    dark under a light above, lit under a light below; before, the CPU image lit the back as the front."""
+    ex = fresh
+    lay = ex.layout
+    seen = {}
+    for elevation in (40.0, -40.0):
+        ex.apply(ex.state.with_surface("plane").replace(glyphs=False)
+                 .with_camera((0.5, -0.6, -1.4), (0.5, 0.5, 0.0), (0, 0, 1))
+                 .with_light_angles(azimuth=30.0, elevation=elevation))
+        shot = np.asarray(ex.screenshot(), dtype=np.float64) / 255.0
+        x0, y0, x1, y1 = (int(round(c)) for c in lay.pictures["scene"])
+        crop = shot[shot.shape[0] - y1:shot.shape[0] - y0, x0:x1].reshape(-1, 3)
+        surface = crop[np.abs(crop - np.array([0.11, 0.12, 0.15])).max(axis=1) > 0.03]  # not the background
+        assert ex.state.scene.surface == "plane" and ex.frame.raster.mesh.positions[:, 2].max() == 0.0
+        cpu = ex.frame.rgb[ex.frame.mask]
+        assert len(surface) > 0.05 * len(crop) and len(cpu) > 0
+        seen[elevation] = (surface.mean(), cpu.mean())
+    (vtk_above, cpu_above), (vtk_below, cpu_below) = seen[40.0], seen[-40.0]
+    assert vtk_above < 0.5 * vtk_below and cpu_above < 0.5 * cpu_below, seen

@@ -49,6 +49,44 @@ def test_plane_top_view_blinn_equals_closed_form(renderer):
     assert np.abs(frame.rgb[..., 1] - expected).max() < 1e-6
 
 
+BELOW = Camera(eye=(0.5, 0.5, -3.0), target=(0.5, 0.5, 0.0), up=(0, 1, 0), orthographic=True, ortho_height=1.0)
+
+
+def test_the_plane_seen_from_below_is_lit_by_its_flipped_normal(renderer):
+    """From -z every pixel sees the back of its triangle: it is lit as VTK lights it, by -N' (Blinn's N'
+    at the pixel's (u, v), in closed form): dark under a light above, bumps as dents under a light below."""
+    from explorer.render.context import facing_of
+
+    for elevation, lit in ((40.0, False), (-40.0, True)):
+        s = PLANE_TOP.replace(technique="blinn", look_at=(BELOW.eye, BELOW.target, BELOW.up), ortho_height=1.0,
+                              light=Light.from_angles(30.0, elevation))
+        frame = renderer.render(s)
+        r = frame.raster
+        assert frame.mask.all() and np.array_equal(facing_of(r, BELOW), np.full(len(r.index), -1, np.int8))
+        bu, bv = Waves(4).gradient(r.uv)
+        a = s.amplitude
+        n_prime = normalize(np.stack((-a * bu, -a * bv, np.ones_like(bu)), -1))
+        expected = np.maximum(0.0, dot(-n_prime, normalize(np.asarray(s.light.vector))))
+        got = frame.rgb.reshape(-1, 3)[r.index, 0]
+        assert np.abs(got - expected).max() < 1e-6
+        assert (got.mean() > 0.3) == lit and (got.max() == 0.0) != lit
+
+
+def test_only_pixels_that_see_a_back_are_flipped(renderer):
+    """A closed surface from outside sees fronts only (nothing computed); the open cylinder shows its
+    inside through the top (backs there, fronts on its outer wall); the compiled signs are numpy's."""
+    from explorer.render.context import facing_of, facing_reference, scene_camera
+
+    for surface, back in (("sphere", (0.0, 0.0)), ("torus", (0.0, 0.0)), ("cylinder", (0.05, 0.6)),
+                          ("plane", (0.0, 0.0))):
+        scene = Scene(surface=surface, camera="default" if surface != "cylinder" else "top", size=(64, 64))
+        r = renderer.render(scene).raster
+        ref = facing_reference(r, scene_camera(scene))
+        assert back[0] <= (ref < 0).mean() <= back[1], surface
+        fast = facing_of(r, scene_camera(scene))
+        assert (fast is None) == (not (ref < 0).any()) and (fast is None or np.array_equal(fast, ref))
+
+
 def _diff(f1, f2):
     m = f1.mask & f2.mask
     return np.abs(f1.rgb - f2.rgb)[m]
@@ -151,7 +189,7 @@ def test_zero_amplitude_makes_every_technique_equal_none(renderer, technique, wh
 
 @pytest.mark.parametrize("technique", [t for t, tech in TECHNIQUES.items() if tech.fast is not None])
 @pytest.mark.parametrize("variant", ["default", "point+cube+mistake+8bit", "float32+renorm-none", "waves+cylinder+shift3+8bit-directx",
-                                     "mesh"])
+                                     "mesh", "under-the-plane"])
 def test_fused_kernels_equal_the_numpy_reference(renderer, technique, variant):
     s = Scene(technique=technique, size=(72, 64))
     if variant == "point+cube+mistake+8bit":
@@ -162,6 +200,9 @@ def test_fused_kernels_equal_the_numpy_reference(renderer, technique, variant):
         s = s.replace(surface="cylinder", height="waves", emboss_shift=3.0, normal_bits=8, green="directx")
     elif variant == "mesh":
         s = s.replace(surface="mesh", mesh_path="assets/pebble.obj", height="gravel")
+    elif variant == "under-the-plane":  # every pixel sees a back: lit by -N' (the cylinder's top shows some)
+        s = s.replace(surface="plane", look_at=((0.3, -0.6, -1.2), (0.5, 0.5, 0.0), (0, 0, 1)),
+                      light=Light.from_angles(-50.0, -30.0))
     f = renderer.render(s)
     sh = f.shading  # numpy path, computed on demand
     ref = combine(sh.diffuse, sh.specular, s.material, s.light, sh.extra)

@@ -25,13 +25,13 @@ from ..memo import Memo
 from ..render.mesh import TriMesh
 from ..vecmath import normalize
 from ..render.context import scene_camera
+from ..surfaces import SURFACES
 from .fonts import DESK, Sizes, style_text
 from .layers import AppContext
 from .onscreen import fit_scale, place_labels, project
 from .state import AppState, surface_centre, surface_scale
 from .text import ARROWS, font_file, text_width
 
-CLOSED_SURFACES = ("sphere", "torus")
 
 
 def arrow_matrix(start, vector, width_cap: float) -> np.ndarray | None:
@@ -250,7 +250,8 @@ class SceneView:
         self.mesh = mesh
         # Closed surfaces never show their inside: culling the back faces halves llvmpipe's
         # fragment work (~4 ms a frame at 1200x600). The plane and the open cylinder keep both sides.
-        self.surface_actor.GetProperty().SetBackfaceCulling(state.scene.surface in CLOSED_SURFACES)
+        closed = state.scene.surface in SURFACES and SURFACES[state.scene.surface].closed
+        self.surface_actor.GetProperty().SetBackfaceCulling(closed)
         poly = self.memo.get("polydata", (mesh.key,), lambda: polydata_from_mesh(mesh))
         self.surface_poly.ShallowCopy(poly)
         self.surface_poly.Modified()

@@ -11,6 +11,7 @@ technique's module under :mod:`explorer.render.techniques`.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -385,6 +386,55 @@ def exact_normal(q) -> np.ndarray:
 
 
 # ------------------------------------------------------------ light and view
+
+
+def facing_reference(raster: Raster, camera: Camera) -> np.ndarray:
+    """+1 per pixel whose triangle turns its front to the eye, -1 where its back (int8, numpy).
+
+    The front is the side from which the triangle's corners wind counter-clockwise, as
+    OpenGL and so VTK decide (VTK lights a back with its normal flipped).
+    """
+    p = np.asarray(raster.mesh.positions, dtype=np.float64)[raster.mesh.faces[raster.tri]]  # (P, 3, 3)
+    normal = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    towards = -camera.basis()[2] if camera.orthographic else np.asarray(camera.eye, dtype=np.float64) - p[:, 0]
+    return np.where(np.einsum("ij,ij->i", normal, np.broadcast_to(towards, normal.shape)) < 0.0, -1, 1).astype(np.int8)
+
+
+def facing_of(raster: Raster, camera: Camera, compiled: bool = True) -> np.ndarray | None:
+    """:func:`facing_reference`, or None where every pixel sees a front (nothing to flip)."""
+    if not len(raster.index):
+        return None
+    if compiled:
+        from . import kernels
+
+        out = np.empty(len(raster.index), dtype=np.int8)
+        eye, forward = (np.asarray(v, dtype=np.float64) for v in (camera.eye, camera.basis()[2]))
+        back = kernels.facing_signs(raster.tri, raster.mesh.faces, np.asarray(raster.mesh.positions, dtype=np.float64),
+                                    eye, forward, bool(camera.orthographic), out)
+        return out if back else None
+    out = facing_reference(raster, camera)
+    return out if (out < 0).any() else None
+
+
+def sees_only_fronts(surface, camera: Camera) -> bool:
+    """A closed surface (it bounds a solid, Ou x Ov outward) seen from outside the sphere that holds it:
+    no pixel can see its back, so :func:`facing_of` need not look."""
+    if surface is None or not surface.closed:
+        return False
+    if camera.orthographic:
+        return True
+    return math.dist(camera.eye, surface.centre) > surface.scale  # no overflow for a far eye (1e200)
+
+
+@derived(uses=("raster", "camera", "surface"))
+def facing(q) -> np.ndarray | None:
+    """Per pixel +1 or -1: whether it sees the front or the back of its triangle (:func:`facing_of`), None
+    where it sees fronts only. A pixel seeing a back is lit by the flipped normal, as VTK lights it, so
+    both views agree under the plane and inside the open cylinder (the lecture's N.L and (N.H)^8 are
+    for the side facing the eye)."""
+    if sees_only_fronts(q.surface, q.camera):
+        return None
+    return facing_of(q.raster, q.camera, q.options.compiled)
 
 
 @derived(reads=("light",), uses=("geometry", "dtype"), cached=False)

@@ -465,10 +465,21 @@ def lookup_unit(texels, uv, width, height, out):
                                                      blend(texels, st, 2), 0.0, 0.0, 1.0)
 
 
+NO_FACING = np.ones(0, dtype=np.int8)
+"""The ``facing`` of the shading kernels where every pixel sees a front (explorer.render.context.facing)."""
+
+
+@njit(cache=True, inline="always")
+def side(facing, k):
+    """+1.0, or -1.0 where pixel k sees its triangle's back (``facing`` empty: every pixel sees a front)."""
+    return 1.0 if facing.shape[0] == 0 else float(facing[k])
+
+
 @njit(cache=True, parallel=True)
-def shade_world(base, bump, amplitude, fallback, points, light, point_light, view, ka, kd, ks, shin, albedo, lc, index,
-                out):
-    """Colours of N = normalize(base + a bump) under a directional or point light.
+def shade_world(base, bump, amplitude, fallback, points, light, point_light, view, facing, ka, kd, ks, shin, albedo,
+                lc, index, out):
+    """Colours of N = normalize(base + a bump) under a directional or point light (-N where the pixel sees
+    its triangle's back).
 
     Parameters
     ----------
@@ -477,6 +488,8 @@ def shade_world(base, bump, amplitude, fallback, points, light, point_light, vie
         no direction, the surface points and unit view vectors.
     light : (3,)
         Direction towards the light, or its position when ``point_light``.
+    facing : (P,) int8 or empty
+        -1 where the pixel sees a back (explorer.render.context.facing); empty: fronts only.
     index, out : (P,) int, (H W, 3) float32
         Pixel k is written to out[index[k]] (the flat image), in place.
     """
@@ -489,7 +502,37 @@ def shade_world(base, bump, amplitude, fallback, points, light, point_light, vie
         else:
             lx, ly, lz = lx0, ly0, lz0
         hx, hy, hz = unit(lx + view[k, 0], ly + view[k, 1], lz + view[k, 2], lx, ly, lz)
-        lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[k])
+        s = side(facing, k)
+        lit(s * nx, s * ny, s * nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[k])
+
+
+@njit(cache=True, parallel=True)
+def facing_signs(tri, faces, positions, eye, forward, orthographic, out):
+    """Per pixel k: +1 where its triangle turns its front to the eye, -1 where its back; returns how many -1.
+
+    The front is the side its corners wind counter-clockwise seen from, as OpenGL (and
+    so VTK) decides: (p1 - p0) x (p2 - p0) . (eye - p0) >= 0, or . (-forward) for an
+    orthographic camera. The twin of :func:`explorer.render.context.facing_reference`.
+    """
+    back = 0
+    for k in prange(tri.shape[0]):
+        f = tri[k]
+        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        ax, ay, az = positions[i1, 0] - positions[i0, 0], positions[i1, 1] - positions[i0, 1], \
+            positions[i1, 2] - positions[i0, 2]
+        bx, by, bz = positions[i2, 0] - positions[i0, 0], positions[i2, 1] - positions[i0, 1], \
+            positions[i2, 2] - positions[i0, 2]
+        if orthographic:
+            dx, dy, dz = -forward[0], -forward[1], -forward[2]
+        else:
+            dx, dy, dz = eye[0] - positions[i0, 0], eye[1] - positions[i0, 1], eye[2] - positions[i0, 2]
+        side = (ay * bz - az * by) * dx + (az * bx - ax * bz) * dy + (ax * by - ay * bx) * dz
+        if side < 0.0:
+            out[k] = -1
+            back += 1
+        else:
+            out[k] = 1
+    return back
 
 
 def material_args(material, light):

@@ -17,7 +17,7 @@ from ..jit import njit, prange
 from ...lighting import diffuse_specular, half_vector
 from ...vecmath import dot, normalize
 from .. import kernels
-from ..context import derived, rasterizer
+from ..context import derived, facing_of, rasterizer
 from ..mesh import displacement_at_vertices, displacement_grid
 from .base import Shading, Technique
 
@@ -42,20 +42,28 @@ def displaced_raster(q):
     return rasterizer(q.options)(q.displaced_mesh, q.camera, w, h)
 
 
+@derived(uses=("displaced_raster", "camera"))
+def displaced_facing(q):
+    """:func:`explorer.render.context.facing` of the displaced raster (its bumps' far sides may show)."""
+    return facing_of(q.displaced_raster, q.camera, q.options.compiled)
+
+
 def shade(ctx) -> Shading:
-    """Each pixel of the displaced raster lit with the interpolated, renormalized exact vertex normals."""
+    """Each pixel of the displaced raster lit with the interpolated, renormalized exact vertex normals
+    (flipped where the pixel sees its triangle's back)."""
     r = ctx.displaced_raster
     normal = normalize(r.mesh.interpolate(r.mesh.normals, r.tri, r.bary)).astype(ctx.dtype)
+    lit = normal if ctx.displaced_facing is None else normal * ctx.displaced_facing[:, None]
     points = r.mesh.interpolate(r.mesh.positions, r.tri, r.bary)
     l = ctx.scene.light.direction_to(points).astype(ctx.dtype)
     h = half_vector(l, ctx.camera.view_vectors(points))
-    d, s = diffuse_specular(normal, l, h, ctx.scene.material.shininess)
-    return Shading(d, s, normal, dot(normal, l))
+    d, s = diffuse_specular(lit, l, h, ctx.scene.material.shininess)
+    return Shading(d, s, normal, dot(lit, l))
 
 
 @njit(cache=True, parallel=True)
-def _shade(tri, bary, faces, positions, normals, eye, forward, orthographic, light, point_light, ka, kd, ks, shin,
-           albedo, lc, index, out):
+def _shade(tri, bary, faces, positions, normals, eye, forward, orthographic, light, point_light, facing, ka, kd, ks,
+           shin, albedo, lc, index, out):
     """Colours of the displaced raster: interpolated exact vertex normals and positions, renormalized, lit."""
     for p in prange(tri.shape[0]):
         i0, i1, i2 = faces[tri[p], 0], faces[tri[p], 1], faces[tri[p], 2]
@@ -72,7 +80,8 @@ def _shade(tri, bary, faces, positions, normals, eye, forward, orthographic, lig
         else:
             vx, vy, vz = kernels.unit(eye[0] - px, eye[1] - py, eye[2] - pz, 0.0, 0.0, 1.0)
         lx, ly, lz, hx, hy, hz = kernels.light_and_half(px, py, pz, light, point_light, vx, vy, vz)
-        kernels.lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[p])
+        s = kernels.side(facing, p)
+        kernels.lit(s * nx, s * ny, s * nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[p])
 
 
 def fast(ctx, out) -> None:
@@ -81,7 +90,9 @@ def fast(ctx, out) -> None:
     m = r.mesh
     light = np.asarray(s.light.vector, dtype=np.float64)
     _shade(r.tri, r.bary, m.faces, m.positions, m.normals, np.asarray(cam.eye, dtype=np.float64), cam.basis()[2],
-           cam.orthographic, light, s.light.kind == "point", *kernels.material_args(s.material, s.light), r.index, out)
+           cam.orthographic, light, s.light.kind == "point",
+           kernels.NO_FACING if ctx.displaced_facing is None else ctx.displaced_facing,
+           *kernels.material_args(s.material, s.light), r.index, out)
 
 
 def pixels(ctx):

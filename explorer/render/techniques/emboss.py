@@ -22,7 +22,7 @@ import numpy as np
 from ..jit import njit, prange
 
 from .. import kernels
-from .base import Shading, Technique
+from .base import Shading, Technique, facing_array
 from .none import shade as shade_smooth
 
 
@@ -53,6 +53,8 @@ def shade(ctx) -> Shading:
     b0 = ctx.heights
     b1 = ctx.height.height(ctx.geometry.uv + shift)
     extra = s.material.diffuse * _scale(ctx) * weight * (b0 - b1)
+    if ctx.facing is not None:  # seen from its back, N.L and its first-order change flip together
+        extra = extra * ctx.facing
     base = shade_smooth(ctx)
     return Shading(base.diffuse, base.specular, None, base.n_dot_l + extra / max(s.material.diffuse, 1e-12), extra)
 
@@ -76,30 +78,34 @@ def _shifted_at(p, tri, bary, faces, uv, shift_v, length_v):
 
 @njit(cache=True, parallel=True)
 def _shade_image(tri, bary, faces, uv, shift_v, length_v, values, wrap_u, wrap_v, n, points, view, light, point_light,
-                 b0, kd_scale, ka, kd, ks, shin, albedo, lc, index, out):
+                 b0, facing, kd_scale, ka, kd, ks, shin, albedo, lc, index, out):
     """:func:`_shifted`, the bilinear B1 of a (H, W) height image at the shifted (u, v), and :func:`_shade`, in one
     pass (the same numbers: no per-pixel array between them)."""
     for p in prange(n.shape[0]):
         u1, v1, weight = _shifted_at(p, tri, bary, faces, uv, shift_v, length_v)
         b1 = kernels.bilinear_at(values, u1, v1, wrap_u, wrap_v)
-        _lit(p, n, points, view, light, point_light, kd_scale * weight * (b0[p] - b1), ka, kd, ks, shin, albedo, lc,
-             index, out)
+        _lit(p, n, points, view, light, point_light, kd_scale * weight * (b0[p] - b1), facing, ka, kd, ks, shin,
+             albedo, lc, index, out)
 
 
 @njit(cache=True, parallel=True)
-def _shade(n, points, view, light, point_light, b0, b1, weight, kd_scale, ka, kd, ks, shin, albedo, lc, index, out):
+def _shade(n, points, view, light, point_light, b0, b1, weight, facing, kd_scale, ka, kd, ks, shin, albedo, lc, index,
+           out):
     """Colours: smooth N.L and (N.H)^s with extra = kd a r / shift |l'_xy| (B0 - B1) added to the diffuse."""
     for p in prange(n.shape[0]):
-        _lit(p, n, points, view, light, point_light, kd_scale * weight[p] * (b0[p] - b1[p]), ka, kd, ks, shin, albedo,
-             lc, index, out)
+        _lit(p, n, points, view, light, point_light, kd_scale * weight[p] * (b0[p] - b1[p]), facing, ka, kd, ks, shin,
+             albedo, lc, index, out)
 
 
 @njit(cache=True, inline="always")
-def _lit(p, n, points, view, light, point_light, extra, ka, kd, ks, shin, albedo, lc, index, out):
-    """Pixel p lit with the smooth normal, ``extra`` (the embossed difference) added to its diffuse term."""
+def _lit(p, n, points, view, light, point_light, extra, facing, ka, kd, ks, shin, albedo, lc, index, out):
+    """Pixel p lit with the smooth normal, ``extra`` (the embossed difference) added to its diffuse term; both
+    flipped where the pixel sees its triangle's back."""
     lx, ly, lz, hx, hy, hz = kernels.light_and_half(points[p, 0], points[p, 1], points[p, 2], light, point_light,
                                                     view[p, 0], view[p, 1], view[p, 2])
-    kernels.lit(n[p, 0], n[p, 1], n[p, 2], lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out, index[p])
+    s = kernels.side(facing, p)
+    kernels.lit(s * n[p, 0], s * n[p, 1], s * n[p, 2], lx, ly, lz, hx, hy, hz, s * extra, ka, kd, ks, shin, albedo, lc,
+                out, index[p])
 
 
 def fast(ctx, out) -> None:
@@ -114,14 +120,15 @@ def fast(ctx, out) -> None:
     lighting = (kd * _scale(ctx), ka, kd, ks, shin, albedo, lc, r.index, out)
     if values is not None and values.dtype == np.float64:
         _shade_image(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, length, values, height.wrap[0], height.wrap[1], g.n,
-                     g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, *lighting)
+                     g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, facing_array(ctx), *lighting)
         return
     # a procedural height: evaluated at the shifted (u, v) by its own (vectorized) formula
     uv1 = np.empty((len(r.index), 2))
     weight = np.empty(len(r.index))
     _shifted(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, length, uv1, weight)
     b1 = np.asarray(height.height(uv1), dtype=np.float64)
-    _shade(g.n, g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, b1, weight, *lighting)
+    _shade(g.n, g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, b1, weight, facing_array(ctx),
+           *lighting)
 
 
 def inputs(ctx) -> list:

@@ -40,7 +40,7 @@ from .. import kernels
 from ..camera import Camera
 from ..context import blinn_at, derived, frame_of, geometry_at, gradient_at, rasterizer
 from ..mesh import TriMesh, mesh_geometry
-from .base import Shading, Technique
+from .base import Shading, Technique, facing_array, facing_normal
 
 # Looks at the unit uv square from +z: pixel rows run from v = 1 down, as texel rows do.
 UV_CAMERA = Camera(eye=(0.5, 0.5, 2.0), target=(0.5, 0.5, 0.0), up=(0.0, 1.0, 0.0), orthographic=True, ortho_height=1.0)
@@ -191,8 +191,9 @@ def shade(ctx) -> Shading:
     r = ctx.raster
     l_px = renormalize(r.mesh.interpolate(l_v, r.tri, r.bary), s.renorm, s.cube_size)
     h_px = renormalize(r.mesh.interpolate(h_v, r.tri, r.bary), s.renorm, s.cube_size)
-    d, sp = diffuse_specular(n_ts, l_px, h_px, s.material.shininess)
-    return Shading(d, sp, ctx.frame.world_from_tangent(n_ts), dot(n_ts, l_px))
+    lit = facing_normal(ctx, n_ts)  # flipped where a pixel sees its triangle's back
+    d, sp = diffuse_specular(lit, l_px, h_px, s.material.shininess)
+    return Shading(d, sp, ctx.frame.world_from_tangent(n_ts), dot(lit, l_px))
 
 
 # ------------------------------------------------------------ the compiled twin of shade()
@@ -220,11 +221,11 @@ def _cube(x, y, z, size):
 
 
 @njit(cache=True, parallel=True)
-def shade_dot3(n_ts, tri, bary, faces, l_v, h_v, mode, cube_size, ka, kd, ks, shin, albedo, lc, index, out):
+def shade_dot3(n_ts, tri, bary, faces, l_v, h_v, mode, cube_size, facing, ka, kd, ks, shin, albedo, lc, index, out):
     """Dot3 colours: per-vertex tangent-space L and H, interpolated, renormalized by ``mode``.
 
     ``mode`` 0 = none, 1 = normalize, 2 = cube map of ``cube_size`` (:data:`RENORM_CODES`).
-    Pixel k is written to out[index[k]].
+    ``facing``: see :func:`explorer.render.kernels.shade_world`. Pixel k is written to out[index[k]].
     """
     for k in prange(n_ts.shape[0]):
         i0, i1, i2 = faces[tri[k], 0], faces[tri[k], 1], faces[tri[k], 2]
@@ -241,8 +242,9 @@ def shade_dot3(n_ts, tri, bary, faces, l_v, h_v, mode, cube_size, ka, kd, ks, sh
         elif mode == 2:
             lx, ly, lz = _cube(lx, ly, lz, cube_size)
             hx, hy, hz = _cube(hx, hy, hz, cube_size)
-        kernels.lit(n_ts[k, 0], n_ts[k, 1], n_ts[k, 2], lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out,
-                    index[k])
+        s = kernels.side(facing, k)
+        kernels.lit(s * n_ts[k, 0], s * n_ts[k, 1], s * n_ts[k, 2], lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin,
+                    albedo, lc, out, index[k])
 
 
 def fast(ctx, out) -> None:
@@ -250,7 +252,8 @@ def fast(ctx, out) -> None:
     r = ctx.raster
     l_v, h_v = ctx.vertex_light_tangent
     shade_dot3(ctx.map_normal_tangent, r.tri, r.bary, r.mesh.faces, np.ascontiguousarray(l_v), np.ascontiguousarray(h_v),
-               RENORM_CODES[s.renorm], s.cube_size, *kernels.material_args(s.material, s.light), r.index, out)
+               RENORM_CODES[s.renorm], s.cube_size, facing_array(ctx), *kernels.material_args(s.material, s.light),
+               r.index, out)
 
 
 def inputs(ctx) -> list:
