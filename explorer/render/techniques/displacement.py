@@ -17,7 +17,7 @@ from ..jit import njit, prange
 from ...lighting import diffuse_specular, half_vector
 from ...vecmath import dot, normalize
 from .. import kernels
-from ..context import derived, facing_of, rasterizer
+from ..context import derived, facing_of, rasterizer, sees_only_fronts
 from ..mesh import displacement_at_vertices, displacement_grid
 from .base import Shading, Technique
 
@@ -42,9 +42,12 @@ def displaced_raster(q):
     return rasterizer(q.options)(q.displaced_mesh, q.camera, w, h)
 
 
-@derived(uses=("displaced_raster", "camera"))
+@derived(uses=("displaced_raster", "camera", "surface"))
 def displaced_facing(q):
-    """:func:`explorer.render.context.facing` of the displaced raster (its bumps' far sides may show)."""
+    """:func:`explorer.render.context.facing` of the displaced raster (not checked on a closed surface seen
+    from outside, whose back faces the 3D view culls)."""
+    if sees_only_fronts(q.surface, q.camera):
+        return None
     return facing_of(q.displaced_raster, q.camera, q.options.compiled)
 
 
