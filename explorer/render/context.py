@@ -400,9 +400,10 @@ def facing_reference(raster: Raster, camera: Camera) -> np.ndarray:
     return np.where(np.einsum("ij,ij->i", normal, np.broadcast_to(towards, normal.shape)) < 0.0, -1, 1).astype(np.int8)
 
 
-def facing_of(raster: Raster, camera: Camera, compiled: bool = True) -> np.ndarray | None:
-    """:func:`facing_reference`, or None where every pixel sees a front (nothing to flip)."""
-    if not len(raster.index):
+def facing_of(raster: Raster, camera: Camera, surface=None, compiled: bool = True) -> np.ndarray | None:
+    """:func:`facing_reference`, or None where every pixel sees a front (nothing to flip): found without
+    looking for a closed ``surface`` seen from outside (:func:`_sees_only_fronts`)."""
+    if not len(raster.index) or _sees_only_fronts(surface, camera):
         return None
     if compiled:
         from . import kernels
@@ -416,7 +417,7 @@ def facing_of(raster: Raster, camera: Camera, compiled: bool = True) -> np.ndarr
     return out if (out < 0).any() else None
 
 
-def sees_only_fronts(surface, camera: Camera) -> bool:
+def _sees_only_fronts(surface, camera: Camera) -> bool:
     """A closed surface (it bounds a solid, Ou x Ov outward) seen from outside the sphere that holds it:
     no pixel can see its back, so :func:`facing_of` need not look."""
     if surface is None or not surface.closed:
@@ -432,9 +433,7 @@ def facing(q) -> np.ndarray | None:
     where it sees fronts only. A pixel seeing a back is lit by the flipped normal, as VTK lights it, so
     both views agree under the plane and inside the open cylinder (the lecture's N.L and (N.H)^8 are
     for the side facing the eye)."""
-    if sees_only_fronts(q.surface, q.camera):
-        return None
-    return facing_of(q.raster, q.camera, q.options.compiled)
+    return facing_of(q.raster, q.camera, q.surface, q.options.compiled)
 
 
 @derived(reads=("light",), uses=("geometry", "dtype"), cached=False)

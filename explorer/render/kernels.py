@@ -526,8 +526,8 @@ def facing_signs(tri, faces, positions, eye, forward, orthographic, out):
             dx, dy, dz = -forward[0], -forward[1], -forward[2]
         else:
             dx, dy, dz = eye[0] - positions[i0, 0], eye[1] - positions[i0, 1], eye[2] - positions[i0, 2]
-        side = (ay * bz - az * by) * dx + (az * bx - ax * bz) * dy + (ax * by - ay * bx) * dz
-        if side < 0.0:
+        turn = (ay * bz - az * by) * dx + (az * bx - ax * bz) * dy + (ax * by - ay * bx) * dz
+        if turn < 0.0:
             out[k] = -1
             back += 1
         else:

@@ -200,7 +200,7 @@ class PageView:
         if changed & {"marker", "image"}:
             point = probe()["displaced"] if s.technique == "displacement" else probe()["point"]
             w, h = self.frame.scene.size  # the picture's own pixels (a preview's during a drag)
-            self.marker = marker_position(scene_camera(s), point, (w, h), self.frame.raster, state.probe)
+            self.marker = marker_position(camera, point, (w, h), self.frame.raster, state.probe)
             page["marker"] = None if self.marker is None else {
                 "x": self.marker[0] / w, "y": self.marker[1] / h, "seen": bool(self.marker[2])}
         if camera_moving:

@@ -79,22 +79,22 @@ class Technique:
     inputs: Callable[[ShadeContext], list] | None = None
 
 
-def facing_normal(ctx: ShadeContext, normal):
-    """``normal``, flipped where the pixel sees its triangle's back (:func:`explorer.render.context.facing`)."""
-    f = ctx.facing
-    return normal if f is None else normal * f[:, None]
+def facing_normal(facing, normal):
+    """``normal``, flipped where a pixel sees its triangle's back (``facing``: the signs of
+    :func:`explorer.render.context.facing`, or None)."""
+    return normal if facing is None else normal * facing[:, None]
 
 
-def facing_array(ctx: ShadeContext) -> np.ndarray:
-    """The compiled kernels' ``facing``: the per-pixel signs, or an empty array where all are +1."""
+def facing_array(facing) -> np.ndarray:
+    """The compiled kernels' ``facing``: the per-pixel signs, or an empty array where all are +1 (None)."""
     from .. import kernels
 
-    return kernels.NO_FACING if ctx.facing is None else ctx.facing
+    return kernels.NO_FACING if facing is None else facing
 
 
 def light_world(ctx: ShadeContext, normal) -> Shading:
     """World-space Blinn-Phong of unit normals: max(0, N.L), max(0, N.H)^s (-N where a pixel sees a back)."""
-    lit = facing_normal(ctx, normal)
+    lit = facing_normal(ctx.facing, normal)
     d, s = diffuse_specular(lit, ctx.light_dirs, ctx.half_dirs, ctx.scene.material.shininess)
     return Shading(d, s, normal, dot(lit, ctx.light_dirs))
 
@@ -111,7 +111,7 @@ def light_world_fast(ctx: ShadeContext, base, bump, amplitude: float, out: np.nd
     g = ctx.geometry
     light = np.asarray(s.light.vector, dtype=np.float64)
     kernels.shade_world(base, bump, amplitude, g.n, g.point, light, s.light.kind == "point", ctx.view_dirs,
-                        facing_array(ctx), *kernels.material_args(s.material, s.light), ctx.raster.index, out)
+                        facing_array(ctx.facing), *kernels.material_args(s.material, s.light), ctx.raster.index, out)
 
 
 def blinn_technique(name: str, slide: str, summary: str, terms: Callable[[ShadeContext], "BlinnTerms"]) -> Technique:

@@ -17,9 +17,9 @@ from ..jit import njit, prange
 from ...lighting import diffuse_specular, half_vector
 from ...vecmath import dot, normalize
 from .. import kernels
-from ..context import derived, facing_of, rasterizer, sees_only_fronts
+from ..context import derived, facing_of, rasterizer
 from ..mesh import displacement_at_vertices, displacement_grid
-from .base import Shading, Technique
+from .base import Shading, Technique, facing_array, facing_normal
 
 
 @derived(reads=("shape.displace_tessellation", "shape.surface"), uses=("surface", "loaded_mesh", "height"))
@@ -46,9 +46,7 @@ def displaced_raster(q):
 def displaced_facing(q):
     """:func:`explorer.render.context.facing` of the displaced raster (not checked on a closed surface seen
     from outside, whose back faces the 3D view culls)."""
-    if sees_only_fronts(q.surface, q.camera):
-        return None
-    return facing_of(q.displaced_raster, q.camera, q.options.compiled)
+    return facing_of(q.displaced_raster, q.camera, q.surface, q.options.compiled)
 
 
 def shade(ctx) -> Shading:
@@ -56,7 +54,7 @@ def shade(ctx) -> Shading:
     (flipped where the pixel sees its triangle's back)."""
     r = ctx.displaced_raster
     normal = normalize(r.mesh.interpolate(r.mesh.normals, r.tri, r.bary)).astype(ctx.dtype)
-    lit = normal if ctx.displaced_facing is None else normal * ctx.displaced_facing[:, None]
+    lit = facing_normal(ctx.displaced_facing, normal)
     points = r.mesh.interpolate(r.mesh.positions, r.tri, r.bary)
     l = ctx.scene.light.direction_to(points).astype(ctx.dtype)
     h = half_vector(l, ctx.camera.view_vectors(points))
@@ -94,8 +92,7 @@ def fast(ctx, out) -> None:
     light = np.asarray(s.light.vector, dtype=np.float64)
     _shade(r.tri, r.bary, m.faces, m.positions, m.normals, np.asarray(cam.eye, dtype=np.float64), cam.basis()[2],
            cam.orthographic, light, s.light.kind == "point",
-           kernels.NO_FACING if ctx.displaced_facing is None else ctx.displaced_facing,
-           *kernels.material_args(s.material, s.light), r.index, out)
+           facing_array(ctx.displaced_facing), *kernels.material_args(s.material, s.light), r.index, out)
 
 
 def pixels(ctx):

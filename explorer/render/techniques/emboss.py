@@ -120,14 +120,14 @@ def fast(ctx, out) -> None:
     lighting = (kd * _scale(ctx), ka, kd, ks, shin, albedo, lc, r.index, out)
     if values is not None and values.dtype == np.float64:
         _shade_image(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, length, values, height.wrap[0], height.wrap[1], g.n,
-                     g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, facing_array(ctx), *lighting)
+                     g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, facing_array(ctx.facing), *lighting)
         return
     # a procedural height: evaluated at the shifted (u, v) by its own (vectorized) formula
     uv1 = np.empty((len(r.index), 2))
     weight = np.empty(len(r.index))
     _shifted(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, length, uv1, weight)
     b1 = np.asarray(height.height(uv1), dtype=np.float64)
-    _shade(g.n, g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, b1, weight, facing_array(ctx),
+    _shade(g.n, g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, b1, weight, facing_array(ctx.facing),
            *lighting)
 
 

@@ -191,7 +191,7 @@ def shade(ctx) -> Shading:
     r = ctx.raster
     l_px = renormalize(r.mesh.interpolate(l_v, r.tri, r.bary), s.renorm, s.cube_size)
     h_px = renormalize(r.mesh.interpolate(h_v, r.tri, r.bary), s.renorm, s.cube_size)
-    lit = facing_normal(ctx, n_ts)  # flipped where a pixel sees its triangle's back
+    lit = facing_normal(ctx.facing, n_ts)  # flipped where a pixel sees its triangle's back
     d, sp = diffuse_specular(lit, l_px, h_px, s.material.shininess)
     return Shading(d, sp, ctx.frame.world_from_tangent(n_ts), dot(lit, l_px))
 
@@ -252,7 +252,7 @@ def fast(ctx, out) -> None:
     r = ctx.raster
     l_v, h_v = ctx.vertex_light_tangent
     shade_dot3(ctx.map_normal_tangent, r.tri, r.bary, r.mesh.faces, np.ascontiguousarray(l_v), np.ascontiguousarray(h_v),
-               RENORM_CODES[s.renorm], s.cube_size, facing_array(ctx), *kernels.material_args(s.material, s.light),
+               RENORM_CODES[s.renorm], s.cube_size, facing_array(ctx.facing), *kernels.material_args(s.material, s.light),
                r.index, out)
 
 
