@@ -86,7 +86,13 @@ _TINY_KEY = 1e-300  # trusted |key| range: a depth in it is finite and non-zero
 _BIG_KEY = 1e299
 _SPAN_MIN = 4  # boxes at least this wide get per-row spans; narrower ones are scanned whole
 
-_JIT = dict(cache=True, error_model="numpy")  # numpy's division semantics, no ZeroDivisionError checks
+# numpy's division semantics (no ZeroDivisionError checks), and no reference counting: numba
+# increfs and decrefs (atomically) every array an inlined helper takes, at each call, and its
+# pruning pass leaves those across branches and loops (numba issues #2345 and #2350). That
+# was 60 % of the serial scan at 147k triangles; parallel loops are outlined without them.
+# Kernels built this way allocate nothing: their work arrays come from the caller.
+_JIT = dict(cache=True, error_model="numpy", _nrt=False)
+_JIT_ALLOC = dict(cache=True, error_model="numpy")  # for the one kernel that makes arrays
 
 
 @njit(inline="always", **_JIT)
@@ -246,7 +252,7 @@ def _fill_chunk(c, nchunks, box, fill, listed):
                 fill[c, b] += 1
 
 
-@njit(**_JIT)
+@njit(**_JIT_ALLOC)
 def _bin_offsets(counts, spreads):
     """Where each band's list starts (nb + 1,), where each chunk's part of it starts (nchunks, nb), and the
     largest spread. Chunks are contiguous runs of triangles in order, so each band lists its triangles in
@@ -466,7 +472,7 @@ def _farthest_per_tile(row_a, row_b, width, key, tiles, tiles_w):
 
 @njit(inline="always", **_JIT)  # inlined: 15 % faster at 147k triangles than called from the parallel loop
 def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
-               covered, margin, fast, ks, first_sign):
+               covered, margin, fast, ks, first_sign, tiles_all):
     """Band ``b`` of :func:`_scan_serial`: its rows of ``best_tri`` and ``key``, and ``covered[b]``.
 
     Two passes over the band's triangles, each in ascending index order: first those whose
@@ -485,7 +491,8 @@ def _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height
         best_tri[p] = -1
         key[p] = empty_key
     tiles_w = (width + TILE - 1) // TILE
-    tiles = np.empty(((BAND_ROWS + TILE - 1) // TILE) * tiles_w)
+    per_band = tiles_all.shape[0] // (start.shape[0] - 1)  # each band's own tiles
+    tiles = tiles_all[b * per_band:(b + 1) * per_band]
     tol = max(1e-8, 4.0 * margin)
     cull = False
     # one loop for both passes: one inlined copy of _scan_triangle (two took 13 s to compile in the parallel
@@ -522,7 +529,7 @@ def _scan_constants(max_spread, orthographic):
 
 @njit(**_JIT)
 def _scan_serial(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key,
-                 best_tri, covered, first_sign):
+                 best_tri, covered, first_sign, tiles_all):
     """Visit each band's triangles in ascending order; fill the band's ``best_tri``, ``key``, ``covered[b]``.
 
     ``key`` is a division-free stand-in for the depth (1/depth for perspective, -depth
@@ -532,22 +539,23 @@ def _scan_serial(px, py, pz, pw, faces, area, max_spread, box, start, listed, wi
     times ``max_spread`` (depth test; the largest max z / min z of a live triangle) are
     too close to call; those use :func:`_exact_wins`, so every decision is the
     reference's. Conditions are written so that NaN falls through to the exact path,
-    and branch-free on the common path.
+    and branch-free on the common path. ``tiles_all`` is work space: an equal part per
+    band for the farthest key of each of its :data:`TILE`-square tiles.
     """
     margin, fast, ks = _scan_constants(max_spread, orthographic)
     for b in range(start.shape[0] - 1):
         _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
-                   covered, margin, fast, ks, first_sign)
+                   covered, margin, fast, ks, first_sign, tiles_all)
 
 
 @njit(parallel=True, **_JIT)
 def _scan_parallel(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key,
-                   best_tri, covered, first_sign):
+                   best_tri, covered, first_sign, tiles_all):
     """:func:`_scan_serial` with the bands in parallel (each pixel is still written by one band only)."""
     margin, fast, ks = _scan_constants(max_spread, orthographic)
     for b in prange(start.shape[0] - 1):
         _scan_band(b, px, py, pz, pw, faces, area, box, start, listed, width, height, orthographic, key, best_tri,
-                   covered, margin, fast, ks, first_sign)
+                   covered, margin, fast, ks, first_sign, tiles_all)
 
 
 @njit(**_JIT)  # not inlined: compiled once, called per band
@@ -693,8 +701,9 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     key = _scratch("key", width * height, np.float64)
     best_tri = _scratch("best_tri", width * height, np.int32)
     covered = np.empty(nb, dtype=np.int64)
+    tiles = _scratch("tiles", nb * ((BAND_ROWS + TILE - 1) // TILE) * ((width + TILE - 1) // TILE), np.float64)
     scan(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri,
-         covered, first_sign)
+         covered, first_sign, tiles)
     offsets = np.zeros(nb + 1, dtype=np.int64)
     np.cumsum(covered, out=offsets[1:])
     n = int(offsets[-1])
