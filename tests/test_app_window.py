@@ -481,3 +481,27 @@ def test_both_views_light_the_back_of_the_plane_alike(fresh):
         seen[elevation] = (surface.mean(), cpu.mean())
     (vtk_above, cpu_above), (vtk_below, cpu_below) = seen[40.0], seen[-40.0]
     assert vtk_above < 0.5 * vtk_below and cpu_above < 0.5 * cpu_below, seen
+
+
+def test_from_inside_the_sphere_both_views_show_its_lit_inside(fresh):
+    """With the eye inside the sphere the CPU image lights the inside (each pixel sees a back, lit by the
+    flipped normal); the 3D view stops culling back faces there, so it shows the same wall, lit alike.
+    Outside again, the 3D view culls the backs it cannot show."""
+    ex = fresh
+    lay = ex.layout
+    light = np.array([np.cos(np.radians(30)) * np.cos(np.radians(40)), np.sin(np.radians(30)) * np.cos(np.radians(40)),
+                      np.sin(np.radians(40))])
+    ex.apply(ex.state.with_surface("sphere").replace(glyphs=False)
+             .with_camera(tuple(0.3 * light), (0.0, 0.0, 0.0), (0, 0, 1))
+             .with_light_angles(azimuth=30.0, elevation=40.0))
+    prop = ex.scene_view.surface_actor.GetProperty()
+    assert not prop.GetBackfaceCulling()
+    shot = np.asarray(ex.screenshot(), dtype=np.float64) / 255.0
+    x0, y0, x1, y1 = (int(round(c)) for c in lay.pictures["scene"])
+    crop = shot[shot.shape[0] - y1:shot.shape[0] - y0, x0:x1].reshape(-1, 3)
+    wall = crop[np.abs(crop - np.array([0.11, 0.12, 0.15])).max(axis=1) > 0.03]  # not the background
+    cpu = ex.frame.rgb[ex.frame.mask]
+    assert len(wall) > 0.9 * len(crop) and len(cpu) > 0.9 * ex.frame.mask.size  # the wall fills both views
+    assert wall.mean() > 0.3 and cpu.mean() > 0.3, (wall.mean(), cpu.mean())  # lit: the wall faces the light
+    ex.apply(ex.state.with_camera((3.0, -3.0, 2.0), (0.0, 0.0, 0.0), (0, 0, 1)))
+    assert prop.GetBackfaceCulling()

@@ -24,8 +24,8 @@ from ..lighting import ALBEDO
 from ..memo import Memo
 from ..render.mesh import TriMesh
 from ..vecmath import normalize
-from ..render.context import scene_camera
-from ..surfaces import SURFACES
+from ..render.context import scene_camera, sees_only_fronts
+from ..surfaces import SURFACES, make_surface
 from .fonts import DESK, Sizes, style_text
 from .layers import AppContext
 from .onscreen import fit_scale, place_labels, project
@@ -103,6 +103,8 @@ class SceneView:
         self._normal = None
         self._label_px = 18
         self._fitted = None  # (what the last fit read, its k): the arrows and labels already stand there
+        self._surface = None  # the parametric surface shown (None: a loaded mesh) and the camera last put on
+        self._camera = None  # the renderer: together they decide the back-face culling
 
         renderer.RemoveAllLights()
         self.lamp = vtk.vtkLight()
@@ -248,10 +250,8 @@ class SceneView:
         ctx: AppContext = self._derive(state)
         mesh = ctx.displaced_mesh if state.displaced else ctx.mesh
         self.mesh = mesh
-        # Closed surfaces never show their inside: culling the back faces halves llvmpipe's
-        # fragment work (~4 ms a frame at 1200x600). The plane and the open cylinder keep both sides.
-        closed = state.scene.surface in SURFACES and SURFACES[state.scene.surface].closed
-        self.surface_actor.GetProperty().SetBackfaceCulling(closed)
+        self._surface = make_surface(state.scene.surface) if state.scene.surface in SURFACES else None
+        self._update_culling()
         poly = self.memo.get("polydata", (mesh.key,), lambda: polydata_from_mesh(mesh))
         self.surface_poly.ShallowCopy(poly)
         self.surface_poly.Modified()
@@ -557,6 +557,18 @@ class SceneView:
         c.SetParallelScale(cam.ortho_height / 2 * max(1.0, stretch))
         c.OrthogonalizeViewUp()
         self.renderer.ResetCameraClippingRange()
+        self._camera = cam
+        self._update_culling()
+
+    def _update_culling(self) -> None:
+        """Cull the back faces where no pixel can see one (a closed surface seen from outside, the test the
+        CPU image makes: :func:`~explorer.render.context.sees_only_fronts`): that halves llvmpipe's
+        fragment work (~4 ms a frame at 1200x600). The plane, the open cylinder and an eye inside the
+        sphere or torus keep both sides, lit from the side they face, as the CPU image lights them."""
+        cull = self._surface is not None and self._camera is not None and sees_only_fronts(self._surface, self._camera)
+        prop = self.surface_actor.GetProperty()
+        if bool(prop.GetBackfaceCulling()) != cull:
+            prop.SetBackfaceCulling(cull)
 
     def set_label_size(self, px: int) -> None:
         self._label_px = int(px)

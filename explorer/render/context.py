@@ -402,8 +402,8 @@ def facing_reference(raster: Raster, camera: Camera) -> np.ndarray:
 
 def facing_of(raster: Raster, camera: Camera, surface=None, compiled: bool = True) -> np.ndarray | None:
     """:func:`facing_reference`, or None where every pixel sees a front (nothing to flip): found without
-    looking for a closed ``surface`` seen from outside (:func:`_sees_only_fronts`)."""
-    if not len(raster.index) or _sees_only_fronts(surface, camera):
+    looking for a closed ``surface`` seen from outside (:func:`sees_only_fronts`)."""
+    if not len(raster.index) or sees_only_fronts(surface, camera):
         return None
     if compiled:
         from . import kernels
@@ -417,9 +417,10 @@ def facing_of(raster: Raster, camera: Camera, surface=None, compiled: bool = Tru
     return out if (out < 0).any() else None
 
 
-def _sees_only_fronts(surface, camera: Camera) -> bool:
+def sees_only_fronts(surface, camera: Camera) -> bool:
     """A closed surface (it bounds a solid, Ou x Ov outward) seen from outside the sphere that holds it:
-    no pixel can see its back, so :func:`facing_of` need not look."""
+    no pixel can see its back, so :func:`facing_of` need not look, and the 3D view culls the backs
+    (:meth:`explorer.app.view3d.SceneView.apply_camera`). With the eye inside, both show the inside."""
     if surface is None or not surface.closed:
         return False
     if camera.orthographic:
