@@ -505,3 +505,14 @@ def test_from_inside_the_sphere_both_views_show_its_lit_inside(fresh):
     assert wall.mean() > 0.3 and cpu.mean() > 0.3, (wall.mean(), cpu.mean())  # lit: the wall faces the light
     ex.apply(ex.state.with_camera((3.0, -3.0, 2.0), (0.0, 0.0, 0.0), (0, 0, 1)))
     assert prop.GetBackfaceCulling()
+
+
+def test_the_readout_says_when_the_probe_is_seen_from_the_back(fresh):
+    """Its N'.L is the front's; where the image lights the probe's pixel by -N' (the plane seen from below)
+    the readout says so, and says nothing of it from above."""
+    ex = fresh
+    for eye, back in (((0.5, -0.6, -1.4), True), ((0.5, -0.6, 1.4), False)):
+        ex.apply(ex.state.with_surface("plane").replace(probe=(0.5, 0.5)).with_camera(eye, (0.5, 0.5, 0.0), (0, 0, 1)))
+        assert ex.image_view.marker_visible
+        said = any("back is seen" in line for line in ex.readout_lines)
+        assert said == back, ex.readout_lines

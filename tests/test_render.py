@@ -617,3 +617,17 @@ def test_compiled_displacement_is_numpys_bit_for_bit(surface, height):
             assert fast.label == ref.label and fast.faces is ref.faces
     mirrored = dataclasses.replace(g, ov=np.where((np.arange(len(ov)) % 7 == 0)[:, None], -g.ov, g.ov)).handedness
     assert (mirrored < 0).any() and np.all(np.flatnonzero(mirrored < 0) % 7 == 0)  # w = -1 exactly where mirrored
+
+
+@pytest.mark.parametrize("technique, samples", [("blinn", 1), ("blinn", 2), ("displacement", 1)])
+def test_a_frames_facing_is_per_pixel_of_its_own_raster(renderer, technique, samples):
+    """Frame.facing has one sign per pixel of the frame's raster (the displaced one for displacement, the
+    recorded samples of a filtered frame) and is -1 exactly where the image is lit by -N': under the plane."""
+    from explorer.render.context import facing_reference, scene_camera
+
+    scene = Scene(surface="plane", technique=technique, size=(48, 40), samples=samples, amplitude=0.01,
+                  look_at=((0.5, -0.6, -1.4), (0.5, 0.5, 0.0), (0, 0, 1)))
+    frame = renderer.render(scene)
+    assert frame.facing is not None and len(frame.facing) == len(frame.raster.index)
+    assert (frame.facing == facing_reference(frame.raster, scene_camera(scene))).all()
+    assert (frame.facing < 0).mean() > 0.9

@@ -111,7 +111,8 @@ def _fmt(x: float, digits: int = 3) -> str:
     return f"{x:.{digits}f}"
 
 
-def readout_lines(probe, vectors: dict, scene, seen: bool | None, error_deg: float | None) -> list[str]:
+def readout_lines(probe, vectors: dict, scene, seen: bool | None, error_deg: float | None,
+                  back: bool = False) -> list[str]:
     """The live numbers at the probe.
 
     Parameters
@@ -126,6 +127,8 @@ def readout_lines(probe, vectors: dict, scene, seen: bool | None, error_deg: flo
         Whether the CPU image sees the probe (None: no image shown).
     error_deg : float or None
         The technique's angle error at the probe's pixel (shown with the error map).
+    back : bool
+        The probe's pixel sees the surface's back: the image lights it by -N', as VTK does.
     """
     u, v = probe
     light_dir = np.asarray(scene.light.direction_to(vectors["point"]), dtype=np.float64)  # unit L at the probe
@@ -140,6 +143,8 @@ def readout_lines(probe, vectors: dict, scene, seen: bool | None, error_deg: flo
         f"\u2220(N\u2032, exact) = {vectors['error']:.2f}\u00b0",
         f"N\u2032\u00b7L = {ndl:.3f}",
     ]
+    if back:
+        lines.append("(the back is seen here: lit by \u2212N\u2032)")
     if seen is False:
         lines.append("(the probe is hidden in the image)")
     elif error_deg is not None:

@@ -349,6 +349,15 @@ def frame_picture(frame, error_map: bool) -> np.ndarray:
     return frame.rgb
 
 
+def probe_sees_back(frame, marker) -> bool:
+    """Whether the probe's pixel sees its triangle's back, so the image lights it by -N' (:attr:`Frame.facing
+    <explorer.render.renderer.Frame.facing>`); ``marker`` as for :func:`probe_pixel_error`."""
+    if frame is None or marker is None or not marker[2] or frame.facing is None:
+        return False
+    sign = pixel_value(frame.raster, frame.facing, int(marker[0]), int(marker[1]))
+    return sign is not None and sign < 0
+
+
 def probe_pixel_error(frame, error_map: bool, marker) -> float | None:
     """The technique's angle error at the probe's pixel, only while the error map is shown.
 

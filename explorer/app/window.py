@@ -419,18 +419,24 @@ class Explorer:
             self._update_legend()
             self._layout_panel()
 
+    def _marker(self):
+        """The probe's marker as (x, y, seen) in image pixels, or None (no image, or not placed)."""
+        iv = self.image_view
+        return None if iv is None or iv.marker_pixel is None else (*iv.marker_pixel, iv.marker_visible)
+
     def probe_pixel_error(self):
         """The technique's angle error at the probe's pixel, only while the error map is shown
         (:func:`explorer.app.view2d.probe_pixel_error`)."""
         from .view2d import probe_pixel_error
 
-        iv = self.image_view
-        marker = None if iv is None or iv.marker_pixel is None else (*iv.marker_pixel, iv.marker_visible)
-        return probe_pixel_error(self.frame, self.state.error_map, marker)
+        return probe_pixel_error(self.frame, self.state.error_map, self._marker())
 
     def _update_readout(self, state: AppState, vectors: dict) -> None:
+        from .view2d import probe_sees_back
+
         seen = None if self.image_view is None or self.frame is None else self.image_view.marker_visible
-        self.panel.set_readout(readout_lines(state.probe, vectors, state.scene, seen, self.probe_pixel_error()))
+        self.panel.set_readout(readout_lines(state.probe, vectors, state.scene, seen, self.probe_pixel_error(),
+                                             probe_sees_back(self.frame, self._marker())))
 
     def _legend(self) -> list:
         s = self.state

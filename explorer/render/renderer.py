@@ -57,6 +57,11 @@ class Frame:
     def mask(self) -> np.ndarray:
         return self.raster.mask
 
+    @cached_property
+    def facing(self) -> np.ndarray | None:
+        """Per covered pixel +1, or -1 where it sees its triangle's back (lit by -N'); None: fronts only."""
+        return TECHNIQUES[self.scene.technique].facing(self.context)
+
     def to_uint8(self) -> np.ndarray:
         return np.rint(np.clip(self.rgb, 0, 1) * 255).astype(np.uint8)
 
@@ -133,6 +138,7 @@ class FilteredFrame(Frame):
     """
 
     fine: "Frame | None" = None
+    pick: "np.ndarray | None" = None  # per pixel of raster, its recorded sample (an index into fine.raster)
 
     @property
     def samples(self) -> int:
@@ -175,6 +181,12 @@ class FilteredFrame(Frame):
         return Shading(self._mean(f.diffuse), self._mean(f.specular), normal, self._mean(f.n_dot_l), extra)
 
     @cached_property
+    def facing(self) -> np.ndarray | None:
+        """The facing of each pixel's recorded sample (the one nearest its centre; see :attr:`raster`)."""
+        f = self.fine.facing
+        return None if f is None else f[self.pick]
+
+    @cached_property
     def error_deg(self) -> np.ndarray | None:
         """Per pixel, the mean over its covered samples of the per-sample angle error (degrees); None as for Frame."""
         e = self.fine.error_deg
@@ -202,7 +214,7 @@ def filtered(fine: Frame, scene: Scene) -> FilteredFrame:
     pick = order[first]
     raster = Raster(w, h, pixel[pick], r.tri[pick], r.bary[pick], r.depth[pick], r.mesh)
     rgb = box_average(fine.rgb, n).astype(np.float32)
-    return FilteredFrame(scene, raster, rgb, fine.context, fine)
+    return FilteredFrame(scene, raster, rgb, fine.context, fine, pick)
 
 
 class Renderer:

@@ -50,6 +50,11 @@ def undisplaced(ctx: ShadeContext) -> Raster:
     return ctx.raster
 
 
+def undisplaced_facing(ctx: ShadeContext):
+    """Which of :func:`undisplaced`'s pixels see a back (:data:`explorer.render.context.facing`)."""
+    return ctx.facing
+
+
 @dataclass(frozen=True)
 class Technique:
     """A registered technique.
@@ -68,6 +73,9 @@ class Technique:
     inputs : callable or None
         ``inputs(ctx) -> list of arrays``: the per-pixel arrays a light change re-reads
         (``bench render`` measures the memory floor of the re-shade from them).
+    facing : callable
+        ``facing(ctx)``: per pixel of ``pixels(ctx)`` +1, or -1 where it sees its triangle's
+        back and is lit by -N'; None where every pixel sees a front.
     """
 
     name: str
@@ -77,6 +85,7 @@ class Technique:
     fast: Callable[[ShadeContext, np.ndarray], None] | None = None
     pixels: Callable[[ShadeContext], Raster] = undisplaced
     inputs: Callable[[ShadeContext], list] | None = None
+    facing: Callable[[ShadeContext], np.ndarray | None] = undisplaced_facing
 
 
 def facing_normal(facing, normal):

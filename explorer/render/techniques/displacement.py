@@ -105,4 +105,4 @@ def inputs(ctx) -> list:
 
 
 TECHNIQUE = Technique("displacement", "Surface Displacement", "true displacement O' = O + a B n (reference)", shade,
-                      fast, pixels=pixels, inputs=inputs)
+                      fast, pixels=pixels, inputs=inputs, facing=lambda ctx: ctx.displaced_facing)
