@@ -88,6 +88,43 @@ def test_compiled_equals_reference(mesh_name, camera_name):
     assert_same_raster(fast, ref)
 
 
+@pytest.mark.parametrize("mesh_name,camera_name", CASES, ids=[f"{m}-{c}" for m, c in CASES])
+def test_compiled_equals_reference_culling_back_faces(mesh_name, camera_name):
+    """With back faces culled (a closed surface seen from outside) the two still give one record, in which
+    every pixel sees a triangle wound counter-clockwise from the eye."""
+    mesh = MESHES[mesh_name]
+    cam = _cameras(mesh_name)[camera_name]
+    w, h = 161, 120
+    fast, ref = rasterize(mesh, cam, w, h, cull_back=True), rasterize_reference(mesh, cam, w, h, cull_back=True)
+    assert_same_raster(fast, ref)
+    px, py, _ = cam.project(mesh.positions, w, h)
+    f = mesh.faces[ref.tri]
+    area = (px[f[:, 1]] - px[f[:, 0]]) * (py[f[:, 2]] - py[f[:, 0]]) - (px[f[:, 2]] - px[f[:, 0]]) * (py[f[:, 1]] - py[f[:, 0]])
+    assert np.all(area < 0)
+
+
+@pytest.mark.parametrize("mesh_name", ["sphere", "torus", "pebble"])
+def test_culling_the_backs_of_a_closed_surface_seen_from_outside_changes_nothing(mesh_name):
+    """Seen from outside, a closed mesh shows its fronts only: the record without the backs is the record
+    with them (both windings kept), pixel for pixel; the backs are about half the triangles."""
+    mesh = MESHES[mesh_name]
+    for camera_name in ("default", "top", "front", "zoomed", "off-screen", "ortho-zoomed"):
+        cam = _cameras(mesh_name)[camera_name]
+        assert_same_raster(rasterize(mesh, cam, 203, 157, cull_back=True), rasterize(mesh, cam, 203, 157))
+    px, py, _ = _cameras(mesh_name)["default"].project(mesh.positions, 203, 157)
+    f = mesh.faces
+    area = (px[f[:, 1]] - px[f[:, 0]]) * (py[f[:, 2]] - py[f[:, 0]]) - (px[f[:, 2]] - px[f[:, 0]]) * (py[f[:, 1]] - py[f[:, 0]])
+    assert 0.3 < (area > 0).mean() < 0.7
+
+
+def test_culling_leaves_the_plane_seen_from_below_empty():
+    """A back is dropped whatever it would show: under the plane every triangle turns its back."""
+    cam = Camera(eye=(0.5, -0.6, -1.4), target=(0.5, 0.5, 0.0), up=(0, 0, 1))
+    assert len(rasterize(MESHES["plane"], cam, 64, 48).index) > 0
+    for fn in (rasterize, rasterize_reference):
+        assert len(fn(MESHES["plane"], cam, 64, 48, cull_back=True).index) == 0
+
+
 def test_views_cross_the_image_border_and_the_eye():
     """The edge cases are real: triangles cut by the border, and corners behind the eye."""
     for mesh_name, cam_name in (("sphere", "zoomed"), ("torus", "off-screen"), ("plane", "ortho-zoomed"),

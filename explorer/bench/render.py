@@ -96,9 +96,9 @@ def raster_report(repeats: int) -> None:
     cam = preset_camera("default", "sphere")
     mesh = tessellate(surface, 96, 48)
 
-    def compiled(m, n, parallel=None):
+    def compiled(m, n, parallel=None, cull=False):
         px, py, pz = cam.project(m.positions, n, n)
-        return lambda: rasterize_fast(px, py, pz, m.faces, n, n, False, parallel)
+        return lambda: rasterize_fast(px, py, pz, m.faces, n, n, False, parallel, cull_back=cull)
 
     for parallel in (False, True):  # compile both outside the timings
         compiled(mesh, 64, parallel)()
@@ -116,12 +116,15 @@ def raster_report(repeats: int) -> None:
         ser = _median_ms(compiled(mesh, n, False), repeats)
         par = _median_ms(compiled(mesh, n, True), repeats)
         print(f"  {n:>5}² {n * n:>9} px {ser:>8.2f} {par:>8.2f} {1e6 * ser / (n * n):>6.1f}")
-    print(f"scaling with the tessellation (512²): median ms serial and on {threads} threads")
+    print(f"scaling with the tessellation (512²): median ms serial and on {threads} threads, both windings "
+          "(as for an open surface), then on the threads with the back faces culled (as the renderer and the "
+          "3D view draw this closed sphere seen from outside)")
     for nu, nv in ((24, 12), (48, 24), (96, 48), (192, 96), (384, 192)):
         m = tessellate(surface, nu, nv)
         ser = _median_ms(compiled(m, 512, False), repeats)
         par = _median_ms(compiled(m, 512, True), repeats)
-        print(f"  {nu:>4}x{nv:<4} {len(m.faces):>7} triangles {ser:>8.2f} {par:>8.2f}")
+        cull = _median_ms(compiled(m, 512, True, True), repeats)
+        print(f"  {nu:>4}x{nv:<4} {len(m.faces):>7} triangles {ser:>8.2f} {par:>8.2f} {cull:>8.2f}")
 
 
 GOALS = {"camera": 0.5, "light": 0.25, "amplitude": 0.5, "technique": 1.0, "height": 1.0}  # x the peer frame

@@ -154,10 +154,17 @@ def rasterizer(options):
     return rasterize if options.compiled else rasterize_reference
 
 
-@derived(reads=("view.size",), uses=("mesh", "camera"))
+@derived(reads=("view.size",), uses=("mesh", "camera", "surface"))
 def raster(q) -> Raster:
+    """What each pixel sees of the surface's mesh (:func:`camera_raster`)."""
+    return camera_raster(q, q.mesh)
+
+
+def camera_raster(q, mesh) -> Raster:
+    """``mesh`` rasterized at the scene's size by its camera; on a closed surface seen from outside
+    (:func:`sees_only_fronts`) without its back faces, as the 3D view draws it (about half the triangles)."""
     w, h = q.scene.size
-    return rasterizer(q.options)(q.mesh, q.camera, w, h)
+    return rasterizer(q.options)(mesh, q.camera, w, h, cull_back=sees_only_fronts(q.surface, q.camera))
 
 
 @derived(reads=("view.size",))

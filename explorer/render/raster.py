@@ -11,8 +11,9 @@ bounded whatever the tessellation. Barycentrics are
 perspective-correct (divided by view depth and renormalized) for perspective
 cameras, as GPUs interpolate varyings, and affine for orthographic ones.
 
-The record depends only on the mesh, the camera and the image size: moving the
-light or the amplitude never re-rasterizes.
+The record depends only on the mesh, the camera and the image size (and whether back
+faces are culled: for a closed surface seen from outside, as the 3D view culls them):
+moving the light or the amplitude never re-rasterizes.
 """
 
 from __future__ import annotations
@@ -85,7 +86,7 @@ class Raster:
         return flat.reshape((self.height, self.width) + values.shape[1:])
 
 
-def rasterize(mesh: TriMesh, camera: Camera, width: int, height: int) -> Raster:
+def rasterize(mesh: TriMesh, camera: Camera, width: int, height: int, cull_back: bool = False) -> Raster:
     """Rasterize ``mesh`` seen by ``camera`` into a W x H :class:`Raster` (compiled kernel).
 
     Parameters
@@ -94,6 +95,8 @@ def rasterize(mesh: TriMesh, camera: Camera, width: int, height: int) -> Raster:
     camera : Camera
     width, height : int
         Image size in pixels.
+    cull_back : bool
+        Drop the triangles that turn their back to the eye (see :func:`rasterize_reference`).
 
     Returns
     -------
@@ -103,15 +106,23 @@ def rasterize(mesh: TriMesh, camera: Camera, width: int, height: int) -> Raster:
     """
     px, py, pz = project(camera, mesh.positions, width, height)
     index, tri, bary, depth = rasterize_fast(
-        px, py, pz, mesh.faces, width, height, camera.orthographic)
+        px, py, pz, mesh.faces, width, height, camera.orthographic, cull_back=cull_back)
     return Raster(width, height, index, tri, bary, depth, mesh)
 
 
-def rasterize_reference(mesh: TriMesh, camera: Camera, width: int, height: int) -> Raster:
+def rasterize_reference(mesh: TriMesh, camera: Camera, width: int, height: int, cull_back: bool = False) -> Raster:
     """Rasterize ``mesh`` seen by ``camera`` into a W x H :class:`Raster` (numpy; the reference).
 
     Pixel centres at half-integers, both windings kept, nearest depth wins and on
     equal depth the lowest triangle index (see the module docstring).
+
+    With ``cull_back`` the triangles that turn their back to the eye are dropped: those
+    whose corners wind clockwise on the screen (signed doubled area > 0 with pixel rows
+    downwards), OpenGL's back-face culling. For a closed surface seen from outside, the
+    only case it is used in (:func:`explorer.render.context.sees_only_fronts`, where the 3D
+    view culls them too), a back is always behind a front, except where a pixel centre
+    grazes the silhouette within the inside test's tolerance; on a closed surface it halves
+    the triangles to bin and scan.
     """
     px, py, pz = camera.project(mesh.positions, width, height)
     f = mesh.faces
@@ -123,6 +134,8 @@ def rasterize_reference(mesh: TriMesh, camera: Camera, width: int, height: int) 
     y0 = np.clip(np.ceil(y.min(1) - 0.5), 0, height).astype(np.int64)
     y1 = np.clip(np.floor(y.max(1) - 0.5), -1, height - 1).astype(np.int64)
     live = (np.abs(area) > 1e-12) & (z.min(1) > 1e-6) & (x1 >= x0) & (y1 >= y0)
+    if cull_back:
+        live &= ~(area > 0.0)
     tris = np.flatnonzero(live)
     bw = (x1 - x0 + 1)[tris]
     bh = (y1 - y0 + 1)[tris]

@@ -3,8 +3,9 @@
 The numpy function :func:`explorer.render.raster.rasterize_reference` is the
 *reference*: it defines the rasterization (pixel centres at half-integers, boxes
 ``ceil(min - 1/2) .. floor(max - 1/2)``, edge functions over the signed doubled area,
-``b2 = 1 - b0 - b1``, inside test ``b >= -1e-9``, both windings kept, triangles with
-``|area| <= 1e-12`` or a corner at depth ``<= 1e-6`` dropped, perspective-correct
+``b2 = 1 - b0 - b1``, inside test ``b >= -1e-9``, both windings kept (or the backs culled:
+``cull_back``), triangles with ``|area| <= 1e-12`` or a corner at depth ``<= 1e-6``
+dropped, perspective-correct
 ``b / z`` renormalized by ``depth = 1 / sum`` or affine for orthographic cameras,
 nearest depth wins and on equal depth the lowest triangle index). This module
 computes the same record with loops instead of whole-array temporaries; tests assert
@@ -186,11 +187,11 @@ def _exact_wins(px, py, pz, faces, area, f, t, sx, sy, orthographic):
 
 
 @njit(inline="always", **_JIT)
-def _setup_one(f, px, py, pz, faces, fw, fh, area, box):
+def _setup_one(f, px, py, pz, faces, fw, fh, area, box, cull):
     """Triangle ``f``: signed doubled area and pixel box (column0, column1, row0, row1, inclusive).
 
-    A dropped triangle gets row1 < row0: ``|area| <= 1e-12``, a corner at depth <= 1e-6, or
-    no pixel centre in its box.
+    A dropped triangle gets row1 < row0: ``|area| <= 1e-12``, a corner at depth <= 1e-6, no
+    pixel centre in its box, or with ``cull`` a back (area > 0: clockwise seen from the eye).
     """
     i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
     x0, x1, x2 = px[i0], px[i1], px[i2]
@@ -200,7 +201,7 @@ def _setup_one(f, px, py, pz, faces, fw, fh, area, box):
     area[f] = a
     box[f, 0], box[f, 1], box[f, 2], box[f, 3] = 0, -1, 0, -1
     # NaN coordinates make the area NaN, and a NaN depth fails the comparisons: both dropped.
-    if abs(a) > _MIN_AREA and z0 > _MIN_Z and z1 > _MIN_Z and z2 > _MIN_Z:
+    if abs(a) > _MIN_AREA and not (cull and a > 0.0) and z0 > _MIN_Z and z1 > _MIN_Z and z2 > _MIN_Z:
         c0 = int(min(max(np.ceil(min(x0, min(x1, x2)) - 0.5), 0.0), fw))
         c1 = int(min(max(np.floor(max(x0, max(x1, x2)) - 0.5), -1.0), fw - 1.0))
         r0 = int(min(max(np.ceil(min(y0, min(y1, y2)) - 0.5), 0.0), fh))
@@ -210,7 +211,7 @@ def _setup_one(f, px, py, pz, faces, fw, fh, area, box):
 
 
 @njit(inline="always", **_JIT)
-def _setup_chunk(c, nchunks, px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides):
+def _setup_chunk(c, nchunks, px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides, cull):
     """Chunk c of the triangles: :func:`_setup_one` for each, live ones counted per band of rows.
 
     ``counts[c, b]``: the chunk's live triangles touching band b; ``sides[c]``: the sums of
@@ -225,7 +226,7 @@ def _setup_chunk(c, nchunks, px, py, pz, pw, faces, width, height, area, box, co
     fw, fh = float(width), float(height)
     m = 1.0
     for f in range(lo, hi):
-        _setup_one(f, px, py, pz, faces, fw, fh, area, box)
+        _setup_one(f, px, py, pz, faces, fw, fh, area, box, cull)
         if box[f, 3] >= box[f, 2]:
             j = 0 if area[f] > 0.0 else 2
             weight = abs(area[f])
@@ -274,17 +275,19 @@ def _bin_offsets(counts, spreads):
 
 
 @njit(**_JIT)
-def _setup_serial(px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides):
+def _setup_serial(px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides, cull):
     """:func:`_setup_chunk` for every chunk, in order."""
     for c in range(counts.shape[0]):
-        _setup_chunk(c, counts.shape[0], px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides)
+        _setup_chunk(c, counts.shape[0], px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides,
+                     cull)
 
 
 @njit(parallel=True, **_JIT)
-def _setup_parallel(px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides):
+def _setup_parallel(px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides, cull):
     """:func:`_setup_chunk` for every chunk, in parallel (each chunk writes its own triangles and row of counts)."""
     for c in prange(counts.shape[0]):
-        _setup_chunk(c, counts.shape[0], px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides)
+        _setup_chunk(c, counts.shape[0], px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides,
+                     cull)
 
 
 @njit(**_JIT)
@@ -619,7 +622,8 @@ def _scratch(name: str, n: int, dtype) -> np.ndarray:
     return buf[:n]
 
 
-def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: bool, parallel: bool | None = None):
+def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: bool, parallel: bool | None = None,
+                   cull_back: bool = False):
     """Z-buffer rasterization of projected triangles into covered-pixel arrays.
 
     Drives the compiled stages (setup, binning, scan, gather); the per-pixel buffers
@@ -642,6 +646,9 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
         numba thread -- below that a fork-join costs more than it saves, and far more
         on a loaded machine, where a thread waiting at the barrier can lose a whole
         scheduler slice.
+    cull_back : bool
+        Drop the triangles that turn their back to the eye (see
+        :func:`explorer.render.raster.rasterize_reference`).
 
     Returns
     -------
@@ -691,7 +698,7 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     counts = np.zeros((nchunks, nb), dtype=np.int64)
     spreads = np.empty(nchunks)
     sides = np.zeros((nchunks, 4))
-    setup(px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides)
+    setup(px, py, pz, pw, faces, width, height, area, box, counts, spreads, sides, bool(cull_back))
     start, fill, max_spread = _bin_offsets(counts, spreads)
     listed = _scratch("listed", int(start[-1]), np.int64)
     binfill(box, fill, listed)

@@ -17,7 +17,7 @@ from ..jit import njit, prange
 from ...lighting import diffuse_specular, half_vector
 from ...vecmath import dot, normalize
 from .. import kernels
-from ..context import derived, facing_of, rasterizer
+from ..context import camera_raster, derived, facing_of
 from ..mesh import displacement_at_vertices, displacement_grid
 from .base import Shading, Technique, facing_array, facing_normal
 
@@ -36,10 +36,10 @@ def displaced_mesh(q):
     return q.displacement_samples.displace(q.amplitude, compiled=q.options.compiled)
 
 
-@derived(reads=("view.size",), uses=("displaced_mesh", "camera"))
+@derived(reads=("view.size",), uses=("displaced_mesh", "camera", "surface"))
 def displaced_raster(q):
-    w, h = q.scene.size
-    return rasterizer(q.options)(q.displaced_mesh, q.camera, w, h)
+    """What each pixel sees of the displaced mesh (:func:`explorer.render.context.camera_raster`)."""
+    return camera_raster(q, q.displaced_mesh)
 
 
 @derived(uses=("displaced_raster", "camera", "surface"))
