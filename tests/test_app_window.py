@@ -516,3 +516,17 @@ def test_the_readout_says_when_the_probe_is_seen_from_the_back(fresh):
         assert ex.image_view.marker_visible
         said = any("back is seen" in line for line in ex.readout_lines)
         assert said == back, ex.readout_lines
+
+
+@pytest.mark.parametrize("surface", ["plane", "sphere", "torus", "cylinder"])
+def test_the_default_probe_is_seen_from_every_preset_camera(fresh, surface):
+    """A room switching views sees the probe's marker in each, at the app's picture size (the cylinder's sat
+    on the seam, out of sight from its top and front). The torus's sits near the top of its tube, where the
+    default view sees N from the side; its front view sees that edge-on and hides it."""
+    ex = fresh
+    ex.apply(ex.state.with_surface(surface).with_scene(size=(512, 512)))
+    for preset in ("default", "top") if surface == "torus" else ("default", "top", "front"):
+        ex.apply(ex.state.with_scene(camera=preset, look_at=None))
+        assert ex.state.probe == DEFAULT_PROBE[surface]
+        assert ex.image_view.marker_visible, (surface, preset)
+        assert not any("hidden" in line for line in ex.readout_lines)

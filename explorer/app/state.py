@@ -26,9 +26,10 @@ TEXTURES = ("none", "height", "normal")
 SURFACE_NAMES = tuple(SURFACES)
 HEIGHT_CHOICES = tuple(HEIGHT_NAMES)
 
-# A probe (u, v) that the default camera of each surface sees, right of the middle of the picture.
-# Each sits on a mortar line of the default brick height, seen from the side, so D is visible.
-DEFAULT_PROBE = {"plane": (0.7, 0.6471), "sphere": (0.9425, 0.7822), "torus": (0.91, 0.2274), "cylinder": (0.01, 0.377)}
+# A probe (u, v) that every preset camera of each surface sees (tested at 512 x 512; the torus's front view
+# excepted, which sees the top of its tube edge-on), right of the middle of the default picture, where N
+# is seen from the side. Each sits on a mortar line of the default brick height, so D is visible.
+DEFAULT_PROBE = {"plane": (0.7, 0.6471), "sphere": (0.9425, 0.7822), "torus": (0.91, 0.2274), "cylinder": (0.89, 0.3575)}
 
 APP_FIELDS = ("probe", "glyphs", "field", "displaced", "texture", "error_map", "help", "caption", "notice")
 ELEVATION_RANGE = (-10.0, 90.0)
