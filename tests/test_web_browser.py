@@ -84,6 +84,10 @@ def test_the_page_loads_without_console_errors_and_vtk_js_draws_the_scene(server
             assert lines[0].startswith("u = ") and any(x.startswith("technique: blinn") for x in lines)
             legend = await page.eval("Array.from(document.querySelectorAll('#legend div')).map(d => d.textContent)")
             assert legend[:2] == ["Ou = \u2202O/\u2202u", "Ov = \u2202O/\u2202v"]
+            labels = await page.eval("Array.from(document.querySelectorAll('.label3d')).map(d => [d.textContent,"
+                                     " d.getBoundingClientRect().x, d.getBoundingClientRect().y])")
+            assert {"Ou", "Ov", "L"} <= {t for t, _, _ in labels}, labels  # the arrows' names, drawn by the page
+            assert all(r["x"] <= x <= r["x"] + r["width"] and r["y"] <= y <= r["y"] + r["height"] for _, x, y in labels)
             assert page.errors == [], page.errors
     run(body())
 

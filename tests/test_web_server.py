@@ -257,6 +257,29 @@ def test_a_drag_step_changes_no_3d_scene_and_its_end_does():
     assert scene_changed and v.vtk_camera == scene_camera(moved.scene) and v.frame.scene.size == (96, 96)
 
 
+def test_the_page_gets_the_arrows_labels_where_the_desktop_places_them():
+    """vtk.js draws no 2D text, so the page draws the labels: the same names at the same places (fractions of
+    the picture) as the desktop window's fit; none while the page's own camera turns, back at the drag's end,
+    none with the arrows off."""
+    from explorer.render import Renderer
+    from explorer.web.view import PageView
+
+    v = PageView(Renderer())
+    page, _ = v.update(START)
+    marks = {m["t"]: m for m in page["labels"]}
+    assert {"Ou", "Ov", "L"} <= set(marks) and len(marks) == len(v.scene_view.label_boxes)
+    w, h = START.scene.size
+    for name, (x0, y0, x1, y1) in v.scene_view.label_boxes.items():
+        m = marks[v.scene_view.labels[name].GetMapper().GetInput()]
+        assert m["x"] == pytest.approx((x0 + x1) / 2 / w) and m["y"] == pytest.approx(1 - (y0 + y1) / 2 / h)
+        assert 0 <= m["x"] <= 1 and 0 <= m["y"] <= 1 and m["c"].startswith("#") and 0 < m["s"] < 0.5
+    moved = START.with_camera((4.0, -2.0, 2.0), (0, 0, 0), (0, 0, 1))
+    assert v.update(moved, camera_moving=True)[0]["labels"] == []
+    ended = v.update(moved, camera_moving=False)[0]["labels"]
+    assert ended and ended != page["labels"]
+    assert v.update(moved.replace(glyphs=False))[0]["labels"] == []
+
+
 def test_a_dragging_page_is_drawn_only_when_no_other_page_waits():
     """The render worker takes the queued pages in turn, a page whose camera is being dragged (up to 15
     pictures a second) only when no other is waiting, and never a page whose picture is still being sent."""

@@ -492,6 +492,16 @@ class SceneView:
             self.label_boxes[n] = (px0 + b[0], py1 - b[3], px0 + b[2], py1 - b[1])
         return k
 
+    def label_marks(self, picture) -> list[dict]:
+        """The labels :meth:`fit` placed, for a page that draws them itself (vtk.js has no 2D text):
+        per label its text ``t``, centre ``x``, ``y`` and font size ``s`` as fractions of the
+        ``picture`` rectangle (x from the left, y from the top) and its colour ``c`` (RGB in [0, 1])."""
+        px0, py0, px1, py1 = picture
+        pw, ph = max(1.0, px1 - px0), max(1.0, py1 - py0)
+        return [{"t": self.labels[name].GetMapper().GetInput(), "x": float((0.5 * (x0 + x1) - px0) / pw),
+                 "y": float((py1 - 0.5 * (y0 + y1)) / ph), "s": self._label_px / pw, "c": ARROWS[name][0]}
+                for name, (x0, y0, x1, y1) in self.label_boxes.items()]
+
     def glyph_screen_boxes(self) -> dict:
         """Display-space boxes (x0, y0, x1, y1) of every visible arrow: its mesh's points moved by the
         arrow's matrix and projected through the renderer (what the user sees of it)."""

@@ -51,7 +51,9 @@ html, body { margin: 0; overflow: auto; }
 .bx { font-size: 15px; }
 .bx .pane { background: #131a1f; border-radius: 6px; padding: 6px; position: relative; }
 .bx .pane-title { font-size: 13px; color: #9fb0bd; margin: 0 0 4px 2px; }
-.bx .view3d { width: 100%; aspect-ratio: 1 / 1; }
+.bx .view3d { width: 100%; aspect-ratio: 1 / 1; position: relative; container-type: inline-size; }
+.bx .label3d { position: absolute; transform: translate(-50%, -50%); pointer-events: none; font-weight: 700;
+               white-space: nowrap; line-height: 1; text-shadow: 1px 1px 2px #000, 0 0 3px #000; z-index: 2; }
 .bx .picture { position: relative; line-height: 0; }
 .bx .picture img { width: 100%; height: auto; image-rendering: auto; cursor: crosshair; display: block; }
 .bx .marker { position: absolute; width: 18px; height: 18px; margin: -10px 0 0 -10px; border: 2px solid #33f2f2;
@@ -166,7 +168,8 @@ class Page:
         self.server = srv
         st = srv.state
         st.trame__title = TITLE
-        st.update({"image": "", "image_size": [1, 1], "marker": None, "readout": [], "legend": [], "notice": "",
+        st.update({"image": "", "image_size": [1, 1], "marker": None, "labels": [], "readout": [], "legend": [],
+                   "notice": "",
                    "frame_seq": 0, "event_seq": 0, "following": bool(follow_mode and not teacher), "upload": None,
                    "picking_modes": ["click"], "camera_sent": 0, "pressed_3d": [0, 0], "moved_3d": 0})
         st.client_only("camera_sent", "pressed_3d", "moved_3d")  # the page's own bookkeeping, never sent
@@ -199,6 +202,10 @@ class Page:
                                     click=f"moved_3d <= {CLICK_SLOP} && trigger('pick_3d', [$event])",
                                     interactor_events=("events", ["Animation", "EndAnimation"]),
                                     Animation=CAMERA_MOVING, EndAnimation=CAMERA_END)
+                                # the arrows' names, where the server placed them apart (vtk.js draws no 2D text)
+                                html.Div("{{ l.t }}", v_for="l in labels", key=("l.t",), classes="label3d",
+                                         style=("{left: (100 * l.x) + '%', top: (100 * l.y) + '%', color: l.c,"
+                                                " fontSize: (100 * l.s) + 'cqw'}",))
                     with v3.VCol(cols=12, md=4):
                         with html.Div(classes="pane"):
                             html.Div("CPU image (the desktop app's renderer): click or drag to move the probe",

@@ -129,7 +129,7 @@ class PageView:
         self.vtk_renderer.SetBackground(*BACKGROUND)
         self.render_window.AddRenderer(self.vtk_renderer)
         self.scene_view = SceneView(self.vtk_renderer, self.memo, self.derived)
-        for label in self.scene_view.labels.values():  # 2D text has no vtk.js counterpart: the legend names the arrows
+        for label in self.scene_view.labels.values():  # 2D text has no vtk.js counterpart: the page draws the labels
             self.vtk_renderer.RemoveViewProp(label)
         ball = vtk.vtkSphereSource()
         ball.SetThetaResolution(20)
@@ -168,7 +168,9 @@ class PageView:
         page : dict
             The page's values that changed: ``image`` (data URL), ``image_size`` ([W, H]
             of the picture content), ``marker`` ({x, y, seen} as fractions of the picture,
-            or None), ``readout`` (lines), ``legend`` ([text, css colour] rows).
+            or None), ``labels`` (the arrows' labels, :meth:`SceneView.label_marks
+            <explorer.app.view3d.SceneView.label_marks>`; none while the page's own camera
+            turns), ``readout`` (lines), ``legend`` ([text, css colour] rows).
         scene_changed : bool
             The 3D scene changed (the page's vtk.js view needs the new scene).
         """
@@ -203,14 +205,19 @@ class PageView:
             self.marker = marker_position(camera, point, (w, h), self.frame.raster, state.probe)
             page["marker"] = None if self.marker is None else {
                 "x": self.marker[0] / w, "y": self.marker[1] / h, "seen": bool(self.marker[2])}
+        turned = "camera" in changed
         if camera_moving:
             changed -= {"camera", "labels"}  # the 3D scene as it was: the arrows are fitted to the end's camera
         if state.glyphs and changed & {"labels", "glyphs", "light", "camera", "marker", "image"} and not camera_moving:
             w, h = s.size
             seen = None if self.marker is None else bool(self.marker[2])
             self.glyph_scale = sv.fit(state, (0, 0, w, h), (0, 0, w, h), seen)
+            page["labels"] = [dict(m, c=css(m["c"])) for m in sv.label_marks((0, 0, w, h))]
         elif not state.glyphs:
             self.glyph_scale = 1.0
+            page["labels"] = []
+        elif turned:  # the page's own view turns: labels placed for the last camera would float off their arrows
+            page["labels"] = []
         if changed & {"readout", "marker", "image"}:
             page["readout"] = self._readout(state, probe())
         page["legend"] = self._legend(state)
