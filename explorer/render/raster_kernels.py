@@ -5,9 +5,8 @@ The numpy function :func:`explorer.render.raster.rasterize_reference` is the
 ``ceil(min - 1/2) .. floor(max - 1/2)``, edge functions over the signed doubled area,
 ``b2 = 1 - b0 - b1``, inside test ``b >= -1e-9``, both windings kept (or the backs culled:
 ``cull_back``), triangles with ``|area| <= 1e-12`` or a corner at depth ``<= 1e-6``
-dropped, perspective-correct
-``b / z`` renormalized by ``depth = 1 / sum`` or affine for orthographic cameras,
-nearest depth wins and on equal depth the lowest triangle index). This module
+dropped, perspective-correct ``b / z`` renormalized by ``depth = 1 / sum`` or affine for
+orthographic cameras, nearest depth wins and on equal depth the lowest triangle index). This module
 computes the same record with loops instead of whole-array temporaries; tests assert
 the same covered pixels and triangles, and barycentrics and depth to 1e-9 (they are
 in fact the same doubles).

@@ -23,8 +23,9 @@ The page's protocol (what the bench speaks too): the widgets are trame state key
 ``trame.trigger`` calls (``key``, ``pick_image``, ``pick_3d``, ``camera``: the camera,
 whether the drag goes on (see :data:`CAMERA_MOVING`) and optionally an event number answered
 as ``frame_seq``). The server
-pushes ``image`` (a JPEG data URL), ``marker``, ``readout``, ``legend``, ``notice``
-and the widgets' values, and the 3D scene through trame-vtk.
+pushes ``image`` (a JPEG data URL), ``marker``, ``labels`` (the arrows' names, drawn over the
+3D view), ``readout``, ``legend``, ``notice`` and the widgets' values, and the 3D scene through
+trame-vtk.
 """
 
 from __future__ import annotations
@@ -169,9 +170,8 @@ class Page:
         st = srv.state
         st.trame__title = TITLE
         st.update({"image": "", "image_size": [1, 1], "marker": None, "labels": [], "readout": [], "legend": [],
-                   "notice": "",
-                   "frame_seq": 0, "event_seq": 0, "following": bool(follow_mode and not teacher), "upload": None,
-                   "picking_modes": ["click"], "camera_sent": 0, "pressed_3d": [0, 0], "moved_3d": 0})
+                   "notice": "", "frame_seq": 0, "event_seq": 0, "following": bool(follow_mode and not teacher),
+                   "upload": None, "picking_modes": ["click"], "camera_sent": 0, "pressed_3d": [0, 0], "moved_3d": 0})
         st.client_only("camera_sent", "pressed_3d", "moved_3d")  # the page's own bookkeeping, never sent
         st.update(page_values(state))
 
