@@ -530,3 +530,4 @@ def test_the_default_probe_is_seen_from_every_preset_camera(fresh, surface):
         assert ex.state.probe == DEFAULT_PROBE[surface]
         assert ex.image_view.marker_visible, (surface, preset)
         assert not any("hidden" in line for line in ex.readout_lines)
+

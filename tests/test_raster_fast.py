@@ -117,6 +117,26 @@ def test_culling_the_backs_of_a_closed_surface_seen_from_outside_changes_nothing
     assert 0.3 < (area > 0).mean() < 0.7
 
 
+def test_a_mesh_bounds_a_solid_only_when_closed_and_wound_outwards():
+    """The pebble closes up (its uv seams split vertices at one position, merged for the test); a tetrahedron
+    wound counter-clockwise from outside does, its mirror winding does not, nor does anything with a hole,
+    an open grid, or a tessellation whose poles fold triangles onto an edge (the sphere's own closure is
+    its Surface's)."""
+    from explorer.render.mesh import bounds_a_solid
+
+    pebble = MESHES["pebble"]
+    assert pebble.closed and bounds_a_solid(pebble.positions, pebble.faces)
+    assert not bounds_a_solid(pebble.positions, pebble.faces[1:])  # a hole
+    assert not bounds_a_solid(pebble.positions, pebble.faces[:, ::-1])  # fronts inside
+    tet = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    faces = np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    assert bounds_a_solid(tet, faces) and not bounds_a_solid(tet, faces[:, ::-1])
+    assert not bounds_a_solid(tet, np.vstack([faces[:3], faces[3, ::-1]]))  # one face flipped
+    assert not MESHES["plane"].closed and not MESHES["sphere"].closed and not bounds_a_solid(tet, faces[:0])
+    c, r = np.asarray(pebble.centre), pebble.scale
+    assert np.all(np.linalg.norm(pebble.positions - c, axis=1) <= r * (1 + 1e-12))
+
+
 def test_culling_leaves_the_plane_seen_from_below_empty():
     """A back is dropped whatever it would show: under the plane every triangle turns its back."""
     cam = Camera(eye=(0.5, -0.6, -1.4), target=(0.5, 0.5, 0.0), up=(0, 0, 1))

@@ -631,3 +631,26 @@ def test_a_frames_facing_is_per_pixel_of_its_own_raster(renderer, technique, sam
     assert frame.facing is not None and len(frame.facing) == len(frame.raster.index)
     assert (frame.facing == facing_reference(frame.raster, scene_camera(scene))).all()
     assert (frame.facing < 0).mean() > 0.9
+
+
+def test_a_closed_mesh_is_rasterized_without_its_backs_from_outside_only(renderer):
+    """The pebble bounds a solid, so from outside its record is rasterized with the backs culled (the same
+    record, half the triangles binned) and no pixel is flipped; from inside it keeps both sides and the
+    pixels that see the inside are lit by the flipped normal."""
+    from explorer.render.context import scene_camera
+
+    scene = Scene(surface="mesh", mesh_path="assets/pebble.obj", size=(96, 80))
+    ctx = renderer.context(scene)
+    cam = scene_camera(scene)
+    assert ctx.surface is None and ctx.mesh.closed
+    culled = rasterize(ctx.mesh, cam, 96, 80, cull_back=True)
+    assert np.array_equal(ctx.raster.tri, culled.tri) and np.array_equal(ctx.raster.index, culled.index)
+    assert np.array_equal(ctx.raster.tri, rasterize(ctx.mesh, cam, 96, 80).tri) and ctx.facing is None
+    c = np.asarray(ctx.mesh.centre)
+    inside = scene.replace(look_at=(tuple(c + (0.05, -0.1, 0.02)), tuple(c + (1.0, 0.3, 0.1)), (0, 0, 1)))
+    ictx = renderer.context(inside)
+    assert len(ictx.raster.index) > 0.9 * 96 * 80 and ictx.facing is not None and (ictx.facing < 0).mean() > 0.9
+    # displaced, the file's uv seams open into cracks (different heights either side): not closed, not culled
+    dctx = renderer.context(scene.replace(technique="displacement"))
+    assert not dctx.displaced_mesh.closed
+    assert np.array_equal(dctx.displaced_raster.tri, rasterize(dctx.displaced_mesh, cam, 96, 80).tri)

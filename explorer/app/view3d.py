@@ -575,7 +575,7 @@ class SceneView:
         CPU image makes: :func:`~explorer.render.context.sees_only_fronts`): that halves llvmpipe's
         fragment work (~4 ms a frame at 1200x600). The plane, the open cylinder and an eye inside the
         sphere or torus keep both sides, lit from the side they face, as the CPU image lights them."""
-        cull = self._surface is not None and self._camera is not None and sees_only_fronts(self._surface, self._camera)
+        cull = self._camera is not None and sees_only_fronts(self._surface, self._camera)
         prop = self.surface_actor.GetProperty()
         if bool(prop.GetBackfaceCulling()) != cull:
             prop.SetBackfaceCulling(cull)

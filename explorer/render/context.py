@@ -161,10 +161,18 @@ def raster(q) -> Raster:
 
 
 def camera_raster(q, mesh) -> Raster:
-    """``mesh`` rasterized at the scene's size by its camera; on a closed surface seen from outside
-    (:func:`sees_only_fronts`) without its back faces, as the 3D view draws it (about half the triangles)."""
+    """``mesh`` rasterized at the scene's size by its camera; on a closed body seen from outside
+    (:func:`sees_only_fronts` of :func:`body_of`) without its back faces, as the 3D view draws it (about
+    half the triangles)."""
     w, h = q.scene.size
-    return rasterizer(q.options)(mesh, q.camera, w, h, cull_back=sees_only_fronts(q.surface, q.camera))
+    return rasterizer(q.options)(mesh, q.camera, w, h, cull_back=sees_only_fronts(body_of(q, mesh), q.camera))
+
+
+def body_of(q, mesh):
+    """What says whether ``mesh`` (the scene's triangles, displaced or not) bounds a solid: the parametric
+    surface by its kind, or a loaded mesh by its own triangles (:attr:`TriMesh.closed
+    <explorer.render.mesh.TriMesh.closed>`: displaced, a file's uv seams open into cracks, and it does not)."""
+    return q.surface if q.surface is not None else mesh
 
 
 @derived(reads=("view.size",))
@@ -407,10 +415,10 @@ def facing_reference(raster: Raster, camera: Camera) -> np.ndarray:
     return np.where(np.einsum("ij,ij->i", normal, np.broadcast_to(towards, normal.shape)) < 0.0, -1, 1).astype(np.int8)
 
 
-def facing_of(raster: Raster, camera: Camera, surface=None, compiled: bool = True) -> np.ndarray | None:
+def facing_of(raster: Raster, camera: Camera, body=None, compiled: bool = True) -> np.ndarray | None:
     """:func:`facing_reference`, or None where every pixel sees a front (nothing to flip): found without
-    looking for a closed ``surface`` seen from outside (:func:`sees_only_fronts`)."""
-    if not len(raster.index) or sees_only_fronts(surface, camera):
+    looking for a closed ``body`` seen from outside (:func:`sees_only_fronts`)."""
+    if not len(raster.index) or sees_only_fronts(body, camera):
         return None
     if compiled:
         from . import kernels
@@ -424,15 +432,16 @@ def facing_of(raster: Raster, camera: Camera, surface=None, compiled: bool = Tru
     return out if (out < 0).any() else None
 
 
-def sees_only_fronts(surface, camera: Camera) -> bool:
-    """A closed surface (it bounds a solid, Ou x Ov outward) seen from outside the sphere that holds it:
-    no pixel can see its back, so :func:`facing_of` need not look, and the 3D view culls the backs
-    (:meth:`explorer.app.view3d.SceneView.apply_camera`). With the eye inside, both show the inside."""
-    if surface is None or not surface.closed:
+def sees_only_fronts(body, camera: Camera) -> bool:
+    """A closed ``body`` (:func:`body_of`: a surface or mesh that bounds a solid, fronts outside) seen from
+    outside the sphere that holds it: no pixel can see its back, so :func:`facing_of` need not look, and
+    the rasterizer and the 3D view cull the backs (:func:`camera_raster`,
+    :meth:`explorer.app.view3d.SceneView.apply_camera`). With the eye inside, both show the inside."""
+    if body is None or not body.closed:
         return False
     if camera.orthographic:
         return True
-    return math.dist(camera.eye, surface.centre) > surface.scale  # no overflow for a far eye (1e200)
+    return math.dist(camera.eye, body.centre) > body.scale  # no overflow for a far eye (1e200)
 
 
 @derived(uses=("raster", "camera", "surface"))
@@ -441,7 +450,7 @@ def facing(q) -> np.ndarray | None:
     where it sees fronts only. A pixel seeing a back is lit by the flipped normal, as VTK lights it, so
     both views agree under the plane and inside the open cylinder (the lecture's N.L and (N.H)^8 are
     for the side facing the eye)."""
-    return facing_of(q.raster, q.camera, q.surface, q.options.compiled)
+    return facing_of(q.raster, q.camera, body_of(q, q.raster.mesh), q.options.compiled)
 
 
 @derived(reads=("light",), uses=("geometry", "dtype"), cached=False)

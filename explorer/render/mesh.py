@@ -50,6 +50,24 @@ class TriMesh(ContentKeyed):
     def _content(self) -> tuple:
         return (self.label, array_key(self.positions), array_key(self.faces))
 
+    @cached_property
+    def closed(self) -> bool:
+        """Whether the triangles bound a solid with their fronts outside (:func:`bounds_a_solid`), so that
+        seen from outside :attr:`scale` around :attr:`centre` only fronts show, as for a closed
+        :class:`~explorer.surfaces.Surface` (read by :func:`explorer.render.context.sees_only_fronts`)."""
+        return bounds_a_solid(self.positions, self.faces)
+
+    @cached_property
+    def centre(self) -> tuple[float, float, float]:
+        """The middle of the vertices' bounding box."""
+        lo, hi = self.positions.min(axis=0), self.positions.max(axis=0)
+        return tuple(float(c) for c in 0.5 * (lo + hi))
+
+    @cached_property
+    def scale(self) -> float:
+        """The radius of a sphere around :attr:`centre` that holds every vertex."""
+        return float(np.sqrt(((self.positions - np.asarray(self.centre)) ** 2).sum(axis=1).max()))
+
     def interpolate(self, values, tri, bary) -> np.ndarray:
         """Barycentric blend of a per-vertex array at pixels: values (V, ...) -> (P, ...)."""
         values = np.asarray(values)
@@ -59,6 +77,31 @@ class TriMesh(ContentKeyed):
         out += values[f[:, 1]] * bary[:, 1].reshape(shape)
         out += values[f[:, 2]] * bary[:, 2].reshape(shape)
         return out
+
+
+def bounds_a_solid(positions, faces) -> bool:
+    """Whether triangles (F, 3) over (V, 3) positions close up around a solid, wound counter-clockwise seen
+    from outside: vertices at the same position are one (a uv seam splits them in a file), every edge
+    is shared by exactly two triangles that run along it in opposite directions, and the enclosed signed
+    volume is positive. Then a ray from outside always meets a front first."""
+    if len(faces) == 0:
+        return False
+    _, same = np.unique(np.asarray(positions, dtype=np.float64), axis=0, return_inverse=True)
+    f = same.reshape(-1)[np.asarray(faces)]
+    if np.any((f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 2] == f[:, 0])):
+        return False  # a triangle folded onto an edge (a pole's fan): no clean closure to argue from
+    directed = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    n = int(same.max()) + 1
+    code = directed[:, 0] * n + directed[:, 1]
+    if len(np.unique(code)) != len(code):
+        return False  # an edge run twice the same way: inconsistent winding, or more than two sheets
+    reverse = np.sort(directed[:, 1] * n + directed[:, 0])
+    found = np.searchsorted(reverse, code)
+    if not np.all(reverse[np.minimum(found, len(reverse) - 1)] == code):
+        return False  # an edge with no partner running the other way: a hole or a flipped neighbour
+    p = np.asarray(positions, dtype=np.float64)[np.asarray(faces)]
+    volume = np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2])).sum() / 6.0
+    return bool(volume > 0.0)
 
 
 def grid_uv(nu: int, nv: int) -> np.ndarray:

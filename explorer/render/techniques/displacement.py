@@ -17,7 +17,7 @@ from ..jit import njit, prange
 from ...lighting import diffuse_specular, half_vector
 from ...vecmath import dot, normalize
 from .. import kernels
-from ..context import camera_raster, derived, facing_of
+from ..context import body_of, camera_raster, derived, facing_of
 from ..mesh import displacement_at_vertices, displacement_grid
 from .base import Shading, Technique, facing_array, facing_normal
 
@@ -46,7 +46,7 @@ def displaced_raster(q):
 def displaced_facing(q):
     """:func:`explorer.render.context.facing` of the displaced raster (not checked on a closed surface seen
     from outside, whose back faces the 3D view culls)."""
-    return facing_of(q.displaced_raster, q.camera, q.surface, q.options.compiled)
+    return facing_of(q.displaced_raster, q.camera, body_of(q, q.displaced_raster.mesh), q.options.compiled)
 
 
 def shade(ctx) -> Shading:
