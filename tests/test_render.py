@@ -650,7 +650,30 @@ def test_a_closed_mesh_is_rasterized_without_its_backs_from_outside_only(rendere
     inside = scene.replace(look_at=(tuple(c + (0.05, -0.1, 0.02)), tuple(c + (1.0, 0.3, 0.1)), (0, 0, 1)))
     ictx = renderer.context(inside)
     assert len(ictx.raster.index) > 0.9 * 96 * 80 and ictx.facing is not None and (ictx.facing < 0).mean() > 0.9
-    # displaced, the file's uv seams open into cracks (different heights either side): not closed, not culled
+    # displaced, its seams stay shut (their copies share one height), so it is culled too, changing nothing
     dctx = renderer.context(scene.replace(technique="displacement"))
-    assert not dctx.displaced_mesh.closed
+    assert dctx.displaced_mesh.closed
     assert np.array_equal(dctx.displaced_raster.tri, rasterize(dctx.displaced_mesh, cam, 96, 80).tri)
+
+
+@pytest.mark.parametrize("amplitude", [0.012, 0.05])
+def test_displacing_a_loaded_mesh_keeps_its_seams_shut(amplitude):
+    """The copies of a vertex that a uv seam or the pole splits move together (the mean of their heights),
+    so the displaced pebble still bounds a solid; a vertex with no copy takes its own height, B(u, v)."""
+    from explorer.heights import make_height
+    from explorer.render.mesh import bounds_a_solid, displace_mesh, displacement_at_vertices
+
+    mesh, height = load_mesh("assets/pebble.obj"), make_height("brick")
+    own = height.height(mesh.uv)
+    _, group, count = np.unique(np.round(mesh.positions, 9), axis=0, return_inverse=True, return_counts=True)
+    split = count[group.ravel()] > 1
+    assert 0 < split.sum() < len(split)
+    b = displacement_at_vertices(mesh, height).b
+    np.testing.assert_array_equal(b[~split], own[~split])
+    assert not np.allclose(b[split], own[split])  # the copies disagreed: the pole and the seam
+    d = displace_mesh(mesh, height, amplitude)
+    first = np.zeros(group.max() + 1, dtype=np.int64)
+    first[group.ravel()[::-1]] = np.arange(len(group))[::-1]
+    np.testing.assert_allclose(d.positions, d.positions[first[group.ravel()]], atol=1e-12)
+    assert bounds_a_solid(d.positions, d.faces) and not bounds_a_solid(
+        mesh.positions + amplitude * own[:, None] * mesh.normals, mesh.faces)  # each copy's own height tears it

@@ -171,7 +171,7 @@ def camera_raster(q, mesh) -> Raster:
 def body_of(q, mesh):
     """What says whether ``mesh`` (the scene's triangles, displaced or not) bounds a solid: the parametric
     surface by its kind, or a loaded mesh by its own triangles (:attr:`TriMesh.closed
-    <explorer.render.mesh.TriMesh.closed>`: displaced, a file's uv seams open into cracks, and it does not)."""
+    <explorer.render.mesh.TriMesh.closed>`)."""
     return q.surface if q.surface is not None else mesh
 
 

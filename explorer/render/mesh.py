@@ -211,9 +211,17 @@ def displacement_grid(surface: Surface, height: HeightField, nu: int, nv: int) -
 
 
 def displacement_at_vertices(mesh: TriMesh, height: HeightField) -> DisplacementSamples:
-    """The amplitude-free samples of a loaded mesh at its own vertices (it is not subdivided)."""
+    """The amplitude-free samples of a loaded mesh at its own vertices (it is not subdivided).
+
+    Approximation: the copies of a vertex that a uv seam or pole splits (one position, several
+    (u, v)) take the mean of their heights, as their normals are welded (:func:`weld_seams`), so
+    they move together and the displaced mesh stays closed. Each copy's own height would tear a
+    crack wherever the height image does not match across the seam; its gradient Bu, Bv stays its
+    own (it is taken in that copy's tangent frame).
+    """
     bu, bv = height.gradient(mesh.uv)
-    return DisplacementSamples(mesh.uv, mesh.positions, mesh.ou, mesh.ov, mesh.normals, height.height(mesh.uv), bu, bv,
+    b = _mean_per_position(mesh.positions, height.height(mesh.uv)[:, None])[:, 0]
+    return DisplacementSamples(mesh.uv, mesh.positions, mesh.ou, mesh.ov, mesh.normals, b, bu, bv,
                                mesh.faces, mesh.label)
 
 
@@ -307,19 +315,24 @@ def weld_seams(positions, normals, ou, ov):
     point the same way (cosine to the group's mean > 0.5): across a mirrored uv seam or
     at a pole, where the copies' Ou point apart, each keeps its own.
     """
-    _, group = np.unique(np.round(positions, 9), axis=0, return_inverse=True)
-    group = group.ravel()
     out = []
     for vec, always in ((normals, True), (ou, False), (ov, False)):
-        total = np.zeros((group.max() + 1, 3))
-        np.add.at(total, group, vec)
-        mean = total[group] / np.bincount(group)[group][:, None]
+        mean = _mean_per_position(positions, vec)
         if always:
             out.append(normalize(mean, fallback=vec))
             continue
         cos = np.sum(vec * mean, axis=1) / np.maximum(np.linalg.norm(vec, axis=1) * np.linalg.norm(mean, axis=1), 1e-300)
         out.append(np.where((cos > 0.5)[:, None], mean, vec))
     return tuple(out)
+
+
+def _mean_per_position(positions, values) -> np.ndarray:
+    """Per vertex, the mean of (V, C) ``values`` over every vertex at its position (to 1e-9)."""
+    _, group = np.unique(np.round(positions, 9), axis=0, return_inverse=True)
+    group = group.ravel()
+    total = np.zeros((group.max() + 1, values.shape[1]))
+    np.add.at(total, group, values)
+    return total[group] / np.bincount(group)[group][:, None]
 
 
 def mesh_geometry(mesh: TriMesh, tri, bary) -> SurfaceSample:
