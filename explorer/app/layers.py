@@ -62,7 +62,7 @@ class ScopedAppState:
         return getattr(self._scene, name)
 
 
-SHARED = ("height", "mesh", "displaced_mesh", "normal_map")  # the renderer's quantities the 3D view shows too
+SHARED = ("surface", "height", "mesh", "displaced_mesh", "normal_map")  # the renderer's quantities the 3D view uses
 
 
 class AppContext(Derived):

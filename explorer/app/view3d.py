@@ -25,13 +25,11 @@ from ..memo import Memo
 from ..render.mesh import TriMesh
 from ..vecmath import normalize
 from ..render.context import scene_camera, sees_only_fronts
-from ..surfaces import SURFACES, make_surface
 from .fonts import DESK, Sizes, style_text
 from .layers import AppContext
 from .onscreen import fit_scale, place_labels, project
 from .state import AppState, surface_centre, surface_scale
 from .text import ARROWS, font_file, text_width
-
 
 
 def arrow_matrix(start, vector, width_cap: float) -> np.ndarray | None:
@@ -250,7 +248,7 @@ class SceneView:
         ctx: AppContext = self._derive(state)
         mesh = ctx.displaced_mesh if state.displaced else ctx.mesh
         self.mesh = mesh
-        self._surface = make_surface(state.scene.surface) if state.scene.surface in SURFACES else None
+        self._surface = ctx.surface
         self._update_culling()
         poly = self.memo.get("polydata", (mesh.key,), lambda: polydata_from_mesh(mesh))
         self.surface_poly.ShallowCopy(poly)

@@ -83,11 +83,12 @@ def bounds_a_solid(positions, faces) -> bool:
     """Whether triangles (F, 3) over (V, 3) positions close up around a solid, wound counter-clockwise seen
     from outside: vertices at the same position are one (a uv seam splits them in a file), every edge
     is shared by exactly two triangles that run along it in opposite directions, and the enclosed signed
-    volume is positive. Then a ray from outside always meets a front first."""
+    volume is positive. Then a ray from outside always meets a front first. (The same positions as
+    :func:`weld_seams` welds, to 1e-9.)"""
     if len(faces) == 0:
         return False
-    _, same = np.unique(np.asarray(positions, dtype=np.float64), axis=0, return_inverse=True)
-    f = same.reshape(-1)[np.asarray(faces)]
+    same = _position_groups(positions)
+    f = same[np.asarray(faces)]
     if np.any((f[:, 0] == f[:, 1]) | (f[:, 1] == f[:, 2]) | (f[:, 2] == f[:, 0])):
         return False  # a triangle folded onto an edge (a pole's fan): no clean closure to argue from
     directed = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
@@ -326,10 +327,15 @@ def weld_seams(positions, normals, ou, ov):
     return tuple(out)
 
 
+def _position_groups(positions) -> np.ndarray:
+    """Per vertex, the number of its position among the distinct positions (to 1e-9): (V,) int."""
+    _, group = np.unique(np.round(np.asarray(positions, dtype=np.float64), 9), axis=0, return_inverse=True)
+    return group.ravel()
+
+
 def _mean_per_position(positions, values) -> np.ndarray:
-    """Per vertex, the mean of (V, C) ``values`` over every vertex at its position (to 1e-9)."""
-    _, group = np.unique(np.round(positions, 9), axis=0, return_inverse=True)
-    group = group.ravel()
+    """Per vertex, the mean of (V, C) ``values`` over every vertex at its position (:func:`_position_groups`)."""
+    group = _position_groups(positions)
     total = np.zeros((group.max() + 1, values.shape[1]))
     np.add.at(total, group, values)
     return total[group] / np.bincount(group)[group][:, None]
