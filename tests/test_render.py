@@ -542,6 +542,39 @@ def test_compiled_sincos_is_within_two_ulp_of_libm():
             assert np.all(np.abs(got[finite] - ref[finite]) <= 2 * np.spacing(np.abs(ref[finite])))
 
 
+@pytest.mark.parametrize("kind, a, b", [(1, 1.0, 0.0), (2, 1.0, 0.35), (3, 0.5, 2.0), (0, 0.0, 0.0),
+                                         (1, 1e100, 0.0), (1, 1e-80, 0.0), (2, 1e-80, 3e-81), (1, 1e200, 0.0)])
+def test_compiled_surface_pass_is_its_point_by_point_twin(kind, a, b):
+    """kernels.surface_geometry computes a block of points at a time in a vectorized loop; every output
+    has the bits of the same point computed by itself (kernels._surface_point), for sizes around a
+    block, at the poles and seams, with angles beyond the fast reduction's range or NaN, and with
+    radii whose |Ou x Ov|^2 overflows or underflows (the normal's scaled path)."""
+    from explorer.render import kernels
+    from explorer.render.jit import compile_all
+
+    compile_all()
+    import numba
+
+    @numba.njit
+    def by_point(kind, a, b, uv, point, ou, ov, n, base, w):
+        for p in range(uv.shape[0]):
+            kernels._surface_point(kind, a, b, uv[p, 0], uv[p, 1], p, point, ou, ov, n, base, w)
+
+    rng = np.random.default_rng(11)
+    special = np.array([[0.0, 0.0], [1.0, 1.0], [0.25, 0.0], [0.5, 1.0], [1e6, 0.3], [0.3, -2e5], [np.nan, 0.2],
+                        [0.3, np.inf], [-0.75, 0.5], [2.0, 3.0]])
+    block = kernels._BLOCK
+    for size in (0, 1, block - 1, block, block + 1, 3 * block + 7):
+        uv = rng.random((size, 2))
+        uv[: min(size, len(special))] = special[: min(size, len(special))]
+        fast = [np.empty((size, 3)) for _ in range(5)] + [np.empty(size)]
+        slow = [np.empty((size, 3)) for _ in range(5)] + [np.empty(size)]
+        kernels.surface_geometry(kind, a, b, uv, *fast)
+        by_point(kind, a, b, uv, *slow)
+        for x, y in zip(fast, slow):
+            np.testing.assert_array_equal(x, y)
+
+
 @pytest.mark.parametrize("where", ["sphere", "sphere-pole", "torus", "mesh"])
 def test_rotation_lookup_with_its_own_frame_is_the_frame_quantitys(where):
     """The compiled rotation lookup computes each pixel's frame where it uses it; its N' is the one from the

@@ -252,8 +252,18 @@ def sincos(x):
     each of the first two parts is exact for |x| < 2^19), then fdlibm's kernels without their tail
     term. Beyond 2^19 or for NaN: libm.
     """
-    if not abs(x) < 524288.0:
+    if not abs(x) < _SINCOS_REDUCED:
         return math.sin(x), math.cos(x)
+    return _sincos_reduced(x)
+
+
+_SINCOS_REDUCED = 524288.0  # 2^19: below it :func:`_sincos_reduced` is :func:`sincos`
+
+
+@njit(cache=True, inline="always")
+def _sincos_reduced(x):
+    """:func:`sincos` for |x| < 2^19, without a branch: the quadrant picks its signs and order by selects,
+    so that a loop of it vectorizes (4 angles at a time with AVX2; the same bits)."""
     k = math.floor(x * 0.6366197723675814 + 0.5)  # nearest whole number of quarter turns
     r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_2T
     z = r * r
@@ -261,14 +271,38 @@ def sincos(x):
     hz = 0.5 * z
     w = 1.0 - hz
     cs = w + (((1.0 - w) - hz) + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6))))))
-    q = int(k) & 3
-    if q == 0:
-        return sn, cs
-    if q == 1:
-        return cs, -sn
-    if q == 2:
-        return -sn, -cs
-    return -cs, sn
+    q = int(k) & 3  # (sin, cos) is (sn, cs), (cs, -sn), (-sn, -cs), (-cs, sn) for q = 0 .. 3
+    odd = (q & 1) == 1
+    first = cs if odd else sn
+    second = sn if odd else cs
+    return (-first if q >= 2 else first), (-second if (q == 1 or q == 2) else second)
+
+
+@njit(cache=True, inline="always")
+def _angles(kind, u, v):
+    """The angles surface ``kind`` takes the sines and cosines of at (u, v) (0 where it has none)."""
+    if kind == SPHERE:
+        return _TWO_PI * u, math.pi * v - math.pi / 2  # longitude, latitude
+    if kind == TORUS:
+        return _TWO_PI * u, _TWO_PI * v
+    if kind == CYLINDER:
+        return _TWO_PI * u, 0.0
+    return 0.0, 0.0
+
+
+@njit(cache=True, inline="always")
+def _surface_from(kind, a, b, u, v, s, c, S, C):
+    """:func:`_surface_at` given the sine and cosine of its first angle (s, c) and second (S, C)."""
+    if kind == SPHERE:  # a = radius
+        return (a * C * c, a * C * s, a * S, -_TWO_PI * a * C * s, _TWO_PI * a * C * c, 0.0,
+                -math.pi * a * S * c, -math.pi * a * S * s, math.pi * a * C, C * c, C * s, S)
+    if kind == TORUS:  # a = major, b = minor radius
+        ring = a + b * C
+        return (ring * c, ring * s, b * S, -_TWO_PI * ring * s, _TWO_PI * ring * c, 0.0,
+                -_TWO_PI * b * S * c, -_TWO_PI * b * S * s, _TWO_PI * b * C, C * c, C * s, S)
+    if kind == CYLINDER:  # a = radius, b = height
+        return (a * c, a * s, b * (v - 0.5), -_TWO_PI * a * s, _TWO_PI * a * c, 0.0, 0.0, 0.0, b, c, s, 0.0)
+    return (u, v, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)  # PLANE
 
 
 @njit(cache=True, inline="always")
@@ -279,22 +313,9 @@ def _surface_at(kind, a, b, u, v):
     :mod:`explorer.surfaces` (the same expressions in the same order; the sines and
     cosines are :func:`sincos`'s, within 2 ulp of numpy's).
     """
-    if kind == SPHERE:  # a = radius
-        phi, lat = _TWO_PI * u, math.pi * v - math.pi / 2
-        (s, c), (S, C) = sincos(phi), sincos(lat)
-        return (a * C * c, a * C * s, a * S, -_TWO_PI * a * C * s, _TWO_PI * a * C * c, 0.0,
-                -math.pi * a * S * c, -math.pi * a * S * s, math.pi * a * C, C * c, C * s, S)
-    if kind == TORUS:  # a = major, b = minor radius
-        phi, th = _TWO_PI * u, _TWO_PI * v
-        (s, c), (S, C) = sincos(phi), sincos(th)
-        ring = a + b * C
-        return (ring * c, ring * s, b * S, -_TWO_PI * ring * s, _TWO_PI * ring * c, 0.0,
-                -_TWO_PI * b * S * c, -_TWO_PI * b * S * s, _TWO_PI * b * C, C * c, C * s, S)
-    if kind == CYLINDER:  # a = radius, b = height
-        phi = _TWO_PI * u
-        s, c = sincos(phi)
-        return (a * c, a * s, b * (v - 0.5), -_TWO_PI * a * s, _TWO_PI * a * c, 0.0, 0.0, 0.0, b, c, s, 0.0)
-    return (u, v, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)  # PLANE
+    x1, x2 = _angles(kind, u, v)
+    (s, c), (S, C) = sincos(x1), sincos(x2)
+    return _surface_from(kind, a, b, u, v, s, c, S, C)
 
 
 def surface_code(surface):
@@ -313,15 +334,139 @@ def surface_code(surface):
     return None
 
 
-@njit(cache=True, parallel=True)
+_BLOCK = 256
+"""Points a block of :func:`surface_geometry` computes in its vectorized loop."""
+
+
+@njit(cache=True, inline="always")
+def _frame_lanes(ax, ay, az, bx, by, bz, fx, fy, fz):
+    """:func:`_frame_at`'s Ou x Ov, n and sign without a branch (so that a loop of it vectorizes), and
+    whether they need :func:`unit_exact`'s scaled path (|Ou x Ov|^2 out of range, or NaN): then they are
+    not its, and the caller computes that point by :func:`_frame_at`."""
+    cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
+    size = (math.sqrt(ax * ax + ay * ay + az * az) + math.sqrt(bx * bx + by * by + bz * bz)) ** 2
+    sq = cx * cx + cy * cy + cz * cz  # unit_exact's, so its square root is the length
+    length = math.sqrt(sq)
+    flat = length <= 1e-9 * size
+    nx = fx if flat else cx / length
+    ny = fy if flat else cy / length
+    nz = fz if flat else cz / length
+    mirrored = ((cx * nx + cy * ny + cz * nz) < 0) & (length > 1e-9 * size)
+    plain = (sq > 3 * _SQRT_TINY * _SQRT_TINY) & (sq < _MAX)
+    return cx, cy, cz, nx, ny, nz, (-1.0 if mirrored else 1.0), (not flat) & (not plain)
+
+
+@njit(cache=True, inline="always")
+def _surface_lanes(kind, a, b, m, t):
+    """Rows 2 .. 18 of a block ``t`` of :func:`surface_geometry` from its rows 0 and 1 (u, v): O, Ou,
+    Ov, Ou x Ov, n, the sign, and 1 where the point must be computed again point by point.
+
+    ``t`` is flat, row r at r * _BLOCK: constant offsets, which the vectorizer needs (a 2D
+    array's runtime strides, or the (P, 3) arrays' interleaved rows, keep a loop scalar).
+    """
+    for i in range(m):
+        u, v = t[i], t[_BLOCK + i]
+        x1, x2 = _angles(kind, u, v)
+        near = (abs(x1) < _SINCOS_REDUCED) & (abs(x2) < _SINCOS_REDUCED)
+        s, c = _sincos_reduced(x1 if near else 0.0)
+        S, C = _sincos_reduced(x2 if near else 0.0)
+        px, py, pz, ax, ay, az, bx, by, bz, fx, fy, fz = _surface_from(kind, a, b, u, v, s, c, S, C)
+        cx, cy, cz, nx, ny, nz, sign, scaled = _frame_lanes(ax, ay, az, bx, by, bz, fx, fy, fz)
+        t[2 * _BLOCK + i], t[3 * _BLOCK + i], t[4 * _BLOCK + i] = px, py, pz
+        t[5 * _BLOCK + i], t[6 * _BLOCK + i], t[7 * _BLOCK + i] = ax, ay, az
+        t[8 * _BLOCK + i], t[9 * _BLOCK + i], t[10 * _BLOCK + i] = bx, by, bz
+        t[11 * _BLOCK + i], t[12 * _BLOCK + i], t[13 * _BLOCK + i] = cx, cy, cz
+        t[14 * _BLOCK + i], t[15 * _BLOCK + i], t[16 * _BLOCK + i] = nx, ny, nz
+        t[17 * _BLOCK + i] = sign
+        t[18 * _BLOCK + i] = 1.0 if (scaled | (not near)) else 0.0
+
+
+# One compiled loop per surface kind, its kind a constant (no branch left in the loop), each a function
+# of its own: inlined into one kernel they took 18 s to compile, against 7 s apart (2.9 s point by point).
+@njit(cache=True, error_model="numpy")
+def _sphere_lanes(a, b, m, t):
+    _surface_lanes(SPHERE, a, b, m, t)
+
+
+@njit(cache=True, error_model="numpy")
+def _torus_lanes(a, b, m, t):
+    _surface_lanes(TORUS, a, b, m, t)
+
+
+@njit(cache=True, error_model="numpy")
+def _cylinder_lanes(a, b, m, t):
+    _surface_lanes(CYLINDER, a, b, m, t)
+
+
+@njit(cache=True, inline="always")
+def _surface_into(kind, a, b, u, v, p, point, ou, ov, n, base, w):
+    """Point p of :func:`surface_geometry` by itself: :func:`_surface_at`, then :func:`_frame_at`."""
+    px, py, pz, ax, ay, az, bx, by, bz, fx, fy, fz = _surface_at(kind, a, b, u, v)
+    point[p, 0], point[p, 1], point[p, 2] = px, py, pz
+    ou[p, 0], ou[p, 1], ou[p, 2] = ax, ay, az
+    ov[p, 0], ov[p, 1], ov[p, 2] = bx, by, bz
+    _frame_at(p, ax, ay, az, bx, by, bz, fx, fy, fz, n, base, w)
+
+
+@njit(cache=True, error_model="numpy")  # not inlined: rarely called, and compiled once
+def _surface_point(kind, a, b, u, v, p, point, ou, ov, n, base, w):
+    _surface_into(kind, a, b, u, v, p, point, ou, ov, n, base, w)
+
+
+@njit(cache=True, error_model="numpy")
+def _plane_points(uv, lo, m, point, ou, ov, n, base, w):
+    """The plane's block point by point: it takes no sine, and the copies would cost more than it."""
+    for p in range(lo, lo + m):
+        _surface_into(PLANE, 0.0, 0.0, uv[p, 0], uv[p, 1], p, point, ou, ov, n, base, w)
+
+
+@njit(cache=True, error_model="numpy")
+def _store_block(kind, a, b, lo, m, t, point, ou, ov, n, base, w):
+    """A block's rows into the (P, 3) outputs from point ``lo`` on; a point marked for it again point by point."""
+    for i in range(m):
+        p = lo + i
+        if t[18 * _BLOCK + i] != 0.0:
+            _surface_point(kind, a, b, t[i], t[_BLOCK + i], p, point, ou, ov, n, base, w)
+            continue
+        for c in range(3):
+            point[p, c] = t[(2 + c) * _BLOCK + i]
+            ou[p, c] = t[(5 + c) * _BLOCK + i]
+            ov[p, c] = t[(8 + c) * _BLOCK + i]
+            base[p, c] = t[(11 + c) * _BLOCK + i]
+            n[p, c] = t[(14 + c) * _BLOCK + i]
+        w[p] = t[17 * _BLOCK + i]
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
 def surface_geometry(kind, a, b, uv, point, ou, ov, n, base, w):
-    """O, analytic Ou and Ov, then everything :func:`tangent_geometry` computes, in one pass over (P, 2) uv."""
-    for p in prange(uv.shape[0]):
-        px, py, pz, ax, ay, az, bx, by, bz, fx, fy, fz = _surface_at(kind, a, b, uv[p, 0], uv[p, 1])
-        point[p, 0], point[p, 1], point[p, 2] = px, py, pz
-        ou[p, 0], ou[p, 1], ou[p, 2] = ax, ay, az
-        ov[p, 0], ov[p, 1], ov[p, 2] = bx, by, bz
-        _frame_at(p, ax, ay, az, bx, by, bz, fx, fy, fz, n, base, w)
+    """O, analytic Ou and Ov, then everything :func:`tangent_geometry` computes, over (P, 2) uv.
+
+    The same bits as :func:`_surface_at` and :func:`_frame_at` at every point, computed a
+    block of :data:`_BLOCK` points at a time (the plane, which takes no sine, point by
+    point): the block's u and v copied into rows of a flat work array, a loop without
+    branches over them (:func:`_surface_lanes`, which LLVM vectorizes: the sphere's pass
+    takes half the time it took point by point), then the rows stored. The rare point
+    whose angle is beyond :func:`_sincos_reduced`'s range (or NaN), or whose normal needs
+    :func:`unit_exact`'s scaled path, is computed again by itself.
+    """
+    m_all = uv.shape[0]
+    for blk in prange((m_all + _BLOCK - 1) // _BLOCK):
+        lo = blk * _BLOCK
+        m = min(m_all - lo, _BLOCK)
+        if kind == PLANE:
+            _plane_points(uv, lo, m, point, ou, ov, n, base, w)
+            continue
+        t = np.empty(19 * _BLOCK)  # rows: u, v, O (3), Ou (3), Ov (3), Ou x Ov (3), n (3), sign, redo
+        for i in range(m):
+            t[i] = uv[lo + i, 0]
+            t[_BLOCK + i] = uv[lo + i, 1]
+        if kind == SPHERE:
+            _sphere_lanes(a, b, m, t)
+        elif kind == TORUS:
+            _torus_lanes(a, b, m, t)
+        else:
+            _cylinder_lanes(a, b, m, t)
+        _store_block(kind, a, b, lo, m, t, point, ou, ov, n, base, w)
 
 
 @njit(cache=True, inline="always")
