@@ -575,6 +575,44 @@ def test_compiled_surface_pass_is_its_point_by_point_twin(kind, a, b):
             np.testing.assert_array_equal(x, y)
 
 
+@pytest.mark.parametrize("point_light", [False, True])
+@pytest.mark.parametrize("amplitude", [0.0, 0.3, 1e120])
+def test_vectorized_world_shading_is_its_pixel_by_pixel_twin(point_light, amplitude):
+    """kernels.shade_world with the lecture's exponent 8 shades a block of pixels at a time, vectorized; its
+    image has the bits of the pixel-by-pixel kernel, with backs lit by -N, a light straight behind the
+    eye's view vector (H without a direction), normals without a direction, NaN, and |base + a G|^2
+    overflowing (huge amplitude): the pixels that need unit()'s fallbacks or scaling."""
+    from explorer.render import kernels
+    from explorer.render.jit import compile_all
+    from explorer.vecmath import normalize
+
+    compile_all()
+    rng = np.random.default_rng(3)
+    p = 3 * kernels._BLOCK + 5
+    base, bump, points = rng.normal(size=(p, 3)), rng.normal(size=(p, 3)), rng.normal(size=(p, 3))
+    fallback, view = normalize(rng.normal(size=(p, 3))), normalize(rng.normal(size=(p, 3)))
+    light = np.array([0.3, -0.4, 2.0]) if point_light else np.array([0.0, 0.0, 1.0])
+    base[0] = bump[0] = 0.0  # N without a direction: the fallback
+    base[1, 0] = np.nan
+    # H without a direction (L = (0, 0, 1) exactly, V = -L) on a lit pixel: H falls back to L
+    points[2] = light - (0.0, 0.0, 2.0)
+    view[2], base[2], bump[2] = (0.0, 0.0, -1.0), (0.1, 0.2, 1.0), 0.0
+    facing = np.where(rng.random(p) < 0.3, -1, 1).astype(np.int8)
+    facing[2] = 1
+    index = rng.permutation(p + 11)[:p]
+    material = kernels.material_args(Material(), Light.from_angles(30.0, 40.0))
+    for shininess in (8.0, 5.0):
+        args = (base, bump, amplitude, fallback, points, light, point_light, view, facing, *material[:3], shininess,
+                *material[4:], index)
+        fast, slow = np.full((p + 11, 3), -1.0, np.float32), np.full((p + 11, 3), -1.0, np.float32)
+        kernels.shade_world(*args, fast)
+        kernels._shade_world_any(*args, slow)
+        np.testing.assert_array_equal(fast, slow)
+        written = np.zeros(p + 11, bool)
+        written[index] = True
+        assert (fast[~written] == -1.0).all() and not (fast[written] == -1.0).any()  # the listed pixels only
+
+
 @pytest.mark.parametrize("where", ["sphere", "sphere-pole", "torus", "mesh"])
 def test_rotation_lookup_with_its_own_frame_is_the_frame_quantitys(where):
     """The compiled rotation lookup computes each pixel's frame where it uses it; its N' is the one from the

@@ -620,11 +620,14 @@ def side(facing, k):
     return 1.0 if facing.shape[0] == 0 else float(facing[k])
 
 
-@njit(cache=True, parallel=True)
 def shade_world(base, bump, amplitude, fallback, points, light, point_light, view, facing, ka, kd, ks, shin, albedo,
                 lc, index, out):
     """Colours of N = normalize(base + a bump) under a directional or point light (-N where the pixel sees
     its triangle's back).
+
+    With the lecture's exponent 8, by :func:`_shade_world8` (vectorized, a block of pixels
+    at a time); with any other, pixel by pixel (:func:`_shade_world_any`). The same bits
+    either way.
 
     Parameters
     ----------
@@ -638,17 +641,120 @@ def shade_world(base, bump, amplitude, fallback, points, light, point_light, vie
     index, out : (P,) int, (H W, 3) float32
         Pixel k is written to out[index[k]] (the flat image), in place.
     """
+    run = _shade_world8 if shin == 8.0 else _shade_world_any
+    run(base, bump, amplitude, fallback, points, light, point_light, view, facing, ka, kd, ks, shin, albedo, lc,
+        index, out)
+
+
+@njit(cache=True, parallel=True)
+def _shade_world_any(base, bump, amplitude, fallback, points, light, point_light, view, facing, ka, kd, ks, shin,
+                     albedo, lc, index, out):
+    """:func:`shade_world` pixel by pixel, any exponent."""
     lx0, ly0, lz0 = unit(light[0], light[1], light[2], 0.0, 0.0, 1.0)
     for k in prange(base.shape[0]):
-        nx, ny, nz = unit(base[k, 0] + amplitude * bump[k, 0], base[k, 1] + amplitude * bump[k, 1],
-                           base[k, 2] + amplitude * bump[k, 2], fallback[k, 0], fallback[k, 1], fallback[k, 2])
+        _world_pixel(k, base, bump, amplitude, fallback, points, light, point_light, view, facing, lx0, ly0, lz0,
+                     ka, kd, ks, shin, albedo, lc, index, out)
+
+
+@njit(cache=True, inline="always")
+def _world_pixel(k, base, bump, amplitude, fallback, points, light, point_light, view, facing, lx0, ly0, lz0, ka, kd,
+                 ks, shin, albedo, lc, index, out):
+    """Pixel k of :func:`shade_world`; ``l0`` the unit direction of a directional light."""
+    nx, ny, nz = unit(base[k, 0] + amplitude * bump[k, 0], base[k, 1] + amplitude * bump[k, 1],
+                      base[k, 2] + amplitude * bump[k, 2], fallback[k, 0], fallback[k, 1], fallback[k, 2])
+    if point_light:
+        lx, ly, lz = unit(light[0] - points[k, 0], light[1] - points[k, 1], light[2] - points[k, 2], 0.0, 0.0, 1.0)
+    else:
+        lx, ly, lz = lx0, ly0, lz0
+    hx, hy, hz = unit(lx + view[k, 0], ly + view[k, 1], lz + view[k, 2], lx, ly, lz)
+    s = side(facing, k)
+    lit(s * nx, s * ny, s * nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[k])
+
+
+@njit(cache=True)  # not inlined: rarely called, and compiled once
+def _shade_world_pixel(k, base, bump, amplitude, fallback, points, light, point_light, view, facing, lx0, ly0, lz0,
+                       ka, kd, ks, shin, albedo, lc, index, out):
+    _world_pixel(k, base, bump, amplitude, fallback, points, light, point_light, view, facing, lx0, ly0, lz0, ka, kd,
+                 ks, shin, albedo, lc, index, out)
+
+
+
+
+@njit(cache=True, inline="always")
+def _unit_lanes(x, y, z):
+    """:func:`unit`'s one-square-root path without a branch, and whether it does not apply (|v|^2 out of
+    (1e-200, 1e200), or NaN: then :func:`unit` itself is needed)."""
+    s = x * x + y * y + z * z
+    inv = 1.0 / math.sqrt(s)
+    return x * inv, y * inv, z * inv, not ((_UNIT_LO < s) & (s < _UNIT_HI))
+
+
+@njit(cache=True, inline="always")
+def _clamp01(v):
+    return 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
+
+
+@njit(cache=True, error_model="numpy")
+def _world_lanes8(m, t, lx0, ly0, lz0, point_light, light, ka, kd, ks, a0, a1, a2, c0, c1, c2):
+    """A block of :func:`_shade_world8` in place, without a branch: rows base + a bump (0-2), view (3-5),
+    points (6-8, for a point light), side (10) in; the colour (0-2) out, and row 9 = 1 where the pixel
+    needs :func:`unit`'s other paths (then :func:`_shade_world8` computes it pixel by pixel). :func:`lit`
+    with the exponent 8, operation for operation."""
+    b = _BLOCK
+    for i in range(m):
+        nx, ny, nz, odd_n = _unit_lanes(t[i], t[b + i], t[2 * b + i])
         if point_light:
-            lx, ly, lz = unit(light[0] - points[k, 0], light[1] - points[k, 1], light[2] - points[k, 2], 0.0, 0.0, 1.0)
+            lx, ly, lz, odd_l = _unit_lanes(light[0] - t[6 * b + i], light[1] - t[7 * b + i], light[2] - t[8 * b + i])
         else:
-            lx, ly, lz = lx0, ly0, lz0
-        hx, hy, hz = unit(lx + view[k, 0], ly + view[k, 1], lz + view[k, 2], lx, ly, lz)
-        s = side(facing, k)
-        lit(s * nx, s * ny, s * nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[k])
+            lx, ly, lz, odd_l = lx0, ly0, lz0, False
+        hx, hy, hz, odd_h = _unit_lanes(lx + t[3 * b + i], ly + t[4 * b + i], lz + t[5 * b + i])
+        s = t[10 * b + i]
+        nx, ny, nz = s * nx, s * ny, s * nz
+        ndl = nx * lx + ny * ly + nz * lz
+        diff = ndl if ndl > 0.0 else 0.0
+        ndh = nx * hx + ny * hy + nz * hz
+        x2 = ndh * ndh
+        x4 = x2 * x2
+        spec = (x4 * x4) if ((ndl > 0.0) & (ndh > 0.0)) else 0.0
+        lambert = ka + (kd * diff + 0.0)
+        t[i] = _clamp01(lambert * a0 * c0 + ks * spec * c0)
+        t[b + i] = _clamp01(lambert * a1 * c1 + ks * spec * c1)
+        t[2 * b + i] = _clamp01(lambert * a2 * c2 + ks * spec * c2)
+        t[9 * b + i] = 1.0 if (odd_n | odd_l | odd_h) else 0.0
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _shade_world8(base, bump, amplitude, fallback, points, light, point_light, view, facing, ka, kd, ks, shin, albedo,
+                  lc, index, out):
+    """:func:`shade_world` with the exponent 8, a block of :data:`_BLOCK` pixels at a time: the block's
+    inputs copied into rows of a flat work array, :func:`_world_lanes8` over them (vectorized), the
+    colours stored; a pixel whose vectors need :func:`unit`'s fallbacks or scaling is computed again by
+    itself. The same bits as :func:`_shade_world_any`."""
+    lx0, ly0, lz0 = unit(light[0], light[1], light[2], 0.0, 0.0, 1.0)
+    b = _BLOCK
+    m_all = base.shape[0]
+    for blk in prange((m_all + b - 1) // b):
+        lo = blk * b
+        m = min(m_all - lo, b)
+        t = np.empty(11 * b)
+        for i in range(m):
+            k = lo + i
+            for c in range(3):
+                t[c * b + i] = base[k, c] + amplitude * bump[k, c]
+                t[(3 + c) * b + i] = view[k, c]
+                if point_light:
+                    t[(6 + c) * b + i] = points[k, c]
+            t[10 * b + i] = side(facing, k)
+        _world_lanes8(m, t, lx0, ly0, lz0, point_light, light, ka, kd, ks, albedo[0], albedo[1], albedo[2], lc[0],
+                      lc[1], lc[2])
+        for i in range(m):
+            k = lo + i
+            if t[9 * b + i] != 0.0:
+                _shade_world_pixel(k, base, bump, amplitude, fallback, points, light, point_light, view, facing,
+                                   lx0, ly0, lz0, ka, kd, ks, shin, albedo, lc, index, out)
+                continue
+            j = index[k]
+            out[j, 0], out[j, 1], out[j, 2] = t[i], t[b + i], t[2 * b + i]
 
 
 @njit(cache=True, parallel=True)
