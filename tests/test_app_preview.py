@@ -1,6 +1,8 @@
 """Coarser CPU pictures while the camera moves (explorer.app.preview): when, how coarse, what is shown,
 and the full picture back on release or after the wheel's pause (issue 10, off screen)."""
 
+import time
+
 import numpy as np
 import pytest
 
@@ -38,6 +40,24 @@ def test_full_picture_unless_moving_and_dearer_than_vtks_frame():
     assert off.factor(True, s) == 1
 
 
+def test_the_budget_is_what_vtks_frame_leaves_the_picture():
+    """A camera step's other CPU work (the 3D layers, the panel, the copy) comes out of VTK's frame: the whole
+    step then costs the CPU no more than VTK's drawing (issue 10: every row <= 2x the bare redraw)."""
+    s = sized(512)
+    p = policy(9.0, [10.0])
+    assert p.factor(True, s) == 1  # 9 ms within VTK's 10
+    for seconds, rendering in ((0.013, 0.010), (0.0125, 0.009), (0.020, 0.0175)):  # 3, 3.5 and 2.5 ms besides
+        p.step_measured(seconds, rendering)
+    assert p.budget() == pytest.approx(0.007)  # 10 ms less the median 3 ms
+    assert p.factor(True, s) == 2  # 9 ms no longer fits in 7: ceil(sqrt(9 / 7))
+    assert policy(6.9, [10.0]).factor(True, s) == 1
+    p.step_measured(0.004, 0.020)  # never less than nothing
+    assert min(p.step_extras) == 0.0
+    swamped = policy(9.0, [10.0])
+    swamped.step_measured(0.011, 0.0)  # the rest of the step alone costs more than VTK's frame: the coarsest
+    assert swamped.budget() < 0 and swamped.factor(True, s) == MAX_FACTOR
+
+
 def test_the_factor_grows_with_the_cost_and_stops_at_the_limits():
     big = sized(4096)
     assert [policy(c, [10.0], big).factor(True, big) for c in (10.1, 40.0, 40.1, 90.1, 1e4)] == \
@@ -68,11 +88,13 @@ ex, fresh = explorer_fixtures((800, 400))
 
 
 def made_slow(ex, full_cost=1.0):
-    """The window's scene costs ``full_cost`` s a full re-render; VTK's frame 10 ms (a full deque: the few real
-    frames a test adds do not move the median)."""
+    """The window's scene costs ``full_cost`` s a full re-render; VTK's frame 10 ms and a camera step's other
+    CPU work 1 ms (full deques: the few real frames and steps a test adds do not move the medians)."""
     ex.preview.measured(ex.state.scene, full_cost)
     ex.preview.vtk_frames.clear()
     ex.preview.vtk_frames.extend([0.01] * ex.preview.vtk_frames.maxlen)
+    ex.preview.step_extras.clear()
+    ex.preview.step_extras.extend([0.001] * ex.preview.step_extras.maxlen)
 
 
 @pytest.fixture
@@ -147,6 +169,30 @@ def test_a_wheel_zoom_shows_previews_until_its_pause(slow):
     np.testing.assert_array_equal(shown(ex), rgb8(ex.frame))
 
 
+def test_camera_steps_measure_their_other_cpu_work(slow, monkeypatch):
+    """Each step of a drag or zoom records what it cost the CPU besides the renderer (the previews' budget
+    takes it out of VTK's frame); a change of anything but the camera records nothing."""
+    ex = slow
+    x, y = scene_centre(ex)
+    ex.preview.step_extras.clear()
+    renders = []
+    render = ex.renderer.render
+    monkeypatch.setattr(ex.renderer, "render", lambda scene: renders.append(scene) or render(scene))
+    driver.press_key(ex, "Left")  # the light
+    assert not ex.preview.step_extras
+    t = time.perf_counter()
+    driver.wheel(ex, x, y, forward=True)
+    whole = time.perf_counter() - t
+    assert len(renders) == 2 and len(ex.preview.step_extras) == 1  # one step, one picture
+    assert 0.0 < ex.preview.step_extras[0] < whole - ex.render_seconds  # without its picture nor VTK's frame
+    driver.mouse(ex, x, y, "MouseMoveEvent")
+    driver.mouse(ex, x, y, "LeftButtonPressEvent")
+    for dx in (10, 20, 30):
+        driver.mouse(ex, x + dx, y, "MouseMoveEvent")
+    driver.mouse(ex, x + 30, y, "LeftButtonReleaseEvent")
+    assert len(ex.preview.step_extras) == 1 + 3  # the release's full picture is not a step of the drag
+
+
 def test_any_change_after_the_pause_brings_the_full_picture(slow):
     ex = slow
     x, y = scene_centre(ex)
@@ -177,7 +223,7 @@ def test_no_previews_when_the_full_picture_keeps_up_or_the_error_map_is_on(slow)
     assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene
     ex.apply(ex.state.replace(error_map=False))
     ex.input.wheel_until = 0.0
-    made_slow(ex, full_cost=0.005)  # within VTK's 10 ms
+    made_slow(ex, full_cost=0.005)  # within the 9 ms VTK's 10 ms leave
     driver.wheel(ex, x, y, forward=True)
     assert ex.preview_factor == 1 and ex.frame.scene == ex.state.scene
 

@@ -14,8 +14,11 @@ the policy is pure so the window and the tests share it.
 k is the smallest whole factor that brings the measured full cost within the budget,
 assuming cost proportional to pixels (it is not quite: rasterization has a per-triangle
 part), at most :data:`MAX_FACTOR`, and never below :data:`MIN_PIXELS` pixels a side.
-The budget is the median of VTK's recent frames in this window (the time from the end
-of the camera sync to the end of the redraw), so a machine whose GPU draws in 2 ms
+The budget is what VTK's frame leaves the picture: the median of VTK's recent frames in
+this window (the time from the end of the camera sync to the end of the redraw) less
+the median of the camera steps' other work on the CPU (the 3D layers, the panel, the
+copy into the image: the sync's time without the renderer's), so that a whole camera
+step costs the CPU no more than VTK's own drawing. A machine whose GPU draws in 2 ms
 gets previews sooner, and one whose CPU renders within the frame never sees them.
 """
 
@@ -43,20 +46,30 @@ class PreviewPolicy:
         Seconds of the last full-resolution re-render after a camera change (0: none yet).
     vtk_frames : deque of float
         Seconds of VTK's recent redraws, without the CPU image's share.
+    step_extras : deque of float
+        Seconds of the recent camera steps' CPU work besides the renderer's.
     """
 
     enabled: bool = True
     full_cost: float = 0.0
     vtk_frames: deque = field(default_factory=lambda: deque(maxlen=FRAMES_KEPT))
+    step_extras: deque = field(default_factory=lambda: deque(maxlen=FRAMES_KEPT))
     cost_of: tuple | None = None
 
     def measured(self, scene, seconds: float) -> None:
         """A full re-render of ``scene`` after a camera change took ``seconds``."""
         self.full_cost, self.cost_of = seconds, cost_key(scene)
 
+    def step_measured(self, seconds: float, rendering: float) -> None:
+        """A camera step's CPU side took ``seconds``, of which ``rendering`` the CPU renderer's."""
+        self.step_extras.append(max(0.0, seconds - rendering))
+
     def budget(self) -> float | None:
-        """The median of VTK's recent frames (s), or None before any."""
-        return median(self.vtk_frames) if self.vtk_frames else None
+        """What VTK's frame leaves the picture (s): the median of its recent frames less the median of the
+        camera steps' other CPU work; None before any frame."""
+        if not self.vtk_frames:
+            return None
+        return median(self.vtk_frames) - (median(self.step_extras) if self.step_extras else 0.0)
 
     def factor(self, moving: bool, scene, error_map: bool = False) -> int:
         """1 for the full picture, or k > 1: render 1/k of the pixels of ``scene`` in each direction.
@@ -67,11 +80,11 @@ class PreviewPolicy:
         :data:`MIN_PIXELS` pixels a side.
         """
         budget = self.budget()
-        if not (self.enabled and moving) or error_map or budget is None or budget <= 0 or self.full_cost <= budget \
+        if not (self.enabled and moving) or error_map or budget is None or self.full_cost <= budget \
                 or self.cost_of != cost_key(scene):
             return 1
         size = scene.size
-        k = math.ceil(math.sqrt(self.full_cost / budget))
+        k = math.ceil(math.sqrt(self.full_cost / budget)) if budget > 0 else MAX_FACTOR  # nothing left: coarsest
         return max(1, min(MAX_FACTOR, k, min(size) // MIN_PIXELS))
 
 

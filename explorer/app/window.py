@@ -242,6 +242,7 @@ class Explorer:
         old, self.state = self.state, new
         sv, iv = self.scene_view, self.image_view
         probe = functools.cache(lambda: self.derived(new).probe_vectors)  # computed once, if a layer needs it
+        started, self.render_seconds = time.perf_counter(), 0.0
 
         self.applying = True
         try:
@@ -277,6 +278,8 @@ class Explorer:
             self.updates.update(changed)
         finally:
             self.applying = False
+        if "camera" in changed and self.input.camera_moving:  # the previews' budget: the step's other CPU work
+            self.preview.step_measured(time.perf_counter() - started, self.render_seconds)
         self.render()
 
     def set_caption(self, text: str | None) -> None:
@@ -390,14 +393,16 @@ class Explorer:
         s = state.scene
         moving, refining = self.input.camera_moving, self.preview_factor > 1
         k = self.preview.factor(moving, s, state.error_map) if camera_changed else 1
+        t = time.perf_counter()
         if k > 1:
             self.frame = self.renderer.render(s.replace(size=preview_size(s.size, k)))
+            self.render_seconds = time.perf_counter() - t
             self.image_view.show(self.frame.rgb, s.size, enlarge=k)
         else:
-            t = time.perf_counter()
             self.frame = self.renderer.render(s)
+            self.render_seconds = time.perf_counter() - t
             if camera_changed and (moving or refining):  # not a first picture's compile
-                self.preview.measured(s, time.perf_counter() - t)
+                self.preview.measured(s, self.render_seconds)
             # the error map's colour bar goes over the picture's edge
             self.image_view.show(frame_picture(self.frame, state.error_map), s.size)
         self.preview_factor = k
