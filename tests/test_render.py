@@ -563,7 +563,7 @@ def test_compiled_surface_pass_is_its_point_by_point_twin(kind, a, b):
     rng = np.random.default_rng(11)
     special = np.array([[0.0, 0.0], [1.0, 1.0], [0.25, 0.0], [0.5, 1.0], [1e6, 0.3], [0.3, -2e5], [np.nan, 0.2],
                         [0.3, np.inf], [-0.75, 0.5], [2.0, 3.0]])
-    block = kernels._BLOCK
+    block = kernels.BLOCK
     for size in (0, 1, block - 1, block, block + 1, 3 * block + 7):
         uv = rng.random((size, 2))
         uv[: min(size, len(special))] = special[: min(size, len(special))]
@@ -588,7 +588,7 @@ def test_vectorized_world_shading_is_its_pixel_by_pixel_twin(point_light, amplit
 
     compile_all()
     rng = np.random.default_rng(3)
-    p = 3 * kernels._BLOCK + 5
+    p = 3 * kernels.BLOCK + 5
     base, bump, points = rng.normal(size=(p, 3)), rng.normal(size=(p, 3)), rng.normal(size=(p, 3))
     fallback, view = normalize(rng.normal(size=(p, 3))), normalize(rng.normal(size=(p, 3)))
     light = np.array([0.3, -0.4, 2.0]) if point_light else np.array([0.0, 0.0, 1.0])
@@ -639,6 +639,41 @@ def test_rotation_lookup_with_its_own_frame_is_the_frame_quantitys(where):
     assert lost == 3 and np.all(out[~kept] == 5.0)
     if g.handedness is None:
         np.testing.assert_array_equal(out[kept], expected[kept])
+
+
+def test_rotation_lookup_by_blocks_is_its_pixel_by_pixel_twin():
+    """The rotation lookup computes a block of pixels at a time, its frames and rotations vectorized; every
+    pixel has the bits of the same pixel computed by itself (rotation._framed_pixel), with Ou scaled so
+    that |t|^2 underflows or overflows (unit_exact's scaled path), Ou along n or zero (no frame: left and
+    counted), NaN, and sizes around a block."""
+    from explorer.render import kernels
+    from explorer.render.techniques import rotation
+    import numba
+
+    ctx = Renderer().context(Scene(technique="rotation", size=(96, 80)))
+    quats, uv, g = ctx.rotation_map.texels, ctx.uv, ctx.geometry
+    flat, (h, w) = quats.reshape(-1, 4), quats.shape[:2]
+
+    @numba.njit
+    def by_pixel(quats, uv, width, height, ou, n, hand, out):
+        lost = 0
+        for p in range(out.shape[0]):
+            if not rotation._framed_pixel(quats, uv, width, height, ou, n, hand, out, p):
+                lost += 1
+        return lost
+
+    block = kernels.BLOCK
+    for size in (1, block - 1, block + 1, min(len(uv), 3 * block + 7)):
+        ou, n, sub = g.ou[:size].copy(), g.n[:size], uv[:size]
+        hand = np.where(np.arange(size) % 3 == 0, -1.0, 1.0)
+        for i, scale in zip(range(0, size, 37), (1e-160, 1e160, 0.0, np.nan, 1e-300)):
+            ou[i] *= scale
+        if size > 5:
+            ou[5] = 2.5 * n[5]  # along n: no direction off it
+        fast, slow = np.full((size, 3), 7.0), np.full((size, 3), 7.0)
+        lost = rotation._rotate_z_framed(flat, sub, w, h, ou, n, hand, fast)
+        assert lost == by_pixel(flat, sub, w, h, ou, n, hand, slow)
+        np.testing.assert_array_equal(fast, slow)
 
 
 def test_compiled_tangent_frame_marks_exactly_the_points_that_need_fallbacks():

@@ -334,8 +334,18 @@ def surface_code(surface):
     return None
 
 
-_BLOCK = 256
-"""Points a block of :func:`surface_geometry` computes in its vectorized loop."""
+BLOCK = 256
+"""Points a block of the vectorized kernels takes at a time (:func:`surface_geometry`, :func:`_shade_world8`,
+the rotation lookup): its rows of work (at most 19 x 256 doubles) stay in the core's own caches."""
+
+
+@njit(cache=True, inline="always")
+def unit_exact_lanes(x, y, z):
+    """:func:`unit_exact`'s v / |v| without a branch (so that a loop of it vectorizes), and whether it does
+    not apply (|v|^2 out of range, or NaN: then :func:`unit_exact` itself is needed)."""
+    sq = x * x + y * y + z * z
+    r = math.sqrt(sq)
+    return x / r, y / r, z / r, not ((sq > 3 * _SQRT_TINY * _SQRT_TINY) & (sq < _MAX))
 
 
 @njit(cache=True, inline="always")
@@ -345,15 +355,14 @@ def _frame_lanes(ax, ay, az, bx, by, bz, fx, fy, fz):
     not its, and the caller computes that point by :func:`_frame_at`."""
     cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
     size = (math.sqrt(ax * ax + ay * ay + az * az) + math.sqrt(bx * bx + by * by + bz * bz)) ** 2
-    sq = cx * cx + cy * cy + cz * cz  # unit_exact's, so its square root is the length
-    length = math.sqrt(sq)
+    length = math.sqrt(cx * cx + cy * cy + cz * cz)
     flat = length <= 1e-9 * size
-    nx = fx if flat else cx / length
-    ny = fy if flat else cy / length
-    nz = fz if flat else cz / length
+    ux, uy, uz, scaled = unit_exact_lanes(cx, cy, cz)
+    nx = fx if flat else ux
+    ny = fy if flat else uy
+    nz = fz if flat else uz
     mirrored = ((cx * nx + cy * ny + cz * nz) < 0) & (length > 1e-9 * size)
-    plain = (sq > 3 * _SQRT_TINY * _SQRT_TINY) & (sq < _MAX)
-    return cx, cy, cz, nx, ny, nz, (-1.0 if mirrored else 1.0), (not flat) & (not plain)
+    return cx, cy, cz, nx, ny, nz, (-1.0 if mirrored else 1.0), (not flat) & scaled
 
 
 @njit(cache=True, inline="always")
@@ -361,24 +370,24 @@ def _surface_lanes(kind, a, b, m, t):
     """Rows 2 .. 18 of a block ``t`` of :func:`surface_geometry` from its rows 0 and 1 (u, v): O, Ou,
     Ov, Ou x Ov, n, the sign, and 1 where the point must be computed again point by point.
 
-    ``t`` is flat, row r at r * _BLOCK: constant offsets, which the vectorizer needs (a 2D
+    ``t`` is flat, row r at r * BLOCK: constant offsets, which the vectorizer needs (a 2D
     array's runtime strides, or the (P, 3) arrays' interleaved rows, keep a loop scalar).
     """
     for i in range(m):
-        u, v = t[i], t[_BLOCK + i]
+        u, v = t[i], t[BLOCK + i]
         x1, x2 = _angles(kind, u, v)
         near = (abs(x1) < _SINCOS_REDUCED) & (abs(x2) < _SINCOS_REDUCED)
         s, c = _sincos_reduced(x1 if near else 0.0)
         S, C = _sincos_reduced(x2 if near else 0.0)
         px, py, pz, ax, ay, az, bx, by, bz, fx, fy, fz = _surface_from(kind, a, b, u, v, s, c, S, C)
         cx, cy, cz, nx, ny, nz, sign, scaled = _frame_lanes(ax, ay, az, bx, by, bz, fx, fy, fz)
-        t[2 * _BLOCK + i], t[3 * _BLOCK + i], t[4 * _BLOCK + i] = px, py, pz
-        t[5 * _BLOCK + i], t[6 * _BLOCK + i], t[7 * _BLOCK + i] = ax, ay, az
-        t[8 * _BLOCK + i], t[9 * _BLOCK + i], t[10 * _BLOCK + i] = bx, by, bz
-        t[11 * _BLOCK + i], t[12 * _BLOCK + i], t[13 * _BLOCK + i] = cx, cy, cz
-        t[14 * _BLOCK + i], t[15 * _BLOCK + i], t[16 * _BLOCK + i] = nx, ny, nz
-        t[17 * _BLOCK + i] = sign
-        t[18 * _BLOCK + i] = 1.0 if (scaled | (not near)) else 0.0
+        t[2 * BLOCK + i], t[3 * BLOCK + i], t[4 * BLOCK + i] = px, py, pz
+        t[5 * BLOCK + i], t[6 * BLOCK + i], t[7 * BLOCK + i] = ax, ay, az
+        t[8 * BLOCK + i], t[9 * BLOCK + i], t[10 * BLOCK + i] = bx, by, bz
+        t[11 * BLOCK + i], t[12 * BLOCK + i], t[13 * BLOCK + i] = cx, cy, cz
+        t[14 * BLOCK + i], t[15 * BLOCK + i], t[16 * BLOCK + i] = nx, ny, nz
+        t[17 * BLOCK + i] = sign
+        t[18 * BLOCK + i] = 1.0 if (scaled | (not near)) else 0.0
 
 
 # One compiled loop per surface kind, its kind a constant (no branch left in the loop), each a function
@@ -425,16 +434,16 @@ def _store_block(kind, a, b, lo, m, t, point, ou, ov, n, base, w):
     """A block's rows into the (P, 3) outputs from point ``lo`` on; a point marked for it again point by point."""
     for i in range(m):
         p = lo + i
-        if t[18 * _BLOCK + i] != 0.0:
-            _surface_point(kind, a, b, t[i], t[_BLOCK + i], p, point, ou, ov, n, base, w)
+        if t[18 * BLOCK + i] != 0.0:
+            _surface_point(kind, a, b, t[i], t[BLOCK + i], p, point, ou, ov, n, base, w)
             continue
         for c in range(3):
-            point[p, c] = t[(2 + c) * _BLOCK + i]
-            ou[p, c] = t[(5 + c) * _BLOCK + i]
-            ov[p, c] = t[(8 + c) * _BLOCK + i]
-            base[p, c] = t[(11 + c) * _BLOCK + i]
-            n[p, c] = t[(14 + c) * _BLOCK + i]
-        w[p] = t[17 * _BLOCK + i]
+            point[p, c] = t[(2 + c) * BLOCK + i]
+            ou[p, c] = t[(5 + c) * BLOCK + i]
+            ov[p, c] = t[(8 + c) * BLOCK + i]
+            base[p, c] = t[(11 + c) * BLOCK + i]
+            n[p, c] = t[(14 + c) * BLOCK + i]
+        w[p] = t[17 * BLOCK + i]
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
@@ -442,7 +451,7 @@ def surface_geometry(kind, a, b, uv, point, ou, ov, n, base, w):
     """O, analytic Ou and Ov, then everything :func:`tangent_geometry` computes, over (P, 2) uv.
 
     The same bits as :func:`_surface_at` and :func:`_frame_at` at every point, computed a
-    block of :data:`_BLOCK` points at a time (the plane, which takes no sine, point by
+    block of :data:`BLOCK` points at a time (the plane, which takes no sine, point by
     point): the block's u and v copied into rows of a flat work array, a loop without
     branches over them (:func:`_surface_lanes`, which LLVM vectorizes: the sphere's pass
     takes half the time it took point by point), then the rows stored. The rare point
@@ -450,16 +459,16 @@ def surface_geometry(kind, a, b, uv, point, ou, ov, n, base, w):
     :func:`unit_exact`'s scaled path, is computed again by itself.
     """
     m_all = uv.shape[0]
-    for blk in prange((m_all + _BLOCK - 1) // _BLOCK):
-        lo = blk * _BLOCK
-        m = min(m_all - lo, _BLOCK)
+    for blk in prange((m_all + BLOCK - 1) // BLOCK):
+        lo = blk * BLOCK
+        m = min(m_all - lo, BLOCK)
         if kind == PLANE:
             _plane_points(uv, lo, m, point, ou, ov, n, base, w)
             continue
-        t = np.empty(19 * _BLOCK)  # rows: u, v, O (3), Ou (3), Ov (3), Ou x Ov (3), n (3), sign, redo
+        t = np.empty(19 * BLOCK)  # rows: u, v, O (3), Ou (3), Ov (3), Ou x Ov (3), n (3), sign, redo
         for i in range(m):
             t[i] = uv[lo + i, 0]
-            t[_BLOCK + i] = uv[lo + i, 1]
+            t[BLOCK + i] = uv[lo + i, 1]
         if kind == SPHERE:
             _sphere_lanes(a, b, m, t)
         elif kind == TORUS:
@@ -700,7 +709,7 @@ def _world_lanes8(m, t, lx0, ly0, lz0, point_light, light, ka, kd, ks, a0, a1, a
     points (6-8, for a point light), side (10) in; the colour (0-2) out, and row 9 = 1 where the pixel
     needs :func:`unit`'s other paths (then :func:`_shade_world8` computes it pixel by pixel). :func:`lit`
     with the exponent 8, operation for operation."""
-    b = _BLOCK
+    b = BLOCK
     for i in range(m):
         nx, ny, nz, odd_n = _unit_lanes(t[i], t[b + i], t[2 * b + i])
         if point_light:
@@ -726,12 +735,12 @@ def _world_lanes8(m, t, lx0, ly0, lz0, point_light, light, ka, kd, ks, a0, a1, a
 @njit(cache=True, parallel=True, error_model="numpy")
 def _shade_world8(base, bump, amplitude, fallback, points, light, point_light, view, facing, ka, kd, ks, shin, albedo,
                   lc, index, out):
-    """:func:`shade_world` with the exponent 8, a block of :data:`_BLOCK` pixels at a time: the block's
+    """:func:`shade_world` with the exponent 8, a block of :data:`BLOCK` pixels at a time: the block's
     inputs copied into rows of a flat work array, :func:`_world_lanes8` over them (vectorized), the
     colours stored; a pixel whose vectors need :func:`unit`'s fallbacks or scaling is computed again by
     itself. The same bits as :func:`_shade_world_any`."""
     lx0, ly0, lz0 = unit(light[0], light[1], light[2], 0.0, 0.0, 1.0)
-    b = _BLOCK
+    b = BLOCK
     m_all = base.shape[0]
     for blk in prange((m_all + b - 1) // b):
         lo = blk * b
