@@ -17,7 +17,7 @@ part), at most :data:`MAX_FACTOR`, and never below :data:`MIN_PIXELS` pixels a s
 The budget is what VTK's frame leaves the picture: the median of VTK's recent frames in
 this window (the time from the end of the camera sync to the end of the redraw) less
 the median of the camera steps' other work on the CPU (the 3D layers, the panel, the
-copy into the image: the sync's time without the renderer's), so that a whole camera
+copy into the image: the window's update without the renderer's), so that a whole camera
 step costs the CPU no more than VTK's own drawing. A machine whose GPU draws in 2 ms
 gets previews sooner, and one whose CPU renders within the frame never sees them.
 """

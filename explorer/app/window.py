@@ -168,6 +168,7 @@ class Explorer:
         self._timer = None
         self._later: dict[str, tuple[float, Callable[[], None]]] = {}
         self.preview = PreviewPolicy()
+        self.render_seconds = 0.0  # the CPU renderer's share of the last update (the previews' budget)
         self.preview_factor = 1  # the picture shown: 1 full, k a preview with 1/k of the pixels a side
 
         pv.global_theme.multi_samples = self.msaa

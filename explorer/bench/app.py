@@ -7,8 +7,8 @@ one step of an orbit; a wheel step; the technique and surface selectors) and tim
 until the window has been redrawn and the GPU has finished (``WaitForCompletion``).
 The orbit and zoom rows include the CPU image following the camera in the same
 frame (see :mod:`explorer.app.inputs`): first as the app runs (a coarser preview
-while the camera moves when the full picture costs more than VTK's frame, see
-:mod:`explorer.app.preview`), then with the full picture at every step. Beside
+while the camera moves when the full picture costs more than VTK's frame leaves it,
+see :mod:`explorer.app.preview`), then with the full picture at every step. Beside
 it: the time VTK alone takes to redraw the same window with nothing changed, and
 where the update's time went (the CPU renderer's shading, the copy into the image
 buffer, the rest: VTK's redraw and the 3D layers). Medians of ``--repeats`` runs
@@ -192,9 +192,11 @@ def run(args: argparse.Namespace) -> int:
     budget = ex.preview.budget()
     shown = ", ".join(f"{preview_factors.count(k)} at {f'1/{k}' if k > 1 else 'full'} size"
                       for k in sorted(set(preview_factors)))
+    extra = float(np.median(ex.preview.step_extras)) * 1e3 if ex.preview.step_extras else 0.0
     print(f"  camera steps: first as the app runs (of {len(preview_factors)} timed steps, {shown}: a preview when a "
-          f"full re-render costs more than VTK's frame, {ex.preview.full_cost * 1e3:.1f} against "
-          f"{(budget or 0) * 1e3:.1f} ms at the end), then always the full picture")
+          f"full re-render costs more than VTK's frame leaves it, {ex.preview.full_cost * 1e3:.1f} against "
+          f"{(budget or 0) * 1e3:.1f} ms at the end: VTK's frames less the steps' other CPU work, {extra:.1f} ms), "
+          "then always the full picture")
     worst = max(r[1] for r in rows[:3])
     verdict = "met" if worst <= GOAL_MS else "NOT met"
     print(f"  goal <= {GOAL_MS:.0f} ms per slider update: {verdict} (slowest slider {worst:.1f} ms, of which "

@@ -687,8 +687,6 @@ def _shade_world_pixel(k, base, bump, amplitude, fallback, points, light, point_
                  ks, shin, albedo, lc, index, out)
 
 
-
-
 @njit(cache=True, inline="always")
 def _unit_lanes(x, y, z):
     """:func:`unit`'s one-square-root path without a branch, and whether it does not apply (|v|^2 out of
