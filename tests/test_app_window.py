@@ -531,3 +531,35 @@ def test_the_default_probe_is_seen_from_every_preset_camera(fresh, surface):
         assert ex.image_view.marker_visible, (surface, preset)
         assert not any("hidden" in line for line in ex.readout_lines)
 
+
+
+def test_a_script_that_leaves_a_drag_open_exits_cleanly(tmp_path):
+    """A script that presses a button in the 3D view, moves, and exits without Explorer.close(): the window
+    is closed at exit (VTK's teardown in the middle of an interaction crashed the interpreter, rc 139)."""
+    import os
+    import subprocess
+    import sys
+
+    script = tmp_path / "drag.py"
+    script.write_text(
+        "from explorer.app.window import prepare_offscreen\n"
+        "prepare_offscreen()\n"
+        "from explorer.app import driver\n"
+        "from explorer.app.state import AppState\n"
+        "from explorer.app.window import Explorer\n"
+        "from explorer.scene import Scene\n"
+        "ex = Explorer(AppState(scene=Scene(size=(64, 64))), window_size=(600, 300), off_screen=True)\n"
+        "x0, y0, x1, y1 = ex.layout.views['scene']\n"
+        "x, y = (x0 + x1) / 2, (y0 + y1) / 2\n"
+        "driver.mouse(ex, x, y, 'MouseMoveEvent')\n"
+        "driver.mouse(ex, x, y, 'LeftButtonPressEvent')\n"
+        "driver.mouse(ex, x + 20, y, 'MouseMoveEvent')\n"
+        "print('left mid-drag')\n")
+    env = dict(os.environ, VTK_DEFAULT_OPENGL_WINDOW="vtkEGLRenderWindow")
+    r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0 and r.stdout.strip() == "left mid-drag", (r.returncode, r.stderr[-800:])
+
+
+def test_closing_twice_does_nothing_the_second_time(fresh):
+    fresh.close()
+    fresh.close()

@@ -18,12 +18,14 @@ screen, reset) are methods here, bound to keys by :data:`explorer.app.keys.WINDO
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import functools
 import os
 import sys
 import time
 import traceback
+import weakref
 from collections import Counter
 from pathlib import Path
 from typing import Callable
@@ -73,6 +75,17 @@ def as_state(state_or_scene=None, **changes) -> AppState:
     else:
         raise ValueError(f"expected a Scene or an AppState, got {type(state_or_scene).__name__}")
     return state.replace(**changes) if changes else state
+
+
+_OPEN: "weakref.WeakSet[Explorer]" = weakref.WeakSet()
+"""The explorers whose window is open (:meth:`Explorer.close` takes them out)."""
+
+
+@atexit.register
+def _close_open_windows() -> None:
+    """At interpreter exit, close what a script left open (see :meth:`Explorer.close`)."""
+    for ex in list(_OPEN):
+        ex.close()
 
 
 class Explorer:
@@ -174,6 +187,7 @@ class Explorer:
         pv.global_theme.multi_samples = self.msaa
         self.plotter = pv.Plotter(off_screen=off_screen, window_size=[w, h], lighting="none", border=False,
                                   title=title)
+        _OPEN.add(self)
         self.render_window = self.plotter.render_window
         self.render_window.SetMultiSamples(self.msaa)
         self.interactor = self.plotter.iren.interactor
@@ -568,6 +582,11 @@ class Explorer:
             self.guard(hook)
 
     def close(self) -> None:
+        """Close the window (again: nothing). Run at exit for a window still open, which VTK's teardown
+        would otherwise crash on in the middle of an interaction (a button still held in the 3D view)."""
+        if self not in _OPEN:
+            return
+        _OPEN.discard(self)
         if self.ui is not None:
             self.ui.off()
         if self.light_handle is not None:
