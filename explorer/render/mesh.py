@@ -93,12 +93,11 @@ def bounds_a_solid(positions, faces) -> bool:
         return False  # a triangle folded onto an edge (a pole's fan): no clean closure to argue from
     directed = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
     n = int(same.max()) + 1
-    code = directed[:, 0] * n + directed[:, 1]
-    if len(np.unique(code)) != len(code):
+    code = np.sort(directed[:, 0] * n + directed[:, 1])
+    if np.any(code[1:] == code[:-1]):
         return False  # an edge run twice the same way: inconsistent winding, or more than two sheets
-    reverse = np.sort(directed[:, 1] * n + directed[:, 0])
-    found = np.searchsorted(reverse, code)
-    if not np.all(reverse[np.minimum(found, len(reverse) - 1)] == code):
+    # the edges run the other way, as a set, are the edges themselves (codes distinct, reversal one to one)
+    if not np.array_equal(code, np.sort(directed[:, 1] * n + directed[:, 0])):
         return False  # an edge with no partner running the other way: a hole or a flipped neighbour
     p = np.asarray(positions, dtype=np.float64)[np.asarray(faces)]
     volume = np.einsum("ij,ij->i", p[:, 0], np.cross(p[:, 1], p[:, 2])).sum() / 6.0
