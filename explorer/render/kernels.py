@@ -3,7 +3,8 @@
 The numpy functions of :mod:`explorer.lighting` and of each technique's module
 (:mod:`explorer.render.techniques`) *define* the shading; these kernels compute the
 same numbers in one pass over the
-pixels, with no temporaries, which is what makes moving a slider interactive
+pixels, with no whole-array temporaries (the vectorized ones take a block of :data:`BLOCK`
+pixels at a time through a small work array), which is what makes moving a slider interactive
 (numpy's chain of whole-array operations costs ~40x a plain copy of the inputs at
 512^2; the fused loop is within a small factor of it). Tests assert the two paths
 agree to 1e-6 for every technique they cover. Here are the pieces every technique's
@@ -243,6 +244,9 @@ _C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015
 _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
 
 
+_SINCOS_REDUCED = 524288.0  # 2^19: below it :func:`_sincos_reduced` is :func:`sincos`
+
+
 @njit(cache=True, inline="always")
 def sincos(x):
     """(sin x, cos x) within 2 ulp of libm's, in one reduction and two short polynomials with no call (libm's
@@ -255,9 +259,6 @@ def sincos(x):
     if not abs(x) < _SINCOS_REDUCED:
         return math.sin(x), math.cos(x)
     return _sincos_reduced(x)
-
-
-_SINCOS_REDUCED = 524288.0  # 2^19: below it :func:`_sincos_reduced` is :func:`sincos`
 
 
 @njit(cache=True, inline="always")
