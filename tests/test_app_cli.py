@@ -73,3 +73,7 @@ def test_bench_app_prints_both_figures():
     out = r.stdout
     assert "VTK redraw, nothing changed" in out and "light azimuth slider" in out
     assert "anti-aliasing off (multi_samples=0)" in out and "never re-rasterizes" in out
+    # each row's CPU side against VTK's drawing of the same step: a positive ratio, and the verdict on it
+    row = next(line for line in out.splitlines() if line.strip().startswith("orbit step (3D drag) "))
+    assert row.rstrip().endswith("x") and float(row.split()[-1].rstrip("x")) > 0
+    assert "the CPU side of every step costing no more than VTK's drawing of it: " in out

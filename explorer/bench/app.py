@@ -11,8 +11,12 @@ while the camera moves when the full picture costs more than VTK's frame leaves 
 see :mod:`explorer.app.preview`), then with the full picture at every step. Beside
 it: the time VTK alone takes to redraw the same window with nothing changed, and
 where the update's time went (the CPU renderer's shading, the copy into the image
-buffer, the rest: VTK's redraw and the 3D layers). Medians of ``--repeats`` runs
-after one warm-up change each. A benchmark prints figures; it asserts nothing.
+buffer, the rest: VTK's redraw and the 3D layers), and the CPU side of the step (the
+window's update without the redraws it asks for) against the rest of it (VTK's drawing
+of that change, dearer than an unchanged redraw: a new texture, a moved slider, new
+text): the reason the "everything live" issue gives for its 2x rule, read directly.
+Medians of ``--repeats`` runs after one warm-up change each. A benchmark prints
+figures; it asserts nothing.
 """
 
 from __future__ import annotations
@@ -71,8 +75,9 @@ def run(args: argparse.Namespace) -> int:
     ex = Explorer(state, window_size=(w, h), off_screen=True, msaa=args.msaa)
     rw = ex.render_window
 
-    # where the time goes: wrap the CPU renderer and the buffer copy of this one explorer
-    spent = {"shade": 0.0, "upload": 0.0}
+    # where the time goes: wrap the CPU renderer, the buffer copy, and the window's update less the redraws it
+    # asks for (the CPU side of a step; the rest of the step is VTK's drawing)
+    spent = {"shade": 0.0, "upload": 0.0, "update": 0.0, "drawn": 0.0}
 
     def timed(fn, key):
         def inner(*a, **k):
@@ -86,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
 
     ex.renderer.render = timed(ex.renderer.render, "shade")
     ex.image_view.show = timed(ex.image_view.show, "upload")
+    ex.apply = timed(ex.apply, "update")
+    ex.render = timed(ex.render, "drawn")
 
     def finish():
         rw.WaitForCompletion()
@@ -96,18 +103,20 @@ def run(args: argparse.Namespace) -> int:
         finish()
         total, parts, bare_here = [], [], []
         for i in range(1, n + 1):
-            spent["shade"] = spent["upload"] = 0.0
+            for k in spent:
+                spent[k] = 0.0
             t = time.perf_counter()
             change(i)
             finish()
             total.append(time.perf_counter() - t)
-            parts.append((spent["shade"], spent["upload"]))
+            cpu = spent["update"] - spent["drawn"]
+            parts.append((spent["shade"], spent["upload"], cpu / max(total[-1] - cpu, 1e-9)))
             if record is not None:
                 record.append(ex.preview_factor)
             bare_here.append(bare_redraw())  # the same window redrawn unchanged, right after: this row's yardstick
         bare.extend(bare_here)
         return (np.median(total) * 1e3, np.median([p[0] for p in parts]) * 1e3, np.median([p[1] for p in parts]) * 1e3,
-                np.median(bare_here) * 1e3)
+                np.median(bare_here) * 1e3, float(np.median([p[2] for p in parts])))
 
     def bare_redraw() -> float:
         kept = list(ex.preview.vtk_frames)  # a frame of no change is not what a drag's previews are budgeted on
@@ -181,14 +190,17 @@ def run(args: argparse.Namespace) -> int:
     print(f"bench app: window {w}x{h}, CPU image {args.size}x{args.size} ({args.surface}, {state.scene.height}, {args.technique}), {aa}")
     print(f"  OpenGL: {gl}; {cores} cores, load average {load:.1f} at the end; Python {platform.python_version()}")
     bare_ms = float(np.median(bare) * 1e3)
-    print(f"  {'change':<36} {'median':>9}  {'vs bare':>7}  {'CPU shading':>11}  {'image copy':>10}  {'VTK and 3D':>10}")
+    print(f"  {'change':<36} {'median':>9}  {'vs bare':>7}  {'CPU shading':>11}  {'image copy':>10}  {'VTK and 3D':>10}"
+          f"  {'CPU/VTK':>7}")
     print(f"  {'VTK redraw, nothing changed (all)':<36} {bare_ms:7.1f} ms  {1.0:6.2f}x  {'':>11}  {'':>10}  "
           f"{bare_ms:7.1f} ms")
-    for name, total, shade, upload, bare_row in rows:
+    for name, total, shade, upload, bare_row, cpu_vtk in rows:
         rest = max(0.0, total - shade - upload)
         print(f"  {name:<36} {total:7.1f} ms  {total / bare_row:6.2f}x  {shade:8.1f} ms  {upload:7.1f} ms  "
-              f"{rest:7.1f} ms")
-    print("  (vs bare: against the unchanged redraw timed right after each step of the row, medians)")
+              f"{rest:7.1f} ms  {cpu_vtk:6.2f}x")
+    print("  (vs bare: against the unchanged redraw timed right after each step of the row; CPU/VTK: the window's "
+          "update without the redraws it asks for, against the rest of the same step, VTK's drawing of that change; "
+          "medians)")
     budget = ex.preview.budget()
     shown = ", ".join(f"{preview_factors.count(k)} at {f'1/{k}' if k > 1 else 'full'} size"
                       for k in sorted(set(preview_factors)))
@@ -204,6 +216,9 @@ def run(args: argparse.Namespace) -> int:
     over = [r[0] for r in rows if (r[1] > 2 * r[4] or r[1] > GOAL_MS) and "full picture" not in r[0]]
     print(f"  goal every row <= 2x the bare redraw and <= {GOAL_MS:.0f} ms (the app as it "
           "runs; the full-picture rows for comparison): " + ("met" if not over else "NOT met by " + ", ".join(over)))
+    dearest = max((r for r in rows if "full picture" not in r[0]), key=lambda r: r[5])
+    print(f"  the same goal read as its reason, the CPU side of every step costing no more than VTK's drawing of it: "
+          + ("met" if dearest[5] <= 1.0 else "NOT met") + f" (dearest {dearest[0]}, {dearest[5]:.2f}x)")
     print(f"  rasterizations during the light and amplitude changes: {rasters} (the light never re-rasterizes)")
     if load > 0.75 * cores:
         print(f"  note: other processes were busy (load {load:.1f} on {cores} cores); the times are inflated, the ratios less so")
