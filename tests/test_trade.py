@@ -251,3 +251,25 @@ def test_bad_options_are_one_line_and_exit_2(tmp_path, capsys):
     f = tmp_path / "file"
     f.write_text("")
     assert main(["bench", "trade", "--quick", "--out", str(f)]) == 2
+
+
+def test_benchmark_plotters_draw_with_the_samples_asked_whatever_the_theme():
+    """The peer frame's multisampling is explicit (under llvmpipe it makes the frame about four times dearer)."""
+    import pyvista as pv
+
+    from explorer.bench.peer import PEER_MULTI_SAMPLES, offscreen_plotter
+
+    kept = pv.global_theme.multi_samples
+    try:
+        for theme, asked in ((0, PEER_MULTI_SAMPLES), (8, 0)):
+            pv.global_theme.multi_samples = theme
+            plotter = offscreen_plotter(32, asked)
+            try:
+                plotter.add_mesh(pv.Sphere())
+                plotter.show(auto_close=False)
+                drawn = plotter.render_window.GetMultiSamples()  # the OpenGL may give fewer (llvmpipe: 4)
+                assert drawn == 0 if asked == 0 else drawn > 1
+            finally:
+                plotter.close()
+    finally:
+        pv.global_theme.multi_samples = kept

@@ -217,7 +217,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"  goal every row <= 2x the bare redraw and <= {GOAL_MS:.0f} ms (the app as it "
           "runs; the full-picture rows for comparison): " + ("met" if not over else "NOT met by " + ", ".join(over)))
     dearest = max((r for r in rows if "full picture" not in r[0]), key=lambda r: r[5])
-    print(f"  the same goal read as its reason, the CPU side of every step costing no more than VTK's drawing of it: "
+    print("  the same goal read as its reason, the CPU side of every step costing no more than VTK's drawing of it: "
           + ("met" if dearest[5] <= 1.0 else "NOT met") + f" (dearest {dearest[0]}, {dearest[5]:.2f}x)")
     print(f"  rasterizations during the light and amplitude changes: {rasters} (the light never re-rasterizes)")
     if load > 0.75 * cores:

@@ -8,6 +8,13 @@ tangent-space normal texture (``vtkProperty`` normal texture, tangents from
 ``vtkPolyDataTangents``, the active normals set again after it), 512 x 512, off
 screen, the light moved every frame, ``Render()`` timed until the GPU is done.
 Under Mesa's llvmpipe that is software rasterization on the same cores as ours.
+
+The frame asks for 8 samples a pixel (:data:`PEER_MULTI_SAMPLES`), PyVista's default
+theme, which the benchmarks' peer has always used (the issue's figures are of its kind;
+Mesa's llvmpipe gives 4); under llvmpipe any multisampling makes it about four times
+dearer (24-28 ms against 6-8 ms on two cores). Our CPU image takes one sample a pixel and the app's window
+draws without multisampling, so the benchmarks also time the frame with one sample
+(``multi_samples=0``), the like-for-like peer, and print their figures against both.
 """
 
 from __future__ import annotations
@@ -16,6 +23,9 @@ import statistics
 import time
 
 import numpy as np
+
+PEER_MULTI_SAMPLES = 8
+"""Samples a pixel of the peer frame: PyVista's default theme (set explicitly, so a theme change moves no ratio)."""
 
 
 def _normal_texture(width: int = 2048, height: int = 1024) -> np.ndarray:
@@ -32,11 +42,22 @@ def _normal_texture(width: int = 2048, height: int = 1024) -> np.ndarray:
     return encode_rgb8(n, "opengl")
 
 
-def peer_frame_ms(size: int = 512, frames: int = 30) -> float:
-    """Median milliseconds of one normal-mapped VTK frame with the light moved (see the module docs)."""
+def offscreen_plotter(size: int, multi_samples: int, **kwargs):
+    """An off-screen ``size`` x ``size`` PyVista plotter drawing with ``multi_samples`` samples a pixel (0: one),
+    whatever the theme says."""
     import os
 
     os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
+    import pyvista as pv
+
+    plotter = pv.Plotter(off_screen=True, window_size=[size, size], **kwargs)
+    plotter.render_window.SetMultiSamples(int(multi_samples))  # before the first render makes the framebuffer
+    return plotter
+
+
+def peer_frame(size: int = 512, frames: int = 30, multi_samples: int = PEER_MULTI_SAMPLES) -> tuple[float, int]:
+    """Median milliseconds of one normal-mapped VTK frame with the light moved (see the module docs),
+    ``multi_samples`` samples a pixel asked (0: one), and the samples the OpenGL gave (it may give fewer)."""
     import pyvista as pv
     import vtk
 
@@ -49,23 +70,66 @@ def peer_frame_ms(size: int = 512, frames: int = 30) -> float:
     mesh.point_data.active_normals_name = "Normals"  # vtkPolyDataTangents drops the active normals
     texture = pv.Texture(np.ascontiguousarray(_normal_texture()))
 
-    plotter = pv.Plotter(off_screen=True, window_size=[size, size], lighting="none")
+    plotter = offscreen_plotter(size, multi_samples, lighting="none")
     actor = plotter.add_mesh(mesh, color=(0.93, 0.72, 0.50), smooth_shading=True)
     actor.GetProperty().SetNormalTexture(texture)
     light = pv.Light(light_type="scene light")
     plotter.add_light(light)
+
+    def move_light(i):
+        a = np.radians(-60.0 + 7.0 * i)
+        light.position = (3 * np.cos(a), 3 * np.sin(a), 2.0)
+
+    return _median_frame(plotter, move_light, frames)
+
+
+def peer_frame_ms(size: int = 512, frames: int = 30, multi_samples: int = PEER_MULTI_SAMPLES) -> float:
+    """Milliseconds of :func:`peer_frame`."""
+    return peer_frame(size, frames, multi_samples)[0]
+
+
+def mesh_frame_ms(positions, faces, camera, size: int = 512, frames: int = 15, multi_samples: int = 0) -> float:
+    """Median milliseconds of VTK drawing ``faces`` over ``positions`` seen by ``camera`` (our look-at), the
+    camera turned a little every frame, back faces culled and Gouraud-lit: what it costs VTK to rasterize
+    the triangles the CPU rasterizer takes (the same mesh, camera and image size, one sample a pixel by
+    default, as ours), under the same OpenGL."""
+    import pyvista as pv
+
+    faces = np.asarray(faces, dtype=np.int64)
+    mesh = pv.PolyData(np.asarray(positions, dtype=np.float64),
+                       np.column_stack((np.full(len(faces), 3), faces)).ravel())
+    plotter = offscreen_plotter(size, multi_samples)
+    actor = plotter.add_mesh(mesh, color=(0.93, 0.72, 0.50))
+    actor.GetProperty().BackfaceCullingOn()
+    cam = plotter.camera
+    cam.focal_point, cam.up, cam.view_angle = camera.target, camera.up, camera.fov_deg
+    eye, target = np.asarray(camera.eye), np.asarray(camera.target)
+
+    def orbit(i):  # an orbit step about the vertical through the target
+        a = np.radians(0.5 * i)
+        ex, ey, ez = eye - target
+        cam.position = tuple(target + (ex * np.cos(a) - ey * np.sin(a), ex * np.sin(a) + ey * np.cos(a), ez))
+        plotter.renderer.ResetCameraClippingRange()
+
+    return _median_frame(plotter, orbit, frames)[0]
+
+
+def _median_frame(plotter, change, frames: int) -> tuple[float, int]:
+    """Median milliseconds of ``frames`` redraws of ``plotter``, each after ``change(i)``, timed until the GPU is
+    done (three frames first, untimed: they compile shaders and upload the data), and the samples a pixel
+    the window drew with. Closes the plotter."""
     plotter.show(auto_close=False)
     window = plotter.render_window
     times = []
     try:
         for i in range(frames + 3):
-            a = np.radians(-60.0 + 7.0 * i)
-            light.position = (3 * np.cos(a), 3 * np.sin(a), 2.0)
+            change(i)
             t = time.perf_counter()
             window.Render()
             window.WaitForCompletion()
-            if i >= 3:  # the first frames compile shaders and upload the texture
+            if i >= 3:
                 times.append(time.perf_counter() - t)
+        samples = window.GetMultiSamples()
     finally:
         plotter.close()
-    return 1e3 * statistics.median(times)
+    return 1e3 * statistics.median(times), samples

@@ -2,7 +2,9 @@
 
 First the same-machine peer (:mod:`explorer.bench.peer`): VTK's normal-mapped sphere
 frame under the same OpenGL (Mesa's llvmpipe here), timed in the same run before and
-after the table; every figure is printed in milliseconds and as a ratio to it. Then
+after the table; every figure is printed in milliseconds and as a ratio to it (the
+goals' worst figures also against the same frame drawn with one sample a pixel, as ours
+is: the peer's eight make it about four times dearer under llvmpipe). Then
 the start-up of a one-shot render against ``import pyvista``, the rasterizer, and for
 each image size and technique the median of ``--repeats`` full renders after
 
@@ -118,13 +120,21 @@ def raster_report(repeats: int) -> None:
         print(f"  {n:>5}² {n * n:>9} px {ser:>8.2f} {par:>8.2f} {1e6 * ser / (n * n):>6.1f}")
     print(f"scaling with the tessellation (512²): median ms serial and on {threads} threads, both windings "
           "(as for an open surface), then on the threads with the back faces culled (as the renderer and the "
-          "3D view draw this closed sphere seen from outside)")
+          "3D view draw this closed sphere seen from outside); beside it VTK's frame of the same mesh and "
+          "camera, culled, the camera turned every frame (`peer.mesh_frame_ms`); then each culled figure "
+          "and VTK's as a multiple of its own at the coarsest grid")
+    from .peer import mesh_frame_ms
+
+    first = None
     for nu, nv in ((24, 12), (48, 24), (96, 48), (192, 96), (384, 192)):
         m = tessellate(surface, nu, nv)
         ser = _median_ms(compiled(m, 512, False), repeats)
         par = _median_ms(compiled(m, 512, True), repeats)
         cull = _median_ms(compiled(m, 512, True, True), repeats)
-        print(f"  {nu:>4}x{nv:<4} {len(m.faces):>7} triangles {ser:>8.2f} {par:>8.2f} {cull:>8.2f}")
+        vtk_ms = mesh_frame_ms(m.positions, m.faces, cam, 512, max(repeats, 9))
+        first = first or (cull, vtk_ms)
+        print(f"  {nu:>4}x{nv:<4} {len(m.faces):>7} triangles {ser:>8.2f} {par:>8.2f} {cull:>8.2f}   VTK "
+              f"{vtk_ms:>6.2f}   grown {cull / first[0]:4.1f}x, VTK's {vtk_ms / first[1]:4.1f}x")
 
 
 GOALS = {"camera": 0.5, "light": 0.25, "amplitude": 0.5, "technique": 1.0, "height": 1.0}  # x the peer frame
@@ -140,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
     from ..render import Renderer
     from ..scene import Scene
     from .interaction import INTERACTIONS, interaction_costs, startup_seconds
-    from .peer import peer_frame_ms
+    from .peer import PEER_MULTI_SAMPLES, peer_frame, peer_frame_ms
 
     try:
         sizes = [int(x) for x in args.sizes.split(",")]
@@ -154,9 +164,11 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--repeats must be at least 1")
 
     print(f"machine: {os.cpu_count()} cores, load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    peer_before = peer_frame_ms(512)
+    (peer_before, drawn), single_before = peer_frame(512), peer_frame_ms(512, multi_samples=0)
     print(f"peer: VTK's normal-mapped UV sphere (128x64 quads, 2048x1024 normal texture), 512x512, light moved: "
-          f"{peer_before:.1f} ms a frame (median of 30)")
+          f"{peer_before:.1f} ms a frame (median of 30), multisampled ({PEER_MULTI_SAMPLES} samples a pixel asked, "
+          f"PyVista's default; {drawn} drawn); {single_before:.1f} ms with one sample, as our image and the app's "
+          "window are drawn")
     import_ms, first_ms = _cold_start()
     ours, pyvista = startup_seconds()
     print(f"start-up: `render --size 256` {ours:.2f} s, `python -c 'import pyvista'` {pyvista:.2f} s: "
@@ -180,8 +192,9 @@ def run(args: argparse.Namespace) -> int:
             arrays = reshade_inputs(renderer.context(scene))
             floor = _median_ms(lambda: [a.copy() for a in arrays], args.repeats)
             rows.append((n, t, costs, floor))
-    peer_after = peer_frame_ms(512)
+    peer_after, single_after = peer_frame_ms(512), peer_frame_ms(512, multi_samples=0)
     peer = 0.5 * (peer_before + peer_after)
+    single = 0.5 * (single_before + single_after)
     for n, t, costs, floor in rows:
         cells = "".join(f"{costs[k]:>8.1f} ({costs[k] / peer:4.2f}x)" for k in INTERACTIONS)
         print(f"{n:>5}² {t:<13}{cells} {floor:>6.2f} {costs['light'] / floor:>7.1f}")
@@ -192,7 +205,7 @@ def run(args: argparse.Namespace) -> int:
             if t == "blinn":
                 worst["blinn light / floor"] = costs["light"] / floor
     print(f"peer frame {peer_before:.1f} ms before the table, {peer_after:.1f} ms after; ratios use their mean "
-          f"{peer:.1f} ms")
+          f"{peer:.1f} ms (with one sample a pixel {single_before:.1f} and {single_after:.1f} ms, mean {single:.1f})")
     print("camera: an orbit step (re-rasterize, every per-pixel input, shade); light, amplitude: a slider step; "
           "technique, height: a switch with both choices cached once; floor: copying the light change's inputs once")
     if worst:
@@ -202,4 +215,7 @@ def run(args: argparse.Namespace) -> int:
             goal = GOAL_FLOOR if key == "blinn light / floor" else goals[key]
             verdicts.append(f"{key} {value:.2f}x (goal <= {goal:g}x{'' if value <= goal else ', MISSED'})")
         print("goals at 512², worst technique: " + "; ".join(verdicts))
+        scale = peer / single  # the same figures against the one-sample frame
+        print(f"the same against the peer drawn with one sample a pixel ({single:.1f} ms): " + "; ".join(
+            f"{key} {value * scale:.2f}x" for key, value in worst.items() if key != "blinn light / floor"))
     return 0
