@@ -516,6 +516,22 @@ def test_compiled_per_pixel_inputs_equal_numpys(where):
     assert a.texel_terms.base.shape == b.texel_terms.base.shape == (*a.map_resolution[::-1], 3)
 
 
+@pytest.mark.parametrize("chosen", [None, "1"])
+def test_rendering_processes_stop_numpy_advising_huge_pages_unless_the_user_chose(chosen):
+    """Huge-page advice makes a first touch of fresh memory stall in compaction (jit.no_hugepage_advice): the
+    compiled kernels' set-up turns it off, but an explicit NUMPY_MADVISE_HUGEPAGE stands."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "NUMPY_MADVISE_HUGEPAGE"}
+    if chosen is not None:
+        env["NUMPY_MADVISE_HUGEPAGE"] = chosen
+    code = "import numpy as np; from explorer.render import jit; jit.compile_all(); print(np._core.multiarray._get_madvise_hugepage())"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout.split()
+    assert out == (["True"] if chosen else ["False"])
+
+
 def test_compiled_sincos_is_within_two_ulp_of_libm():
     """kernels.sincos (one reduction, fdlibm's polynomials, no call) against numpy's sin and cos: the angles
     the surfaces take (a few turns), far ones up to 2^19, quarter turns, and libm's own answer beyond."""

@@ -65,6 +65,26 @@ def njit(**options) -> Callable[[Callable], Kernel]:
     return declare
 
 
+def no_hugepage_advice() -> None:
+    """Stop numpy asking the kernel for transparent huge pages (unless ``NUMPY_MADVISE_HUGEPAGE`` is set).
+
+    numpy madvises every large array's memory for huge pages; where the kernel's THP defrag
+    setting is ``madvise`` (Debian's default, and this machine's), a first touch of such memory
+    may stall in direct compaction. A process that renders many frames allocates its per-pixel
+    arrays afresh whenever they grow (the picture covering more pixels as the camera zooms in):
+    measured on the sphere at 512², zooming in, full renders took 50-165 ms a step with the advice
+    against 20-35 ms without; steady camera steps were the same or faster without it.
+    """
+    if "NUMPY_MADVISE_HUGEPAGE" in os.environ:  # the user's choice, which numpy read at import
+        return
+    import numpy as np
+
+    core = getattr(np, "_core", None) or getattr(np, "core", None)
+    setter = getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
+    if setter is not None:
+        setter(False)
+
+
 def compile_all() -> None:
     """Import numba and make every declared kernel's dispatcher (compiled lazily by numba itself)."""
     global _READY
@@ -74,6 +94,7 @@ def compile_all() -> None:
     # parallel kernel on a machine shared with other work loses whole scheduler slices at each
     # barrier (measured: a light change 7.8 ms, against 1.7 ms passive and 2.9 ms on one thread).
     os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+    no_hugepage_advice()
     import numba
 
     for kernel in _DECLARED:
