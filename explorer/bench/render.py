@@ -18,7 +18,8 @@ the goals of the "everything live" issue checked at 512^2.
 Before the table it times the compiled rasterizer (:mod:`explorer.render.raster_kernels`)
 against the numpy reference at 512^2, and checks how it scales: with the image size
 (128^2 .. 2048^2, default tessellation) and with the tessellation (24x12 .. 384x192
-cells at 512^2), on the sphere's default view; and its compile time (the first call in
+cells at 512^2, beside VTK's own frame of the same meshes, :func:`~explorer.bench.peer.mesh_frame_ms`),
+on the sphere's default view; and its compile time (the first call in
 a fresh process with an empty numba cache) and load time (with a warm one).
 """
 
