@@ -9,12 +9,12 @@ tangent-space normal texture (``vtkProperty`` normal texture, tangents from
 screen, the light moved every frame, ``Render()`` timed until the GPU is done.
 Under Mesa's llvmpipe that is software rasterization on the same cores as ours.
 
-The frame asks for 8 samples a pixel (:data:`PEER_MULTI_SAMPLES`), PyVista's default
-theme, which the benchmarks' peer has always used (the issue's figures are of its kind;
-Mesa's llvmpipe gives 4); under llvmpipe any multisampling makes it about four times
-dearer (24-28 ms against 6-8 ms on two cores). Our CPU image takes one sample a pixel and the app's window
-draws without multisampling, so the benchmarks also time the frame with one sample
-(``multi_samples=0``), the like-for-like peer, and print their figures against both.
+The frame asks for 8 samples a pixel (:data:`PEER_MULTI_SAMPLES`), as PyVista's default
+theme does and as the benchmarks' peer always has (Mesa's llvmpipe gives 4); under
+llvmpipe that multisampling makes the frame about four times dearer (24-30 ms against
+6-8 ms on two cores). Our CPU image takes one sample a pixel and the app's window draws
+without multisampling, so ``bench render`` also times the frame with one sample
+(``multi_samples=0``), the like-for-like peer, and prints the goals' figures against both.
 """
 
 from __future__ import annotations
@@ -90,7 +90,7 @@ def peer_frame_ms(size: int = 512, frames: int = 30, multi_samples: int = PEER_M
 
 def mesh_frame_ms(positions, faces, camera, size: int = 512, frames: int = 15, multi_samples: int = 0) -> float:
     """Median milliseconds of VTK drawing ``faces`` over ``positions`` seen by ``camera`` (our look-at), the
-    camera turned a little every frame, back faces culled and Gouraud-lit: what it costs VTK to rasterize
+    camera turned a little every frame, back faces culled, lit flat: what it costs VTK to rasterize
     the triangles the CPU rasterizer takes (the same mesh, camera and image size, one sample a pixel by
     default, as ours), under the same OpenGL."""
     import pyvista as pv

@@ -4,7 +4,7 @@ First the same-machine peer (:mod:`explorer.bench.peer`): VTK's normal-mapped sp
 frame under the same OpenGL (Mesa's llvmpipe here), timed in the same run before and
 after the table; every figure is printed in milliseconds and as a ratio to it (the
 goals' worst figures also against the same frame drawn with one sample a pixel, as ours
-is: the peer's eight make it about four times dearer under llvmpipe). Then
+is: the peer's multisampling makes it about four times dearer under llvmpipe). Then
 the start-up of a one-shot render against ``import pyvista``, the rasterizer, and for
 each image size and technique the median of ``--repeats`` full renders after
 
