@@ -532,6 +532,30 @@ def test_rendering_processes_stop_numpy_advising_huge_pages_unless_the_user_chos
     assert out == (["True"] if chosen else ["False"])
 
 
+def test_only_arrays_mapped_afresh_at_every_call_ask_for_huge_pages(monkeypatch):
+    """jit.fresh_array: numpy's advice on for an array of HUGE_BYTES or more and back as it was after it;
+    never for a smaller one, nor against the user's NUMPY_MADVISE_HUGEPAGE."""
+    from explorer.render import jit
+
+    state, calls = [False], []
+
+    def switch(on):
+        calls.append(on)
+        before, state[0] = state[0], on
+        return before
+
+    monkeypatch.setattr(jit, "_hugepage_switch", lambda: switch)
+    monkeypatch.delenv("NUMPY_MADVISE_HUGEPAGE", raising=False)
+    big = jit.fresh_array(jit.HUGE_BYTES // 8, np.float64)
+    assert big.shape == (jit.HUGE_BYTES // 8,) and big.dtype == np.float64
+    assert calls == [True, False] and state == [False]
+    calls.clear()
+    assert jit.fresh_array(jit.HUGE_BYTES // 8 - 1, np.float64).nbytes < jit.HUGE_BYTES and calls == []
+    monkeypatch.setenv("NUMPY_MADVISE_HUGEPAGE", "0")
+    jit.fresh_array(jit.HUGE_BYTES, np.int8)
+    assert calls == []
+
+
 def test_compiled_sincos_is_within_two_ulp_of_libm():
     """kernels.sincos (one reduction, fdlibm's polynomials, no call) against numpy's sin and cos: the angles
     the surfaces take (a few turns), far ones up to 2^19, quarter turns, and libm's own answer beyond."""

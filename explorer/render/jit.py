@@ -65,24 +65,54 @@ def njit(**options) -> Callable[[Callable], Kernel]:
     return declare
 
 
+HUGE_BYTES = 32 * 2**20
+"""Arrays of at least this size keep numpy's huge-page advice (:func:`fresh_array`): glibc maps them afresh
+at every allocation (its largest mmap threshold), so they fault in every time."""
+
+
+def _hugepage_switch():
+    """numpy's setter of its huge-page advice (returns the previous setting), or None where it has none."""
+    import numpy as np
+
+    core = getattr(np, "_core", None) or getattr(np, "core", None)
+    return getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
+
+
 def no_hugepage_advice() -> None:
     """Stop numpy asking the kernel for transparent huge pages (unless ``NUMPY_MADVISE_HUGEPAGE`` is set).
 
-    numpy madvises every large array's memory for huge pages; where the kernel's THP defrag
+    numpy madvises every array of 4 MiB or more for huge pages; where the kernel's THP defrag
     setting is ``madvise`` (Debian's default, and this machine's), a first touch of such memory
     may stall in direct compaction. A process that renders many frames allocates its per-pixel
     arrays afresh whenever they grow (the picture covering more pixels as the camera zooms in):
     measured on the sphere at 512², zooming in, full renders took 50-165 ms a step with the advice
-    against 20-35 ms without; steady camera steps were the same or faster without it.
+    against 17-32 ms without; steady camera steps were the same or faster without it. The very
+    large arrays that are mapped afresh at every call anyway ask for it again (:func:`fresh_array`).
     """
-    if "NUMPY_MADVISE_HUGEPAGE" in os.environ:  # the user's choice, which numpy read at import
-        return
+    switch = _hugepage_switch()
+    if switch is not None and "NUMPY_MADVISE_HUGEPAGE" not in os.environ:  # else the user's choice stands
+        switch(False)
+
+
+def fresh_array(n: int, dtype):
+    """``np.empty(n, dtype)``, with numpy's huge-page advice if it is at least :data:`HUGE_BYTES`.
+
+    Such an array is a fresh mapping at every call (above glibc's largest mmap threshold), so
+    4 KiB pages would fault in by the thousand each time, and the previous call's freed huge
+    pages are there to take: the rasterizer at 2048² (a 32 MiB z-buffer, a 96 MiB record) took
+    70-145 ms serial with 4 KiB pages against 66-79 ms with huge pages.
+    """
     import numpy as np
 
-    core = getattr(np, "_core", None) or getattr(np, "core", None)
-    setter = getattr(getattr(core, "multiarray", None), "_set_madvise_hugepage", None)
-    if setter is not None:
-        setter(False)
+    dtype = np.dtype(dtype)
+    switch = _hugepage_switch()
+    if switch is None or n * dtype.itemsize < HUGE_BYTES or "NUMPY_MADVISE_HUGEPAGE" in os.environ:
+        return np.empty(n, dtype)  # small, or the user's choice of advice stands for every array
+    before = switch(True)
+    try:
+        return np.empty(n, dtype)
+    finally:
+        switch(before)
 
 
 def compile_all() -> None:

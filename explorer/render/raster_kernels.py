@@ -59,7 +59,7 @@ import threading
 
 import numpy as np
 
-from .jit import njit, prange
+from .jit import fresh_array, njit, prange
 
 BAND_ROWS = 32
 """Image rows per band: the unit of parallel work and of triangle binning."""
@@ -613,7 +613,7 @@ def _scratch(name: str, n: int, dtype) -> np.ndarray:
     """
     dtype = np.dtype(dtype)
     if n * dtype.itemsize > SCRATCH_BYTES:
-        return np.empty(n, dtype)
+        return fresh_array(n, dtype)
     pool = _POOL.__dict__.setdefault("arrays", {})
     buf = pool.get(name)
     if buf is None or len(buf) < n:
@@ -714,7 +714,7 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     np.cumsum(covered, out=offsets[1:])
     n = int(offsets[-1])
     # One block for the four results: one allocation, which the allocator recycles whole.
-    block = np.empty(6 * n)
+    block = fresh_array(6 * n, np.float64)
     index, tri = block[:n].view(np.int64), block[n:2 * n].view(np.int64)
     bary, depth = block[2 * n:5 * n].reshape(n, 3), block[5 * n:]
     gather(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
