@@ -100,7 +100,7 @@ def fresh_array(n: int, dtype):
     Such an array is a fresh mapping at every call (above glibc's largest mmap threshold), so
     4 KiB pages would fault in by the thousand each time, and the previous call's freed huge
     pages are there to take: the rasterizer at 2048² (a 32 MiB z-buffer, a 96 MiB record) took
-    70-145 ms serial with 4 KiB pages against 66-79 ms with huge pages.
+    91-145 ms serial with 4 KiB pages against 66-79 ms with huge pages.
     """
     import numpy as np
 
