@@ -563,3 +563,16 @@ def test_a_script_that_leaves_a_drag_open_exits_cleanly(tmp_path):
 def test_closing_twice_does_nothing_the_second_time(fresh):
     fresh.close()
     fresh.close()
+
+
+def test_the_3d_views_poly_data_holds_the_meshs_triangles_normals_and_uv():
+    """polydata_from_mesh (offsets and connectivity, not VTK's legacy cell list): the same triangles in the
+    same order and winding, the same points, unit normals and (u, v)."""
+    from explorer.app.view3d import polydata_from_mesh
+
+    mesh = tessellate(make_surface("torus"), 8, 4)
+    poly = polydata_from_mesh(mesh)
+    assert poly.n_cells == len(mesh.faces) and np.array_equal(poly.regular_faces, mesh.faces)
+    assert np.array_equal(poly.points, mesh.positions)
+    assert np.array_equal(poly.point_data["Normals"], mesh.normals)
+    assert np.array_equal(poly.active_texture_coordinates, mesh.uv)

@@ -802,6 +802,21 @@ def test_a_closed_mesh_is_rasterized_without_its_backs_from_outside_only(rendere
     assert np.array_equal(dctx.displaced_raster.tri, rasterize(dctx.displaced_mesh, cam, 96, 80).tri)
 
 
+def test_a_displaced_mesh_is_keyed_by_its_content_with_its_faces_hashed_once():
+    """DisplacementSamples.displace hands every displaced mesh the samples' faces key: the key stays the
+    mesh's content (equal to a fresh mesh of the same arrays, different for another amplitude)."""
+    from explorer.render.mesh import TriMesh, displacement_grid
+    from explorer.surfaces import make_surface
+
+    samples = displacement_grid(make_surface("sphere"), Waves(), 12, 6)
+    a, b = samples.displace(0.01), samples.displace(0.02, compiled=True)
+    assert a.faces_key is samples.faces_key and b.faces_key is samples.faces_key
+    fresh = TriMesh(np.array(a.positions), np.array(a.uv), np.array(a.faces), np.array(a.ou), np.array(a.ov),
+                    np.array(a.normals), label=a.label)
+    assert fresh.key == a.key and hash(fresh) == hash(a) and fresh == a
+    assert a.key != b.key
+
+
 @pytest.mark.parametrize("amplitude", [0.012, 0.05])
 def test_displacing_a_loaded_mesh_keeps_its_seams_shut(amplitude):
     """The copies of a vertex that a uv seam or the pole splits move together (the mean of their heights),

@@ -48,7 +48,13 @@ class TriMesh(ContentKeyed):
             object.__setattr__(self, name, a)
 
     def _content(self) -> tuple:
-        return (self.label, array_key(self.positions), array_key(self.faces))
+        return (self.label, array_key(self.positions), self.faces_key)
+
+    @cached_property
+    def faces_key(self) -> tuple:
+        """The faces' part of :attr:`key`; a displaced copy, which shares the faces, is given it
+        (hashing the displacement grid's faces costs 1.5 ms)."""
+        return array_key(self.faces)
 
     @cached_property
     def closed(self) -> bool:
@@ -178,7 +184,15 @@ class DisplacementSamples:
                 normal = exact_displaced_normal(self.ou, self.ov, self.n, self.dn_du, self.dn_dv, self.b, self.bu,
                                                 self.bv, amplitude)
             normal = normalize(normal, fallback=self.n)
-        return TriMesh(points, self.uv, self.faces, self.ou, self.ov, normal, label=f"{self.label}+{amplitude:g}")
+        out = TriMesh(points, self.uv, self.faces, self.ou, self.ov, normal, label=f"{self.label}+{amplitude:g}")
+        if out.faces is self.faces:  # the same faces at every amplitude: their key hashed once
+            out.__dict__["faces_key"] = self.faces_key
+        return out
+
+    @cached_property
+    def faces_key(self) -> tuple:
+        """:attr:`TriMesh.faces_key` of every displaced mesh made from these samples."""
+        return array_key(self.faces)
 
     @cached_property
     def _extremes(self) -> tuple:
