@@ -532,7 +532,6 @@ def test_the_default_probe_is_seen_from_every_preset_camera(fresh, surface):
         assert not any("hidden" in line for line in ex.readout_lines)
 
 
-
 def test_a_script_that_leaves_a_drag_open_exits_cleanly(tmp_path):
     """A script that presses a button in the 3D view, moves, and exits without Explorer.close(): the window
     is closed at exit (VTK's teardown in the middle of an interaction crashed the interpreter, rc 139)."""
@@ -561,7 +560,16 @@ def test_a_script_that_leaves_a_drag_open_exits_cleanly(tmp_path):
 
 
 def test_closing_twice_does_nothing_the_second_time(fresh):
+    from explorer.app.window import _OPEN
+
+    assert fresh in _OPEN
     fresh.close()
+    assert fresh not in _OPEN
+
+    def again():
+        raise AssertionError("the window was closed a second time")
+
+    fresh.plotter.close = again
     fresh.close()
 
 

@@ -50,6 +50,12 @@ def _pow(x, s):
 
 
 @njit(cache=True, inline="always")
+def _clamp01(v):
+    """v clamped to [0, 1], a colour's range (NaN stays NaN)."""
+    return 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
+
+
+@njit(cache=True, inline="always")
 def lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out, k):
     """Blinn-Phong of one pixel into out[k], ``extra`` added to the diffuse intensity (emboss; 0 elsewhere).
 
@@ -65,8 +71,7 @@ def lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc,
         elif shin == 0.0:
             spec = 1.0
     for c in range(3):
-        v = (ka + (kd * diff + extra)) * albedo[c] * lc[c] + ks * spec * lc[c]
-        out[k, c] = 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
+        out[k, c] = _clamp01((ka + (kd * diff + extra)) * albedo[c] * lc[c] + ks * spec * lc[c])
 
 
 @njit(cache=True, inline="always")
@@ -695,11 +700,6 @@ def _unit_lanes(x, y, z):
     s = x * x + y * y + z * z
     inv = 1.0 / math.sqrt(s)
     return x * inv, y * inv, z * inv, not ((_UNIT_LO < s) & (s < _UNIT_HI))
-
-
-@njit(cache=True, inline="always")
-def _clamp01(v):
-    return 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
 
 
 @njit(cache=True, error_model="numpy")

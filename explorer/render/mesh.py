@@ -185,8 +185,7 @@ class DisplacementSamples:
                                                 self.bv, amplitude)
             normal = normalize(normal, fallback=self.n)
         out = TriMesh(points, self.uv, self.faces, self.ou, self.ov, normal, label=f"{self.label}+{amplitude:g}")
-        if out.faces is self.faces:  # the same faces at every amplitude: their key hashed once
-            out.__dict__["faces_key"] = self.faces_key
+        out.__dict__["faces_key"] = self.faces_key  # the same faces at every amplitude: their key hashed once
         return out
 
     @cached_property
