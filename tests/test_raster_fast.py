@@ -10,6 +10,8 @@ decide), at tiny and odd sizes, and on empty and degenerate input.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -303,6 +305,23 @@ def test_chunked_setup_and_binning_do_not_depend_on_the_chunks():
     for x, y in zip(a, b):
         assert np.array_equal(x, y)
     assert_same_raster(rasterize(mesh, cam, 256, 256), rasterize_reference(mesh, cam, 256, 256))
+
+
+def test_stage_times_split_the_call_and_change_nothing():
+    """``stages`` gets the setup, scan and gather seconds, which fit in the call's own time, and the record
+    is the one a call without it gives."""
+    mesh = MESHES["torus"]
+    cam = _cameras("torus")["default"]
+    px, py, pz = cam.project(mesh.positions, 97, 61)
+    plain = rasterize_fast(px, py, pz, mesh.faces, 97, 61, cam.orthographic, cull_back=True)
+    stages = {}
+    t = time.perf_counter()
+    timed = rasterize_fast(px, py, pz, mesh.faces, 97, 61, cam.orthographic, cull_back=True, stages=stages)
+    wall = time.perf_counter() - t
+    assert sorted(stages) == ["gather", "scan", "setup"]
+    assert all(s >= 0.0 for s in stages.values()) and sum(stages.values()) <= wall
+    for x, y in zip(plain, timed):
+        assert np.array_equal(x, y)
 
 
 @pytest.mark.parametrize("orthographic", [False, True])

@@ -273,3 +273,14 @@ def test_benchmark_plotters_draw_with_the_samples_asked_whatever_the_theme():
                 plotter.close()
     finally:
         pv.global_theme.multi_samples = kept
+
+
+def test_flatness_line_states_growth_floor_and_verdict():
+    """bench render's triangle-count verdict: the growth of ours and VTK's, and the floor a free scan and
+    gather would leave, (coarsest whole + setup growth) / coarsest whole; flat only within 10 %."""
+    from explorer.bench.render import flatness_line
+
+    line = flatness_line([(576, 2.0, 3.0, 0.05), (9216, 2.5, 6.0, 0.10), (147456, 5.0, 18.0, 0.85)])
+    assert "576 to 147456" in line and "grown 2.5x (VTK's 6.0x)" in line
+    assert "from 0.05 to 0.85 ms" in line and "grown 1.40x" in line and line.endswith("not flat")
+    assert flatness_line([(576, 2.0, 3.0, 0.05), (147456, 2.2, 9.0, 0.20)]).endswith("flat within 10 %")

@@ -26,6 +26,7 @@ a fresh process with an empty numba cache) and load time (with a warm one).
 from __future__ import annotations
 
 import argparse
+import statistics
 import subprocess
 import sys
 
@@ -99,9 +100,16 @@ def raster_report(repeats: int) -> None:
     cam = preset_camera("default", "sphere")
     mesh = tessellate(surface, 96, 48)
 
-    def compiled(m, n, parallel=None, cull=False):
+    def compiled(m, n, parallel=None, cull=False, splits=None):
+        """One rasterization of ``m`` at n x n; with ``splits`` (a list) each run appends its stage times."""
         px, py, pz = cam.project(m.positions, n, n)
-        return lambda: rasterize_fast(px, py, pz, m.faces, n, n, False, parallel, cull_back=cull)
+
+        def run():
+            stages = None if splits is None else {}
+            rasterize_fast(px, py, pz, m.faces, n, n, False, parallel, cull_back=cull, stages=stages)
+            if stages is not None:
+                splits.append(stages)
+        return run
 
     for parallel in (False, True):  # compile both outside the timings
         compiled(mesh, 64, parallel)()
@@ -123,19 +131,39 @@ def raster_report(repeats: int) -> None:
           "(as for an open surface), then on the threads with the back faces culled (as the renderer and the "
           "3D view draw this closed sphere seen from outside); beside it VTK's frame of the same mesh and "
           "camera, culled, the camera turned every frame (`peer.mesh_frame_ms`); then each culled figure "
-          "and VTK's as a multiple of its own at the coarsest grid")
+          "and VTK's as a multiple of its own at the coarsest grid; last the culled figure's stages, medians "
+          "ms: the setup, which reads each triangle once before any pixel, the scan and the gather")
     from .peer import mesh_frame_ms
 
-    first = None
+    rows = []
     for nu, nv in ((24, 12), (48, 24), (96, 48), (192, 96), (384, 192)):
         m = tessellate(surface, nu, nv)
         ser = _median_ms(compiled(m, 512, False), repeats)
         par = _median_ms(compiled(m, 512, True), repeats)
-        cull = _median_ms(compiled(m, 512, True, True), repeats)
+        splits = []
+        cull = _median_ms(compiled(m, 512, True, True, splits), repeats)
+        stage = {k: 1e3 * statistics.median(s[k] for s in splits) for k in ("setup", "scan", "gather")}
         vtk_ms = mesh_frame_ms(m.positions, m.faces, cam, 512, max(repeats, 9))
-        first = first or (cull, vtk_ms)
+        rows.append((len(m.faces), cull, vtk_ms, stage["setup"]))
         print(f"  {nu:>4}x{nv:<4} {len(m.faces):>7} triangles {ser:>8.2f} {par:>8.2f} {cull:>8.2f}   VTK "
-              f"{vtk_ms:>6.2f}   grown {cull / first[0]:4.1f}x, VTK's {vtk_ms / first[1]:4.1f}x")
+              f"{vtk_ms:>6.2f}   grown {cull / rows[0][1]:4.1f}x, VTK's {vtk_ms / rows[0][2]:4.1f}x   setup "
+              f"{stage['setup']:5.2f} scan {stage['scan']:5.2f} gather {stage['gather']:5.2f}")
+    print(flatness_line(rows))
+
+
+def flatness_line(rows) -> str:
+    """The verdict on "flat in triangle count" from (triangles, culled ms, VTK ms, setup ms) rows, coarsest first.
+
+    The floor is what the finest grid would cost if only its setup grew: the coarsest grid's whole
+    rasterization plus the setup's growth. A rasterizer that reads each triangle once pays at least that.
+    Flat is taken as within 10 % of the coarsest grid's figure (the issue sets no tolerance).
+    """
+    (n0, cull0, vtk0, setup0), (n1, cull1, vtk1, setup1) = rows[0], rows[-1]
+    floor = (cull0 + setup1 - setup0) / cull0
+    return (f"flat in triangle count, culled, {n0} to {n1} triangles: grown {cull1 / cull0:.1f}x (VTK's "
+            f"{vtk1 / vtk0:.1f}x); the setup alone grew from {setup0:.2f} to {setup1:.2f} ms, so with a scan "
+            f"and a gather no dearer than at {n0} triangles it would still have grown {floor:.2f}x: "
+            + ("flat within 10 %" if cull1 <= 1.1 * cull0 else "not flat"))
 
 
 GOALS = {"camera": 0.5, "light": 0.25, "amplitude": 0.5, "technique": 1.0, "height": 1.0}  # x the peer frame

@@ -56,6 +56,7 @@ in a fresh environment pays the compile, which ``bump-explorer bench render`` re
 from __future__ import annotations
 
 import threading
+import time
 
 import numpy as np
 
@@ -622,7 +623,7 @@ def _scratch(name: str, n: int, dtype) -> np.ndarray:
 
 
 def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: bool, parallel: bool | None = None,
-                   cull_back: bool = False):
+                   cull_back: bool = False, stages: dict | None = None):
     """Z-buffer rasterization of projected triangles into covered-pixel arrays.
 
     Drives the compiled stages (setup, binning, scan, gather); the per-pixel buffers
@@ -648,6 +649,11 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     cull_back : bool
         Drop the triangles that turn their back to the eye (see
         :func:`explorer.render.raster.rasterize_reference`).
+    stages : dict, optional
+        Filled with the seconds of each stage: ``"setup"`` (each triangle read once: its
+        area, box and bands, then the bands' lists), ``"scan"`` (the z-buffer test at the
+        pixel centres) and ``"gather"`` (each covered pixel's barycentrics and depth), for
+        ``bench render``'s split of the cost into its per-triangle and per-pixel parts.
 
     Returns
     -------
@@ -675,6 +681,7 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     pz = np.ascontiguousarray(pz, dtype=np.float64)
     faces = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
     orthographic = bool(orthographic)
+    started = time.perf_counter()
     if parallel is None:
         parallel = width * height >= PARALLEL_PIXELS and numba_threads() > 1
     nb = (height + BAND_ROWS - 1) // BAND_ROWS
@@ -708,6 +715,7 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     best_tri = _scratch("best_tri", width * height, np.int32)
     covered = np.empty(nb, dtype=np.int64)
     tiles = _scratch("tiles", nb * ((BAND_ROWS + TILE - 1) // TILE) * ((width + TILE - 1) // TILE), np.float64)
+    set_up = time.perf_counter()
     scan(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri,
          covered, first_sign, tiles)
     offsets = np.zeros(nb + 1, dtype=np.int64)
@@ -717,5 +725,8 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     block = fresh_array(6 * n, np.float64)
     index, tri = block[:n].view(np.int64), block[n:2 * n].view(np.int64)
     bary, depth = block[2 * n:5 * n].reshape(n, 3), block[5 * n:]
+    scanned = time.perf_counter()
     gather(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
+    if stages is not None:
+        stages.update(setup=set_up - started, scan=scanned - set_up, gather=time.perf_counter() - scanned)
     return index, tri, bary, depth
