@@ -232,6 +232,31 @@ def test_an_orbit_rerenders_the_cpu_image_before_the_drag_ends(fresh):
     ex.input.throttle = True
 
 
+@pytest.mark.parametrize("button", ["Middle", "Right"])  # VTK's pan and zoom drags
+def test_a_pan_or_zoom_drag_rerenders_the_cpu_image_before_it_ends(fresh, button):
+    """Like an orbit: the CPU image follows while the button is held, on the 3D view's own camera (a pan
+    moves the target, a zoom drag the eye along the same line of sight)."""
+    ex = fresh
+    rasters = ex.renderer.memo.computed["raster"]
+    before = scene_camera(ex.state.scene)
+    vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
+    x, y = (vx0 + vx1) / 2, (vy0 + vy1) / 2
+    ex.input.throttle = False
+    driver.mouse(ex, x, y, "MouseMoveEvent")
+    driver.mouse(ex, x, y, f"{button}ButtonPressEvent")
+    driver.mouse(ex, x + 30, y + 25, "MouseMoveEvent")  # the button is still down
+    assert ex.renderer.memo.computed["raster"] > rasters
+    c = ex.scene_ren.GetActiveCamera()
+    cam = scene_camera(ex.state.scene)
+    np.testing.assert_allclose(c.GetPosition(), cam.eye, atol=1e-9)
+    np.testing.assert_allclose(c.GetFocalPoint(), cam.target, atol=1e-9)
+    moved_target = np.linalg.norm(np.subtract(cam.target, before.target)) > 1e-6
+    assert moved_target == (button == "Middle")
+    assert not np.allclose(cam.eye, before.eye)
+    driver.fire(ex.interactor, f"{button}ButtonReleaseEvent")
+    ex.input.throttle = True
+
+
 def test_a_wheel_zoom_moves_both_views_identically(fresh):
     ex = fresh
     image0 = ex.image_view.buffer.copy()
