@@ -214,34 +214,16 @@ def test_error_map_keeps_the_image_and_the_marker_in_place(fresh):
 # ---------------------------------------------------------------- issue 10: one camera, live
 
 
-def test_an_orbit_rerenders_the_cpu_image_before_the_drag_ends(fresh):
-    ex = fresh
-    rasters = ex.renderer.memo.computed["raster"]
-    vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
-    x, y = vx0 + 30, (vy0 + vy1) / 2
-    ex.input.throttle = False  # on a busy machine a dear re-render may skip frames of a drag
-    driver.mouse(ex, x, y, "MouseMoveEvent")
-    driver.mouse(ex, x, y, "LeftButtonPressEvent")
-    driver.mouse(ex, x + 40, y + 5, "MouseMoveEvent")  # the button is still down
-    assert ex.renderer.memo.computed["raster"] > rasters
-    c = ex.scene_ren.GetActiveCamera()
-    cam = scene_camera(ex.state.scene)
-    np.testing.assert_allclose(c.GetPosition(), cam.eye, atol=1e-9)
-    np.testing.assert_allclose(c.GetFocalPoint(), cam.target, atol=1e-9)
-    driver.fire(ex.interactor, "LeftButtonReleaseEvent")
-    ex.input.throttle = True
-
-
-@pytest.mark.parametrize("button", ["Middle", "Right"])  # VTK's pan and zoom drags
-def test_a_pan_or_zoom_drag_rerenders_the_cpu_image_before_it_ends(fresh, button):
-    """Like an orbit: the CPU image follows while the button is held, on the 3D view's own camera (a pan
-    moves the target, a zoom drag the eye along the same line of sight)."""
+@pytest.mark.parametrize("button", ["Left", "Middle", "Right"])  # VTK's orbit, pan and zoom drags
+def test_a_camera_drag_rerenders_the_cpu_image_before_it_ends(fresh, button):
+    """An orbit, pan or zoom drag in the 3D view re-renders the CPU image while the button is held, on the
+    3D view's own camera: the orbit and the zoom move the eye about a fixed target, the pan both."""
     ex = fresh
     rasters = ex.renderer.memo.computed["raster"]
     before = scene_camera(ex.state.scene)
     vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
     x, y = (vx0 + vx1) / 2, (vy0 + vy1) / 2
-    ex.input.throttle = False
+    ex.input.throttle = False  # on a busy machine a dear re-render may skip frames of a drag
     driver.mouse(ex, x, y, "MouseMoveEvent")
     driver.mouse(ex, x, y, f"{button}ButtonPressEvent")
     driver.mouse(ex, x + 30, y + 25, "MouseMoveEvent")  # the button is still down

@@ -652,7 +652,7 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     stages : dict, optional
         Filled with the seconds of each stage: ``"setup"`` (each triangle read once: its
         area, box and bands, then the bands' lists), ``"scan"`` (the z-buffer test at the
-        pixel centres) and ``"gather"`` (each covered pixel's barycentrics and depth), for
+        pixel centres) and ``"gather"`` (each covered pixel's barycentrics and depth, with their arrays), for
         ``bench render``'s split of the cost into its per-triangle and per-pixel parts.
 
     Returns
@@ -718,6 +718,7 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     set_up = time.perf_counter()
     scan(px, py, pz, pw, faces, area, max_spread, box, start, listed, width, height, orthographic, key, best_tri,
          covered, first_sign, tiles)
+    scanned = time.perf_counter()
     offsets = np.zeros(nb + 1, dtype=np.int64)
     np.cumsum(covered, out=offsets[1:])
     n = int(offsets[-1])
@@ -725,7 +726,6 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     block = fresh_array(6 * n, np.float64)
     index, tri = block[:n].view(np.int64), block[n:2 * n].view(np.int64)
     bary, depth = block[2 * n:5 * n].reshape(n, 3), block[5 * n:]
-    scanned = time.perf_counter()
     gather(px, py, pz, faces, area, best_tri, width, height, orthographic, offsets, index, tri, bary, depth)
     if stages is not None:
         stages.update(setup=set_up - started, scan=scanned - set_up, gather=time.perf_counter() - scanned)
