@@ -95,9 +95,7 @@ def mesh_frame_ms(positions, faces, camera, size: int = 512, frames: int = 15, m
     default, as ours), under the same OpenGL."""
     import pyvista as pv
 
-    faces = np.asarray(faces, dtype=np.int64)
-    mesh = pv.PolyData(np.asarray(positions, dtype=np.float64),
-                       np.column_stack((np.full(len(faces), 3), faces)).ravel())
+    mesh = pv.PolyData.from_regular_faces(np.asarray(positions, dtype=np.float64), np.asarray(faces, dtype=np.int64))
     plotter = offscreen_plotter(size, multi_samples)
     actor = plotter.add_mesh(mesh, color=(0.93, 0.72, 0.50))
     actor.GetProperty().BackfaceCullingOn()

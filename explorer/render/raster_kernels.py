@@ -652,8 +652,9 @@ def rasterize_fast(px, py, pz, faces, width: int, height: int, orthographic: boo
     stages : dict, optional
         Filled with the seconds of each stage: ``"setup"`` (each triangle read once: its
         area, box and bands, then the bands' lists), ``"scan"`` (the z-buffer test at the
-        pixel centres) and ``"gather"`` (each covered pixel's barycentrics and depth, with their arrays), for
-        ``bench render``'s split of the cost into its per-triangle and per-pixel parts.
+        pixel centres) and ``"gather"`` (each covered pixel's barycentrics and depth, with
+        their arrays), for ``bench render``'s split of the cost into its per-triangle and
+        per-pixel parts.
 
     Returns
     -------
