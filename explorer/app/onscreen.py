@@ -147,3 +147,47 @@ def boxes_overlap(boxes) -> list[tuple[str, str]]:
     """Pairs of names whose boxes overlap (for tests and checks)."""
     items = list(boxes.items())
     return [(a, b) for i, (a, ba) in enumerate(items) for b, bb in items[i + 1:] if _overlap(ba, bb) > 0]
+
+
+Segment = tuple[tuple[float, float], tuple[float, float], float]  # start (x, y), tip (x, y), half width, pixels
+
+
+def box_hits_segment(box: Box, segment: Segment) -> bool:
+    """Whether ``box`` touches a drawn arrow: the segment start-tip thickened by its half width.
+
+    The box is grown by the half width and the segment clipped against it (Liang-Barsky):
+    the two meet exactly when some point of the segment lies within that distance of the
+    box, measured per axis.
+    """
+    (sx, sy), (tx, ty), half = segment
+    x0, y0, x1, y1 = box[0] - half, box[1] - half, box[2] + half, box[3] + half
+    dx, dy = tx - sx, ty - sy
+    lo, hi = 0.0, 1.0
+    for p, q in ((-dx, sx - x0), (dx, x1 - sx), (-dy, sy - y0), (dy, y1 - sy)):
+        if abs(p) < 1e-12:
+            if q < 0:
+                return False
+            continue
+        r = q / p
+        if p < 0:
+            lo = max(lo, r)
+        else:
+            hi = min(hi, r)
+        if lo > hi:
+            return False
+    return True
+
+
+def label_arrow_hits(boxes: dict, arrows: dict) -> list[tuple[str, str]]:
+    """(label, arrow) pairs where a label's box covers an arrow's shaft or head.
+
+    Parameters
+    ----------
+    boxes : dict
+        Label name -> Box, in the same pixels as the arrows.
+    arrows : dict
+        Arrow name -> Segment: its start and tip on screen and the half width of what is
+        drawn there (the head's half width covers the shaft's too).
+    """
+    return [(label, arrow) for label, box in boxes.items() for arrow, seg in arrows.items()
+            if box_hits_segment(box, seg)]
