@@ -3,12 +3,15 @@
 The server runs as the command a teacher types (a subprocess on a free loopback port);
 each page is a separate browser context (tests/web_cdp.py). Checked: the page loads with
 no console errors and vtk.js draws the 3D scene; a slider moved with the mouse changes
-the CPU image and the readout; a click on the image moves the probe, a drag drags it; two contexts keep
+the CPU image and the readout; every selector, opened with the mouse, lists its names and each item picked
+changes the picture and the readout as that choice should; a click on the image moves the probe, a drag drags it; two contexts keep
 separate states. Skipped where chromium or the ``[web]`` extra is missing.
 """
 
 import asyncio
+import base64
 import io
+import json
 import shutil
 
 import numpy as np
@@ -192,3 +195,133 @@ def test_a_drag_in_the_3d_view_turns_the_cpu_image_before_the_button_is_let_go(s
             await page.wait_for(f"document.querySelector('#readout div').textContent !== {probe!r}", 30)
             assert page.errors == [], page.errors
     run(body())
+
+
+def field_rect_js(name):
+    return (f"(() => {{ const r = document.querySelector('#select-{name}').closest('.v-field').getBoundingClientRect();"
+            " return {x: r.x, y: r.y, width: r.width, height: r.height}; })()")
+
+
+MENU = "document.getElementById(document.querySelector('#select-{name}').getAttribute('aria-controls'))"
+
+
+async def open_selector(page, name):
+    """Click the selector's field as a user does; returns the names its menu lists."""
+    r = await page.eval(field_rect_js(name))
+    await page.click(r["x"] + r["width"] / 2, r["y"] + r["height"] / 2)
+    menu = MENU.format(name=name)
+    await page.wait_for(f"{menu} && {menu}.querySelectorAll('.v-list-item').length > 0", 10)
+    await asyncio.sleep(0.4)  # the menu's opening transition
+    return await page.eval(f"Array.from({menu}.querySelectorAll('.v-list-item-title')).map(e => e.textContent)")
+
+
+async def pick_listed(page, name, item):
+    """With the selector open, scroll its menu to ``item`` and click it; waits for the menu to close."""
+    menu = MENU.format(name=name)
+    find = (f"Array.from({menu}.querySelectorAll('.v-list-item')).find("
+            f"e => e.querySelector('.v-list-item-title').textContent === {item!r})")
+    await page.eval(f"{find}.scrollIntoView({{block: 'nearest'}}); true")
+    where = (f"(() => {{ const r = {find}.getBoundingClientRect();"
+             " return {x: r.x, y: r.y, width: r.width, height: r.height}; })()")
+    r, last = await page.eval(where), None
+    while r != last:  # the menu may still be scrolling or moving into place
+        await asyncio.sleep(0.15)
+        r, last = await page.eval(where), r
+    await page.click(r["x"] + r["width"] / 2, r["y"] + r["height"] / 2)
+    await page.wait_for(f"!{menu} || {menu}.offsetParent === null", 10)
+
+
+async def mark_image(page):
+    """Remember the CPU image now shown (in the page: data URLs are long)."""
+    await page.eval("window.shown_image = document.querySelector('#cpu-image').src; true")
+
+
+async def image_changed(page, timeout=30):
+    """Wait until the CPU image differs from the one :func:`mark_image` remembered."""
+    await page.wait_for("document.querySelector('#cpu-image').src !== window.shown_image", timeout)
+
+
+def decoded(src: str) -> np.ndarray:
+    """A ``data:image/jpeg;base64,...`` URL's pixels."""
+    return pixels(base64.b64decode(src.split(",", 1)[1]))
+
+
+async def until_shown(page, expected, timeout=30.0):
+    """Wait until the page shows ``expected`` (a :class:`~explorer.web.view.PageView` update of the state
+    the page should be in): the same readout lines, the same CPU image up to JPEG noise."""
+    want = decoded(expected["image"])
+    loop = asyncio.get_running_loop()
+    end = loop.time() + timeout
+    while True:
+        src, lines = await image_src(page), await readout(page)
+        got = decoded(src) if src.startswith("data:") else None
+        diff = None if got is None or got.shape != want.shape else float(np.abs(got - want).mean())
+        if lines == expected["readout"] and diff is not None and diff < 0.5:
+            return diff
+        if loop.time() > end:
+            raise AssertionError(f"the page shows {lines} (image off by {diff}), not {expected['readout']}")
+        await asyncio.sleep(0.1)
+
+
+def test_every_selector_lists_its_names_and_each_pick_changes_the_picture_and_the_readout(server):
+    """Each selector is opened with the mouse; it must list the desktop's choices by name (not one letter
+    each), and every listed item, clicked, must reach the server: the selector shows it, and the CPU
+    image and the readout become those of the state that choice makes (computed here by the page's own
+    views, explorer.web.view.PageView, from the desktop's change of that selector): a new picture for
+    every pick but the few the lecture says look the same (offset-map draws what blinn draws), the
+    readout's technique line, the surface's probe, the height's Bu, Bv. The 3D texture changes the 3D
+    view (vtk.js's canvas), not the CPU image."""
+    import os
+
+    from explorer.app.controls import SLIDERS
+    from explorer.app.state import AppState
+    from explorer.render import Renderer
+    from explorer.scene import Scene
+    from explorer.web.view import PageView
+
+    shots = os.environ.get("BUMP_EXPLORER_SHOTS")
+    state = AppState(scene=Scene(size=(256, 256)))  # the server's start (--size 256)
+    views = PageView(Renderer())
+    expected, _ = views.update(state)
+    changed_pictures = 0
+
+    async def body():
+        nonlocal state, expected, changed_pictures
+        async with Browser(size=(1400, 1000)) as b:
+            page = await open_page(b, server)
+            await until_shown(page, expected)
+            await asyncio.sleep(1.5)  # vtk.js draws the scene
+            canvas = await page.rect("canvas")
+            order = ["technique", "surface", "height", "texture", ("technique", "normal-map"), "renorm"]
+            for entry in order:
+                name, only = (entry, None) if isinstance(entry, str) else entry
+                listed = await open_selector(page, name)
+                assert listed == list(SLIDERS[name].choices), (name, listed)
+                k = listed.index(await page.eval(f"document.querySelector('#select-{name}').value"))
+                picks = [only] if only else listed[k + 1:] + listed[:k + 1]  # every item, back to the first one
+                for n, item in enumerate(picks):
+                    if n:
+                        assert await open_selector(page, name) == listed
+                    view0 = pixels(await page.screenshot(clip=canvas))
+                    before = expected
+                    state = SLIDERS[name].change(state, item)
+                    expected = {**before, **views.update(state)[0]}
+                    await pick_listed(page, name, item)
+                    assert await page.eval(f"document.querySelector('#select-{name}').value") == item
+                    await until_shown(page, expected)
+                    if name == "technique":
+                        assert f"technique: {item}" in expected["readout"]
+                    if expected["image"] != before["image"]:
+                        changed_pictures += 1
+                    if name == "texture":  # the 3D surface's texture: the CPU image and the numbers stay
+                        assert expected["image"] == before["image"] and expected["readout"] == before["readout"]
+                        await asyncio.sleep(2.0)
+                        moved = np.abs(pixels(await page.screenshot(clip=canvas)) - view0).max(axis=-1) > 30
+                        assert moved.mean() > 0.01, (item, moved.mean())
+                    assert await page.eval("document.querySelector('#notice').textContent.trim()") == ""
+                    if shots and n == 0:
+                        await asyncio.sleep(1.0)
+                        await page.screenshot(os.path.join(shots, f"selector-{name}-{item}.png"))
+            assert page.errors == [], page.errors
+    run(body())
+    assert changed_pictures >= 15  # of the 23 picks: all but offset-map's, the 3D textures' and renormalize none's

@@ -156,9 +156,11 @@ class Page:
         from trame.widgets import client, html, vtk as vtk_widgets, vuetify3 as v3
         from trame_server import Server
 
+        from . import textures
         from .scene_sync import install
 
         install()  # the scene's delta at the cost of what changed (explorer.web.scene_sync)
+        textures.install()  # a texture replaced in vtk.js, not stacked (explorer.web.textures)
         self.sid = sid
         self.view = view
         self.handlers = handlers
@@ -245,8 +247,9 @@ class Page:
                                 continue
                             label = ("height_label",) if name == "height" else spec.title("", DEG).split(":")[0]
                             with v3.VCol(cols=6, md=2):
-                                v3.VSelect(v_model=(name,), items=list(spec.choices), label=label,
-                                           density="compact", hide_details=True, id=f"select-{name}")
+                                # the choices in a state variable: a bare list would render as a binding (:items="none")
+                                v3.VSelect(v_model=(name,), items=(f"choices_{name}", list(spec.choices)),
+                                           label=label, density="compact", hide_details=True, id=f"select-{name}")
                         with v3.VCol(cols=12, md=2):
                             v3.VFileInput(v_model=("upload",), label="your height PNG", accept="image/png",
                                           density="compact", hide_details=True, show_size=True, id="upload")
