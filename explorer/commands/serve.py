@@ -38,6 +38,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--port", type=_port, default=8080, help="port (default 8080; 0 picks a free one)")
     p.add_argument("--max-sessions", type=_positive, default=40, metavar="N",
                    help="students at once (default 40; one more is told the class is full)")
+    p.add_argument("--per-client", type=_positive, default=4, metavar="N",
+                   help="pages open at once from one address (default 4; behind a proxy every page shares one)")
     p.add_argument("--follow", action="store_true",
                    help="teacher mode: print a teacher URL; students follow that page live and can detach")
     p.add_argument("--idle-timeout", type=_seconds, default=900.0, metavar="S",
@@ -58,18 +60,15 @@ def run(args: argparse.Namespace) -> int:
 
     prepare_offscreen()
     import asyncio
-    import os
     import signal
 
     from ..app.state import AppState
     from ..scene import Scene
     from ..web.server import Classroom, serve_forever
 
-    # a page's websocket messages are small; an upload is the largest (see explorer.web.server.MAX_UPLOAD_BYTES)
-    os.environ.setdefault("WSLINK_MAX_AUTHENTICATED_MSG_SIZE", str(8 * 1024 * 1024))
     start = AppState(scene=Scene(surface=args.surface, technique=args.technique, size=(args.size, args.size)))
     classroom = Classroom(start, host=args.host, port=args.port, max_sessions=args.max_sessions,
-                          follow=args.follow, idle_timeout=args.idle_timeout)
+                          follow=args.follow, idle_timeout=args.idle_timeout, per_client=args.per_client)
     classroom.warm_up()
 
     async def main():

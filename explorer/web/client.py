@@ -1,6 +1,7 @@
 """A page without a browser: the websocket protocol the explorer's page speaks, for the bench and tests.
 
-It does what trame's client does on load: POST to ``./paraview/`` for a session
+It does what a browser and trame's client do on load: GET the page, POST to the launcher
+URL the page names (``./paraview/`` with the page's single-use token) for a session
 (``sessionURL``, ``secret``), open that websocket, say ``wslink.hello`` with the secret,
 fetch the state (``trame.state.get``), then send ``trame.state.update`` (widget values)
 and ``trame.trigger`` (keys, clicks) and receive ``trame.state.topic`` pushes. Messages
@@ -59,7 +60,13 @@ class PageClient:
         body = {"application": "trame"}
         if self.teacher:
             body["teacher"] = self.teacher
-        async with self.session.post(self.base + "paraview/", json=body) as r:
+        async with self.session.get(self.base + (f"?teacher={self.teacher}" if self.teacher else "")) as r:
+            page = await r.text()
+            if r.status != 200:
+                raise RuntimeError(re.sub(r"<[^>]+>", " ", page).split("bump-explorer", 2)[-1].strip()
+                                   or f"HTTP {r.status}")
+        launcher = re.search(r'data-session-manager-url="([^"]+)"', page)
+        async with self.session.post(self.base + (launcher.group(1) if launcher else "paraview/"), json=body) as r:
             info = await r.json()
             if r.status != 200:
                 raise RuntimeError(info.get("error", f"HTTP {r.status}"))

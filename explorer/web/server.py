@@ -46,10 +46,14 @@ from ..app.controls import SLIDERS, TOGGLE_CHANGES
 from ..app.keys import WINDOW_KEYS, apply_key
 from ..app.state import AppState
 from ..render.context import scene_camera
+from .guard import LAUNCH_BODY_BYTES, ClientLimit, PageTokens, page_socket, quiet_library_logs, scrub
 from .sessions import ClassFull, Sessions
 
 MAX_UPLOAD_BYTES = 4 * 1024 * 1024
 MAX_UPLOAD_PIXELS = 2048 * 2048
+MAX_MESSAGE_BYTES = MAX_UPLOAD_BYTES + 64 * 1024
+"""The largest websocket message a page may send (an upload and its wrapping); a larger one is dropped
+as its first chunk arrives (:class:`explorer.web.guard.BoundedUnChunker`) and refused as an upload."""
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 REAP_SECONDS = 5.0
 FULL_PAGE = """<!doctype html><html><head><meta charset="utf-8"><title>bump-explorer: the class is full</title></head>
@@ -102,7 +106,25 @@ def _draw(page, state, camera_moving=False):
 
 
 def _one_line(exc: BaseException) -> str:
-    return (str(exc).splitlines() or [type(exc).__name__])[0]
+    return scrub(str(exc)) or type(exc).__name__
+
+
+def too_big(nbytes: int) -> str:
+    """Why an upload of ``nbytes`` is refused (one line, whichever limit caught it)."""
+    return f"the file is {nbytes / 1e6:.1f} MB; at most {MAX_UPLOAD_BYTES / 1e6:.0f} MB"
+
+
+EVENT_NUMBERS = 2 ** 53
+RECEIVED_KEPT = 64
+"""A page's numbered events waiting for their picture, kept at most (the oldest go)."""
+
+
+def event_number(seq, last: int) -> int | None:
+    """``seq`` as a page's event number if it is one: an integer above ``last`` (the page's latest), else None."""
+    if isinstance(seq, bool) or not isinstance(seq, (int, float)) or not np.isfinite(seq) or seq != int(seq):
+        return None
+    seq = int(seq)
+    return seq if last < seq < EVENT_NUMBERS else None
 
 
 def _finite_triple(x) -> tuple[float, float, float] | None:
@@ -142,7 +164,7 @@ class Classroom:
 
     def __init__(self, start: AppState | None = None, host: str = "127.0.0.1", port: int = 8080,
                  max_sessions: int = 40, follow: bool = False, idle_timeout: float | None = None,
-                 grace: float | None = None, log=None):
+                 grace: float | None = None, log=None, per_client: int | None = None):
         from ..memo import Memo
         from ..render import Renderer
         from .sessions import DEFAULT_GRACE, DEFAULT_IDLE_TIMEOUT
@@ -152,6 +174,12 @@ class Classroom:
                                  grace=DEFAULT_GRACE if grace is None else grace)
         self.host, self.port = host, int(port)
         self.log = log or sys.stderr
+        from .guard import DEFAULT_PER_CLIENT
+
+        self.tokens = PageTokens()  # a session for a page that was served (its HTML carries one)
+        self.clients = ClientLimit(DEFAULT_PER_CLIENT if per_client is None else per_client,
+                                   lambda sid: self.sessions.get(sid) is not None)
+        quiet_library_logs(self.log, "bump-explorer serve: ")  # a malformed request: one line, no traceback
         # one cache for every page: keys are scenes, so pages on the same surface share one raster
         self.renderer = Renderer(memo=Memo(capacity=max(8, min(int(max_sessions), 48))))
         self.drag_renderer = Renderer(memo=Memo(capacity=16))  # drags' previews: see PageView
@@ -168,6 +196,8 @@ class Classroom:
         self._runner = None
         self._upload_dir = Path(tempfile.mkdtemp(prefix="bump-explorer-uploads-"))
         self._www, self._serve = static_dirs()
+        html = (Path(self._www) / "index.html").read_text(encoding="utf-8")
+        self._index_html = html.replace("<html ", '<html data-session-manager-url="paraview/?page={token}" ', 1)
 
     # ================================================================ life cycle
     def warm_up(self) -> None:
@@ -193,7 +223,7 @@ class Classroom:
         from aiohttp import web
 
         self._wake = asyncio.Event()
-        app = web.Application(client_max_size=MAX_UPLOAD_BYTES + 65536)
+        app = web.Application(client_max_size=LAUNCH_BODY_BYTES)  # uploads come over the page's websocket
         app.add_routes([web.get("/", self._index), web.get("/index.html", self._index),
                         web.post("/paraview/", self._launch), web.get("/ws/{sid}", self._websocket)])
         for prefix in sorted(self._serve, reverse=True):
@@ -224,21 +254,31 @@ class Classroom:
         if not self.sessions.has_room(request.query.get("teacher")):
             return web.Response(status=503, content_type="text/html",
                                 text=FULL_PAGE.format(message=self.sessions.full_message))
-        return web.FileResponse(Path(self._www) / "index.html", headers={"Cache-Control": "no-store"})
+        # the page's launcher POST hands this token back: only a page that was served opens a session
+        return web.Response(text=self._index_html.replace("{token}", self.tokens.issue(), 1), content_type="text/html",
+                            headers={"Cache-Control": "no-store"})
 
     async def _launch(self, request):
         """trame's launcher protocol: a new session, ``{sessionURL, secret}`` (or 503 and why)."""
         from aiohttp import web
 
+        if request.content_length is not None and request.content_length > LAUNCH_BODY_BYTES:
+            return web.json_response({"error": "request too large"}, status=413)
+        if not self.tokens.take(request.query.get("page")):
+            return web.json_response({"error": "open the explorer's page to get a place (reload it)"}, status=403)
         try:
             body = await request.json()
-        except Exception:  # noqa: BLE001 - a body that is not JSON asks for a plain student session
+        except Exception:  # noqa: BLE001 - a body that is not JSON (or too large) asks for a plain student session
             body = {}
         token = body.get("teacher") if isinstance(body, dict) else None
+        client = request.remote or "?"
+        if not self.sessions.is_teacher_token(token) and not self.clients.has_room(client):
+            return web.json_response({"error": self.clients.message()}, status=429)
         try:
             s = await self.open_session(token)
         except ClassFull as exc:
             return web.json_response({"error": str(exc)}, status=503)
+        self.clients.add(client, s.id)
         return web.json_response({"sessionURL": f"ws://USE_HOST/ws/{s.id}", "secret": s.id})
 
     async def _websocket(self, request):
@@ -264,7 +304,6 @@ class Classroom:
         the scene the page's vtk.js view mounts with is complete.
         """
         from trame_server.protocol import CoreServer
-        from wslink.backends.aiohttp import AioHttpWsHandler
 
         from .page import Page
         from .view import PageView
@@ -280,7 +319,8 @@ class Classroom:
             page.server._server_options = None
             protocol = CoreServer()
             protocol.updateSecret(s.id)
-            handler = AioHttpWsHandler(protocol, _SessionWebApp())
+            handler = page_socket(protocol, _SessionWebApp(), MAX_MESSAGE_BYTES,
+                                  lambda size, sid=s.id: self._refuse(sid, f"upload refused: {too_big(size)}"))
             protocol.port_callback(self.port)  # the page's trame server is ready
             page.set_scene(await loop.run_in_executor(self._worker, page.scene_full))
             page.ready()
@@ -318,9 +358,13 @@ class Classroom:
         s = self.sessions.get(sid)
         if s is None:
             return
+        seq = event_number(seq, int(s.data.get("seq", 0)))  # anything else is an event without a number
         if seq is not None:
-            s.data["seq"] = max(int(s.data.get("seq", 0)), int(seq))
-            s.data.setdefault("received", {})[int(seq)] = time.perf_counter()
+            s.data["seq"] = seq
+            received = s.data.setdefault("received", {})
+            received[seq] = time.perf_counter()
+            while len(received) > RECEIVED_KEPT:
+                received.pop(next(iter(received)))
         if sid not in self._queued:
             self._queued.add(sid)
             self._queue.append(sid)
@@ -376,10 +420,9 @@ class Classroom:
             page.push(values, delta, s.state, seq, following=s.following)
             self.renders += 1
             received = s.data.get("received")
-            if seq is not None and received:
-                now = time.perf_counter()
-                for n in [n for n in received if n <= seq]:
-                    self.answer_seconds.append(now - received.pop(n))
+            answered = [received.pop(n) for n in list(received or ()) if seq is not None and n <= seq]
+            if answered:  # one figure a picture, its oldest event's: a page cannot outnumber the others
+                self.answer_seconds.append(time.perf_counter() - min(answered))
         except Exception as exc:  # noqa: BLE001
             self._error(sid, f"could not send the picture: {_one_line(exc)}")
         finally:
@@ -414,7 +457,7 @@ class Classroom:
         s = self.sessions.get(sid)
         if s is None:
             return
-        new = s.state
+        new, clamped = s.state, []
         try:
             for name, value in changes.items():
                 spec = SLIDERS.get(name)
@@ -428,11 +471,17 @@ class Classroom:
                     v = float(value)
                     if not np.isfinite(v):
                         raise ValueError(f"{name} must be finite")
+                    lo, hi = spec.rng or new.amplitude_range  # the desktop slider's range: it stops at its ends
+                    if not lo <= v <= hi:
+                        clamped.append(f"{name} {v:g} is outside {lo:g}..{hi:g}: set to {min(max(v, lo), hi):g}")
+                        v = min(max(v, lo), hi)
                     new = spec.change(new, v)
         except (ValueError, TypeError, KeyError) as exc:
             self._refuse(sid, _one_line(exc))
             return
         self._changed(sid, new, seq)
+        if clamped:
+            s.data["page"].say("; ".join(clamped))
 
     def on_key(self, sid: str, keysym) -> None:
         """A key of :data:`explorer.app.keys.KEYMAP` (``r``: back to the start)."""
@@ -494,6 +543,7 @@ class Classroom:
         s.data["camera_moving"] = bool(moving)
         eye, target, up = (_finite_triple(camera.get(k)) for k in ("position", "focalPoint", "viewUp"))
         if not (eye and target and up):
+            self._refuse(sid, "camera refused: its position, focal point and up must be 3 finite numbers each")
             return
         scale = camera.get("parallelScale")  # an orthographic view keeps its projection, zoomed as vtk.js zoomed it
         height = 2.0 * float(scale) if isinstance(scale, (int, float)) and np.isfinite(scale) and scale > 0 else None
@@ -504,9 +554,12 @@ class Classroom:
                 self.schedule(sid, seq)  # the drag's end puts its camera on the VTK view; a numbered event is answered
             return
         try:
-            self._changed(sid, s.state.with_camera(eye, target, up, height), seq)
+            new = s.state.with_camera(eye, target, up, height)
+            scene_camera(new.scene)  # the camera's own checks (eye = target, a zero or parallel up) before it is kept
         except ValueError as exc:
-            self._refuse(sid, _one_line(exc))
+            self._refuse(sid, f"camera refused: {_one_line(exc)}")
+            return
+        self._changed(sid, new, seq)
 
     def on_follow(self, sid: str, on: bool) -> None:
         s = self.sessions.get(sid)
@@ -534,7 +587,7 @@ class Classroom:
         try:
             self._changed(sid, s.state.with_height(str(path)))
         except ValueError as exc:
-            self._refuse(sid, f"upload refused: {_one_line(exc)}")
+            self._refuse(sid, f"upload refused: {_one_line(exc).replace(str(path), 'the PNG')}")
 
     def _store_upload(self, sid: str, upload) -> Path:
         from ..images import load_image_height
@@ -547,7 +600,7 @@ class Classroom:
         if not isinstance(content, (bytes, bytearray)):
             raise ValueError("no file content")
         if len(content) > MAX_UPLOAD_BYTES:
-            raise ValueError(f"the file is {len(content) / 1e6:.1f} MB; at most {MAX_UPLOAD_BYTES / 1e6:.0f} MB")
+            raise ValueError(too_big(len(content)))
         if not bytes(content[:8]) == PNG_SIGNATURE:
             raise ValueError("not a PNG file")
         import io
@@ -566,9 +619,9 @@ class Classroom:
         path.write_bytes(bytes(content))
         try:
             load_image_height(path)
-        except ValueError:
+        except ValueError as exc:
             path.unlink(missing_ok=True)
-            raise
+            raise ValueError(str(exc).replace(str(path), "the PNG")) from None  # our folder is not the page's
         return path
 
 
@@ -618,7 +671,11 @@ async def serve_forever(classroom: Classroom, out=None, stop: asyncio.Event | No
 
 
 def answer_summary(seconds) -> str | None:
-    """One line on the numbered events' server-side answer times (received to picture pushed), or None."""
+    """One line on the numbered events' server-side answer times (received to picture pushed), or None.
+
+    ``seconds`` holds a figure for each picture that answered numbered events: the wait of the oldest of
+    them (so a page sending many numbers counts once a picture, as every page does).
+    """
     if not seconds:
         return None
     ms = np.asarray(seconds) * 1e3
