@@ -11,7 +11,7 @@ separate states. Skipped where chromium or the ``[web]`` extra is missing.
 import asyncio
 import base64
 import io
-import json
+import os
 import shutil
 
 import numpy as np
@@ -25,6 +25,8 @@ pytestmark = pytest.mark.skipif(shutil.which("chromium") is None,
 
 from web_cdp import Browser  # noqa: E402
 
+SHOTS = os.environ.get("BUMP_EXPLORER_SHOTS")  # a folder for the screenshots the tests take, if set
+DEG = "\u00b0"
 LOADED = ("document.querySelector('#cpu-image') && document.querySelector('#cpu-image').src.startsWith('data:')"
           " && document.querySelectorAll('#readout div').length > 3 && document.querySelector('canvas') !== null")
 
@@ -271,15 +273,12 @@ def test_every_selector_lists_its_names_and_each_pick_changes_the_picture_and_th
     every pick but the few the lecture says look the same (offset-map draws what blinn draws), the
     readout's technique line, the surface's probe, the height's Bu, Bv. The 3D texture changes the 3D
     view (vtk.js's canvas), not the CPU image."""
-    import os
-
     from explorer.app.controls import SLIDERS
     from explorer.app.state import AppState
     from explorer.render import Renderer
     from explorer.scene import Scene
     from explorer.web.view import PageView
 
-    shots = os.environ.get("BUMP_EXPLORER_SHOTS")
     state = AppState(scene=Scene(size=(256, 256)))  # the server's start (--size 256)
     views = PageView(Renderer())
     expected, _ = views.update(state)
@@ -319,9 +318,87 @@ def test_every_selector_lists_its_names_and_each_pick_changes_the_picture_and_th
                         moved = np.abs(pixels(await page.screenshot(clip=canvas)) - view0).max(axis=-1) > 30
                         assert moved.mean() > 0.01, (item, moved.mean())
                     assert await page.eval("document.querySelector('#notice').textContent.trim()") == ""
-                    if shots and n == 0:
+                    if SHOTS and n == 0:
                         await asyncio.sleep(1.0)
-                        await page.screenshot(os.path.join(shots, f"selector-{name}-{item}.png"))
+                        await page.screenshot(os.path.join(SHOTS, f"selector-{name}-{item}.png"))
             assert page.errors == [], page.errors
     run(body())
     assert changed_pictures >= 15  # of the 23 picks: all but offset-map's, the 3D textures' and renormalize none's
+
+
+def test_the_lamp_dragged_in_the_3d_view_moves_the_light_and_not_the_camera(server):
+    """The desktop moves the light by dragging its small sphere in the 3D view; the page's lamp has a grip
+    (a dashed ring over it). Dragged with the mouse, the light comes from where it was dropped (the
+    page's views, explorer.web.view.PageView.light_towards, for that point), the lamp is drawn there (the
+    grip's place and vtk.js's yellow ball), the sliders show the new angles, the CPU image is relit,
+    and the camera did not turn (the probe marker stays)."""
+    from explorer.app.controls import SLIDERS
+    from explorer.app.state import AppState
+    from explorer.render import Renderer
+    from explorer.scene import Scene
+    from explorer.web.view import PageView
+
+    state = AppState(scene=Scene(size=(256, 256)))
+    views = PageView(Renderer())
+    views.update(state)
+
+    async def body():
+        async with Browser(size=(1400, 1000)) as b:
+            page = await open_page(b, server)
+            await asyncio.sleep(1.5)  # vtk.js draws the scene
+            view = await page.rect(".view3d")
+            grip = await page.rect("#lamp-grip")
+            marker0 = await page.rect("#cpu-image + div")
+            title = "document.querySelector('#slider-{}').previousElementSibling.textContent"
+            az0 = await page.eval(title.format("azimuth"))
+            await mark_image(page)
+            start = (grip["x"] + grip["width"] / 2, grip["y"] + grip["height"] / 2)
+            end = (view["x"] + 0.12 * view["width"], view["y"] + 0.55 * view["height"])
+            await page.drag(start, end, steps=12)
+            await image_changed(page)
+            fx, fy = (end[0] - view["x"]) / view["width"], (end[1] - view["y"]) / view["height"]
+            want = views.light_towards(state, fx, fy)
+            az, el = want.light_angles
+            await page.wait_for(f"{title.format('azimuth')} === {SLIDERS['azimuth'].title(az, DEG)!r}", 30)
+            assert await page.eval(title.format("azimuth")) != az0
+            assert await page.eval(title.format("elevation")) == SLIDERS["elevation"].title(el, DEG)
+            lamp = await page.wait_for("trame.state.get('lamp_held') === false && trame.state.get('lamp')", 10)
+            assert abs(lamp["x"] - fx) < 0.01 and abs(lamp["y"] - fy) < 0.01  # the lamp is where it was dropped
+            await asyncio.sleep(1.5)  # vtk.js draws the moved lamp
+            shot = pixels(await page.screenshot(clip={"x": end[0] - 4, "y": end[1] - 4, "width": 9, "height": 9}))
+            r, g, bl = shot.reshape(-1, 3).max(axis=0)
+            assert r > 200 and g > 200 and bl > 120, (r, g, bl)  # the lamp's pale yellow, under the pointer
+            marker = await page.rect("#cpu-image + div")
+            assert (marker["x"], marker["y"]) == (marker0["x"], marker0["y"])  # the camera did not turn
+            await page.screenshot(SHOTS and os.path.join(SHOTS, "lamp-dragged.png"))
+            assert page.errors == [], page.errors
+    run(body())
+
+
+def test_the_key_s_downloads_the_cpu_image_as_a_png(server, tmp_path):
+    """``s`` on the page, as the desktop's ``s`` saves its window: the browser downloads
+    bump-explorer-001.png, then -002.png: PNGs of the CPU image shown (its size, its pixels up to the
+    shown JPEG's noise), and the notice says so."""
+    from PIL import Image
+
+    async def body():
+        async with Browser(size=(1400, 1000)) as b:
+            page = await open_page(b, server)
+            await page.allow_downloads(tmp_path)
+            shown = decoded(await image_src(page))
+            for n in (1, 2):
+                await page.key("s")
+                name = f"bump-explorer-{n:03d}.png"
+                for _ in range(100):
+                    if (tmp_path / name).exists() and (tmp_path / name).stat().st_size > 0:
+                        break
+                    await asyncio.sleep(0.1)
+                await asyncio.sleep(0.3)
+                with Image.open(tmp_path / name) as img:
+                    assert img.format == "PNG" and img.size == tuple(await page.eval("trame.state.get('image_size')"))
+                    saved = np.asarray(img.convert("RGB")).astype(np.int16)
+                assert saved.shape == shown.shape and np.abs(saved - shown).mean() < 2.0
+                assert name in await page.eval("document.querySelector('#notice').textContent")
+            assert sorted(p.name for p in tmp_path.iterdir()) == ["bump-explorer-001.png", "bump-explorer-002.png"]
+            assert page.errors == [], page.errors
+    run(body())

@@ -104,6 +104,7 @@ class Browser:
         target = (await self.send("Target.createTarget", {"url": "about:blank", "browserContextId": ctx}))["targetId"]
         sid = (await self.send("Target.attachToTarget", {"targetId": target, "flatten": True}))["sessionId"]
         page = Page(self, sid)
+        page.context = ctx
         self._listeners.append(page._on_event)
         for m in ("Runtime.enable", "Log.enable", "Page.enable"):
             await page.send(m)
@@ -195,6 +196,19 @@ class Page:
             with open(path, "wb") as f:
                 f.write(data)
         return data
+
+    async def allow_downloads(self, folder):
+        """Save this page's downloads into ``folder`` (its browser context's setting)."""
+        await self.browser.send("Browser.setDownloadBehavior", {"behavior": "allow", "downloadPath": str(folder),
+                                                                "browserContextId": self.context})
+
+    async def key(self, key, code=None, vk=None):
+        """Press and release a key with a text (``s``, ``r``...), as a keyboard does."""
+        code = code or f"Key{key.upper()}"
+        vk = vk or ord(key.upper())
+        await self.send("Input.dispatchKeyEvent", {"type": "keyDown", "key": key, "text": key, "code": code,
+                                                   "windowsVirtualKeyCode": vk})
+        await self.send("Input.dispatchKeyEvent", {"type": "keyUp", "key": key, "code": code, "windowsVirtualKeyCode": vk})
 
     async def rect(self, selector):
         """The bounding box {x, y, width, height} of the first element matching ``selector``."""

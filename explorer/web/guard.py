@@ -107,16 +107,16 @@ class BoundedUnChunker:
 
     A chunk is ``id (4 bytes), offset (4), total size (4)`` and the content (see
     :mod:`wslink.chunking`). A message whose declared size exceeds ``max_message_size``
-    is never stored: ``too_big(size)`` is called once, its chunks are dropped, and the
-    websocket goes on. At most :data:`MAX_PENDING_MESSAGES` messages are assembled at once
+    is never stored: ``too_big(size, rpc_id)`` is called once (``rpc_id`` read from the
+    message's start, or None), its chunks are dropped, and the websocket goes on. At most :data:`MAX_PENDING_MESSAGES` messages are assembled at once
     (a further one drops the oldest).
     """
 
     def __init__(self, max_message_size: int, too_big=None):
         self.max_message_size = int(max_message_size)
         self.too_big = too_big
-        self.pending: OrderedDict[bytes, list] = OrderedDict()  # id -> [total, received, [(offset, bytes)]]
-        self.dropped: OrderedDict[bytes, list] = OrderedDict()  # id -> [total, received]
+        self.pending: OrderedDict[int, list] = OrderedDict()  # id -> [total, received, [(offset, bytes)]]
+        self.dropped: OrderedDict[int, list] = OrderedDict()  # id -> [total, received]
 
     def set_max_message_size(self, size) -> None:  # what wslink calls after the hello: our limit stays
         pass
@@ -146,7 +146,7 @@ class BoundedUnChunker:
                 while len(self.dropped) > MAX_PENDING_MESSAGES:
                     self.dropped.popitem(last=False)
                 if self.too_big is not None:
-                    self.too_big(total)
+                    self.too_big(total, rpc_id(content) if offset == 0 else None)
                 return None
             held = self.pending[mid] = [total, 0, []]
             while len(self.pending) > MAX_PENDING_MESSAGES:
@@ -165,13 +165,30 @@ class BoundedUnChunker:
         return msgpack.unpackb(bytes(full))
 
 
-_PATH = re.compile(r"(?:[A-Za-z]:)?(?:[\\/][\w.\-+~ ]+){2,}[\\/]?")
+def rpc_id(head: bytes) -> str | None:
+    """The ``id`` of the wslink message whose first bytes are ``head`` (it comes before the arguments), or None."""
+    import msgpack
+
+    try:
+        unpacker = msgpack.Unpacker(raw=False)
+        unpacker.feed(head[:4096])
+        for _ in range(min(unpacker.read_map_header(), 4)):
+            key, value = unpacker.unpack(), unpacker.unpack()
+            if key == "id":
+                return value if isinstance(value, str) else None
+    except Exception:  # noqa: BLE001 - not a message's start
+        return None
+    return None
 
 
-def scrub(text: str) -> str:
-    """One line of ``text`` with file paths replaced by ``<path>``."""
-    line = (str(text).strip().splitlines() or [""])[0]
-    return _PATH.sub("<path>", line)
+_PATH = re.compile(r"(?:[A-Za-z]:)?(?:[\\/][\w.\-+~]+){2,}[\\/]?")
+
+
+def scrub(text, limit: int = 200) -> str:
+    """``text`` as one line (its lines joined, at most ``limit`` characters) with file paths replaced by ``<path>``."""
+    line = " ".join(str(text).split())
+    line = _PATH.sub("<path>", line)
+    return line if len(line) <= limit else line[:limit - 3] + "..."
 
 
 def one_line_rpc_error(data):
@@ -218,13 +235,22 @@ def quiet_library_logs(out, prefix: str) -> None:
 
 def page_socket(protocol, web_app, max_message: int, too_big):
     """wslink's aiohttp websocket handler for one page, with a :class:`BoundedUnChunker` per connection
-    (``too_big(size)`` told of a message over ``max_message`` bytes) and one-line RPC errors."""
+    (``too_big(size)`` told of a message over ``max_message`` bytes, whose call is answered with an
+    error so that the page does not wait for it) and one-line RPC errors."""
+    import asyncio
+
     from wslink.backends.aiohttp import AioHttpWsHandler
 
     class PageSocket(AioHttpWsHandler):
         async def onConnect(self, request, client_id):
             await super().onConnect(request, client_id)
-            self.unchunkers[client_id] = BoundedUnChunker(max_message, too_big)
+
+            def refused(size, rid):
+                too_big(size)
+                if rid is not None:
+                    asyncio.ensure_future(self.sendWrappedError(rid, -32000, "message too large", None, client_id))
+
+            self.unchunkers[client_id] = BoundedUnChunker(max_message, refused)
 
         async def sendWrappedError(self, rpcid, code, message, data=None, client_id=None):
             await super().sendWrappedError(rpcid, code, scrub(message), one_line_rpc_error(data), client_id)

@@ -19,12 +19,13 @@ no page can change another's state. :class:`Page` builds that app:
 The page's protocol (what the bench speaks too): the widgets are trame state keys
 (``azimuth``, ``amplitude``, ``technique``, ... ``glyphs``, ``mistake``, ...) sent by
 ``trame.state.update``; an optional ``event_seq`` sent with them comes back as
-``frame_seq`` with the image that shows the change. Keys, clicks and the camera are
-``trame.trigger`` calls (``key``, ``pick_image``, ``pick_3d``, ``camera``: the camera,
+``frame_seq`` with the image that shows the change. Keys, clicks, the camera and the lamp are
+``trame.trigger`` calls (``key``, ``pick_image``, ``pick_3d``, ``light_drag``: the point of the 3D
+view the lamp was dragged to, as fractions, and whether the drag goes on; ``camera``: the camera,
 whether the drag goes on (see :data:`CAMERA_MOVING`) and optionally an event number answered
 as ``frame_seq``). The server
 pushes ``image`` (a JPEG data URL), ``marker``, ``labels`` (the arrows' names, drawn over the
-3D view), ``readout``, ``legend``, ``notice`` and the widgets' values, and the 3D scene through
+3D view), ``lamp`` (where the lamp's grip goes over it), ``download`` (``s``: a PNG to save), ``readout``, ``legend``, ``notice`` and the widgets' values, and the 3D scene through
 trame-vtk.
 """
 
@@ -44,7 +45,8 @@ STREAMED = tuple(name for name, spec in SLIDERS.items() if spec.choices is None)
 BROWSER_KEYS = {"ArrowLeft": "Left", "ArrowRight": "Right", "ArrowUp": "Up", "ArrowDown": "Down", "[": "bracketleft",
                 "]": "bracketright", ",": "comma", ".": "period", "?": "question", "Home": "Home"}
 PAGE_KEYS = {**{b: k for b, k in BROWSER_KEYS.items()},
-             **{k: k for k in KEYMAP if k not in BROWSER_KEYS.values()}, "r": "r"}
+             **{k: k for k in KEYMAP if k not in BROWSER_KEYS.values()}, "r": "r", "s": "s"}
+SAVE_TEXT = "download the CPU image as a PNG"
 TITLE = "bump-explorer: bump mapping, live"
 
 CSS = """
@@ -60,6 +62,9 @@ html, body { margin: 0; overflow: auto; }
 .bx .marker { position: absolute; width: 18px; height: 18px; margin: -10px 0 0 -10px; border: 2px solid #33f2f2;
               border-radius: 50%; pointer-events: none; }
 .bx .marker.hidden { border-color: #8c8c99; }
+.bx .lamp-grip { position: absolute; width: 30px; height: 30px; margin: -15px 0 0 -15px; border-radius: 50%;
+                 border: 2px dashed rgba(255, 255, 190, 0.75); cursor: grab; z-index: 3; touch-action: none; }
+.bx .lamp-grip.held { cursor: grabbing; border-style: solid; }
 .bx .legend div, .bx .readout div { font-size: 15px; line-height: 1.45; white-space: pre-wrap; }
 .bx .side-title { font-size: 13px; color: #9fb0bd; margin: 6px 0 2px 0; }
 .bx .notice { color: #ffd166; min-height: 1.4em; font-size: 15px; }
@@ -98,13 +103,30 @@ PRESS_3D = "pressed_3d = [$event.clientX, $event.clientY]"
 RELEASE_3D = "moved_3d = Math.hypot($event.clientX - pressed_3d[0], $event.clientY - pressed_3d[1])"
 
 MOUSE = (("click", "on the surface or the image: move the probe (drag on the image: the probe follows)"),
-         ("drag", "in the 3D view: turn the camera (the CPU image follows)"))
+         ("drag", "in the 3D view: turn the camera (the CPU image follows)"),
+         ("drag the lamp", "(the small sphere in its dashed ring) to move the light"))
+
+_IN_VIEW = ("[($event.clientX - $event.currentTarget.parentElement.getBoundingClientRect().left)"
+            " / $event.currentTarget.parentElement.getBoundingClientRect().width,"
+            " ($event.clientY - $event.currentTarget.parentElement.getBoundingClientRect().top)"
+            " / $event.currentTarget.parentElement.getBoundingClientRect().height]")
+LAMP_PRESS = ("$event.stopPropagation(); $event.preventDefault();"
+              " $event.currentTarget.setPointerCapture($event.pointerId); lamp_at = " + _IN_VIEW + "; lamp_held = true")
+"""A press on the lamp's grip: the 3D view's camera does not turn (vtk.js never sees it); the grip is held."""
+LAMP_MOVE = (f"lamp_held && (lamp_at = {_IN_VIEW}, Date.now() - camera_sent >= {1000 // 15})"
+             " && (camera_sent = Date.now(), trigger('light_drag', [lamp_at[0], lamp_at[1], true]))")
+"""The held grip follows the pointer at once; the server is sent where, a few times a second (as a camera drag)."""
+LAMP_RELEASE = "lamp_held && (lamp_held = false, trigger('light_drag', [lamp_at[0], lamp_at[1], false]))"
+DOWNLOAD = ("trame.state.watch(['download'], (d) => { if (!d) return; const doc = window.document, a = doc.createElement('a');"
+            " a.href = d.url; a.download = d.name; doc.body.appendChild(a); a.click(); a.remove(); })")
+"""``s``: the server's PNG of the CPU image (``download``: {name, url}) saved by the browser as a download."""
 
 
 def key_help() -> list[tuple[str, str]]:
     """(keys, what they do) of the page: the desktop's keys (:data:`~explorer.app.keys.KEYMAP`), reset, the mouse."""
     rows = [(label, text) for label, text, _ in KEYMAP.values() if label and label != "h  or  ?"]
     rows.append(("r", WINDOW_KEYS["r"][1]))
+    rows.append(("s", SAVE_TEXT))
     return rows + list(MOUSE)
 
 
@@ -145,6 +167,7 @@ class Page:
     handlers : object
         The classroom server: ``on_widgets(sid, changes, seq)``, ``on_key(sid, keysym)``,
         ``on_pick_image(sid, fx, fy)``, ``on_pick_3d(sid, event)``, ``on_camera(sid, camera)``,
+        ``on_light_drag(sid, fx, fy, moving)``,
         ``on_follow(sid, on)``, ``on_upload(sid, file)``, ``seen(sid)``.
     follow_mode, teacher : bool
         Teacher mode is on; this page is the teacher's.
@@ -173,14 +196,16 @@ class Page:
         st.trame__title = TITLE
         st.update({"image": "", "image_size": [1, 1], "marker": None, "labels": [], "readout": [], "legend": [],
                    "notice": "", "frame_seq": 0, "event_seq": 0, "following": bool(follow_mode and not teacher),
-                   "upload": None, "picking_modes": ["click"], "camera_sent": 0, "pressed_3d": [0, 0], "moved_3d": 0})
-        st.client_only("camera_sent", "pressed_3d", "moved_3d")  # the page's own bookkeeping, never sent
+                   "upload": None, "picking_modes": ["click"], "camera_sent": 0, "pressed_3d": [0, 0], "moved_3d": 0,
+                   "lamp": None, "lamp_held": False, "lamp_at": [0, 0], "download": None})
+        # the page's own bookkeeping, never sent
+        st.client_only("camera_sent", "pressed_3d", "moved_3d", "lamp_held", "lamp_at")
         st.update(page_values(state))
 
         h = handlers
         with VAppLayout(srv, theme="dark") as layout:
             client.Style(CSS)
-            client.ClientTriggers(mounted=_keys_script())
+            client.ClientTriggers(mounted=_keys_script() + "; " + DOWNLOAD)
             with v3.VContainer(fluid=True, classes="bx pa-2"):
                 with v3.VRow(dense=True, align="center", classes="mb-1"):
                     html.Div("bump-explorer", classes="text-h6 ml-2")
@@ -208,6 +233,16 @@ class Page:
                                 html.Div("{{ l.t }}", v_for="l in labels", key=("l.t",), classes="label3d",
                                          style=("{left: (100 * l.x) + '%', top: (100 * l.y) + '%', color: l.c,"
                                                 " fontSize: (100 * l.s) + 'cqw'}",))
+                                # the lamp's grip: dragged, it moves the light (the window's light handle)
+                                html.Div(v_show=("lamp || lamp_held",), id="lamp-grip", title="drag to move the light",
+                                         classes=("lamp_held ? 'lamp-grip held' : 'lamp-grip'",),
+                                         style=("lamp_held ? {left: (100 * lamp_at[0]) + '%', top: (100 * lamp_at[1])"
+                                                " + '%'} : lamp ? {left: (100 * lamp.x) + '%', top: (100 * lamp.y) + '%'}"
+                                                " : {}",),
+                                         lamp_press=LAMP_PRESS, lamp_move=LAMP_MOVE, lamp_release=LAMP_RELEASE,
+                                         lamp_cancel=LAMP_RELEASE,
+                                         __events=[("lamp_press", "pointerdown"), ("lamp_move", "pointermove"),
+                                                   ("lamp_release", "pointerup"), ("lamp_cancel", "pointercancel")])
                     with v3.VCol(cols=12, md=4):
                         with html.Div(classes="pane"):
                             html.Div("CPU image (the desktop app's renderer): click or drag to move the probe",
@@ -291,6 +326,7 @@ class Page:
         srv.controller.trigger("key")(lambda keysym=None: h.on_key(sid, keysym))
         srv.controller.trigger("pick_image")(lambda fx=None, fy=None: h.on_pick_image(sid, fx, fy))
         srv.controller.trigger("pick_3d")(lambda event=None: h.on_pick_3d(sid, event))
+        srv.controller.trigger("light_drag")(lambda fx=None, fy=None, moving=False: h.on_light_drag(sid, fx, fy, moving))
         srv.controller.trigger("camera")(lambda camera=None, moving=False, seq=None: h.on_camera(sid, camera, moving,
                                                                                                 seq))
 

@@ -491,6 +491,9 @@ class Classroom:
         if keysym in WINDOW_KEYS and WINDOW_KEYS[keysym][2] == "reset":
             self._changed(sid, self.sessions.start)
             return
+        if keysym in WINDOW_KEYS and WINDOW_KEYS[keysym][2] == "save":
+            self._save(sid)
+            return
         try:
             new = apply_key(s.state, keysym)
         except ValueError as exc:
@@ -523,6 +526,38 @@ class Classroom:
             if uv is not None:
                 self._changed(sid, s.state.replace(probe=uv))
                 return
+        self.seen(sid)
+
+    def on_light_drag(self, sid: str, fx, fy, moving=False) -> None:
+        """The lamp's grip dragged to the 3D view's point (fx, fy): the light shines from there, as the
+        window's light handle dragged (:meth:`explorer.web.view.PageView.light_towards`)."""
+        s = self.sessions.get(sid)
+        if s is None:
+            return
+        try:
+            new = s.data["page"].view.light_towards(s.state, fx, fy)
+        except ValueError as exc:
+            self._refuse(sid, _one_line(exc))
+            return
+        if new is None:
+            self._refuse(sid, "light refused: the point must be two finite numbers")
+        else:
+            self._changed(sid, new)
+
+    def _save(self, sid: str) -> None:
+        """``s``: the page's CPU image as a PNG download, named as the window names its screenshots."""
+        from ..app.view2d import frame_picture
+        from .view import encode_jpeg
+
+        s = self.sessions.get(sid)
+        view = s.data["page"].view if s is not None else None
+        if view is None or view.frame is None:
+            return
+        n = s.data["saved"] = s.data.get("saved", 0) + 1
+        name = f"bump-explorer-{n:03d}.png"
+        page = s.data["page"]
+        page.push({"download": {"name": name, "url": encode_jpeg(frame_picture(view.frame, s.state.error_map), "PNG")}},
+                  None, s.state, notice=f"saved {name} (the browser's downloads)")
         self.seen(sid)
 
     def on_camera(self, sid: str, camera, moving: bool = False, seq=None) -> None:

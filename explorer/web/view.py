@@ -47,16 +47,17 @@ def css(colour) -> str:
     return f"#{r:02x}{g:02x}{b:02x}"
 
 
-def encode_jpeg(rgb) -> str:
-    """An (H, W, 3) picture, float in [0, 1] or uint8, as a ``data:image/jpeg;base64,...`` URL."""
+def encode_jpeg(rgb, fmt: str = "JPEG") -> str:
+    """An (H, W, 3) picture, float in [0, 1] or uint8, as a ``data:image/jpeg;base64,...`` URL
+    (``fmt="PNG"``: ``data:image/png``, every pixel as it is)."""
     from PIL import Image
 
     a = np.asarray(rgb)
     if a.dtype != np.uint8:
         a = np.rint(np.clip(a[..., :3], 0, 1) * 255).astype(np.uint8)
     buf = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(a[..., :3])).save(buf, "JPEG", quality=JPEG_QUALITY)
-    return "data:image/jpeg;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
+    Image.fromarray(np.ascontiguousarray(a[..., :3])).save(buf, fmt, **({"quality": JPEG_QUALITY} if fmt == "JPEG" else {}))
+    return f"data:image/{fmt.lower()};base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
 def ray_uv(mesh, origin, direction) -> tuple[float, float] | None:
@@ -149,6 +150,7 @@ class PageView:
         self._keys: dict = {}
         self.vtk_camera = None  # the camera on the VTK view (what the page's vtk.js view is sent)
         self.preview_shown = False  # the picture shown is a drag's preview (DRAG_PREVIEW)
+        self._lamp_sent = None
 
     def derived(self, state: AppState) -> AppContext:
         return AppContext(state, self.memo, self.renderer)
@@ -218,6 +220,9 @@ class PageView:
             page["labels"] = []
         elif turned:  # the page's own view turns: labels placed for the last camera would float off their arrows
             page["labels"] = []
+        lamp = None if camera_moving and turned else self.lamp_at(state)  # where the page's light grip goes
+        if lamp != self._lamp_sent:
+            page["lamp"] = self._lamp_sent = lamp
         if changed & {"readout", "marker", "image"}:
             page["readout"] = self._readout(state, probe())
         page["legend"] = self._legend(state)
@@ -234,6 +239,52 @@ class PageView:
     def _legend(self, state: AppState) -> list[list[str]]:
         lines = legend_lines(state.scene.mistake, state.displaced, state.glyphs, state.field, self.glyph_scale)
         return [[text, css(colour)] for text, colour in lines]
+
+    # ------------------------------------------------------------ the light, dragged as the window's handle is
+    def lamp_at(self, state: AppState) -> dict | None:
+        """The lamp's centre in the 3D view as fractions {x, y} (from the top left), or None if it is behind
+        the eye (the page's view is square and shows the scene's camera, as the picture does)."""
+        w, h = state.scene.size
+        x, y, depth = scene_camera(state.scene).project(np.asarray(self.scene_view.light_handle_centre), w, h)
+        if not float(depth) > 0:
+            return None
+        return {"x": round(float(x) / w, 5), "y": round(float(y) / h, 5)}
+
+    def light_towards(self, state: AppState, fx, fy) -> AppState | None:
+        """``state`` with the light where the lamp goes under the view point (fx, fy) (fractions), or None.
+
+        The point's ray meets the sphere the lamp moves on (radius
+        :meth:`~explorer.app.view3d.SceneView.handle_radius` about the surface centre) at its near
+        side, or passes closest to it; the light shines from the centre towards there, as the
+        window's handle dragged there does (:meth:`explorer.app.inputs.Input._handle_moved`).
+        """
+        from ..app.state import surface_centre
+
+        try:
+            fx, fy = float(fx), float(fy)
+        except (TypeError, ValueError):
+            return None
+        if not (np.isfinite(fx) and np.isfinite(fy)):
+            return None
+        cam = scene_camera(state.scene)
+        right, up, forward = cam.basis()
+        sx, sy = cam.screen_scale(*state.scene.size)
+        nx, ny = 2 * fx - 1, 1 - 2 * fy
+        eye = np.asarray(cam.eye)
+        if cam.orthographic:
+            origin, d = eye + nx * sx * right + ny * sy * up, forward
+        else:
+            origin, d = eye, forward + nx * sx * right + ny * sy * up
+        d = d / np.linalg.norm(d)
+        c = np.asarray(surface_centre(state.scene.surface))
+        radius = self.scene_view.handle_radius(state)
+        t_mid = float(np.dot(c - origin, d))
+        miss2 = float(np.sum((origin + t_mid * d - c) ** 2))
+        t = t_mid - np.sqrt(radius * radius - miss2) if miss2 <= radius * radius else t_mid
+        direction = origin + t * d - c
+        if not np.all(np.isfinite(direction)) or not np.any(direction):
+            return None
+        return state.with_light_direction(direction)
 
     # ------------------------------------------------------------ picking
     def probe_at_pixel(self, fx: float, fy: float) -> tuple[float, float] | None:
