@@ -36,7 +36,7 @@ def server():
     """The classroom server, as ``bump-explorer serve --port 0`` prints it."""
     from explorer.web.client import spawn_server, stop_server
 
-    proc, base = spawn_server("--size", "256")
+    proc, base = spawn_server("--size", "256", "--per-client", "40")  # every page here comes from this machine
     try:
         yield base
     finally:
@@ -400,5 +400,47 @@ def test_the_key_s_downloads_the_cpu_image_as_a_png(server, tmp_path):
                 assert saved.shape == shown.shape and np.abs(saved - shown).mean() < 2.0
                 assert name in await page.eval("document.querySelector('#notice').textContent")
             assert sorted(p.name for p in tmp_path.iterdir()) == ["bump-explorer-001.png", "bump-explorer-002.png"]
+            assert page.errors == [], page.errors
+    run(body())
+
+
+def _big_png(path, size):
+    """A file of ``size`` bytes that starts as a PNG (the server refuses it by its size before anything else)."""
+    with open(path, "wb") as f:
+        f.write(b"\x89PNG\r\n\x1a\n" + bytes(size - 8))
+    return str(path)
+
+
+async def choose_file(page, selector, path):
+    """Pick ``path`` in the file input ``selector`` (what the file dialog does)."""
+    doc = await page.send("DOM.getDocument")
+    node = await page.send("DOM.querySelector", {"nodeId": doc["root"]["nodeId"], "selector": selector})
+    await page.send("DOM.setFileInputFiles", {"files": [path], "nodeId": node["nodeId"]})
+
+
+def test_a_png_over_any_limit_is_refused_in_one_line_and_the_page_keeps_its_state(server, tmp_path):
+    """Files of 5 MB (over the upload limit) and 9 MB (over the websocket message limit, which used to
+    close the page's connection) picked in the page's file input: each gets the one-line notice, the
+    technique picked before stays, and a slider moved after it still changes the CPU image."""
+    from explorer.web.server import too_big
+
+    async def body():
+        async with Browser(size=(1400, 1000)) as b:
+            page = await open_page(b, server)
+            await asyncio.sleep(1.0)
+            await open_selector(page, "technique")
+            await pick_listed(page, "technique", "emboss")
+            await page.wait_for("Array.from(document.querySelectorAll('#readout div')).some("
+                                "d => d.textContent === 'technique: emboss')", 30)
+            for n, size in enumerate((5_000_000, 9_000_000)):
+                await choose_file(page, "#upload", _big_png(tmp_path / f"big{n}.png", size))
+                said = f"upload refused: {too_big(size)}"
+                await page.wait_for(f"document.querySelector('#notice').textContent.trim() === {said!r}", 60)
+                await mark_image(page)
+                await click_slider(page, "azimuth", 0.2 + 0.5 * n)  # the page is alive: a slider still draws
+                await image_changed(page)
+                assert any(x == "technique: emboss" for x in await readout(page))
+                if SHOTS:
+                    await page.screenshot(os.path.join(SHOTS, f"upload-refused-{size // 1_000_000}MB.png"))
             assert page.errors == [], page.errors
     run(body())

@@ -10,7 +10,6 @@ Skipped without the ``[web]`` extra.
 """
 
 import asyncio
-import contextlib
 import io
 import math
 
@@ -98,9 +97,8 @@ def test_an_upload_over_any_limit_gets_the_one_notice_and_the_page_keeps_its_sta
                 await answered(page, 1)
                 png = b"\x89PNG\r\n\x1a\n"
                 for n, size in enumerate((5_000_000, 9_000_000, 20_000_000)):  # 9 and 20 MB: over the message limit
-                    with pytest.raises(RuntimeError, match="too large") if size > MAX_MESSAGE_BYTES \
-                            else contextlib.nullcontext():  # the call itself is answered, as an error
-                        await page.update(upload={"name": "big.png", "content": png + bytes(size - len(png))})
+                    # the call itself is answered (trame's client would send a failed one's values again)
+                    await page.update(upload={"name": "big.png", "content": png + bytes(size - len(png))})
                     st = await page.until(lambda st: st.get("notice", "").startswith("upload refused"))
                     assert st["notice"] == f"upload refused: {too_big(size)}", st["notice"]
                     assert c.sessions.get(page.sid).state.scene.technique == "emboss"

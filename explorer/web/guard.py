@@ -235,8 +235,8 @@ def quiet_library_logs(out, prefix: str) -> None:
 
 def page_socket(protocol, web_app, max_message: int, too_big):
     """wslink's aiohttp websocket handler for one page, with a :class:`BoundedUnChunker` per connection
-    (``too_big(size)`` told of a message over ``max_message`` bytes, whose call is answered with an
-    error so that the page does not wait for it) and one-line RPC errors."""
+    (``too_big(size)`` told of a message over ``max_message`` bytes, whose call is answered as done:
+    trame's client keeps the values of a call that failed and sends them again with every later change) and one-line RPC errors."""
     import asyncio
 
     from wslink.backends.aiohttp import AioHttpWsHandler
@@ -247,8 +247,8 @@ def page_socket(protocol, web_app, max_message: int, too_big):
 
             def refused(size, rid):
                 too_big(size)
-                if rid is not None:
-                    asyncio.ensure_future(self.sendWrappedError(rid, -32000, "message too large", None, client_id))
+                if rid is not None:  # answered, as a refused change is: the page's client would resend it
+                    asyncio.ensure_future(self.sendWrappedMessage(rid, None, client_id=client_id))
 
             self.unchunkers[client_id] = BoundedUnChunker(max_message, refused)
 

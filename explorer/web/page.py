@@ -372,11 +372,12 @@ class Page:
         finally:
             self.syncing = False
 
-    def say(self, notice: str) -> None:
-        """Show ``notice`` on the page (an error, a refused upload)."""
+    def say(self, notice: str, **values) -> None:
+        """Show ``notice`` on the page (an error, a refused upload), and set the state ``values`` with it."""
         self.syncing = True
         try:
             with self.server.state as st:
                 st.notice = notice
+                st.update(values)
         finally:
             self.syncing = False

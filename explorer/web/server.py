@@ -320,7 +320,7 @@ class Classroom:
             protocol = CoreServer()
             protocol.updateSecret(s.id)
             handler = page_socket(protocol, _SessionWebApp(), MAX_MESSAGE_BYTES,
-                                  lambda size, sid=s.id: self._refuse(sid, f"upload refused: {too_big(size)}"))
+                                  lambda size, sid=s.id: self._refuse_upload(sid, too_big(size)))
             protocol.port_callback(self.port)  # the page's trame server is ready
             page.set_scene(await loop.run_in_executor(self._worker, page.scene_full))
             page.ready()
@@ -447,6 +447,13 @@ class Classroom:
         s = self.sessions.get(sid)
         if s is not None and "page" in s.data:
             s.data["page"].say(message)
+            self.schedule(sid)
+
+    def _refuse_upload(self, sid: str, why: str) -> None:
+        """An upload refused: the notice, and the page's file input emptied (the same file may be picked again)."""
+        s = self.sessions.get(sid)
+        if s is not None and "page" in s.data:
+            s.data["page"].say(f"upload refused: {why}", upload=None)
             self.schedule(sid)
 
     def seen(self, sid: str) -> None:
@@ -613,7 +620,7 @@ class Classroom:
         try:
             path = self._store_upload(sid, upload)
         except ValueError as exc:
-            self._refuse(sid, f"upload refused: {_one_line(exc)}")
+            self._refuse_upload(sid, _one_line(exc))
             return
         old = s.data.get("upload")
         s.data["upload"] = str(path)
@@ -622,7 +629,7 @@ class Classroom:
         try:
             self._changed(sid, s.state.with_height(str(path)))
         except ValueError as exc:
-            self._refuse(sid, f"upload refused: {_one_line(exc).replace(str(path), 'the PNG')}")
+            self._refuse_upload(sid, _one_line(exc).replace(str(path), "the PNG"))
 
     def _store_upload(self, sid: str, upload) -> Path:
         from ..images import load_image_height
