@@ -444,3 +444,26 @@ def test_a_png_over_any_limit_is_refused_in_one_line_and_the_page_keeps_its_stat
                     await page.screenshot(os.path.join(SHOTS, f"upload-refused-{size // 1_000_000}MB.png"))
             assert page.errors == [], page.errors
     run(body())
+
+
+def test_45_bare_posts_leave_a_real_page_working(server):
+    """A script posting to the launcher 45 times (body ``x``, no page loaded) gets no place; a student's
+    page opened right after loads and draws as usual."""
+    import aiohttp
+
+    async def body():
+        async with aiohttp.ClientSession() as http:
+            async def bare():
+                async with http.post(server + "paraview/", data=b"x") as r:
+                    return r.status, await r.text()
+            answers = await asyncio.gather(*[bare() for _ in range(45)])
+        assert {status for status, _ in answers} == {403}, answers[:3]
+        async with Browser(size=(1400, 1000)) as b:
+            page = await open_page(b, server)
+            assert "class is full" not in await page.eval("document.body.textContent")
+            before = (await readout(page))[0]
+            r = await page.rect("#cpu-image")
+            await page.click(r["x"] + 0.45 * r["width"], r["y"] + 0.55 * r["height"])
+            await page.wait_for(f"document.querySelector('#readout div').textContent !== {before!r}", 30)
+            assert page.errors == [], page.errors
+    run(body())

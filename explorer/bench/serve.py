@@ -176,7 +176,8 @@ def run(args: argparse.Namespace) -> int:
     env.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
     out = {"latency": [], "drag_latency": [], "errors": [], "shared": [], "events": 0, "drags": 0, "unanswered": 0}
     try:
-        server, base = spawn_server("--max-sessions", str(args.students + 2), "--size", str(args.size),
+        server, base = spawn_server("--max-sessions", str(args.students + 2), "--per-client", str(args.students + 2),
+                                    "--size", str(args.size),
                                     "--surface", args.surface, "--technique", args.technique, env=env)
     except RuntimeError as exc:
         raise ValueError(str(exc)) from None
