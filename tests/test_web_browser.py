@@ -3,9 +3,11 @@
 The server runs as the command a teacher types (a subprocess on a free loopback port);
 each page is a separate browser context (tests/web_cdp.py). Checked: the page loads with
 no console errors and vtk.js draws the 3D scene; a slider moved with the mouse changes
-the CPU image and the readout; every selector, opened with the mouse, lists its names and each item picked
-changes the picture and the readout as that choice should; a click on the image moves the probe, a drag drags it; two contexts keep
-separate states. Skipped where chromium or the ``[web]`` extra is missing.
+the CPU image and the readout; every selector, opened with the mouse, lists its names and each item
+picked changes the picture and the readout as that choice should; the lamp dragged moves the light; ``s``
+downloads the picture; a file over the limits is refused and the page goes on; bare launcher POSTs leave a
+page working; a click on the image moves the probe, a drag drags it; two contexts keep separate states.
+Skipped where chromium or the ``[web]`` extra is missing.
 """
 
 import asyncio

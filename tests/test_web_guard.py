@@ -10,7 +10,6 @@ Skipped without the ``[web]`` extra.
 """
 
 import asyncio
-import io
 import math
 
 import numpy as np
@@ -22,7 +21,7 @@ pytest.importorskip("trame_vuetify")
 
 from explorer.web.client import PageClient  # noqa: E402
 from explorer.web.guard import BoundedUnChunker, PageTokens, scrub  # noqa: E402
-from explorer.web.server import MAX_MESSAGE_BYTES, MAX_UPLOAD_BYTES, answer_summary, too_big  # noqa: E402
+from explorer.web.server import MAX_MESSAGE_BYTES, answer_summary, too_big  # noqa: E402
 from test_web_server import START, _png, classroom, first_image, run  # noqa: E402
 
 

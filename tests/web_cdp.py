@@ -208,7 +208,8 @@ class Page:
         vk = vk or ord(key.upper())
         await self.send("Input.dispatchKeyEvent", {"type": "keyDown", "key": key, "text": key, "code": code,
                                                    "windowsVirtualKeyCode": vk})
-        await self.send("Input.dispatchKeyEvent", {"type": "keyUp", "key": key, "code": code, "windowsVirtualKeyCode": vk})
+        await self.send("Input.dispatchKeyEvent", {"type": "keyUp", "key": key, "code": code,
+                                                   "windowsVirtualKeyCode": vk})
 
     async def rect(self, selector):
         """The bounding box {x, y, width, height} of the first element matching ``selector``."""

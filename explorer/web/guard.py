@@ -108,8 +108,8 @@ class BoundedUnChunker:
     A chunk is ``id (4 bytes), offset (4), total size (4)`` and the content (see
     :mod:`wslink.chunking`). A message whose declared size exceeds ``max_message_size``
     is never stored: ``too_big(size, rpc_id)`` is called once (``rpc_id`` read from the
-    message's start, or None), its chunks are dropped, and the websocket goes on. At most :data:`MAX_PENDING_MESSAGES` messages are assembled at once
-    (a further one drops the oldest).
+    message's start, or None), its chunks are dropped, and the websocket goes on. At most
+    :data:`MAX_PENDING_MESSAGES` messages are assembled at once (a further one drops the oldest).
     """
 
     def __init__(self, max_message_size: int, too_big=None):
@@ -236,7 +236,8 @@ def quiet_library_logs(out, prefix: str) -> None:
 def page_socket(protocol, web_app, max_message: int, too_big):
     """wslink's aiohttp websocket handler for one page, with a :class:`BoundedUnChunker` per connection
     (``too_big(size)`` told of a message over ``max_message`` bytes, whose call is answered as done:
-    trame's client keeps the values of a call that failed and sends them again with every later change) and one-line RPC errors."""
+    trame's client keeps the values of a call that failed and sends them again with every later change)
+    and one-line RPC errors."""
     import asyncio
 
     from wslink.backends.aiohttp import AioHttpWsHandler

@@ -25,7 +25,8 @@ view the lamp was dragged to, as fractions, and whether the drag goes on; ``came
 whether the drag goes on (see :data:`CAMERA_MOVING`) and optionally an event number answered
 as ``frame_seq``). The server
 pushes ``image`` (a JPEG data URL), ``marker``, ``labels`` (the arrows' names, drawn over the
-3D view), ``lamp`` (where the lamp's grip goes over it), ``download`` (``s``: a PNG to save), ``readout``, ``legend``, ``notice`` and the widgets' values, and the 3D scene through
+3D view), ``lamp`` (where the lamp's grip goes over it), ``download`` (``s``: a PNG to save), ``readout``,
+``legend``, ``notice`` and the widgets' values, and the 3D scene through
 trame-vtk.
 """
 
@@ -117,8 +118,8 @@ LAMP_MOVE = (f"lamp_held && (lamp_at = {_IN_VIEW}, Date.now() - camera_sent >= {
              " && (camera_sent = Date.now(), trigger('light_drag', [lamp_at[0], lamp_at[1], true]))")
 """The held grip follows the pointer at once; the server is sent where, a few times a second (as a camera drag)."""
 LAMP_RELEASE = "lamp_held && (lamp_held = false, trigger('light_drag', [lamp_at[0], lamp_at[1], false]))"
-DOWNLOAD = ("trame.state.watch(['download'], (d) => { if (!d) return; const doc = window.document, a = doc.createElement('a');"
-            " a.href = d.url; a.download = d.name; doc.body.appendChild(a); a.click(); a.remove(); })")
+DOWNLOAD = ("trame.state.watch(['download'], (d) => { if (!d) return;"
+            " const doc = window.document, a = doc.createElement('a'); a.href = d.url; a.download = d.name; doc.body.appendChild(a); a.click(); a.remove(); })")
 """``s``: the server's PNG of the CPU image (``download``: {name, url}) saved by the browser as a download."""
 
 
@@ -236,9 +237,9 @@ class Page:
                                 # the lamp's grip: dragged, it moves the light (the window's light handle)
                                 html.Div(v_show=("lamp || lamp_held",), id="lamp-grip", title="drag to move the light",
                                          classes=("lamp_held ? 'lamp-grip held' : 'lamp-grip'",),
-                                         style=("lamp_held ? {left: (100 * lamp_at[0]) + '%', top: (100 * lamp_at[1])"
-                                                " + '%'} : lamp ? {left: (100 * lamp.x) + '%', top: (100 * lamp.y) + '%'}"
-                                                " : {}",),
+                                         style=("lamp_held ? {left: (100 * lamp_at[0]) + '%',"
+                                                " top: (100 * lamp_at[1]) + '%'} : lamp ? {left: (100 * lamp.x) + '%',"
+                                                " top: (100 * lamp.y) + '%'} : {}",),
                                          lamp_press=LAMP_PRESS, lamp_move=LAMP_MOVE, lamp_release=LAMP_RELEASE,
                                          lamp_cancel=LAMP_RELEASE,
                                          __events=[("lamp_press", "pointerdown"), ("lamp_move", "pointermove"),
@@ -326,7 +327,8 @@ class Page:
         srv.controller.trigger("key")(lambda keysym=None: h.on_key(sid, keysym))
         srv.controller.trigger("pick_image")(lambda fx=None, fy=None: h.on_pick_image(sid, fx, fy))
         srv.controller.trigger("pick_3d")(lambda event=None: h.on_pick_3d(sid, event))
-        srv.controller.trigger("light_drag")(lambda fx=None, fy=None, moving=False: h.on_light_drag(sid, fx, fy, moving))
+        srv.controller.trigger("light_drag")(lambda fx=None, fy=None, moving=False: h.on_light_drag(sid, fx, fy,
+                                                                                                    moving))
         srv.controller.trigger("camera")(lambda camera=None, moving=False, seq=None: h.on_camera(sid, camera, moving,
                                                                                                 seq))
 

@@ -56,7 +56,8 @@ def encode_jpeg(rgb, fmt: str = "JPEG") -> str:
     if a.dtype != np.uint8:
         a = np.rint(np.clip(a[..., :3], 0, 1) * 255).astype(np.uint8)
     buf = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(a[..., :3])).save(buf, fmt, **({"quality": JPEG_QUALITY} if fmt == "JPEG" else {}))
+    options = {"quality": JPEG_QUALITY} if fmt == "JPEG" else {}
+    Image.fromarray(np.ascontiguousarray(a[..., :3])).save(buf, fmt, **options)
     return f"data:image/{fmt.lower()};base64," + base64.b64encode(buf.getvalue()).decode("ascii")
 
 
@@ -90,6 +91,15 @@ def ray_uv(mesh, origin, direction) -> tuple[float, float] | None:
     w = np.array([1.0 - bu[k] - bv[k], bu[k], bv[k]])
     uv = w @ np.asarray(mesh.uv, dtype=np.float64)[f[k]]
     return float(np.clip(uv[0], 0, 1)), float(np.clip(uv[1], 0, 1))
+
+
+def _fractions(fx, fy) -> tuple[float, float] | None:
+    """A point of a view as two finite floats (a page sends them), or None."""
+    try:
+        fx, fy = float(fx), float(fy)
+    except (TypeError, ValueError):
+        return None
+    return (fx, fy) if np.isfinite(fx) and np.isfinite(fy) else None
 
 
 class PageView:
@@ -260,12 +270,9 @@ class PageView:
         """
         from ..app.state import surface_centre
 
-        try:
-            fx, fy = float(fx), float(fy)
-        except (TypeError, ValueError):
+        if _fractions(fx, fy) is None:
             return None
-        if not (np.isfinite(fx) and np.isfinite(fy)):
-            return None
+        fx, fy = _fractions(fx, fy)
         cam = scene_camera(state.scene)
         right, up, forward = cam.basis()
         sx, sy = cam.screen_scale(*state.scene.size)
@@ -289,14 +296,9 @@ class PageView:
     # ------------------------------------------------------------ picking
     def probe_at_pixel(self, fx: float, fy: float) -> tuple[float, float] | None:
         """(u, v) under the picture point at fractions (fx, fy) of its width and height, or None."""
-        if self.frame is None or self.state is None:
+        if self.frame is None or self.state is None or _fractions(fx, fy) is None:
             return None
-        try:
-            fx, fy = float(fx), float(fy)
-        except (TypeError, ValueError):
-            return None
-        if not (np.isfinite(fx) and np.isfinite(fy)):
-            return None
+        fx, fy = _fractions(fx, fy)
         w, h = self.frame.scene.size  # the picture shown (a drag's preview has fewer pixels)
         col, row = int(fx * w), int(fy * h)
         return pixel_uv(self.frame.raster, col, row) if 0 <= col < w and 0 <= row < h else None
