@@ -287,3 +287,22 @@ def test_scrub_keeps_one_line_without_paths():
     assert scrub("cannot read '/tmp/bump-explorer-uploads-x/ab.png':\n  bad") == "cannot read '<path>': bad"
     assert scrub('File "/work/x/explorer/web/server.py", line 3') == 'File "<path>", line 3'
     assert len(scrub("x" * 1000)) == 200
+
+
+def test_a_reloaded_page_takes_the_place_of_its_closed_one():
+    """At the per-client limit a new page from that address frees the address's page that was closed
+    (a reload), not another one still open; with every page still open it is refused."""
+    async def body():
+        async with classroom(per_client=2) as (c, base):
+            async with PageClient(base) as kept:
+                closed = await PageClient(base).open()
+                await first_image(closed)
+                await closed.close()
+                await asyncio.sleep(0.3)  # the server sees the socket go
+                async with PageClient(base) as again:
+                    await first_image(again)
+                    assert c.sessions.get(closed.sid) is None and c.sessions.get(kept.sid) is not None
+                    assert len(c.sessions) == 2
+                    with pytest.raises(RuntimeError, match="already has 2"):
+                        await PageClient(base).open()
+    run(body())

@@ -82,17 +82,17 @@ class ClientLimit:
         self.alive = alive
         self._by_client: dict[str, set[str]] = {}
 
-    def open_here(self, client: str) -> int:
-        sids = self._by_client.get(client, set())
-        sids = {sid for sid in sids if self.alive(sid)}
+    def open_here(self, client: str) -> set[str]:
+        """The sessions of ``client`` still open."""
+        sids = {sid for sid in self._by_client.get(client, set()) if self.alive(sid)}
         if sids:
             self._by_client[client] = sids
         else:
             self._by_client.pop(client, None)
-        return len(sids)
+        return sids
 
     def has_room(self, client: str) -> bool:
-        return self.open_here(client) < self.per_client
+        return len(self.open_here(client)) < self.per_client
 
     def add(self, client: str, sid: str) -> None:
         self._by_client.setdefault(client, set()).add(sid)

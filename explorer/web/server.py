@@ -273,7 +273,11 @@ class Classroom:
         token = body.get("teacher") if isinstance(body, dict) else None
         client = request.remote or "?"
         if not self.sessions.is_teacher_token(token) and not self.clients.has_room(client):
-            return web.json_response({"error": self.clients.message()}, status=429)
+            # a page of this address that was closed (or reloaded) gives its place up first
+            gone = [s for s in map(self.sessions.get, self.clients.open_here(client)) if s.disconnected_at is not None]
+            if not gone:
+                return web.json_response({"error": self.clients.message()}, status=429)
+            await self._free(min(gone, key=lambda s: s.disconnected_at).id)
         try:
             s = await self.open_session(token)
         except ClassFull as exc:
