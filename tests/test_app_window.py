@@ -171,6 +171,12 @@ def test_toggles(fresh):
     driver.set_toggle(ex, "normal8", True)
     assert ex.state.scene.normal_bits == 8
 
+    driver.set_toggle(ex, "point", True)  # raw point sampling of the heights: another picture
+    assert not ex.state.scene.mip
+    point = image(ex).copy()
+    driver.set_toggle(ex, "point", False)
+    assert ex.state.scene.mip and not np.array_equal(image(ex), point)
+
 
 def test_image_buffer_is_the_frame_rounded_with_rows_flipped(fresh):
     """The compiled float32 -> uint8 copy is numpy's x 255 + 1/2, clipped, truncated, bottom row first."""

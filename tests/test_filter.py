@@ -258,3 +258,31 @@ def test_mip_lowers_the_aliasing_of_bricks_on_the_sphere_at_one_sample():
     mip = filtered_image_errors(r.render(scene.replace(mip=True)).rgb, ref)[0]
     two = filtered_image_errors(r.render(scene.replace(samples=2)).rgb, ref)[0]
     assert mip < 0.95 * plain and two < mip  # it helps, but less than 2 x 2 samples
+
+
+def test_the_apps_default_picture_filters_the_pole_of_the_sphere_and_m_shows_point_sampling():
+    """The app's default scene (the brick on the sphere, blinn) reads the heights at each pixel's footprint:
+    at the pole, where the brick's texels shrink below a pixel, its error against the 4 x 4-supersampled render
+    of the same scene is about half the raw point sampling's on average and a third at the 99th percentile
+    (measured: mean 4.0 against 7.8, p99 27 against 90, of 255); ``P`` shows the point sampling and back."""
+    from explorer.app.keys import apply_key
+    from explorer.app.state import AppState
+
+    state = AppState()
+    assert state.scene.mip and state.scene.technique == "blinn" and state.scene.surface == "sphere"
+    raw = apply_key(state, "P")
+    assert not raw.scene.mip and apply_key(raw, "P") == state
+    r = Renderer()
+    ref = np.asarray(r.render(state.scene.replace(samples=4)).rgb, dtype=np.float64)
+    frame = r.render(state.scene)
+    uv = np.full((*state.scene.size[::-1], 2), np.nan)
+    uv.reshape(-1, 2)[frame.raster.index] = frame.raster.uv
+    pole = uv[..., 1] > 0.9  # the top of the sphere, v -> 1
+    assert pole.sum() > 2000  # the default camera sees it
+
+    def error(scene):
+        e = 255.0 * np.max(np.abs(np.asarray(r.render(scene).rgb, dtype=np.float64) - ref), axis=-1)[pole]
+        return e.mean(), np.percentile(e, 99)
+
+    (mean, p99), (raw_mean, raw_p99) = error(state.scene), error(raw.scene)
+    assert mean < 0.6 * raw_mean and p99 < 0.4 * raw_p99, (mean, p99, raw_mean, raw_p99)

@@ -77,6 +77,7 @@ TOGGLE_CHANGES: dict[str, Callable] = {
     "mistake": lambda s, on: s.with_scene(mistake=on),
     "directx": lambda s, on: s.with_scene(green="directx" if on else "opengl"),
     "normal8": lambda s, on: s.with_scene(normal_bits=8 if on else 32),
+    "point": lambda s, on: s.with_scene(mip=not on),
 }
 
 
@@ -90,7 +91,7 @@ def widget_values(state: AppState) -> tuple[dict, dict]:
               "texture": state.texture, "renorm": s.renorm}
     flags = {"glyphs": state.glyphs, "field": state.field, "displaced": state.displaced,
              "error_map": state.error_map, "mistake": s.mistake, "directx": s.green == "directx",
-             "normal8": s.normal_bits == 8}
+             "normal8": s.normal_bits == 8, "point": not s.mip}
     return values, flags
 
 

@@ -34,7 +34,7 @@ from .text import caption_height, caption_lines
 Rect = tuple[float, float, float, float]  # x0, y0, x1, y1 in pixels
 
 SLIDERS = (("azimuth", "elevation", "amplitude", "technique"), ("surface", "height", "texture", "renorm"))
-TOGGLES = ("glyphs", "field", "displaced", "error_map", "mistake", "directx", "normal8")
+TOGGLES = ("glyphs", "field", "displaced", "error_map", "mistake", "directx", "normal8", "point")
 TOGGLE_LABELS = {
     "glyphs": "arrows",
     "field": "N\u2032 field",
@@ -43,6 +43,7 @@ TOGGLE_LABELS = {
     "mistake": "mistake n + D",
     "directx": "DirectX green",
     "normal8": "8-bit normal map",
+    "point": "point sampling",
 }
 EM = 0.62  # average advance of DejaVu Sans (with spaces), in font sizes
 TITLE_CHARS = 24  # longest slider title, characters

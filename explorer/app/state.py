@@ -31,6 +31,16 @@ HEIGHT_CHOICES = tuple(HEIGHT_NAMES)
 # is seen from the side. Each sits on a mortar line of the default brick height, so D is visible.
 DEFAULT_PROBE = {"plane": (0.7, 0.6471), "sphere": (0.9425, 0.7822), "torus": (0.91, 0.2274), "cylinder": (0.89, 0.3575)}
 
+
+
+def app_scene(**changes) -> Scene:
+    """The app's starting scene: :class:`Scene`'s defaults with an image height's (Bu, Bv) filtered by each
+    pixel's footprint (``maps.mip``), so the default brick on the sphere shows no point-sampling speckle at
+    the pole, where its texels shrink below a pixel. The ``P`` key and the "point sampling" toggle show the
+    raw point sampling (a lesson on aliasing)."""
+    return Scene(mip=True).replace(**changes) if changes else Scene(mip=True)
+
+
 APP_FIELDS = ("probe", "glyphs", "field", "displaced", "texture", "error_map", "help", "caption", "notice")
 ELEVATION_RANGE = (-10.0, 90.0)
 AMPLITUDE_SPAN = 6.0  # the amplitude slider runs from 0 to this many times the height's default amplitude
@@ -43,7 +53,8 @@ class AppState:
     Attributes
     ----------
     scene : Scene
-        What both views picture (the CPU image renders exactly this scene).
+        What both views picture (the CPU image renders exactly this scene); by default
+        :func:`app_scene`.
     probe : (float, float)
         The (u, v) where the glyphs stand and the readout is evaluated.
     glyphs : bool
@@ -66,7 +77,7 @@ class AppState:
         name, "last step").
     """
 
-    scene: Scene = field(default_factory=Scene)
+    scene: Scene = field(default_factory=app_scene)
     probe: tuple[float, float] | None = None
     glyphs: bool = True
     field: bool = False

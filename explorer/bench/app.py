@@ -60,9 +60,9 @@ def run(args: argparse.Namespace) -> int:
 
     prepare_offscreen()
     from ..app import driver
-    from ..app.state import AppState
+    from ..app.state import AppState, app_scene
     from ..app.window import Explorer
-    from ..scene import TECHNIQUE_NAMES, Scene
+    from ..scene import TECHNIQUE_NAMES
 
     w, h = args.window_size
     if not (16 <= args.size <= 4096):
@@ -71,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--repeats must be at least 1")
     if args.technique not in TECHNIQUE_NAMES:
         raise ValueError(f"unknown technique {args.technique!r}; choose one of {', '.join(TECHNIQUE_NAMES)}")
-    state = AppState(scene=Scene(surface=args.surface, technique=args.technique, size=(args.size, args.size)))
+    state = AppState(scene=app_scene(surface=args.surface, technique=args.technique, size=(args.size, args.size)))
     ex = Explorer(state, window_size=(w, h), off_screen=True, msaa=args.msaa)
     rw = ex.render_window
 

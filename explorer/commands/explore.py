@@ -57,9 +57,9 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def _state(args):
-    from ..app.state import AppState
+    from ..app.state import AppState, app_scene
 
-    scene = scene_from_args(args)
+    scene = scene_from_args(args, base=app_scene())
     kw = dict(glyphs=not args.no_glyphs, field=args.field, displaced=args.displaced, error_map=args.error_map,
               help=args.help_overlay)
     if args.texture:

@@ -61,13 +61,12 @@ def run(args: argparse.Namespace) -> int:
     import os
     import signal
 
-    from ..app.state import AppState
-    from ..scene import Scene
+    from ..app.state import AppState, app_scene
     from ..web.server import Classroom, serve_forever
 
     # a page's websocket messages are small; an upload is the largest (see explorer.web.server.MAX_UPLOAD_BYTES)
     os.environ.setdefault("WSLINK_MAX_AUTHENTICATED_MSG_SIZE", str(8 * 1024 * 1024))
-    start = AppState(scene=Scene(surface=args.surface, technique=args.technique, size=(args.size, args.size)))
+    start = AppState(scene=app_scene(surface=args.surface, technique=args.technique, size=(args.size, args.size)))
     classroom = Classroom(start, host=args.host, port=args.port, max_sessions=args.max_sessions,
                           follow=args.follow, idle_timeout=args.idle_timeout)
     classroom.warm_up()
