@@ -79,9 +79,10 @@ def plain(text: str, unicode_ok: bool) -> str:
 
 
 def legend_lines(mistake: bool, displaced: bool, glyphs: bool, field: bool,
-                 glyph_scale: float = 1.0) -> list[tuple[str, tuple]]:
+                 glyph_scale: float = 1.0, outside: bool = False) -> list[tuple[str, tuple]]:
     """(text, colour) lines naming each arrow shown, with its formula (and the arrows' scale when
-    they are drawn shorter than to scale, to fit the view)."""
+    they are drawn shorter than to scale, to fit the view; ``outside``: that even the shortest
+    readable arrows leave the view)."""
     if not glyphs and not field:
         return [("arrows hidden (g shows them)", (0.7, 0.7, 0.7))]
     names = ["Ou", "Ov", "N", "D", "N'", "L"] if glyphs else ["N'"]
@@ -95,10 +96,11 @@ def legend_lines(mistake: bool, displaced: bool, glyphs: bool, field: bool,
         out.append((text, colour))
     if field:
         out.append(("field: unit N\u2032 over the surface", ARROWS["N'"][0]))
-    if glyphs and glyph_scale < 0.995:  # what rounds to 1.00 is drawn to scale
+    if glyphs and (glyph_scale < 0.995 or outside):  # what rounds to 1.00 is drawn to scale
         from .fonts import DIM
 
-        out.append((f"arrows scaled {glyph_scale:.2f}\u00d7 to fit", DIM))
+        scaled = f"arrows scaled {glyph_scale:.2f}\u00d7" if glyph_scale < 0.995 else "arrows"
+        out.append((f"{scaled} to fit" if not outside else f"{scaled}: some leave the view", DIM))
     return out
 
 

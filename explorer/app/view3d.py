@@ -27,9 +27,12 @@ from ..vecmath import normalize
 from ..render.context import scene_camera, sees_only_fronts
 from .fonts import DESK, Sizes, style_text
 from .layers import AppContext
-from .onscreen import fit_scale, place_labels, project
+from .onscreen import READABLE_LABELS, fit_scale, place_labels, project, tips_inside
 from .state import AppState, surface_centre, surface_scale
 from .text import ARROWS, font_file, text_width
+
+
+ARROW_AMBIENT = 0.8  # of an arrow's colour shown unlit: the rest is its diffuse shading
 
 
 def arrow_matrix(start, vector, width_cap: float) -> np.ndarray | None:
@@ -111,6 +114,8 @@ class SceneView:
         self.field_vectors: np.ndarray | None = None
         self.glyph_scale = 1.0  # k: arrows drawn k times their length to stay in view
         self.label_boxes: dict = {}  # name -> display box (x0, y0, x1, y1) of each label shown
+        self.arrow_segments: dict = {}  # name -> [shaft, head] segments on screen, display pixels, as drawn
+        self.glyphs_outside = False  # the arrows, at the shortest readable scale, still leave the view
         self._draws: dict = {}  # name -> (start, vector, width cap) at k = 1
         self._normal = None
         self._label_px = 18
@@ -153,10 +158,12 @@ class SceneView:
             m.SetInputData(source.GetOutput())
             a = vtk.vtkActor()
             a.SetMapper(m)
+            # Mostly ambient: an arrow shows its label's colour from every side, L too, whose sides face
+            # away from the lamp it points at (with 0.35 ambient it read grey-khaki beside its pale label)
             a.GetProperty().SetColor(*colour)
-            a.GetProperty().SetAmbient(0.35)
-            a.GetProperty().SetDiffuse(0.75)
-            a.GetProperty().SetSpecular(0.2)
+            a.GetProperty().SetAmbient(ARROW_AMBIENT)
+            a.GetProperty().SetDiffuse(1.0 - ARROW_AMBIENT)
+            a.GetProperty().SetSpecular(0.15)
             a.SetPickable(False)
             a.VisibilityOff()
             renderer.AddActor(a)
@@ -329,7 +336,9 @@ class SceneView:
         # N and N' end close together when D is short: one label "N, N'" then; D's label only when D is long
         ratio = np.linalg.norm(d) / base_len if base_len > 1e-12 else 0.0
         prime = "N\u2032" if font_file() else "N'"
-        self.labels["N'"].GetMapper().SetInput(f"N, {prime}" if ratio < 0.15 else prime)
+        base_name = "n" if state.scene.mistake else "N"  # as the legend: the mistake adds D to the unit n
+        self.labels["N"].GetMapper().SetInput(base_name)
+        self.labels["N'"].GetMapper().SetInput(f"{base_name}, {prime}" if ratio < 0.15 else prime)
         self._merged = {"N": ratio < 0.15, "D": ratio < 0.3}  # labels not drawn: N inside "N, N'", D too short
         for name, key in (("Ou", "Ou"), ("Ov", "Ov"), ("N", "N"), ("D", "D"), ("N'", "N'"), ("exact", "exact")):
             if name in draws:
@@ -432,7 +441,7 @@ class SceneView:
         draws = dict(self._draws)
         if not draws:
             self.glyph_scale = 1.0
-            self.label_boxes = {}
+            self.label_boxes, self.arrow_segments, self.glyphs_outside = {}, {}, False
             return 1.0
         cam = scene_camera(state.scene)
         key = (cam, tuple(picture), tuple(view), seen, self._label_px)
@@ -443,21 +452,30 @@ class SceneView:
         return k
 
     def _fit(self, cam, picture, view, seen, draws) -> float:
-        """:meth:`fit` itself: arrows scaled by the k found, labels placed."""
+        """:meth:`fit` itself: arrows scaled by the k found, labels placed off every arrow."""
         px0, py0, px1, py1 = picture
         pw, ph = max(1.0, px1 - px0), max(1.0, py1 - py0)
         bounds = (view[0] - px0, py1 - view[3], view[2] - px0, py1 - view[1])  # the viewport, picture pixels
         f = self._label_px
         starts = {n: d[0] for n, d in draws.items()}
         vectors = {n: d[1] for n, d in draws.items()}
-        k = fit_scale(cam, starts, vectors, (pw, ph), bounds, margin=1.2 * f)
         origin = starts.get("N", next(iter(starts.values())))
+        right = cam.basis()[0]
+        ref = float(np.linalg.norm(vectors["N"])) if "N" in vectors else 0.0
+        o2, r2 = project(cam, np.array([origin, origin + ref * right]), (pw, ph))
+        n_px = float(np.hypot(*(r2 - o2)))  # N's length on screen at k = 1, seen side-on
+        floor = READABLE_LABELS * 1.25 * f / n_px if n_px > 1e-9 else 1.0
+        k = fit_scale(cam, starts, vectors, (pw, ph), bounds, margin=1.2 * f, floor=floor)
+        self.glyphs_outside = not tips_inside(cam, starts, vectors, (pw, ph), bounds, k)
         for name, (start, vector, cap) in draws.items():
             self._place_arrow(name, origin + k * (start - origin), k * np.asarray(vector), k * cap)
         self.glyph_scale = k
         r = getattr(self, "_probe_r", None)
         if r is not None:
             self.probe_actor.SetScale(*(r * k,) * 3)
+        segments = self._arrow_segments(cam, (pw, ph), origin, k, draws, bounds)
+        self.arrow_segments = {n: [((px0 + a[0], py1 - a[1]), (px0 + b[0], py1 - b[1]), hw) for a, b, hw in segs]
+                               for n, segs in segments.items()}  # display pixels (y up), as label_boxes
         # labels
         if seen is None:
             p = np.asarray(origin)
@@ -487,7 +505,10 @@ class SceneView:
         anchors, dirs, sizes = {}, {}, {}
         for i, n in enumerate(names):
             tip, base = pts[i], pts[m + i]
-            anchors[n] = 0.5 * (tip + base) if n == "D" else tip
+            anchor = 0.5 * (tip + base) if n == "D" else tip
+            if not (bounds[0] <= anchor[0] <= bounds[2] and bounds[1] <= anchor[1] <= bounds[3]):
+                continue  # an arrow that leaves the view: no label floating at the edge
+            anchors[n] = anchor
             dirs[n] = tip - base
             if n == "D":
                 dirs[n] = np.array([-(tip - base)[1], (tip - base)[0]])  # beside D, not along it
@@ -495,7 +516,8 @@ class SceneView:
             sizes[n] = (text_width(text, f) + 0.4 * f, 1.25 * f)
         o = pts[-1]
         dot = 0.6 * f
-        boxes = place_labels(anchors, dirs, sizes, bounds, avoid=[(o[0] - dot, o[1] - dot, o[0] + dot, o[1] + dot)])
+        boxes = place_labels(anchors, dirs, sizes, bounds, avoid=[(o[0] - dot, o[1] - dot, o[0] + dot, o[1] + dot)],
+                             segments=segments)
         self.label_boxes = {}
         for n in self.labels:
             if n not in boxes:
@@ -507,6 +529,43 @@ class SceneView:
             self.labels[n].VisibilityOn()
             self.label_boxes[n] = (px0 + b[0], py1 - b[3], px0 + b[2], py1 - b[1])
         return k
+
+    def _arrow_segments(self, cam, picture, origin, k, draws, bounds) -> dict:
+        """Arrow name -> [shaft, head] :data:`~explorer.app.onscreen.Segment` in picture pixels: what
+        :func:`arrow_matrix` draws of each arrow at scale k inside the view (the source's shaft and tip
+        radii times the arrow's width; the head its last tip-length fraction). Each part is sampled
+        along its length: the samples in front of the eye and inside ``bounds`` give the part's seen
+        ends, and the widest of their on-screen half widths (plus a pixel of edge) its half width, so
+        an arrow running out of the view, or past the eye, counts only where it is drawn."""
+        src = self._arrow_source
+        shaft_r, tip_r, tip_len = src.GetShaftRadius(), src.GetTipRadius(), src.GetTipLength()
+        right = cam.basis()[0]
+        x0, y0, x1, y1 = bounds
+        out = {}
+        for name, (start, vector, cap) in draws.items():
+            v = k * np.asarray(vector, dtype=np.float64)
+            length = float(np.linalg.norm(v))
+            if not np.isfinite(length) or length < 1e-9 or not self.arrows[name].GetVisibility():
+                continue
+            s0 = origin + k * (np.asarray(start, dtype=np.float64) - origin)
+            w = min(length, k * cap)
+            parts = []
+            for (t0, t1), radius in (((0.0, 1.0 - tip_len), shaft_r), ((1.0 - tip_len, 1.0), tip_r)):
+                t = np.linspace(t0, t1, 33)
+                pts = s0 + t[:, None] * v
+                x, y, depth = cam.project(np.concatenate((pts, pts + w * right)), *picture)
+                x, y, depth = (np.asarray(a, dtype=np.float64).reshape(2, -1) for a in (x, y, depth))
+                half = radius * np.hypot(x[1] - x[0], y[1] - y[0]) + 1.0
+                seen = (depth[0] > 1e-9) & (x[0] >= x0 - half) & (x[0] <= x1 + half) & (y[0] >= y0 - half) \
+                    & (y[0] <= y1 + half)
+                idx = np.flatnonzero(seen)
+                if len(idx):
+                    a, b = idx[0], idx[-1]
+                    parts.append(((float(x[0, a]), float(y[0, a])), (float(x[0, b]), float(y[0, b])),
+                                  float(half[a:b + 1].max())))
+            if parts:
+                out[name] = parts
+        return out
 
     def label_marks(self, picture) -> list[dict]:
         """The labels :meth:`fit` placed, for a page that draws them itself (vtk.js has no 2D text):

@@ -460,7 +460,8 @@ class Explorer:
 
     def _legend(self) -> list:
         s = self.state
-        return legend_lines(s.scene.mistake, s.displaced, s.glyphs, s.field, self.glyph_scale)
+        outside = self.scene_view is not None and self.scene_view.glyphs_outside
+        return legend_lines(s.scene.mistake, s.displaced, s.glyphs, s.field, self.glyph_scale, outside)
 
     def _update_legend(self) -> None:
         self.panel.set_legend(self._legend())

@@ -232,7 +232,8 @@ class PageView:
         return readout_lines(state.probe, vectors, state.scene, seen, error, probe_sees_back(self.frame, self.marker))
 
     def _legend(self, state: AppState) -> list[list[str]]:
-        lines = legend_lines(state.scene.mistake, state.displaced, state.glyphs, state.field, self.glyph_scale)
+        lines = legend_lines(state.scene.mistake, state.displaced, state.glyphs, state.field, self.glyph_scale,
+                             self.scene_view.glyphs_outside)
         return [[text, css(colour)] for text, colour in lines]
 
     # ------------------------------------------------------------ picking
