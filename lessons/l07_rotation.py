@@ -25,8 +25,9 @@ def vec(v, fmt="{:+.3f}"):
     return "(" + ", ".join(fmt.format(float(x)) for x in v) + ")"
 
 
-def rotation_numbers(scene, probe):
-    """Rows of the numeric panel: the rotation taking n to N' at the probe, in tangent space (t, b, n)."""
+def rotation_at(scene, probe):
+    """The rotation taking n to N' at the probe, in tangent space (t, b, n): N', q, R, Euler (deg), axis, angle
+    (deg) and the larger residual of R n and q n q* against N'."""
     s = make_surface(scene.surface)
     a = scene.effective_amplitude
     n_ts = tangent_normals(s, make_height(scene.height, scene.k), a, np.asarray(probe))
@@ -37,6 +38,24 @@ def rotation_numbers(scene, probe):
     axis = normalize(np.cross(z, n_ts))
     angle = np.degrees(2 * np.arctan2(np.linalg.norm(q[1:]), q[0]))
     residual = max(np.abs(m @ z - n_ts).max(), np.abs(quat_rotate(q, z) - n_ts).max())
+    return n_ts, q, m, e, axis, angle, residual
+
+
+def live_numbers(scene, probe):
+    """The numeric panel in three lines, for the live app's caption (at the live probe)."""
+    n_ts, q, m, e, axis, angle, _ = rotation_at(scene, probe)
+    rows = "; ".join(" ".join(f"{x:+.3f}" for x in row) for row in m)
+    return [f"at (u, v) = ({probe[0]:.3f}, {probe[1]:.3f}): N' = {vec(n_ts)} in (t, b, n), axis k = {vec(axis)}, "
+            f"angle {angle:.2f} deg",
+            f"matrix R (9 numbers) = [{rows}]",
+            f"quaternion q (4) = {vec(q, '{:+.4f}')};   Euler (roll, pitch, yaw) (3) = {vec(e, '{:+.2f}')} deg"]
+
+
+def rotation_numbers(scene, probe):
+    """Rows of the numeric panel: the rotation taking n to N' at the probe, in tangent space (t, b, n)."""
+    a = scene.effective_amplitude
+    z = np.array([0.0, 0.0, 1.0])
+    n_ts, q, m, e, axis, angle, residual = rotation_at(scene, probe)
     return [
         f"probe (u, v) = ({probe[0]:.3f}, {probe[1]:.3f}), a = {a:g}",
         "tangent space (t, b, n):",
@@ -92,6 +111,7 @@ class Rotation(Lesson):
                   caption="Instead of adding D, turn n into N': a rotation about the axis k = n x N' (dashed; it lies in "
                           "the tangent plane, perpendicular to D) by the angle between n and N'.")
         self.snap("numbers", table(rotation_numbers(self.scene, self.probe)), equations(FORMULAS), key=True,
+                  numbers=live_numbers,
                   formula=r"$\mathrm{store\ in\ tangent\ space:\ 9\ (matrix),\ 4\ (quaternion)\ or\ 3\ (Euler)\ numbers}$",
                   caption="The same rotation at the probe three ways, computed by the core; each takes the tangent-space "
                           "z axis exactly onto the stored N'. Euler angles are the most compact, the quaternion blends "

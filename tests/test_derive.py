@@ -73,7 +73,8 @@ def test_app_quantity_ignores_every_part_it_does_not_read(quantity):
     value = getattr(AppContext(base, memo, renderer), quantity)
     reads = APP_QUANTITIES.reads_of(quantity)
     app_changes = {"probe": (0.3, 0.6), "glyphs": False, "field": True, "displaced": True, "texture": "height",
-                   "error_map": True, "help": True, "caption": "a caption", "notice": "saved x.png"}
+                   "error_map": True, "help": True, "caption": "a caption", "notice": "saved x.png",
+                   "marks": (("k", (0, 0, 1), (0.5, 0, 0), (250, 250, 250)),)}
     assert set(app_changes) == set(APP_FIELDS)
     for change in [c for c in CHANGES if not _declared(reads, c) and c not in ("mesh_path",)]:
         if change == "surface":

@@ -311,12 +311,12 @@ def test_live_lesson_in_the_app_follows_the_n_and_b_keys():
 
     ex, st = open_lesson("dot3", window_size=(900, 560), off_screen=True)
     try:
-        assert ex.state.scene == st.steps[0].scene and "1/3" in ex.state.caption
+        assert ex.state.scene == st.steps[0].shown.scene and "1/3" in ex.state.caption
         for key, index in (("n", 1), ("n", 2), ("b", 1)):
             ex.interactor.SetKeySym(key)
             ex.interactor.InvokeEvent("KeyPressEvent")
             assert st.index == index
-            assert ex.state.scene == st.steps[index].scene and ex.state.probe == st.steps[index].probe
+            assert ex.state.scene == st.steps[index].shown.scene and ex.state.probe == st.steps[index].probe
             assert f"{index + 1}/3 {st.steps[index].name}" in ex.state.caption
         assert not ex.errors
         img = ex.screenshot()

@@ -189,6 +189,7 @@ LAYERS = {
     "help": (None, lambda st: ("help",) if st.help else None),
     "caption": (None, lambda st: ("caption",) if st.caption else None),
     "notice": (None, lambda st: ("notice",) if st.notice else None),
+    "marks": ("scene", lambda st: ("marks",) if st.marks else None),
     "labels": ("scene", lambda st: (("glyphs", "displaced", "shape.surface", "view") + _probe_reads(st))
                if st.glyphs else None),
 }

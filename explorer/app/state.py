@@ -41,7 +41,7 @@ def app_scene(**changes) -> Scene:
     return Scene(mip=True).replace(**changes) if changes else Scene(mip=True)
 
 
-APP_FIELDS = ("probe", "glyphs", "field", "displaced", "texture", "error_map", "help", "caption", "notice")
+APP_FIELDS = ("probe", "glyphs", "field", "displaced", "texture", "error_map", "help", "caption", "notice", "marks")
 ELEVATION_RANGE = (-10.0, 90.0)
 AMPLITUDE_SPAN = 6.0  # the amplitude slider runs from 0 to this many times the height's default amplitude
 
@@ -75,6 +75,10 @@ class AppState:
     notice : str or None
         A one-line message shown for a moment in place of the key hint (a saved file's
         name, "last step").
+    marks : tuple
+        Dashed world-space segments over the 3D view (a lesson's rotation axis): (label or
+        None, origin (3,), vector (3,), (r, g, b) in 0..255) tuples, as a lesson's
+        :func:`~explorer.lesson.base.vtk` panel gives them.
     """
 
     scene: Scene = field(default_factory=app_scene)
@@ -87,6 +91,7 @@ class AppState:
     help: bool = False
     caption: str | None = None
     notice: str | None = None
+    marks: tuple = ()
 
     def __post_init__(self):
         if not isinstance(self.scene, Scene):
@@ -106,6 +111,7 @@ class AppState:
             raise ValueError(f"unknown texture {self.texture!r}; choose one of {', '.join(TEXTURES)}")
         for name in ("glyphs", "field", "displaced", "error_map", "help"):
             object.__setattr__(self, name, bool(getattr(self, name)))
+        object.__setattr__(self, "marks", tuple(_mark(m) for m in self.marks))
 
     def replace(self, **changes) -> "AppState":
         """A new state with some fields changed (validated again)."""
@@ -179,6 +185,19 @@ class AppState:
     def amplitude_range(self) -> tuple[float, float]:
         """The amplitude slider's range for this surface and height."""
         return (0.0, AMPLITUDE_SPAN * self.scene.replace(amplitude=None).effective_amplitude)
+
+
+def _mark(mark) -> tuple:
+    """One of :attr:`AppState.marks` as plain, hashable numbers (one clear error if it is not one)."""
+    try:
+        label, origin, vector, rgb = mark
+        out = (None if label is None else str(label), tuple(float(x) for x in origin),
+               tuple(float(x) for x in vector), tuple(int(c) for c in rgb))
+    except (TypeError, ValueError):
+        raise ValueError(f"a mark is (label, origin, vector, (r, g, b)), got {mark!r}") from None
+    if len(out[1]) != 3 or len(out[2]) != 3 or len(out[3]) != 3 or not all(map(math.isfinite, out[1] + out[2])):
+        raise ValueError(f"a mark needs a finite 3D origin and vector and an RGB colour, got {mark!r}")
+    return out
 
 
 def surface_centre(surface: str) -> tuple[float, float, float]:

@@ -71,10 +71,16 @@ def font_file() -> str | None:
     return None
 
 
+# VTK reads a plain "|" in a text actor's string as MathText's column separator and drops it ("N / |N|" drew
+# as "N /N"); the Latin letter dental click draws the same upright bar in DejaVu Sans and is left alone.
+BAR = "\u01c0"
+
+
 def plain(text: str, unicode_ok: bool) -> str:
-    """``text`` as is, or with its symbols spelled in ASCII when no Unicode font is available."""
+    """``text`` as VTK should draw it: as is but for "|" (drawn as :data:`BAR`), or with its symbols
+    spelled in ASCII when no Unicode font is available."""
     if unicode_ok:
-        return text
+        return text.replace("|", BAR)
     return "".join(_ASCII.get(ch, ch) for ch in text)
 
 

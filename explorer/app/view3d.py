@@ -260,6 +260,8 @@ class SceneView:
             self.update_light(state, probe() if state.glyphs else None, place_handle=place_handle)
         if "field" in changed:
             self.update_field(state)
+        if "marks" in changed:
+            self.update_marks(state)
 
     def update_surface(self, state: AppState) -> None:
         ctx: AppContext = self._derive(state)
@@ -399,6 +401,59 @@ class SceneView:
         self.field_poly.Modified()
         self.field_vectors = vectors
         self.field_actor.VisibilityOn()
+
+    MARK_DASHES = 7  # a mark is drawn as this many dashes, gaps between, over the scene
+
+    def update_marks(self, state: AppState) -> None:
+        """The dashed marks of ``state.marks`` (a lesson's rotation axis), each with its label at its end."""
+        import vtk
+
+        marks = getattr(self, "_marks", None)
+        if marks is None:
+            self._marks = marks = []
+        for line, label in marks:
+            self.renderer.RemoveActor(line)
+            self.renderer.RemoveViewProp(label)
+        marks.clear()
+        for text, origin, vector, rgb in state.marks:
+            o, v = np.asarray(origin), np.asarray(vector)
+            n = 2 * self.MARK_DASHES
+            points = vtk.vtkPoints()
+            cells = vtk.vtkCellArray()
+            for i in range(0, n, 2):
+                cells.InsertNextCell(2)
+                for t in (i / (n - 1), (i + 1) / (n - 1)):
+                    cells.InsertCellPoint(points.InsertNextPoint(*(o + t * v)))
+            poly = vtk.vtkPolyData()
+            poly.SetPoints(points)
+            poly.SetLines(cells)
+            mapper = vtk.vtkPolyDataMapper()
+            mapper.SetInputData(poly)
+            line = vtk.vtkActor()
+            line.SetMapper(mapper)
+            colour = tuple(c / 255.0 for c in rgb)
+            line.GetProperty().SetColor(*colour)
+            line.GetProperty().SetLineWidth(3.0)
+            line.GetProperty().SetLighting(False)
+            line.SetPickable(False)
+            self.renderer.AddActor(line)
+            label = vtk.vtkActor2D()
+            mapper2 = vtk.vtkTextMapper()
+            mapper2.SetInput(text or "")
+            style_text(mapper2.GetTextProperty(), self._label_px, colour, bold=True)
+            mapper2.GetTextProperty().SetShadow(True)
+            label.SetMapper(mapper2)
+            label.GetPositionCoordinate().SetCoordinateSystemToWorld()
+            label.GetPositionCoordinate().SetValue(*(o + v))
+            label.SetVisibility(bool(text))
+            label.SetPickable(False)
+            self.renderer.AddViewProp(label)
+            marks.append((line, label))
+
+    @property
+    def mark_actors(self) -> list:
+        """(dashed line actor, label actor) of each mark shown."""
+        return list(getattr(self, "_marks", None) or [])
 
     @staticmethod
     def _field_glyphs(state: AppState, points, vectors):

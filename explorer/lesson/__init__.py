@@ -19,7 +19,7 @@ the on-screen caption. :class:`Stepper` does the walking.
 This package imports no VTK: only the VTK panels do, lazily.
 """
 
-from .base import Lesson, Panel, Step, cpu, equations, error, picture, pixels, plot, right, table, vtk, wrong
+from .base import Lesson, LiveView, Panel, Step, cpu, equations, error, picture, pixels, plot, right, table, vtk, wrong
 from .runner import discover, find, lessons_dir, render_lesson, run_lessons
 
 
@@ -58,19 +58,22 @@ class Stepper:
         s = self.current
         return f"{self.lesson.number}. {self.lesson.title}  [{self.index + 1}/{len(self.steps)} {s.name}]\n{s.text}"
 
-    def live_caption(self) -> str:
+    def live_caption(self, probe=None) -> str:
         """The live app's caption: title and position, the caption written for the live view
-        (:attr:`Step.live_caption`) and the formula as one ``$...$`` line, typeset by the app."""
+        (:attr:`Step.live_caption`), the step's numbers at ``probe`` (default: the step's; see
+        :class:`~explorer.lesson.base.LiveView`) and the formula as one ``$...$`` line, typeset by the app."""
         s = self.current
         head = f"{self.lesson.number}. {self.lesson.title}  [{self.index + 1}/{len(self.steps)} {s.name}]"
         f = s.formula.strip()
         formula = f if f.startswith("$") and f.endswith("$") and f.count("$") == 2 else s.plain_formula
-        return "\n".join(x for x in (head, s.live_caption, formula) if x)
+        v = s.shown
+        numbers = "\n".join(v.numbers(v.scene, s.probe if probe is None else probe)) if v.numbers else ""
+        return "\n".join(x for x in (head, s.live_caption, numbers, formula) if x)
 
     @property
     def at_end(self) -> bool:
         return self.index == len(self.steps) - 1
 
 
-__all__ = ["Lesson", "Panel", "Step", "Stepper", "cpu", "discover", "equations", "error", "find", "lessons_dir", "load",
+__all__ = ["Lesson", "LiveView", "Panel", "Step", "Stepper", "cpu", "discover", "equations", "error", "find", "lessons_dir", "load",
            "picture", "pixels", "plot", "render_lesson", "right", "run_lessons", "table", "vtk", "wrong"]

@@ -167,6 +167,63 @@ def right(panel: Panel, label: str | None = None) -> Panel:
     return dataclasses.replace(panel, verdict="right", label=panel.label if label is None else label)
 
 
+# scene field (or "error": an error map beside a picture) -> how the live app switches it
+SWITCHES = (("mistake", "the mistake with k"), ("error", "the error map with x"), ("green", "the green channel with G"),
+            ("normal_bits", "8-bit maps with the toggle"), ("renorm", "the renormalization with z"),
+            ("technique", "the technique with , and ."))
+LIVE_KINDS = ("vtk", "cpu", "error")  # what the live app can show of a slide: its 3D view, CPU image, error map
+
+
+@dataclass(frozen=True)
+class LiveView:
+    """What the live app shows for a step: one of its slide's pictures, as the app's own toggles.
+
+    The app has one CPU image beside the 3D view, so a slide of several pictures is shown
+    live by one: the panel named by ``snap(..., shows=i)``, else the first ``vtk`` panel,
+    else the first picture marked :func:`wrong` (the mistake the caption is about), else
+    the first CPU image or error map; none of those (a plot, a table): the step's scene.
+
+    Attributes
+    ----------
+    scene : Scene
+        The shown panel's scene (the step's scene with the panel's changes).
+    toggles : dict
+        The app's toggles it sets (AppState fields): ``error_map`` for an error map, a
+        vtk panel's ``displaced``, ``texture``, ``field``, ``glyphs``.
+    label, verdict : str, str or None
+        The shown panel's label and verdict ("" and None for the step's own scene).
+    marks : callable or None
+        A vtk panel's ``marks(scene, probe)``: dashed segments over the 3D view.
+    numbers : callable or None
+        ``numbers(scene, probe)`` -> lines the live caption shows (the slide's table, live).
+    """
+
+    scene: Scene
+    toggles: dict = field(default_factory=dict)
+    label: str = ""
+    verdict: str | None = None
+    marks: Callable | None = None
+    numbers: Callable | None = None
+
+
+def live_view(scene: Scene, panels, shows: int | None = None, numbers: Callable | None = None) -> LiveView:
+    """The :class:`LiveView` of a step of ``scene`` made of ``panels`` (the rule in its docstring)."""
+    if shows is not None:
+        if not (0 <= shows < len(panels)) or panels[shows].kind not in LIVE_KINDS:
+            raise ValueError(f"shows={shows} must name a {', '.join(LIVE_KINDS)} panel of the step")
+        panel = panels[shows]
+    else:
+        live = [p for p in panels if p.kind in LIVE_KINDS]
+        panel = next((p for p in live if p.kind == "vtk"), None) or next(
+            (p for p in live if p.verdict == "wrong"), None) or next(iter(live), None)
+    if panel is None:
+        return LiveView(scene, numbers=numbers)
+    toggles = {"error_map": True} if panel.kind == "error" else {}
+    if panel.kind == "vtk":
+        toggles = {k: v for k, v in panel.options.get("toggles", {}).items() if k != "side"}
+    return LiveView(panel.scene, toggles, panel.label, panel.verdict, panel.options.get("marks"), numbers)
+
+
 @dataclass(frozen=True)
 class Step:
     """One recorded snapshot of a lesson.
@@ -193,6 +250,8 @@ class Step:
     live : str
         The caption for the live app, where only the step's scene is on screen (one CPU
         image and the 3D view, not the slide's panels); empty: see :attr:`live_caption`.
+    view : LiveView or None
+        What the live app shows (:func:`live_view`; None: the step's scene).
     """
 
     name: str
@@ -205,6 +264,12 @@ class Step:
     measured: bool = False
     columns: int | None = None
     live: str = ""
+    view: LiveView | None = None
+
+    @property
+    def shown(self) -> LiveView:
+        """What the live app shows (:attr:`view`, or the step's scene)."""
+        return self.view if self.view is not None else LiveView(self.scene)
 
     @property
     def live_caption(self) -> str:
@@ -217,8 +282,14 @@ class Step:
         if len(pictures) <= 1:
             return self.caption
         labels = [p.label or p.kind for p in pictures]
-        return (f"{self.caption}\nLive: this step's scene ({self.scene.technique}); the slide compares "
-                f"{'; '.join(labels)}. Switch the technique with , and . or the selector.")
+        v = self.shown
+        what = v.label or "this step's scene"
+        extras = [v.scene.technique] + (["the error map"] if v.toggles.get("error_map") else [])
+        changed = {k for p in pictures for k in p.changes}
+        keys = [hint for name, hint in SWITCHES if name in changed or (name == "error" and any(
+            p.kind == "error" for p in pictures) and any(p.kind != "error" for p in pictures))]
+        return (f"{self.caption}\nLive: {what} ({', '.join(extras)}); the slide compares "
+                f"{'; '.join(labels)}. Switch {', '.join(keys) or 'the technique with , and . or the selector'}.")
 
     @property
     def plain_formula(self) -> str:
@@ -308,12 +379,14 @@ class Lesson:
         return self.scene
 
     def snap(self, name: str, *panels: Panel, caption: str, formula: str = "", key: bool = False,
-             measured: bool = False, columns: int | None = None, live: str = "") -> Step:
+             measured: bool = False, columns: int | None = None, live: str = "", shows: int | None = None,
+             numbers: Callable | None = None) -> Step:
         """Take a named snapshot made of ``panels`` (the current CPU image if none are given).
 
         ``live`` is the caption for the live app, written for what it shows (one CPU image
         of the current scene beside the 3D view) when the slide's caption talks about
-        panels the app does not show.
+        panels the app does not show. ``shows`` names the panel the live app shows and
+        ``numbers(scene, probe)`` the lines its caption adds (see :class:`LiveView`).
         """
         if not _SLUG.match(name):
             raise ValueError(f"snapshot name {name!r} must be lower-case letters, digits and dashes")
@@ -321,7 +394,8 @@ class Lesson:
             raise ValueError(f"lesson {self.name!r} has two snapshots named {name!r}")
         panels = panels or (cpu(),)
         bound = tuple(p.bind(self.scene, self.probe) for p in panels)
-        step = Step(name, caption, formula, self.scene, self.probe, bound, key, measured, columns, live)
+        step = Step(name, caption, formula, self.scene, self.probe, bound, key, measured, columns, live,
+                    live_view(self.scene, bound, shows, numbers))
         self._steps.append(step)
         return step
 

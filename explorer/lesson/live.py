@@ -1,6 +1,8 @@
 """Stepping through a lesson live in the desktop app: n for the next step, b for the previous one, r the first.
 
-Each step sets the app's state to the step's scene and probe and shows the step's
+Each step sets the app's state to what the step's live view shows (the slide's picture it
+names: its scene, the app toggles it sets such as the error map, its dashed marks; see
+:class:`explorer.lesson.base.LiveView`) and the step's probe, and shows the step's
 live caption (:meth:`Stepper.live_caption`: title, position, the caption written for
 what the app shows, the formula typeset) across the top of the window, through the
 app's ``Explorer.on_step`` and ``Explorer.apply``. A step whose probe the camera does
@@ -46,14 +48,27 @@ def visible_probe(explorer, state):
     return state if uv is None else state.replace(probe=uv)
 
 
-def show_step(explorer, stepper: Stepper) -> None:
-    """Put the stepper's current step on the explorer: its scene, a probe it sees, its live caption."""
+LIVE_TOGGLES = {"glyphs": True, "field": False, "displaced": False, "texture": "none", "error_map": False}
+
+
+def step_state(explorer, stepper: Stepper, probe_seen: bool = True):
+    """The app state of the stepper's current step: what its :class:`~explorer.lesson.base.LiveView` shows
+    (the shown panel's scene, the toggles it sets, the others at their defaults, its dashed marks) with a
+    probe the picture sees (``probe_seen``) and the live caption with the step's numbers at that probe."""
     step = stepper.current
-    state = explorer.state.replace(scene=step.scene, probe=step.probe, caption=stepper.live_caption(), notice=None)
-    if explorer.picture_pending:  # a first run's window, open before its picture
-        explorer.apply(state)  # the probe is checked against the picture once there is one (see open_lesson)
-        return
-    explorer.apply(visible_probe(explorer, state))
+    view = step.shown
+    state = explorer.state.replace(scene=view.scene, probe=step.probe, notice=None,
+                                   **{**LIVE_TOGGLES, **view.toggles})
+    if probe_seen:
+        state = visible_probe(explorer, state)
+    marks = tuple(view.marks(view.scene, state.probe)) if view.marks else ()
+    return state.replace(marks=marks, caption=stepper.live_caption(state.probe))
+
+
+def show_step(explorer, stepper: Stepper) -> None:
+    """Put the stepper's current step on the explorer: its live view, a probe it sees, its live caption."""
+    # a first run's window, open before its picture: the probe is checked against the picture once there is one
+    explorer.apply(step_state(explorer, stepper, probe_seen=not explorer.picture_pending))
 
 
 def attach(explorer, lesson) -> Stepper:
@@ -96,7 +111,7 @@ def open_lesson(name: str, window_size=(1400, 860), off_screen: bool = False, st
     stepper = Stepper(name)
     first = stepper.current
     announce_first_compile()  # a first run compiles for 20 s before the first picture
-    ex = Explorer(AppState(scene=first.scene, probe=first.probe), window_size=window_size, off_screen=off_screen,
+    ex = Explorer(AppState(scene=first.shown.scene, probe=first.probe), window_size=window_size, off_screen=off_screen,
                   projector=projector, defer_picture=(not off_screen and first_run()) if defer_picture is None
                   else defer_picture)
     st = attach(ex, stepper.lesson)
