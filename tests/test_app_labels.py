@@ -129,11 +129,11 @@ def test_after_a_pan_the_arrows_keep_a_readable_length_or_say_they_leave_the_vie
         driver.drag(ex, (cx, cy), (cx + 60, cy), button="Middle")
         sv = ex.scene_view
         assert ex.glyph_scale == 1.0 or ex.glyph_scale * _side_on_n(ex) >= readable - 0.5, (step, ex.glyph_scale)
-        assert sv.glyphs_outside == any("leave the view" in text for text, _ in ex.legend_lines)
+        assert sv.glyphs_outside == any("out of view" in text for text, _ in ex.legend_lines)
     assert ex.scene_view.glyphs_outside  # five pans of 60 px take the default probe past the edge
     for step in range(5):
         driver.drag(ex, (cx + 60, cy), (cx, cy), button="Middle")
-    assert not ex.scene_view.glyphs_outside and not any("leave the view" in t for t, _ in ex.legend_lines)
+    assert not ex.scene_view.glyphs_outside and not any("out of view" in t for t, _ in ex.legend_lines)
     np.testing.assert_allclose(drawn_arrows(ex)["N"][1][1], full[1][1], atol=2.0)
 
 

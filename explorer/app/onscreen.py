@@ -31,7 +31,7 @@ import numpy as np
 Box = tuple[float, float, float, float]  # x0, y0, x1, y1 in picture pixels (y down)
 
 MIN_SCALE = 0.05
-READABLE_LABELS = 3.5  # the shortest N the 3D view draws, in label heights on screen (fit_scale's floor there)
+READABLE_LABELS = 2.0  # the shortest N the 3D view draws, in label heights on screen (fit_scale's floor there)
 LABEL_ORDER = ("N'", "N", "D", "exact", "L", "Ou", "Ov")
 
 

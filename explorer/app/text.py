@@ -105,8 +105,11 @@ def legend_lines(mistake: bool, displaced: bool, glyphs: bool, field: bool,
     if glyphs and (glyph_scale < 0.995 or outside):  # what rounds to 1.00 is drawn to scale
         from .fonts import DIM
 
-        scaled = f"arrows scaled {glyph_scale:.2f}\u00d7" if glyph_scale < 0.995 else "arrows"
-        out.append((f"{scaled} to fit" if not outside else f"{scaled}: some leave the view", DIM))
+        if outside:  # short: the side column is as wide as D's formula
+            out.append((f"arrows {glyph_scale:.2f}\u00d7, out of view" if glyph_scale < 0.995 else "arrows out of view",
+                        DIM))
+        else:
+            out.append((f"arrows scaled {glyph_scale:.2f}\u00d7 to fit", DIM))
     return out
 
 
