@@ -10,9 +10,11 @@ pytest.importorskip("vtk")
 pytest.importorskip("pyvista")
 
 from explorer.app import driver  # noqa: E402
+from explorer.app.onscreen import label_arrow_hits  # noqa: E402
 from explorer.app.text import BAR  # noqa: E402
 from explorer.lesson import discover  # noqa: E402
 from explorer.lesson.live import LIVE_TOGGLES, attach  # noqa: E402
+from test_app_labels import drawn_arrows  # noqa: E402
 
 WINDOW = (1000, 560)
 LESSONS = [cls.name for cls in discover()]
@@ -22,7 +24,8 @@ SAYS = {
     "angle to the exact normal": lambda ex: ex.state.error_map,
     "unit n + d": lambda ex: ex.state.scene.mistake,
     "classic mistake": lambda ex: ex.state.scene.mistake,
-    "dashed": lambda ex: bool(ex.state.marks) and all(line.GetVisibility() for line, _ in ex.scene_view.mark_actors),
+    "dashed": lambda ex: bool(ex.state.marks) and all(line.GetVisibility() for line, _ in ex.scene_view.mark_actors)
+    and any(n.startswith("mark") for n in ex.scene_view.label_boxes),
     "euler": lambda ex: "quaternion q (4) = (" in ex.state.caption and "matrix R (9 numbers) = [" in ex.state.caption,
 }
 
@@ -64,6 +67,7 @@ def test_every_live_step_sets_the_scene_and_toggles_its_caption_names(ex, name):
         if len(pictures) > 1 and not step.live:  # the caption says which of the slide's pictures is live
             assert f"Live: {view.label or 'this step'}" in ex.state.caption, where
         assert_caption_drawn_whole(ex, where)
+        assert label_arrow_hits(ex.scene_view.label_boxes, drawn_arrows(ex)) == [], where  # the marks' labels too
 
 
 def assert_caption_drawn_whole(ex, where):

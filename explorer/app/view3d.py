@@ -437,18 +437,22 @@ class SceneView:
             line.GetProperty().SetLighting(False)
             line.SetPickable(False)
             self.renderer.AddActor(line)
-            label = vtk.vtkActor2D()
+            label = vtk.vtkActor2D()  # placed by fit, with the arrows' labels, off every arrow
             mapper2 = vtk.vtkTextMapper()
             mapper2.SetInput(text or "")
-            style_text(mapper2.GetTextProperty(), self._label_px, colour, bold=True)
-            mapper2.GetTextProperty().SetShadow(True)
+            tp = mapper2.GetTextProperty()
+            style_text(tp, self._label_px, colour, bold=True)
+            tp.SetShadow(True)
+            tp.SetJustificationToCentered()
+            tp.SetVerticalJustificationToCentered()
             label.SetMapper(mapper2)
-            label.GetPositionCoordinate().SetCoordinateSystemToWorld()
-            label.GetPositionCoordinate().SetValue(*(o + v))
-            label.SetVisibility(bool(text))
+            label.GetPositionCoordinate().SetCoordinateSystemToDisplay()
+            label.VisibilityOff()
             label.SetPickable(False)
             self.renderer.AddViewProp(label)
             marks.append((line, label))
+        self._mark_ends = [(text, np.asarray(o) + np.asarray(v), np.asarray(v)) for text, o, v, _ in state.marks]
+        self._fitted = None
 
     @property
     def mark_actors(self) -> list:
@@ -499,7 +503,7 @@ class SceneView:
             self.label_boxes, self.arrow_segments, self.glyphs_outside = {}, {}, False
             return 1.0
         cam = scene_camera(state.scene)
-        key = (cam, tuple(picture), tuple(view), seen, self._label_px)
+        key = (cam, tuple(picture), tuple(view), seen, self._label_px, state.marks)
         if self._fitted is not None and self._fitted[0] == key:  # nothing moved since (a new picture, same camera)
             return self._fitted[1]
         k = self._fit(cam, picture, view, seen, draws)
@@ -544,6 +548,9 @@ class SceneView:
             return n_ is not None and float(np.dot(v, n_)) < -0.05 * float(np.linalg.norm(v))
 
         names = [n for n in draws if not merged.get(n, False) and not dives(n)]
+        marks = [(i, text, end, vec) for i, (text, end, vec) in enumerate(getattr(self, "_mark_ends", [])) if text]
+        for _, label in self.mark_actors:
+            label.VisibilityOff()
         if not seen:
             for n in self.labels:
                 self.labels[n].VisibilityOff()
@@ -570,18 +577,27 @@ class SceneView:
             text = self.labels[n].GetMapper().GetInput() or n
             sizes[n] = (text_width(text, f) + 0.4 * f, 1.25 * f)
         o = pts[-1]
+        if marks:  # a lesson's dashed marks: their labels beyond their ends, placed with the arrows' ones
+            ends = project(cam, np.array([p for _, _, end, vec in marks for p in (end, end - 0.1 * vec)]), (pw, ph))
+            for j, (i, text, _, _) in enumerate(marks):
+                tip, base = ends[2 * j], ends[2 * j + 1]
+                if bounds[0] <= tip[0] <= bounds[2] and bounds[1] <= tip[1] <= bounds[3]:
+                    anchors[f"mark{i}"], dirs[f"mark{i}"] = tip, tip - base
+                    sizes[f"mark{i}"] = (text_width(text, f) + 0.4 * f, 1.25 * f)
         dot = 0.6 * f
         boxes = place_labels(anchors, dirs, sizes, bounds, avoid=[(o[0] - dot, o[1] - dot, o[0] + dot, o[1] + dot)],
                              segments=segments)
         self.label_boxes = {}
-        for n in self.labels:
+        shown = dict(self.labels)
+        shown.update({f"mark{i}": label for i, (_, label) in enumerate(self.mark_actors)})
+        for n, label in shown.items():
             if n not in boxes:
-                self.labels[n].VisibilityOff()
+                label.VisibilityOff()
                 continue
             b = boxes[n]
             cx, cy = 0.5 * (b[0] + b[2]), 0.5 * (b[1] + b[3])
-            self.labels[n].GetPositionCoordinate().SetValue(px0 + cx, py1 - cy)
-            self.labels[n].VisibilityOn()
+            label.GetPositionCoordinate().SetValue(px0 + cx, py1 - cy)
+            label.VisibilityOn()
             self.label_boxes[n] = (px0 + b[0], py1 - b[3], px0 + b[2], py1 - b[1])
         return k
 
@@ -630,7 +646,7 @@ class SceneView:
         pw, ph = max(1.0, px1 - px0), max(1.0, py1 - py0)
         return [{"t": self.labels[name].GetMapper().GetInput(), "x": float((0.5 * (x0 + x1) - px0) / pw),
                  "y": float((py1 - 0.5 * (y0 + y1)) / ph), "s": self._label_px / pw, "c": ARROWS[name][0]}
-                for name, (x0, y0, x1, y1) in self.label_boxes.items()]
+                for name, (x0, y0, x1, y1) in self.label_boxes.items() if name in self.labels]
 
     def glyph_screen_boxes(self) -> dict:
         """Display-space boxes (x0, y0, x1, y1) of every visible arrow: its mesh's points moved by the

@@ -274,7 +274,7 @@ class Explorer:
                     self._update_image(new, camera_changed="camera" in changed or self.preview_factor > 1)
                 if "marker" in changed or "image" in changed:
                     self._update_marker(new, probe())
-            if sv is not None and {"labels", "glyphs", "light", "camera", "marker", "image"} & set(changed):
+            if sv is not None and {"labels", "glyphs", "light", "camera", "marker", "image", "marks"} & set(changed):
                 self._fit_glyphs()
             if self.side:
                 if "readout" in changed or "marker" in changed or "image" in changed:
