@@ -145,6 +145,37 @@ def test_dragging_the_amplitude_slider_to_its_maximum_keeps_every_arrow_in_the_3
         assert vx0 - 0.5 <= x0 and x1 <= vx1 + 0.5 and vy0 - 0.5 <= y0 and y1 <= vy1 + 0.5, (name, boxes[name])
 
 
+def test_p_shows_point_sampling_and_a_pan_keeps_the_arrows_readable_and_their_labels_off_them(display, tmp_path):
+    def drive(wid, ready):
+        xdo(display, "key", "--window", wid, "P")
+        w, h = ready["size"]
+        x, y = int(0.19 * w), int(0.37 * h)  # inside the 3D view, in X's pixels (y down)
+        xdo(display, "mousemove", "--window", wid, str(x), str(y))
+        xdo(display, "mousedown", "2")
+        for t in range(1, 9):
+            xdo(display, "mousemove", "--window", wid, str(x + 12 * t), str(y))
+            time.sleep(0.15)
+        xdo(display, "mouseup", "2")
+        time.sleep(1.0)
+
+    ready, final = run_probe(display, tmp_path, ["explore", "1280x680"], drive)
+    assert final["mip"] is False  # P: the raw point sampling
+    assert final["glyph_scale"] < 1  # the pan took the arrows to the edge...
+    assert final["glyph_scale"] > 0.3 or any("out of view" in t for t in final["legend"])  # ...not to a few pixels
+    assert final["label_arrow_hits"] == []
+
+
+def test_lesson_steps_set_the_scene_their_captions_describe(display, tmp_path):
+    def drive(wid, ready):
+        for _ in range(4):
+            xdo(display, "key", "--window", wid, "n")
+            time.sleep(0.8)
+
+    ready, final = run_probe(display, tmp_path, ["lesson", "new-normal", "1400x860"], drive)
+    assert "[5/5 mistake-error]" in final["caption"] and "|Ou x Ov| = 1" in final["caption"]
+    assert final["mistake"] and final["error_map"]
+
+
 def test_lesson_caption_text_is_at_least_as_tall_as_the_slider_labels(display, tmp_path):
     ready, final = run_probe(display, tmp_path, ["lesson", "emboss", "1400x860"], lambda wid, ready: time.sleep(0.3))
     assert ready["size"] == [1400, 860]

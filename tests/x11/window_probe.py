@@ -30,6 +30,7 @@ def boxes_of(ren, actors):
 
 
 def main(argv):
+    from explorer.app.onscreen import label_arrow_hits
     from explorer.app.state import AppState
     from explorer.app.window import Explorer
 
@@ -85,6 +86,10 @@ def main(argv):
         "pending": ex.picture_pending,
         "picture": ex.frame is not None,
         "picture_at": picture_at,
+        "mip": ex.state.scene.mip, "error_map": ex.state.error_map, "mistake": ex.state.scene.mistake,
+        "glyph_scale": ex.glyph_scale, "legend": [t for t, _ in ex.legend_lines],
+        "label_arrow_hits": label_arrow_hits(ex.scene_view.label_boxes, ex.scene_view.arrow_segments),
+        "caption": ex.state.caption,
     }
     print(json.dumps(final), flush=True)
     ex.close()
