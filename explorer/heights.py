@@ -277,14 +277,19 @@ class ImageHeight(ContentKeyed, HeightField):
             levels.append((bu, bv))
         return levels
 
-    def gradient_lod(self, uv, lod) -> tuple[np.ndarray, np.ndarray]:
+    def gradient_lod(self, uv, lod, sample=None) -> tuple[np.ndarray, np.ndarray]:
         """(Bu, Bv) at ``uv`` (P, 2) read trilinearly from :attr:`derivative_pyramid` at level ``lod`` (P,).
 
         Level l has texels 2^l wide; ``lod`` is clamped to [0, top]; the two levels around it
         are read bilinearly and blended linearly (weights max(0, 1 - |lod - l|)), as GPUs do.
         Approximation: the box pyramid averages the slopes, so it flattens detail finer than
         the footprint (which is the point) and is isotropic (one level for both directions).
+        ``sample(values, uv)`` reads one level bilinearly (default :func:`sample_bilinear` with
+        this image's wrap; the renderer passes its compiled twin).
         """
+        if sample is None:
+            def sample(values, at):
+                return sample_bilinear(values, at, self.wrap)
         uv = as_float(uv)
         levels = self.derivative_pyramid
         lod = np.clip(np.asarray(lod, dtype=np.float64), 0.0, len(levels) - 1)
@@ -293,8 +298,8 @@ class ImageHeight(ContentKeyed, HeightField):
             w = np.maximum(0.0, 1.0 - np.abs(lod - level))
             sel = np.flatnonzero(w > 0)
             if len(sel):
-                bu[sel] += w[sel] * sample_bilinear(mu, uv[sel], self.wrap)
-                bv[sel] += w[sel] * sample_bilinear(mv, uv[sel], self.wrap)
+                bu[sel] += w[sel] * sample(mu, uv[sel])
+                bv[sel] += w[sel] * sample(mv, uv[sel])
         return bu.astype(uv.dtype, copy=False), bv.astype(uv.dtype, copy=False)
 
     def height(self, uv):

@@ -301,21 +301,18 @@ def uv_footprint(q) -> np.ndarray:
     uv = np.full((h, w, 2), np.nan)
     uv.reshape(-1, 2)[r.index] = q.uv
     out = np.zeros((len(r.index), 2, 2))
-    ys, xs = np.divmod(r.index, w)
-    for axis, (dy, dx) in enumerate(((0, 1), (1, 0))):
-        def at(oy, ox):
-            yy, xx = ys + oy, xs + ox
-            ok = (yy >= 0) & (yy < h) & (xx >= 0) & (xx < w)
-            v = np.full((len(ys), 2), np.nan)
-            v[ok] = uv[yy[ok], xx[ok]]
-            return v
-
-        here = q.uv
-        fwd, back = at(dy, dx) - here, here - at(-dy, -dx)
-        fwd, back = (np.mod(d + 0.5, 1.0) - 0.5 for d in (fwd, back))
+    for axis in (0, 1):  # x (along a row), then y (down a column)
+        step = np.diff(uv, axis=1 - axis)  # each pixel's next one less itself: NaN where either is background
+        fwd, back = np.full((h, w, 2), np.nan), np.full((h, w, 2), np.nan)
+        if axis == 0:
+            fwd[:, :-1], back[:, 1:] = step, step
+        else:
+            fwd[:-1], back[1:] = step, step
+        fwd, back = (d.reshape(-1, 2)[r.index] + 0.5 for d in (fwd, back))
+        fwd, back = (d - np.floor(d) - 0.5 for d in (fwd, back))  # into [-1/2, 1/2): np.mod(d, 1), 10x sooner
         both = ~np.isnan(fwd[:, 0]) & ~np.isnan(back[:, 0])
         d = np.where(np.isnan(fwd), np.nan_to_num(back), fwd)
-        d[both] = 0.5 * (fwd[both] + back[both])
+        d = np.where(both[:, None], 0.5 * (fwd + back), d)
         out[:, axis] = np.nan_to_num(d)
     return out
 
@@ -326,8 +323,8 @@ def gradient(q) -> tuple[np.ndarray, np.ndarray]:
 
     With ``maps.mip`` on an image height: read trilinearly from the mip pyramid of its
     derivative maps at the level log2(rho), rho the footprint in texels,
-    max over x and y of |(du W, dv H)| (the GPU's isotropic formula); numpy only (no
-    compiled twin).
+    max over x and y of |(du W, dv H)| (the GPU's isotropic formula); each level's
+    bilinear lookups by their compiled twin (:func:`compiled_bilinear`).
 
     Image heights have compiled twins: the per-pixel central difference
     (:func:`explorer.render.kernels.image_gradient`) at the default operator, and
@@ -339,10 +336,24 @@ def gradient(q) -> tuple[np.ndarray, np.ndarray]:
         fp = q.uv_footprint
         tw, th = f.resolution
         rho = np.max(np.hypot(fp[:, :, 0] * tw, fp[:, :, 1] * th), axis=1)
-        bu, bv = f.gradient_lod(q.uv, np.log2(np.maximum(rho, 1.0)))
+        compiled = q.options.compiled and q.uv.dtype == np.float64
+        bu, bv = f.gradient_lod(q.uv, np.log2(np.maximum(rho, 1.0)), compiled_bilinear(f.wrap) if compiled else None)
         return bu.astype(q.dtype), bv.astype(q.dtype)
     bu, bv = gradient_at(f, q.uv, q.options.compiled)
     return bu.astype(q.dtype, copy=False), bv.astype(q.dtype, copy=False)
+
+
+def compiled_bilinear(wrap):
+    """``sample(values, uv)``: bilinear lookups of a float64 image by the compiled twin of
+    :func:`explorer.texture.sample_bilinear` (:func:`explorer.render.kernels.bilinear`)."""
+    from . import kernels
+
+    def sample(values, uv):
+        out = np.empty(len(uv))
+        kernels.bilinear(np.ascontiguousarray(values, dtype=np.float64), np.ascontiguousarray(uv), *wrap, out)
+        return out
+
+    return sample
 
 
 def gradient_at(field, uv, compiled: bool = True) -> tuple[np.ndarray, np.ndarray]:
