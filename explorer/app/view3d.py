@@ -10,9 +10,11 @@ Arrows are drawn to scale within two groups: the tangents Ou, Ov share one scale
 N, D and N' share another, and D starts at the tip of N, so N + D = N' closes
 the lecture's triangle on screen. Where the triangle would leave the view (a large
 amplitude, a probe near the edge) every arrow is drawn k < 1 times its length
-(:func:`explorer.app.onscreen.fit_scale`; the legend states k). Labels are 2D text
-placed so that they do not overlap (:func:`explorer.app.onscreen.place_labels`) and
-hidden when the probe is on the far side. Arrows are fixed VTK actors moved by a 4x4
+(:func:`explorer.app.onscreen.fit_scale`; the legend states k), but never so short
+that N is unreadable: past that the arrows leave the view and the legend says so.
+Labels are 2D text placed so that they overlap neither each other nor any drawn
+arrow, shaft or head (:func:`explorer.app.onscreen.place_labels`), and hidden when
+the probe is on the far side; N's says n with the mistake, as the legend does. Arrows are fixed VTK actors moved by a 4x4
 matrix: updating them re-adds nothing.
 """
 
@@ -116,6 +118,8 @@ class SceneView:
         self.label_boxes: dict = {}  # name -> display box (x0, y0, x1, y1) of each label shown
         self.arrow_segments: dict = {}  # name -> [shaft, head] segments on screen, display pixels, as drawn
         self.glyphs_outside = False  # the arrows, at the shortest readable scale, still leave the view
+        self._marks: list = []  # (dashed line actor, label actor) per mark of the state
+        self._mark_ends: list = []  # (label, end, vector) per mark: where fit places its label
         self._draws: dict = {}  # name -> (start, vector, width cap) at k = 1
         self._normal = None
         self._label_px = 18
@@ -408,9 +412,7 @@ class SceneView:
         """The dashed marks of ``state.marks`` (a lesson's rotation axis), each with its label at its end."""
         import vtk
 
-        marks = getattr(self, "_marks", None)
-        if marks is None:
-            self._marks = marks = []
+        marks = self._marks
         for line, label in marks:
             self.renderer.RemoveActor(line)
             self.renderer.RemoveViewProp(label)
@@ -457,7 +459,7 @@ class SceneView:
     @property
     def mark_actors(self) -> list:
         """(dashed line actor, label actor) of each mark shown."""
-        return list(getattr(self, "_marks", None) or [])
+        return list(self._marks)
 
     @staticmethod
     def _field_glyphs(state: AppState, points, vectors):
@@ -548,7 +550,7 @@ class SceneView:
             return n_ is not None and float(np.dot(v, n_)) < -0.05 * float(np.linalg.norm(v))
 
         names = [n for n in draws if not merged.get(n, False) and not dives(n)]
-        marks = [(i, text, end, vec) for i, (text, end, vec) in enumerate(getattr(self, "_mark_ends", [])) if text]
+        marks = [(i, text, end, vec) for i, (text, end, vec) in enumerate(self._mark_ends) if text]
         for _, label in self.mark_actors:
             label.VisibilityOff()
         if not seen:
