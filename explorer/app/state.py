@@ -31,7 +31,17 @@ HEIGHT_CHOICES = tuple(HEIGHT_NAMES)
 # is seen from the side. Each sits on a mortar line of the default brick height, so D is visible.
 DEFAULT_PROBE = {"plane": (0.7, 0.6471), "sphere": (0.9425, 0.7822), "torus": (0.91, 0.2274), "cylinder": (0.89, 0.3575)}
 
-APP_FIELDS = ("probe", "glyphs", "field", "displaced", "texture", "error_map", "help", "caption", "notice")
+
+
+def app_scene(**changes) -> Scene:
+    """The app's starting scene: :class:`Scene`'s defaults with an image height's (Bu, Bv) filtered by each
+    pixel's footprint (``maps.mip``), so the default brick on the sphere shows no point-sampling speckle at
+    the pole, where its texels shrink below a pixel. The ``P`` key and the "point sampling" toggle show the
+    raw point sampling (a lesson on aliasing)."""
+    return Scene(mip=True).replace(**changes) if changes else Scene(mip=True)
+
+
+APP_FIELDS = ("probe", "glyphs", "field", "displaced", "texture", "error_map", "help", "caption", "notice", "marks")
 ELEVATION_RANGE = (-10.0, 90.0)
 AMPLITUDE_SPAN = 6.0  # the amplitude slider runs from 0 to this many times the height's default amplitude
 
@@ -43,7 +53,8 @@ class AppState:
     Attributes
     ----------
     scene : Scene
-        What both views picture (the CPU image renders exactly this scene).
+        What both views picture (the CPU image renders exactly this scene); by default
+        :func:`app_scene`.
     probe : (float, float)
         The (u, v) where the glyphs stand and the readout is evaluated.
     glyphs : bool
@@ -64,9 +75,13 @@ class AppState:
     notice : str or None
         A one-line message shown for a moment in place of the key hint (a saved file's
         name, "last step").
+    marks : tuple
+        Dashed world-space segments over the 3D view (a lesson's rotation axis): (label or
+        None, origin (3,), vector (3,), (r, g, b) in 0..255) tuples, as a lesson's
+        :func:`~explorer.lesson.base.vtk` panel gives them.
     """
 
-    scene: Scene = field(default_factory=Scene)
+    scene: Scene = field(default_factory=app_scene)
     probe: tuple[float, float] | None = None
     glyphs: bool = True
     field: bool = False
@@ -76,6 +91,7 @@ class AppState:
     help: bool = False
     caption: str | None = None
     notice: str | None = None
+    marks: tuple = ()
 
     def __post_init__(self):
         if not isinstance(self.scene, Scene):
@@ -95,6 +111,7 @@ class AppState:
             raise ValueError(f"unknown texture {self.texture!r}; choose one of {', '.join(TEXTURES)}")
         for name in ("glyphs", "field", "displaced", "error_map", "help"):
             object.__setattr__(self, name, bool(getattr(self, name)))
+        object.__setattr__(self, "marks", tuple(_mark(m) for m in self.marks))
 
     def replace(self, **changes) -> "AppState":
         """A new state with some fields changed (validated again)."""
@@ -168,6 +185,19 @@ class AppState:
     def amplitude_range(self) -> tuple[float, float]:
         """The amplitude slider's range for this surface and height."""
         return (0.0, AMPLITUDE_SPAN * self.scene.replace(amplitude=None).effective_amplitude)
+
+
+def _mark(mark) -> tuple:
+    """One of :attr:`AppState.marks` as plain, hashable numbers (one clear error if it is not one)."""
+    try:
+        label, origin, vector, rgb = mark
+        out = (None if label is None else str(label), tuple(float(x) for x in origin),
+               tuple(float(x) for x in vector), tuple(int(c) for c in rgb))
+    except (TypeError, ValueError):
+        raise ValueError(f"a mark is (label, origin, vector, (r, g, b)), got {mark!r}") from None
+    if len(out[1]) != 3 or len(out[2]) != 3 or len(out[3]) != 3 or not all(map(math.isfinite, out[1] + out[2])):
+        raise ValueError(f"a mark needs a finite 3D origin and vector and an RGB colour, got {mark!r}")
+    return out
 
 
 def surface_centre(surface: str) -> tuple[float, float, float]:

@@ -71,17 +71,24 @@ def font_file() -> str | None:
     return None
 
 
+# VTK reads a plain "|" in a text actor's string as MathText's column separator and drops it ("N / |N|" drew
+# as "N /N"); the Latin letter dental click draws the same upright bar in DejaVu Sans and is left alone.
+BAR = "\u01c0"
+
+
 def plain(text: str, unicode_ok: bool) -> str:
-    """``text`` as is, or with its symbols spelled in ASCII when no Unicode font is available."""
+    """``text`` as VTK should draw it: as is but for "|" (drawn as :data:`BAR`), or with its symbols
+    spelled in ASCII when no Unicode font is available."""
     if unicode_ok:
-        return text
+        return text.replace("|", BAR)
     return "".join(_ASCII.get(ch, ch) for ch in text)
 
 
 def legend_lines(mistake: bool, displaced: bool, glyphs: bool, field: bool,
-                 glyph_scale: float = 1.0) -> list[tuple[str, tuple]]:
+                 glyph_scale: float = 1.0, outside: bool = False) -> list[tuple[str, tuple]]:
     """(text, colour) lines naming each arrow shown, with its formula (and the arrows' scale when
-    they are drawn shorter than to scale, to fit the view)."""
+    they are drawn shorter than to scale, to fit the view; ``outside``: that even the shortest
+    readable arrows leave the view)."""
     if not glyphs and not field:
         return [("arrows hidden (g shows them)", (0.7, 0.7, 0.7))]
     names = ["Ou", "Ov", "N", "D", "N'", "L"] if glyphs else ["N'"]
@@ -95,10 +102,14 @@ def legend_lines(mistake: bool, displaced: bool, glyphs: bool, field: bool,
         out.append((text, colour))
     if field:
         out.append(("field: unit N\u2032 over the surface", ARROWS["N'"][0]))
-    if glyphs and glyph_scale < 0.995:  # what rounds to 1.00 is drawn to scale
+    if glyphs and (glyph_scale < 0.995 or outside):  # what rounds to 1.00 is drawn to scale
         from .fonts import DIM
 
-        out.append((f"arrows scaled {glyph_scale:.2f}\u00d7 to fit", DIM))
+        if outside:  # short: the side column is as wide as D's formula
+            out.append((f"arrows {glyph_scale:.2f}\u00d7, out of view" if glyph_scale < 0.995 else "arrows out of view",
+                        DIM))
+        else:
+            out.append((f"arrows scaled {glyph_scale:.2f}\u00d7 to fit", DIM))
     return out
 
 

@@ -274,7 +274,7 @@ class Explorer:
                     self._update_image(new, camera_changed="camera" in changed or self.preview_factor > 1)
                 if "marker" in changed or "image" in changed:
                     self._update_marker(new, probe())
-            if sv is not None and {"labels", "glyphs", "light", "camera", "marker", "image"} & set(changed):
+            if sv is not None and {"labels", "glyphs", "light", "camera", "marker", "image", "marks"} & set(changed):
                 self._fit_glyphs()
             if self.side:
                 if "readout" in changed or "marker" in changed or "image" in changed:
@@ -460,7 +460,8 @@ class Explorer:
 
     def _legend(self) -> list:
         s = self.state
-        return legend_lines(s.scene.mistake, s.displaced, s.glyphs, s.field, self.glyph_scale)
+        outside = self.scene_view is not None and self.scene_view.glyphs_outside
+        return legend_lines(s.scene.mistake, s.displaced, s.glyphs, s.field, self.glyph_scale, outside)
 
     def _update_legend(self) -> None:
         self.panel.set_legend(self._legend())

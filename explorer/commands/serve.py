@@ -62,11 +62,10 @@ def run(args: argparse.Namespace) -> int:
     import asyncio
     import signal
 
-    from ..app.state import AppState
-    from ..scene import Scene
+    from ..app.state import AppState, app_scene
     from ..web.server import Classroom, serve_forever
 
-    start = AppState(scene=Scene(surface=args.surface, technique=args.technique, size=(args.size, args.size)))
+    start = AppState(scene=app_scene(surface=args.surface, technique=args.technique, size=(args.size, args.size)))
     classroom = Classroom(start, host=args.host, port=args.port, max_sessions=args.max_sessions,
                           follow=args.follow, idle_timeout=args.idle_timeout, per_client=args.per_client)
     classroom.warm_up()
