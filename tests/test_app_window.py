@@ -258,8 +258,9 @@ def test_readout_shows_the_core_numbers(fresh):
     ex = fresh
     bv = core_vectors(ex.state)
     text = "\n".join(ex.readout_lines)
-    assert f"Bu = {float(bv.bu):.2f}" in text and f"{float(bv.angle_deg):.2f}" in text
-    ndl = float(np.dot(bv.n_blinn / np.linalg.norm(bv.n_blinn), ex.state.scene.light.direction_to(np.zeros(3))))
+    assert f"Bu = {float(bv.bu):.2f}" in text and f"{float(bv.angle_deg):.2f}" in text  # Blinn's arrows
+    col, row = (int(c) for c in ex.image_view.marker_pixel)
+    ndl = ex.frame.buffers()["n_dot_l"][row, col]  # the picture's own N'.L at the probe's pixel
     assert f"N\u2032\u00b7L = {ndl:.3f}" in text and "technique: blinn" in text
 
 

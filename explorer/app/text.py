@@ -1,4 +1,5 @@
-"""Words on screen: the legend's formulas, the probe readout, key help, font lookup (pure; no VTK).
+"""Words on screen: the legend's formulas, key help, font lookup (pure; no VTK; the readout is
+:mod:`explorer.app.panel_model`'s).
 
 The formulas are the lecture's, with N = Ou x Ov unnormalized and n the unit normal
 (see :mod:`explorer.bump`). Text uses a DejaVu Sans font file when one is found (it
@@ -8,11 +9,8 @@ spellings of the same formulas.
 
 from __future__ import annotations
 
-import math
 from functools import lru_cache
 from pathlib import Path
-
-import numpy as np
 
 # Arrow name -> (colour, legend text with the formula). Colours: u red and v green as on axes,
 # normals blue, the offset amber, the perturbed normal magenta, the light pale yellow.
@@ -100,61 +98,6 @@ def legend_lines(mistake: bool, displaced: bool, glyphs: bool, field: bool,
 
         out.append((f"arrows scaled {glyph_scale:.2f}\u00d7 to fit", DIM))
     return out
-
-
-def _fmt(x: float, digits: int = 3) -> str:
-    x = float(x)
-    if not math.isfinite(x):
-        return "nan"
-    if x != 0 and (abs(x) >= 1e4 or abs(x) < 10 ** -digits):
-        return f"{x:.{digits - 1}e}"
-    return f"{x:.{digits}f}"
-
-
-def readout_lines(probe, vectors: dict, scene, seen: bool | None, error_deg: float | None,
-                  back: bool = False) -> list[str]:
-    """The live numbers at the probe.
-
-    Parameters
-    ----------
-    probe : (u, v)
-    vectors : dict
-        The probe's ``point``, ``bu``, ``bv``, ``D``, ``N``, ``N'``, ``angle`` (degrees between n and
-        N') and ``error`` (degrees between N' and the exact displaced normal).
-    scene : Scene
-        Its light gives L at the probe's point.
-    seen : bool or None
-        Whether the CPU image sees the probe (None: no image shown).
-    error_deg : float or None
-        The technique's angle error at the probe's pixel (shown with the error map).
-    back : bool
-        The probe's pixel sees the surface's back: the image lights it by -N', as VTK does.
-    """
-    u, v = probe
-    light_dir = np.asarray(scene.light.direction_to(vectors["point"]), dtype=np.float64)  # unit L at the probe
-    n_p = np.asarray(vectors["N'"], dtype=np.float64)
-    length = float(np.linalg.norm(n_p))
-    ndl = float(np.dot(n_p / length, light_dir)) if length > 0 else 0.0
-    lines = [
-        f"u = {u:.3f}   v = {v:.3f}",
-        f"Bu = {_fmt(vectors['bu'], 2)}   Bv = {_fmt(vectors['bv'], 2)}",
-        f"a = {_fmt(scene.effective_amplitude, 4)}   \u2016D\u2016 = {_fmt(np.linalg.norm(vectors['D']))}",
-        f"\u2220(N, N\u2032) = {vectors['angle']:.2f}\u00b0",
-        f"\u2220(N\u2032, exact) = {vectors['error']:.2f}\u00b0",
-        f"N\u2032\u00b7L = {ndl:.3f}",
-    ]
-    if back:
-        lines.append("(the back is seen here: lit by \u2212N\u2032)")
-    if seen is False:
-        lines.append("(the probe is hidden in the image)")
-    elif error_deg is not None:
-        lines.append(f"image error here: {error_deg:.2f}\u00b0")
-    formula = MISTAKE_FORMULA if scene.mistake and scene.technique in MISTAKE_TECHNIQUES else FORMULAS[scene.technique]
-    lines.append(f"technique: {scene.technique}")
-    lines.append(f"  {formula}")
-    if scene.mistake and scene.technique not in MISTAKE_TECHNIQUES:
-        lines.append(f"(the mistake moves the arrows only: {scene.technique} has no N = Ou \u00d7 Ov to mistake)")
-    return lines
 
 
 @lru_cache(maxsize=8)

@@ -318,11 +318,8 @@ def marker_position(camera: Camera, point, size: tuple[int, int], raster, probe)
 
 def pixel_uv(raster, col: int, row: int) -> tuple[float, float] | None:
     """(u, v) the raster sees at pixel (col, row), or None where it sees nothing."""
-    if not (0 <= col < raster.width and 0 <= row < raster.height):
-        return None
-    flat = row * raster.width + col
-    k = int(np.searchsorted(raster.index, flat))
-    if k >= len(raster.index) or raster.index[k] != flat:
+    k = pixel_index(raster, col, row)
+    if k is None:
         return None
     uv = raster.mesh.interpolate(raster.mesh.uv, raster.tri[k:k + 1], raster.bary[k:k + 1])[0]
     return float(uv[0]), float(uv[1])
@@ -330,13 +327,19 @@ def pixel_uv(raster, col: int, row: int) -> tuple[float, float] | None:
 
 def pixel_value(raster, values, col: int, row: int):
     """values[k] for the covered pixel (col, row), or None."""
-    if values is None or not (0 <= col < raster.width and 0 <= row < raster.height):
+    k = None if values is None else pixel_index(raster, col, row)
+    return None if k is None else np.asarray(values)[k]
+
+
+def pixel_index(raster, col: int, row: int) -> int | None:
+    """The index among ``raster``'s covered pixels of pixel (col, row), or None where it sees nothing."""
+    if not (0 <= col < raster.width and 0 <= row < raster.height):
         return None
     flat = row * raster.width + col
     k = int(np.searchsorted(raster.index, flat))
     if k >= len(raster.index) or raster.index[k] != flat:
         return None
-    return np.asarray(values)[k]
+    return k
 
 
 def frame_picture(frame, error_map: bool) -> np.ndarray:
@@ -347,15 +350,6 @@ def frame_picture(frame, error_map: bool) -> np.ndarray:
 
         return error_heatmap(frame.raster.scatter(frame.error_deg), frame.mask)
     return frame.rgb
-
-
-def probe_sees_back(frame, marker) -> bool:
-    """Whether the probe's pixel sees its triangle's back, so the image lights it by -N' (:attr:`Frame.facing
-    <explorer.render.renderer.Frame.facing>`); ``marker`` as for :func:`probe_pixel_error`."""
-    if frame is None or marker is None or not marker[2] or frame.facing is None:
-        return False
-    sign = pixel_value(frame.raster, frame.facing, int(marker[0]), int(marker[1]))
-    return sign is not None and sign < 0
 
 
 def probe_pixel_error(frame, error_map: bool, marker) -> float | None:

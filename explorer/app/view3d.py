@@ -28,6 +28,7 @@ from ..render.context import scene_camera, sees_only_fronts
 from .fonts import DESK, Sizes, style_text
 from .layers import AppContext
 from .onscreen import fit_scale, place_labels, project
+from .panel_model import label_texts
 from .state import AppState, surface_centre, surface_scale
 from .text import ARROWS, font_file, text_width
 
@@ -328,8 +329,10 @@ class SceneView:
                 self.labels[name].VisibilityOff()
         # N and N' end close together when D is short: one label "N, N'" then; D's label only when D is long
         ratio = np.linalg.norm(d) / base_len if base_len > 1e-12 else 0.0
-        prime = "N\u2032" if font_file() else "N'"
-        self.labels["N'"].GetMapper().SetInput(f"N, {prime}" if ratio < 0.15 else prime)
+        texts = label_texts(state.scene.mistake, font_file() is not None)  # the legend's spellings
+        self.labels["N"].GetMapper().SetInput(texts["N"])
+        base, prime = texts["N"], texts["N'"]
+        self.labels["N'"].GetMapper().SetInput(f"{base}, {prime}" if ratio < 0.15 else prime)
         self._merged = {"N": ratio < 0.15, "D": ratio < 0.3}  # labels not drawn: N inside "N, N'", D too short
         for name, key in (("Ou", "Ou"), ("Ov", "Ov"), ("N", "N"), ("D", "D"), ("N'", "N'"), ("exact", "exact")):
             if name in draws:

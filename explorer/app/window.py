@@ -41,7 +41,8 @@ from .layers import AppContext, layer_keys
 from .layout import compute_layout
 from .preview import PreviewPolicy, preview_size
 from .state import AppState, is_finite_state
-from .text import font_file, legend_lines, readout_lines
+from .panel_model import panel_model
+from .text import font_file, legend_lines
 
 DEFAULT_WINDOW = (1280, 680)
 PANEL = (0.075, 0.08, 0.10)
@@ -173,6 +174,7 @@ class Explorer:
         self.fullscreen = False
         self.applying = False
         self.glyph_scale = 1.0
+        self.panel_model = None  # the last PanelModel (explorer.app.panel_model): readout and the picture's reading
         self._suppress_render = False
         self._keys: dict = {}
         self._step_callbacks: list[Callable[[int], None]] = []
@@ -452,11 +454,10 @@ class Explorer:
         return probe_pixel_error(self.frame, self.state.error_map, self._marker())
 
     def _update_readout(self, state: AppState, vectors: dict) -> None:
-        from .view2d import probe_sees_back
-
-        seen = None if self.image_view is None or self.frame is None else self.image_view.marker_visible
-        self.panel.set_readout(readout_lines(state.probe, vectors, state.scene, seen, self.probe_pixel_error(),
-                                             probe_sees_back(self.frame, self._marker())))
+        """The readout of :func:`~explorer.app.panel_model.panel_model`: the picture's N' at the probe's pixel."""
+        frame = None if self.image_view is None else self.frame
+        self.panel_model = panel_model(state, vectors, frame, self._marker(), self.glyph_scale, state.scene.size)
+        self.panel.set_readout(self.panel_model.readout)
 
     def _legend(self) -> list:
         s = self.state

@@ -26,8 +26,9 @@ import numpy as np
 from ..app.layers import AppContext, layer_keys
 from ..app.preview import preview_size
 from ..app.state import AppState
-from ..app.text import legend_lines, readout_lines
-from ..app.view2d import frame_picture, marker_position, pixel_uv, probe_pixel_error, probe_sees_back
+from ..app.panel_model import panel_model
+from ..app.text import legend_lines
+from ..app.view2d import frame_picture, marker_position, pixel_uv
 from ..memo import Memo
 from ..render.context import scene_camera
 
@@ -227,9 +228,8 @@ class PageView:
 
     # ------------------------------------------------------------ pieces
     def _readout(self, state: AppState, vectors: dict) -> list[str]:
-        seen = None if self.marker is None else bool(self.marker[2])
-        error = probe_pixel_error(self.frame, state.error_map, self.marker)
-        return readout_lines(state.probe, vectors, state.scene, seen, error, probe_sees_back(self.frame, self.marker))
+        size = None if self.frame is None else self.frame.scene.size  # the marker is in the picture's own pixels
+        return panel_model(state, vectors, self.frame, self.marker, self.glyph_scale, size).readout
 
     def _legend(self, state: AppState) -> list[list[str]]:
         lines = legend_lines(state.scene.mistake, state.displaced, state.glyphs, state.field, self.glyph_scale)
