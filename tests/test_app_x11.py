@@ -190,3 +190,63 @@ def test_a_first_run_opens_the_window_before_its_compile_ends(display, tmp_path)
         assert len(final["picture_at"]) == 1 and shown_at < final["picture_at"][0], (t0, shown_at, final["picture_at"])
     finally:
         stop(proc)
+
+
+@pytest.fixture(params=["bare", "openbox"])
+def desktop(request, display):
+    """The display bare (no window manager), or under openbox (skipped where it is not installed)."""
+    if request.param == "bare":
+        yield display
+        return
+    if not shutil.which("openbox"):
+        pytest.skip("the window-manager variant needs openbox (apt-get install openbox)")
+    wm = subprocess.Popen(["openbox"], env=dict(os.environ, DISPLAY=display), stdout=subprocess.DEVNULL,
+                          stderr=subprocess.DEVNULL)
+    code = "from explorer.app.x11 import window_manager_running as r; print(r())"
+    deadline = time.time() + 15
+    while subprocess.run([sys.executable, "-c", code], env=app_env(display), capture_output=True,
+                         text=True).stdout.strip() != "True":
+        if wm.poll() is not None or time.time() > deadline:
+            wm.kill()
+            pytest.skip("openbox did not start")
+        time.sleep(0.2)
+    yield display
+    wm.terminate()
+    wm.wait(timeout=5)
+
+
+def geometry(display, wid):
+    out = xdo(display, "getwindowgeometry", "--shell", wid)
+    g = dict(line.split("=", 1) for line in out.splitlines() if "=" in line)
+    return int(g["WIDTH"]), int(g["HEIGHT"])
+
+
+def test_f_twice_goes_full_screen_and_back_and_a_click_still_moves_the_probe(desktop, tmp_path):
+    """``f`` fills the screen without crashing, a second ``f`` gives the window its size back, and the
+    mouse still works: a click on the picture moves the probe to the (u, v) under it. Bare and under openbox."""
+    seen = {}
+
+    def drive(wid, ready):
+        h = ready["size"][1]
+        xdo(desktop, "mousemove", "--window", wid, "300", "300")
+        xdo(desktop, "key", "--window", wid, "f")
+        deadline = time.time() + 10
+        while geometry(desktop, wid) != (1600, 1000) and time.time() < deadline:
+            time.sleep(0.1)
+        seen["full"] = geometry(desktop, wid)
+        xdo(desktop, "key", "--window", wid, "f")
+        deadline = time.time() + 10
+        while geometry(desktop, wid) != tuple(ready["size"]) and time.time() < deadline:
+            time.sleep(0.1)
+        seen["back"] = geometry(desktop, wid)
+        time.sleep(0.5)
+        x, y = ready["click"]["display"]
+        xdo(desktop, "mousemove", "--window", wid, str(int(round(x))), str(int(round(h - y))))
+        xdo(desktop, "click", "1")
+        time.sleep(1.0)
+
+    ready, final = run_probe(desktop, tmp_path, ["explore", "1280x680"], drive)
+    assert seen["full"] == (1600, 1000) and seen["back"] == (1280, 680), seen
+    assert not final["fullscreen"] and final["window_size"] == [1280, 680] and final["layout_size"] == [1280, 680]
+    assert ready["click"]["uv"] is not None and final["probe"] != ready["probe"]
+    assert final["probe"] == pytest.approx(ready["click"]["uv"], abs=0.02)

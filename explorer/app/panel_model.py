@@ -175,13 +175,10 @@ def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading
         if reading.normal is None:
             lines.append(f"no normal: N\u00b7L + shift = {reading.n_dot_l:.3f}")
         else:
-            angles = []
             if reading.base_angle is not None:
-                angles.append(f"\u2220(n, N\u2032) = {reading.base_angle:.2f}\u00b0")
+                lines.append(f"\u2220(n, N\u2032) = {reading.base_angle:.2f}\u00b0")
             if reading.error_deg is not None:
-                angles.append(f"\u2220(N\u2032, exact) = {reading.error_deg:.2f}\u00b0")
-            if angles:
-                lines.append("   ".join(angles))
+                lines.append(f"\u2220(N\u2032, exact) = {reading.error_deg:.2f}\u00b0")
             lines.append(f"N\u2032\u00b7L = {reading.n_dot_l:.3f}")
         if reading.back:
             lines.append("(the back is seen here: lit by \u2212N\u2032)")
@@ -192,7 +189,8 @@ def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading
         f"arrows: Blinn's {base} + D = N\u2032 here",
         f"Bu = {_fmt(vectors['bu'], 2)}   Bv = {_fmt(vectors['bv'], 2)}",
         f"a = {_fmt(scene.effective_amplitude, 4)}   \u2016D\u2016 = {_fmt(np.linalg.norm(vectors['D']))}",
-        f"\u2220({base}, N\u2032) = {vectors['angle']:.2f}\u00b0   \u2220(N\u2032, exact) = {vectors['error']:.2f}\u00b0",
+        f"\u2220({base}, N\u2032) = {vectors['angle']:.2f}\u00b0",
+        f"\u2220(N\u2032, exact) = {vectors['error']:.2f}\u00b0",
     ]
     if scene.mistake and scene.technique not in MISTAKE_TECHNIQUES:
         lines.append(f"(the mistake moves the arrows only: {scene.technique} has no N = Ou \u00d7 Ov to mistake)")

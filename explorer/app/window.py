@@ -172,6 +172,7 @@ class Explorer:
         self.saved: list[Path] = []
         self.quit_requested = False
         self.fullscreen = False
+        self._windowed = None  # (size, position) of the window before full screen
         self.applying = False
         self.glyph_scale = 1.0
         self.panel_model = None  # the last PanelModel (explorer.app.panel_model): readout and the picture's reading
@@ -337,12 +338,33 @@ class Explorer:
         return path
 
     def toggle_fullscreen(self) -> None:
-        """Full screen on / off (``f``); off screen only the flag changes."""
+        """Full screen on / off (``f``): the window moved to the screen's corner at the screen's size, then back
+        to the size and place it had; off screen only the flag changes.
+
+        VTK's ``SetFullScreen`` is not used: on X it destroys and re-creates the window under the running
+        interactor, which crashes in libX11 without a window manager and, with a second ``f``, leaves an
+        override-redirect window that takes no input. The one window keeps its events: a window manager
+        is asked for its full-screen state (:func:`explorer.app.x11.request_fullscreen`; it resizes the
+        window and gives the old size back), and without one the window is moved and sized here.
+        """
+        from .x11 import request_fullscreen, window_id
+
         self.fullscreen = not self.fullscreen
-        if self._shown:
-            self.render_window.SetFullScreen(self.fullscreen)
-            self.relayout()
-            self.render()
+        if not self._shown:
+            return
+        rw = self.render_window
+        if request_fullscreen(window_id(rw), self.fullscreen):
+            pass  # the window manager resizes the window: its ConfigureEvent lays it out again
+        elif self.fullscreen:
+            self._windowed = (tuple(rw.GetSize()), tuple(rw.GetPosition()))
+            rw.SetPosition(0, 0)
+            rw.SetSize(*rw.GetScreenSize())
+        elif self._windowed is not None:
+            size, position = self._windowed
+            rw.SetSize(*size)
+            rw.SetPosition(*position)
+        self.relayout()
+        self.render()
 
     def reset(self) -> None:
         """Everything back to the start (``r``): a lesson goes back to its first step."""

@@ -8,10 +8,11 @@ camera move shows previews; the picture's size after each image update is record
 the wall-clock time when the first picture was done is recorded.
 
 Before the loop: one JSON line ``{"ready": ...}`` with the window size and the amplitude
-slider's knob and far-end positions (VTK display pixels, y up). After the loop ends
+slider's knob and far-end positions (VTK display pixels, y up), and a picture pixel to click with the
+(u, v) it sees. After the loop ends
 (``q``): one JSON line with the state and what the renderer shows: every visible arrow's
 screen box (its mesh through the renderer), the 3D viewport, the caption lines' pixel
-heights and the slider titles' heights.
+heights and the slider titles' heights, the probe, the full-screen flag and the window's size.
 """
 
 import json
@@ -65,9 +66,17 @@ def main(argv):
         ex._update_image = recorded
     amp = ex.sliders["amplitude"]
     lo, hi = ex.state.amplitude_range
+    click = None
+    if ex.frame is not None:  # a covered pixel of the picture a third of the way in: where a click puts the probe
+        from explorer.app.view2d import pixel_uv
+
+        w, h = ex.state.scene.size
+        col, row = w // 2, h // 2
+        click = {"display": ex.image_view.pixel_to_display(col, row), "uv": pixel_uv(ex.frame.raster, col, row)}
     print(json.dumps({"ready": True, "pending": ex.picture_pending, "size": size,
                       "knob": amp.display_position(ex.state.scene.effective_amplitude),
-                      "far": amp.display_position(hi), "max": hi}), flush=True)
+                      "far": amp.display_position(hi), "max": hi, "click": click,
+                      "probe": list(ex.state.probe)}), flush=True)
     ex.show()
     final = {
         "quit": ex.quit_requested,
@@ -85,6 +94,10 @@ def main(argv):
         "pending": ex.picture_pending,
         "picture": ex.frame is not None,
         "picture_at": picture_at,
+        "probe": list(ex.state.probe),
+        "fullscreen": ex.fullscreen,
+        "window_size": list(ex.render_window.GetSize()),
+        "layout_size": list(ex.layout.size),
     }
     print(json.dumps(final), flush=True)
     ex.close()
