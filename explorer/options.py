@@ -27,6 +27,17 @@ class UsageError(Exception):
     """Bad input from the user: reported as one line, exit status 2."""
 
 
+def require_display() -> None:
+    """Raise a one-line :class:`UsageError` when a window cannot open: no X display answers
+    (:func:`explorer.app.x11.display_reachable`; elsewhere nothing is checked)."""
+    from .app.x11 import display_reachable
+
+    if display_reachable() is False:
+        where = os.environ.get("DISPLAY")
+        raise UsageError(f"cannot open a window: no X display answers at DISPLAY={where}" if where else
+                         "cannot open a window: no display (DISPLAY is not set); use --screenshot FILE.png")
+
+
 def check_folder(folder, what: str = "output folder") -> Path:
     """An output folder checked before any work: an existing writable folder, or one that can be created.
 
@@ -109,7 +120,7 @@ WINDOW_MAX = 8192  # per side: the largest off-screen framebuffer Mesa allocates
 
 
 def window_size(text: str) -> tuple[int, int]:
-    """The one parser of window sizes (``explore --window-size``, ``lesson show --window``, ``bench app``).
+    """The one parser of window sizes (``--window-size`` of ``explore`` and ``lesson show``, ``bench app``).
 
     Parameters
     ----------

@@ -77,3 +77,30 @@ def test_bench_app_prints_both_figures():
     row = next(line for line in out.splitlines() if line.strip().startswith("orbit step (3D drag) "))
     assert row.rstrip().endswith("x") and float(row.split()[-1].rstrip("x")) > 0
     assert "the CPU side of every step costing no more than VTK's drawing of it: " in out
+
+
+@pytest.mark.parametrize("display", [None, ":1999"])
+def test_force_window_without_a_display_is_one_line_and_status_2(tmp_path, display):
+    """``explore --force-window`` where no X display answers (none set, or a dead one): one clear line on
+    stderr, status 2, no VTK warning and no picture written."""
+    env_drop = ("DISPLAY", "WAYLAND_DISPLAY") if display is None else ("WAYLAND_DISPLAY",)
+    env = {k: v for k, v in os.environ.items() if k not in env_drop}
+    env.pop("VTK_DEFAULT_OPENGL_WINDOW", None)
+    if display is not None:
+        env["DISPLAY"] = display
+    r = subprocess.run([sys.executable, "-m", "explorer.cli", "explore", "--force-window"], capture_output=True,
+                       text=True, env=env, timeout=120, cwd=tmp_path)
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 2 and len(lines) == 1, r.stderr
+    assert "cannot open a window" in lines[0] and "WARN" not in r.stderr and not list(tmp_path.iterdir())
+
+
+def test_one_window_size_option_for_explore_and_lesson_show(tmp_path):
+    """``--window-size`` names the window's size in both commands; ``--window`` is kept as its alias."""
+    from PIL import Image
+
+    for i, (cmd, flag) in enumerate([(["explore", "--size", "64"], "--window-size"), (["explore", "--size", "64"], "--window"),
+                                     (["lesson", "show", "emboss"], "--window-size"), (["lesson", "show", "emboss"], "--window")]):
+        out = tmp_path / f"w{i}.png"
+        assert main([*cmd, "--screenshot", str(out), flag, "420x250"]) == 0
+        assert np.asarray(Image.open(out)).shape == (250, 420, 3), (cmd, flag)

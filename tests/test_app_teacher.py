@@ -408,3 +408,22 @@ def test_the_window_drawn_into_a_slide_has_no_text_under_11_px(window):
         assert lines[-1] in ("\u2026", "...") or len(lines) >= len(p.readout_lines)
     finally:
         e.close()
+
+
+def test_n_and_b_outside_a_lesson_say_so(fresh):
+    """Without a lesson ``n`` and ``b`` change nothing but say why, in the notice line."""
+    from explorer.app.keys import NO_LESSON
+
+    for key in ("n", "b"):
+        fresh.apply(fresh.state.replace(notice=None))
+        before = fresh.state.replace(notice=None)
+        driver.press_key(fresh, key)
+        assert fresh.state.notice == NO_LESSON and fresh.state.replace(notice=None) == before
+        assert fresh.panel.notice.GetVisibility() and fresh.panel.notice.GetInput() == NO_LESSON
+
+
+def test_the_help_lists_every_mouse_button():
+    from explorer.app.keys import help_lines
+
+    rows = dict(help_lines())
+    assert "zoom" in rows["wheel"] and "pan" in rows["middle-drag"] and "zoom" in rows["right-drag"]

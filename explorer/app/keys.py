@@ -78,8 +78,13 @@ KEYMAP: dict[str, tuple[str, str, Callable[[AppState], AppState]]] = {
 MOUSE_HELP = (
     ("click", "on the surface or the image: move the probe"),
     ("drag", "on the image: drag the probe;  on the 3D view: turn the camera"),
+    ("wheel", "on the 3D view: zoom"),
+    ("middle-drag", "on the 3D view: pan"),
+    ("right-drag", "on the 3D view: zoom"),
     ("sphere", "drag the small sphere to move the light"),
 )
+NO_LESSON = "n, b: no lesson is open"
+"""The notice for ``n`` / ``b`` in a window that shows no lesson."""
 
 
 def help_lines() -> list[tuple[str, str]]:

@@ -313,6 +313,12 @@ class Explorer:
         self._step_callbacks.append(callback)
 
     def step(self, direction: int) -> None:
+        """A lesson's next / back / first step (``n``, ``b``, ``r``); without a lesson ``n`` and ``b`` say so."""
+        if not self._step_callbacks and direction:
+            from .keys import NO_LESSON
+
+            self.notify(NO_LESSON)
+            return
         for cb in self._step_callbacks:
             self.guard(lambda cb=cb: cb(direction))
 

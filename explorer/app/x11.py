@@ -32,8 +32,8 @@ class _Event(ctypes.Union):
     _fields_ = [("xclient", _ClientMessage), ("pad", ctypes.c_long * 24)]
 
 
-def _libx11():
-    if sys.platform in ("win32", "darwin") or not os.environ.get("DISPLAY"):
+def _libx11(need_display: bool = True):
+    if sys.platform in ("win32", "darwin") or (need_display and not os.environ.get("DISPLAY")):
         return None
     name = ctypes.util.find_library("X11")
     if name is None:
@@ -74,6 +74,21 @@ def _wm_check(x, display, root) -> bool:
     finally:
         if data.value:
             x.XFree(data)
+
+
+def display_reachable() -> bool | None:
+    """Whether VTK's X window can open: an X display that answers (None: not X11 here, a Wayland session,
+    or no libX11 to ask)."""
+    if sys.platform in ("win32", "darwin") or (os.environ.get("WAYLAND_DISPLAY") and not os.environ.get("DISPLAY")):
+        return None
+    x = _libx11(need_display=False)
+    if x is None:
+        return None
+    display = x.XOpenDisplay(None)
+    if not display:
+        return False
+    x.XCloseDisplay(display)
+    return True
 
 
 def window_manager_running() -> bool:

@@ -10,7 +10,8 @@ Examples::
 Without a display (no DISPLAY or WAYLAND_DISPLAY on Linux) the window cannot open:
 the command renders the same window off screen to ``bump-explorer.png`` in the current
 folder instead (the headless main job) and says so in one line that points to
-``--screenshot`` for another file or scene. ``--force-window`` tries the window anyway.
+``--screenshot`` for another file or scene. ``--force-window`` tries the window anyway; where no X
+display answers, the command says so in one line and exits with status 2.
 VTK and PyVista are imported only inside :func:`run`.
 """
 
@@ -19,7 +20,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..options import UsageError, add_scene_options, check_output, scene_from_args, window_size
+from ..options import UsageError, add_scene_options, check_output, require_display, scene_from_args, window_size
 
 HEADLESS_FILE = "bump-explorer.png"
 NO_DISPLAY = (f"bump-explorer: no display to open a window on, so it was rendered off screen to {HEADLESS_FILE}; "
@@ -42,8 +43,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     add_scene_options(p)
     g = p.add_argument_group("window")
     g.add_argument("--screenshot", metavar="FILE.png", help="render the window off screen to this PNG and exit")
-    g.add_argument("--window-size", type=window_size, metavar="WxH",
-                   help="window size in pixels, 200x150 to 8192x8192 (default 1280x680)")
+    g.add_argument("--window-size", "--window", type=window_size, metavar="WxH",
+                   help="window size in pixels, 200x150 to 8192x8192 (default 1280x680; --window is the same)")
     g.add_argument("--force-window", action="store_true", help="open the window even where no display is detected")
     g.add_argument("--projector", action="store_true", help="bigger text and thicker arrows for a room (same layout)")
     g = p.add_argument_group("view")
@@ -79,8 +80,10 @@ def run(args: argparse.Namespace) -> int:
     size = args.window_size or DEFAULT_WINDOW
     from ..render.jit import announce_first_compile, first_run
 
-    announce_first_compile()  # a first run compiles for 20 s before the first picture
     headless = not args.screenshot and not has_display() and not args.force_window
+    if not args.screenshot and not headless:
+        require_display()
+    announce_first_compile()  # a first run compiles for 20 s before the first picture
     if headless:
         args.screenshot = HEADLESS_FILE
     if args.screenshot:

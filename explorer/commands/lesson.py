@@ -20,7 +20,7 @@ import argparse
 import sys
 
 from ..interrupts import deferred_interrupts, terminate_as_interrupt
-from ..options import UsageError, _size, check_output, window_size
+from ..options import UsageError, _size, check_output, require_display, window_size
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -42,8 +42,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     s.add_argument("name", metavar="NAME", help="lesson name or number")
     s.add_argument("--step", type=int, default=1, help="start at this step (1-based)")
     s.add_argument("--screenshot", metavar="FILE.png", help="render that step off screen to a PNG and exit")
-    s.add_argument("--window", type=window_size, default=(1400, 860), metavar="WxH",
-                   help="window size, 200x150 to 8192x8192 (default 1400x860)")
+    s.add_argument("--window-size", "--window", dest="window", type=window_size, default=(1400, 860), metavar="WxH",
+                   help="window size, 200x150 to 8192x8192 (default 1400x860; --window is the same)")
     s.add_argument("--projector", action="store_true", help="bigger text and thicker arrows for a room (same layout)")
 
 
@@ -84,6 +84,8 @@ def show(args: argparse.Namespace) -> int:
         check_output(args.screenshot, (".png",), "screenshot")
     elif not has_display():
         raise UsageError("no display to open a window on; use --screenshot FILE.png to render headless")
+    else:
+        require_display()
     if args.screenshot:
         from ..render.image import write_png
 
