@@ -14,7 +14,7 @@ pytest.importorskip("pyvista")
 from app_util import SIZE, base_state, explorer_fixtures  # noqa: E402
 from explorer.app import driver  # noqa: E402
 from explorer.app.keys import KEYMAP, WINDOW_KEYS  # noqa: E402
-from explorer.app.state import AppState, DEFAULT_PROBE  # noqa: E402
+from explorer.app.state import AppState, DEFAULT_PROBE, surface_centre  # noqa: E402
 from explorer.app.window import Explorer  # noqa: E402
 from explorer.bump import bump_vectors, perturb_mistake  # noqa: E402
 from explorer.heights import make_height  # noqa: E402
@@ -585,3 +585,48 @@ def test_the_3d_views_poly_data_holds_the_meshs_triangles_normals_and_uv():
     assert np.array_equal(poly.points, mesh.positions)
     assert np.array_equal(poly.point_data["Normals"], mesh.normals)
     assert np.array_equal(poly.active_texture_coordinates, mesh.uv)
+
+
+def test_the_light_handle_stays_on_its_sphere_while_dragged_and_does_not_jump_on_release(fresh):
+    ex = fresh
+    h = ex.light_handle
+    centre = np.asarray(surface_centre(ex.state.scene.surface))
+    radius = ex.scene_view.handle_radius(ex.state)
+    driver.fire(h, "StartInteractionEvent")
+    for c in ((0.0, 1.5, 1.5), (0.4, 2.6, 0.9), (-0.3, 0.5, 0.7)):  # where the drag put it: off its sphere
+        h.SetCenter(*c)
+        driver.fire(h, "InteractionEvent")
+        during = np.asarray(h.GetCenter())
+        assert np.linalg.norm(during - centre) == pytest.approx(radius, rel=1e-9)
+        np.testing.assert_allclose((during - centre) / radius, np.subtract(c, centre) / np.linalg.norm(np.subtract(c, centre)),
+                                   atol=1e-9)
+    driver.fire(h, "EndInteractionEvent")
+    np.testing.assert_allclose(h.GetCenter(), during, atol=1e-12)  # the release leaves it where it was
+
+
+def test_the_help_box_leaves_the_legend_and_readout_uncovered(fresh):
+    ex = fresh
+    driver.press_key(ex, "h")
+    assert ex.state.help
+    xs = [ex.help._points.GetPoint(i)[0] for i in range(4)]
+    assert max(xs) <= ex.layout.side[0] + 0.5 and min(xs) >= 0
+
+
+def test_the_error_bar_has_a_backing_behind_its_numbers(fresh):
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+
+    ex = fresh
+    ex.apply(ex.state.replace(error_map=True))
+    data = ex.image_view.bar.GetMapper().GetInput()
+    w, h, _ = data.GetDimensions()
+    rgba = vtk_to_numpy(data.GetPointData().GetScalars()).reshape(h, w, 4)
+    alpha = rgba[..., 3]
+    ink = alpha == 255
+    assert ink.any() and (alpha == 0).any()
+    # every pixel next to the ink (its numbers, the bar) is backed: none of them is see-through
+    near = np.zeros_like(ink)
+    near[1:, :] |= ink[:-1, :]
+    near[:-1, :] |= ink[1:, :]
+    near[:, 1:] |= ink[:, :-1]
+    near[:, :-1] |= ink[:, 1:]
+    assert np.all(alpha[near & ~ink] > 128)

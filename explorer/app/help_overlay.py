@@ -1,4 +1,4 @@
-"""The key help: a dark box over the whole window listing every key and mouse action.
+"""The key help: a dark box over the views listing every key and mouse action.
 
 Drawn in its own renderer on a layer above the others; that renderer draws only while
 the help is shown (an empty overlay layer still costs about 10 ms a frame under
@@ -59,7 +59,11 @@ class HelpOverlay:
         self.renderer.SetDraw(on)
 
     def layout(self, lay) -> None:
+        """The box centred over the views and the widget strip, left of the legend and readout (which it
+        never covers), its text at the base font or smaller to fit."""
         w, h = lay.size
+        if lay.side is not None and lay.side[0] > 0.3 * w:
+            w = lay.side[0]
         f = lay.font
         rows = len(self.rows)
         key_col = 2 + max(len(k) for k, _ in self.rows) * 0.62  # in font sizes

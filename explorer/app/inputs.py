@@ -309,4 +309,6 @@ class Input:
         new = ex.state.with_light_direction(d)
         if final:
             self.dragging_handle = False
-        ex.apply(new, redo=("light",) if final else ())  # on release: back onto its circle
+        ex.apply(new, redo=("light",) if final else ())
+        if not final:  # the handle kept on its sphere while it moves, so the release does not make it jump there
+            self.light_handle.SetCenter(*ex.scene_view.light_handle_centre)

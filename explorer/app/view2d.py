@@ -22,6 +22,21 @@ MARKER_ON = (0.2, 0.95, 0.95)
 MARKER_HIDDEN = (0.55, 0.55, 0.6)
 
 
+BAR_BACKING = 4  # pixels of the colour bar's backing around its ink
+BAR_BACKING_ALPHA = 215
+
+
+def _dilate(mask: np.ndarray, r: int) -> np.ndarray:
+    """``mask`` grown by ``r`` pixels (a square neighbourhood)."""
+    out = mask.copy()
+    h, w = mask.shape
+    for dy in range(-r, r + 1):
+        for dx in range(-r, r + 1):
+            out[max(dy, 0):h + min(dy, 0), max(dx, 0):w + min(dx, 0)] |= \
+                mask[max(-dy, 0):h + min(-dy, 0), max(-dx, 0):w + min(-dx, 0)]
+    return out
+
+
 def _image_data(width: int, height: int):
     """A (height, width, 4) uint8 RGBA buffer, opaque, and the vtkImageData whose scalars it is (no copy).
 
@@ -208,9 +223,11 @@ class ImageView:
             b = np.rint(np.clip(b[..., :3], 0, 1) * 255).astype(np.uint8)
         b = np.ascontiguousarray(b[::-1, :, :3])
         h, w = b.shape[:2]
-        # the bar's own background is see-through: only the bar and its numbers cover the picture
+        # the bar's own background is see-through, except for a backing around the bar and its numbers
+        # (BAR_BACKING pixels wide, BAR_BACKING_ALPHA opaque): they read over a bright lit picture too
         bg = b[0, 0]
-        alpha = np.where(np.all(b == bg, axis=-1), 0, 255).astype(np.uint8)
+        ink = ~np.all(b == bg, axis=-1)
+        alpha = np.where(ink, 255, np.where(_dilate(ink, BAR_BACKING), BAR_BACKING_ALPHA, 0)).astype(np.uint8)
         rgba = np.concatenate((b, alpha[..., None]), axis=-1)
         data = vtk.vtkImageData()
         data.SetDimensions(w, h, 1)
