@@ -23,17 +23,21 @@ MARKER_HIDDEN = (0.55, 0.55, 0.6)
 
 
 BAR_BACKING = 4  # pixels of the colour bar's backing around its ink
-BAR_BACKING_ALPHA = 215
+BAR_BACKING_ALPHA = 230
 
 
-def _dilate(mask: np.ndarray, r: int) -> np.ndarray:
-    """``mask`` grown by ``r`` pixels (a square neighbourhood)."""
-    out = mask.copy()
-    h, w = mask.shape
-    for dy in range(-r, r + 1):
-        for dx in range(-r, r + 1):
-            out[max(dy, 0):h + min(dy, 0), max(dx, 0):w + min(dx, 0)] |= \
-                mask[max(-dy, 0):h + min(-dy, 0), max(-dx, 0):w + min(-dx, 0)]
+def _backing(ink: np.ndarray, r: int) -> np.ndarray:
+    """Boxes behind ``ink`` (H, W): each band of rows holding ink, grown by ``r`` pixels, filled from its
+    leftmost to its rightmost ink column (grown by ``r`` too): one box a line of text, one for the bar."""
+    h, w = ink.shape
+    rows = np.flatnonzero(ink.any(axis=1))
+    out = np.zeros_like(ink)
+    if len(rows) == 0:
+        return out
+    breaks = np.flatnonzero(np.diff(rows) > 2 * r) + 1  # bands of rows closer than 2 r join
+    for band in np.split(rows, breaks):
+        cols = np.flatnonzero(ink[band[0]:band[-1] + 1].any(axis=0))
+        out[max(band[0] - r, 0):band[-1] + r + 1, max(cols[0] - r, 0):cols[-1] + r + 1] = True
     return out
 
 
@@ -227,7 +231,7 @@ class ImageView:
         # (BAR_BACKING pixels wide, BAR_BACKING_ALPHA opaque): they read over a bright lit picture too
         bg = b[0, 0]
         ink = ~np.all(b == bg, axis=-1)
-        alpha = np.where(ink, 255, np.where(_dilate(ink, BAR_BACKING), BAR_BACKING_ALPHA, 0)).astype(np.uint8)
+        alpha = np.where(ink, 255, np.where(_backing(ink, BAR_BACKING), BAR_BACKING_ALPHA, 0)).astype(np.uint8)
         rgba = np.concatenate((b, alpha[..., None]), axis=-1)
         data = vtk.vtkImageData()
         data.SetDimensions(w, h, 1)
