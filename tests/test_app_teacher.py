@@ -427,3 +427,51 @@ def test_the_help_lists_every_mouse_button():
 
     rows = dict(help_lines())
     assert "zoom" in rows["wheel"] and "pan" in rows["middle-drag"] and "zoom" in rows["right-drag"]
+
+
+def _text_heights(ex) -> dict:
+    """Rendered heights (pixels) of one text of each kind: panel legend and readout, slider title, toggle label,
+    caption line, and the font of the arrows' labels in the 3D view."""
+    ex.screenshot()
+
+    def height(actor, renderer):
+        b = [0.0] * 4
+        actor.GetBoundingBox(renderer, b)
+        return b[3] - b[2]
+
+    p = ex.panel
+    return {
+        "legend": height(p.legend[0], ex.side_ren),
+        "readout": p.readout.GetTextProperty().GetFontSize(),
+        "slider": height(ex.sliders["azimuth"].label, ex.controls_ren),
+        "toggle": height(ex.toggles["glyphs"].text, ex.controls_ren),
+        "caption": max(ex.band.heights()),
+        "label": ex.scene_view._label_px,
+    }
+
+
+def test_projector_scales_every_text_by_its_one_factor():
+    """``--projector`` at a projector's 1920x1080: every text (legend, readout, slider titles, toggle labels,
+    the caption, the arrows' labels) is PROJECTOR_SCALE times its desk height, within a pixel's rounding;
+    and the arrows and the probe grow by the same factor."""
+    from explorer.app.fonts import PROJECTOR_SCALE
+
+    caption = "The lecture's question: what does the picture light with? Its normal, read at the probe's pixel."
+    desk = Explorer(base_state().replace(caption=caption), window_size=(1920, 1080), off_screen=True)
+    room = Explorer(base_state().replace(caption=caption), window_size=(1920, 1080), off_screen=True, projector=True)
+    try:
+        d, r = _text_heights(desk), _text_heights(room)
+        for kind in d:
+            assert r[kind] == pytest.approx(PROJECTOR_SCALE * d[kind], rel=0.06, abs=1.5), (kind, d[kind], r[kind])
+        lay = room.layout
+        assert lay.font == round(PROJECTOR_SCALE * desk.layout.font) and lay.control_font == lay.font
+        assert room.panel.font == lay.font and desk.panel.font == desk.layout.font  # the readout is not shrunk
+        ratio = room.scene_view._arrow_source.GetTipRadius() / desk.scene_view._arrow_source.GetTipRadius()
+        assert ratio == pytest.approx(PROJECTOR_SCALE) and room.scene_view._thickness == PROJECTOR_SCALE
+        x0, y0, x1, y1 = lay.controls  # every widget inside the strip, left of the panel
+        for (bx0, by0, bx1, by1), _ in lay.toggles.values():
+            assert x0 <= bx0 and bx1 <= x1 and y0 <= by0 and by1 <= y1
+        assert lay.side[0] >= x1 and not room.errors and not desk.errors
+    finally:
+        desk.close()
+        room.close()

@@ -57,13 +57,14 @@ def test_the_readout_equals_the_pictures_buffers_at_the_probes_pixel(views, tech
         assert buf["mask"][row, col]
         text = "\n".join(model.readout)
         assert rd.n_dot_l == pytest.approx(buf["n_dot_l"][row, col], abs=1e-12)
-        assert f"N\u2032\u00b7L = {rd.n_dot_l:.3f}" in text or f"shift = {rd.n_dot_l:.3f}" in text
+        assert f"in the picture: N\u2032\u00b7L = {rd.n_dot_l:.3f}" in text or f"shift = {rd.n_dot_l:.3f}" in text
+        assert model.readout[1] == f"technique: {technique}"
         if technique == "emboss":
             assert rd.normal is None and "N_prime" not in buf and "no normal" in text
             continue
         np.testing.assert_allclose(rd.normal, buf["N_prime"][row, col], atol=1e-12)
         assert rd.error_deg == pytest.approx(buf["error_deg"][row, col], abs=1e-6), option
-        assert f"\u2220(N\u2032, exact) = {rd.error_deg:.2f}\u00b0" in text.split("arrows:")[0]
+        assert f"\u2220(N\u2032, exact) = {rd.error_deg:.2f}\u00b0" in text.split("Blinn's arrows:")[0]
         if "N" in buf:  # the unbumped unit normal the picture was built on
             assert rd.base_angle == pytest.approx(float(angle_between(buf["N"][row, col], rd.normal)), abs=1e-9)
         assert f"\u2220(n, N\u2032) = {rd.base_angle:.2f}\u00b0" in text
@@ -96,9 +97,9 @@ def test_none_reads_n_and_every_option_moves_the_reading_where_it_moves_the_pict
 
 def test_the_arrows_stay_blinns_whatever_the_technique(views):
     lines = {t: model_of(views, base(technique=t))[1].readout for t in TECHNIQUE_NAMES}
-    arrows = {t: ls[ls.index(next(x for x in ls if x.startswith("arrows:"))):] for t, ls in lines.items()}
+    arrows = {t: ls[ls.index(next(x for x in ls if x.startswith("Blinn's arrows:"))):] for t, ls in lines.items()}
     assert all(a == arrows["blinn"] for a in arrows.values())
-    assert arrows["blinn"][0] == "arrows: Blinn's N + D = N\u2032 here"
+    assert arrows["blinn"][0] == "Blinn's arrows: N + D = N\u2032"
 
 
 def test_a_hidden_probe_reads_no_pixel_and_says_so(views):
@@ -108,7 +109,7 @@ def test_a_hidden_probe_reads_no_pixel_and_says_so(views):
     vectors = AppContext(state, memo, renderer).probe_vectors
     model = panel_model(state, vectors, frame, (10.0, 10.0, False))
     assert model.reading is None and "(the probe is hidden in the image)" in model.readout
-    assert not any(line.startswith("the picture") for line in model.readout)
+    assert not any(line.startswith("in the picture") for line in model.readout)
     assert panel_model(state, vectors, None, None).reading is None  # no picture shown: nothing to read
 
 

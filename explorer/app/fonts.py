@@ -4,8 +4,9 @@ All text in the window is sized from one base font, a fixed share of the window
 (:meth:`Sizes.base_font`), so the same layout reads on a laptop and on a projector.
 Every other size is a ratio of it, named here: the side panel's small titles, the
 arrow labels in the 3D view, the help overlay's title. ``--projector``
-(:data:`PROJECTOR`) scales the base font and the arrows' thickness for a room; the
-layout's proportions stay the same. Pure Python except :func:`style_text`, which sets
+(:data:`PROJECTOR`) scales the base font and the arrows' thickness by one factor,
+:data:`PROJECTOR_SCALE`, for a room; its layout gives the text the room that takes
+(:attr:`Sizes.roomy`). Pure Python except :func:`style_text`, which sets
 a VTK text property (VTK is imported by the caller, never here).
 """
 
@@ -41,6 +42,11 @@ class Sizes:
     min_px : int
         No text smaller than this, in pixels, where no widget labels set the floor (the
         window without widgets, as lessons draw it into slides: :data:`SLIDE`).
+    roomy : bool
+        Text keeps its size rather than the layout its shape: the widget strip takes more rows
+        (its sliders in fewer columns, its toggles in more rows) where the base font would not
+        fit in it, and the side column runs the window's whole height, beside the strip too
+        (:func:`explorer.app.layout.compute_layout`).
     """
 
     scale: float = 1.0
@@ -49,6 +55,7 @@ class Sizes:
     label: float = 1.05
     help_title: float = 1.15
     min_px: int = 7
+    roomy: bool = False
 
     def base_font(self, width: int, height: int) -> int:
         """Base font size in pixels: about 2.6% of the window's height (1.35% of its width if narrower)."""
@@ -57,7 +64,10 @@ class Sizes:
 
 
 DESK = Sizes()
-PROJECTOR = Sizes(scale=1.3, arrow=1.8)
+PROJECTOR_SCALE = 1.3
+"""``--projector``'s one factor: every text of the window (panel, readout, sliders, toggles, captions, the
+arrows' labels) and the arrows' and probe's thickness are this many times their desk size."""
+PROJECTOR = Sizes(scale=PROJECTOR_SCALE, arrow=PROJECTOR_SCALE, roomy=True)
 SLIDE = Sizes(min_px=11)  # the window drawn into a lesson slide: text as legible as the slide's own (11 px)
 
 

@@ -154,7 +154,8 @@ def label_texts(mistake: bool, unicode_ok: bool | None = None) -> dict:
 
 
 def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading | None) -> list[str]:
-    """The readout: the probe, the technique and the picture's N' at the probe's pixel, then Blinn's arrows.
+    """The readout: the probe, the technique and its formula, the picture's N' at the probe's pixel, then Blinn's
+    arrows there.
 
     Parameters
     ----------
@@ -171,22 +172,21 @@ def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading
     formula = MISTAKE_FORMULA if scene.mistake and scene.technique in MISTAKE_TECHNIQUES else FORMULAS[scene.technique]
     lines = [f"u = {u:.3f}   v = {v:.3f}", f"technique: {scene.technique}", f"  {formula}"]
     if reading is not None:
-        lines.append("the picture at the probe's pixel:")
         if reading.normal is None:
-            lines.append(f"no normal: N\u00b7L + shift = {reading.n_dot_l:.3f}")
+            lines.append(f"in the picture: N\u00b7L + shift = {reading.n_dot_l:.3f}  (no normal)")
         else:
+            lines.append(f"in the picture: N\u2032\u00b7L = {reading.n_dot_l:.3f}")
             if reading.base_angle is not None:
                 lines.append(f"\u2220(n, N\u2032) = {reading.base_angle:.2f}\u00b0")
             if reading.error_deg is not None:
                 lines.append(f"\u2220(N\u2032, exact) = {reading.error_deg:.2f}\u00b0")
-            lines.append(f"N\u2032\u00b7L = {reading.n_dot_l:.3f}")
         if reading.back:
             lines.append("(the back is seen here: lit by \u2212N\u2032)")
     elif seen is False:
         lines.append("(the probe is hidden in the image)")
     base = "n" if scene.mistake else "N"
     lines += [
-        f"arrows: Blinn's {base} + D = N\u2032 here",
+        f"Blinn's arrows: {base} + D = N\u2032",
         f"Bu = {_fmt(vectors['bu'], 2)}   Bv = {_fmt(vectors['bv'], 2)}",
         f"a = {_fmt(scene.effective_amplitude, 4)}   \u2016D\u2016 = {_fmt(np.linalg.norm(vectors['D']))}",
         f"\u2220({base}, N\u2032) = {vectors['angle']:.2f}\u00b0",

@@ -115,6 +115,7 @@ class SceneView:
         self._draws: dict = {}  # name -> (start, vector, width cap) at k = 1
         self._normal = None
         self._label_px = 18
+        self._thickness = sizes.arrow  # the arrows' and the probe's thickness (1 on a desk)
         self._fitted = None  # (what the last fit read, its k): the arrows and labels already stand there
         self._surface = None  # the parametric surface shown (None: a loaded mesh) and the camera last put on
         self._camera = None  # the renderer: together they decide the back-face culling
@@ -340,7 +341,7 @@ class SceneView:
                 self.glyph_starts[name] = np.asarray(draws[name][0], dtype=np.float64)
             else:
                 self.glyph_vectors.pop(name, None)
-        r = 0.035 * ref / 0.5
+        r = 0.035 * ref / 0.5 * self._thickness  # as thick as the arrows, so their bases never hide it
         self._probe_r = r
         self.probe_actor.SetScale(r, r, r)
         self.probe_actor.SetPosition(*origin)

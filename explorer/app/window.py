@@ -205,6 +205,11 @@ class Explorer:
             self.render_window.AddRenderer(r)
         self.caption_ren.SetDraw(False)
         self.caption_ren.SetInteractive(False)
+        self.filler_ren = vtk.vtkRenderer()  # the room a roomy layout leaves beside the views (Layout.filler)
+        self.filler_ren.SetBackground(*PANEL)
+        self.filler_ren.SetInteractive(False)
+        self.filler_ren.SetDraw(False)
+        self.render_window.AddRenderer(self.filler_ren)
         self.overlay_ren = vtk.vtkRenderer()
         layers = self.render_window.GetNumberOfLayers()
         self.render_window.SetNumberOfLayers(layers + 1)
@@ -525,6 +530,9 @@ class Explorer:
         if lay.controls is not None:
             self.controls_ren.SetViewport(*lay.normalized(lay.controls))
         self.controls_ren.SetDraw(lay.controls is not None)
+        if lay.filler is not None:
+            self.filler_ren.SetViewport(*lay.normalized(lay.filler))
+        self.filler_ren.SetDraw(lay.filler is not None)
         self.band.layout(lay)
         if self.ui is not None:
             self.ui.place(lay)
