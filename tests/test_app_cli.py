@@ -99,8 +99,9 @@ def test_one_window_size_option_for_explore_and_lesson_show(tmp_path):
     """``--window-size`` names the window's size in both commands; ``--window`` is kept as its alias."""
     from PIL import Image
 
-    for i, (cmd, flag) in enumerate([(["explore", "--size", "64"], "--window-size"), (["explore", "--size", "64"], "--window"),
-                                     (["lesson", "show", "emboss"], "--window-size"), (["lesson", "show", "emboss"], "--window")]):
+    explore, show = ["explore", "--size", "64"], ["lesson", "show", "emboss"]
+    for i, (cmd, flag) in enumerate([(explore, "--window-size"), (explore, "--window"), (show, "--window-size"),
+                                     (show, "--window")]):
         out = tmp_path / f"w{i}.png"
         assert main([*cmd, "--screenshot", str(out), flag, "420x250"]) == 0
         assert np.asarray(Image.open(out)).shape == (250, 420, 3), (cmd, flag)

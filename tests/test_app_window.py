@@ -598,8 +598,8 @@ def test_the_light_handle_stays_on_its_sphere_while_dragged_and_does_not_jump_on
         driver.fire(h, "InteractionEvent")
         during = np.asarray(h.GetCenter())
         assert np.linalg.norm(during - centre) == pytest.approx(radius, rel=1e-9)
-        np.testing.assert_allclose((during - centre) / radius, np.subtract(c, centre) / np.linalg.norm(np.subtract(c, centre)),
-                                   atol=1e-9)
+        towards = np.subtract(c, centre)
+        np.testing.assert_allclose((during - centre) / radius, towards / np.linalg.norm(towards), atol=1e-9)
     driver.fire(h, "EndInteractionEvent")
     np.testing.assert_allclose(h.GetCenter(), during, atol=1e-12)  # the release leaves it where it was
 

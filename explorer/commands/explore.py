@@ -46,7 +46,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     g.add_argument("--window-size", "--window", type=window_size, metavar="WxH",
                    help="window size in pixels, 200x150 to 8192x8192 (default 1280x680; --window is the same)")
     g.add_argument("--force-window", action="store_true", help="open the window even where no display is detected")
-    g.add_argument("--projector", action="store_true", help="every text and the arrows 1.3x their desk size, for a room (the widgets take more rows)")
+    g.add_argument("--projector", action="store_true",
+                   help="every text and the arrows 1.3x their desk size, for a room (the widgets take more rows)")
     g = p.add_argument_group("view")
     g.add_argument("--probe", type=_probe, metavar="U,V", help="where the arrows stand (default: a point on a mortar line)")
     g.add_argument("--no-glyphs", action="store_true", help="hide the arrows at the probe")

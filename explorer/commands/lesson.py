@@ -44,7 +44,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     s.add_argument("--screenshot", metavar="FILE.png", help="render that step off screen to a PNG and exit")
     s.add_argument("--window-size", "--window", dest="window", type=window_size, default=(1400, 860), metavar="WxH",
                    help="window size, 200x150 to 8192x8192 (default 1400x860; --window is the same)")
-    s.add_argument("--projector", action="store_true", help="every text and the arrows 1.3x their desk size, for a room (the widgets take more rows)")
+    s.add_argument("--projector", action="store_true",
+                   help="every text and the arrows 1.3x their desk size, for a room (the widgets take more rows)")
 
 
 def run(args: argparse.Namespace) -> int:
