@@ -18,7 +18,7 @@ from explorer.render import Renderer
 from explorer.scene import TECHNIQUE_NAMES
 
 OPTIONS = [{}, {"normal_bits": 8}, {"green": "directx"}, {"renorm": "none"}, {"renorm": "cube"},
-           {"mistake": True}, {"samples": 2}]
+           {"vertex_8bit": True}, {"mip": True}, {"mistake": True}, {"samples": 2}]
 
 
 @pytest.fixture(scope="module")
@@ -119,3 +119,19 @@ def test_labels_follow_the_legend_under_the_mistake(views):
     assert plain_model.labels["N"] == "N" and mistake.labels["N"] == "n"
     assert mistake.legend[2][0].startswith("n = ") and plain_model.legend[2][0].startswith("N = ")
     assert label_texts(False, unicode_ok=False)["N'"] == "N'"
+
+
+def test_a_preview_is_read_at_its_own_pixel_under_the_marker(views):
+    """While the camera moves the picture is a preview with fewer pixels (explorer.app.preview): the marker,
+    placed on the full-size picture, is read at the preview's pixel under it."""
+    from explorer.app.panel_model import reading_at_marker
+
+    renderer, memo = views
+    state = base()
+    full = renderer.render(state.scene)
+    vectors = AppContext(state, memo, renderer).probe_vectors
+    marker = panel_model(state, vectors, full, "place").marker
+    preview = renderer.render(state.scene.replace(size=(64, 64)))
+    rd = reading_at_marker(preview, marker, state.scene.size)
+    assert (rd.col, rd.row) == (int(marker[0] / 2), int(marker[1] / 2))
+    np.testing.assert_allclose(rd.normal, preview.buffers()["N_prime"][rd.row, rd.col], atol=1e-12)
