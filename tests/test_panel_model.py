@@ -135,3 +135,24 @@ def test_a_preview_is_read_at_its_own_pixel_under_the_marker(views):
     rd = reading_at_marker(preview, marker, state.scene.size)
     assert (rd.col, rd.row) == (int(marker[0] / 2), int(marker[1] / 2))
     np.testing.assert_allclose(rd.normal, preview.buffers()["N_prime"][rd.row, rd.col], atol=1e-12)
+
+
+@pytest.mark.parametrize("technique", TECHNIQUE_NAMES)
+def test_the_one_pixel_shading_is_that_row_of_the_whole_pictures(views, technique):
+    """explorer.render.pixel.shading_at runs the technique on one pixel alone (the whole picture's numpy
+    shading is not computed for it, except for displacement's own raster) and gives that row of it."""
+    from explorer.render.pixel import shading_at
+
+    renderer, _ = views
+    scene = base(technique=technique, surface="torus", mip=True).scene
+    frame = renderer.render(scene)
+    rows = np.random.default_rng(3).choice(len(frame.raster.index), 40, replace=False)
+    got = [shading_at(frame, int(k)) for k in rows]
+    assert ("shading" in frame.__dict__) == (technique == "displacement")
+    full, facing = frame.shading, frame.facing
+    for k, (s, sign) in zip(rows, got):
+        assert s.n_dot_l[0] == pytest.approx(full.n_dot_l[k], abs=1e-12)
+        assert s.diffuse[0] == pytest.approx(full.diffuse[k], abs=1e-12)
+        if full.normal is not None:
+            np.testing.assert_allclose(s.normal[0], full.normal[k], atol=1e-12)
+        assert sign == (1.0 if facing is None else facing[k])

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..bump import angle_between, bump_vectors, sample_surface
+from ..render.pixel import shading_at
 from .text import FORMULAS, MISTAKE_FORMULA, MISTAKE_TECHNIQUES, font_file, legend_lines
 from .view2d import marker_position, pixel_index
 
@@ -89,9 +90,9 @@ class PanelModel:
 def pixel_reading(frame, col: int, row: int) -> PixelReading | None:
     """The picture ``frame``'s own values at pixel (col, row), or None where it sees nothing.
 
-    Reads the technique's per-pixel shading (:attr:`Frame.shading
-    <explorer.render.renderer.Frame.shading>`, the numpy reference of what the compiled path
-    wrote) at that pixel only; the exact normal is evaluated at the pixel's (u, v) alone,
+    Runs the technique's numpy reference (what the compiled path wrote the picture from) at that
+    pixel alone (:func:`explorer.render.pixel.shading_at`); the exact normal is evaluated at the
+    pixel's (u, v) alone,
     as :meth:`~explorer.render.context.ShadeContext.exact_error` does for every pixel (a
     box-filtered frame's error is its buffer's mean over the pixel's samples).
     """
@@ -99,8 +100,9 @@ def pixel_reading(frame, col: int, row: int) -> PixelReading | None:
     k = pixel_index(raster, col, row)
     if k is None:
         return None
-    shading, ctx = frame.shading, frame.context
-    normal = None if shading.normal is None else np.asarray(shading.normal[k], dtype=np.float64)
+    shading, sign = shading_at(frame, k)
+    ctx = frame.context
+    normal = None if shading.normal is None else np.asarray(shading.normal[0], dtype=np.float64)
     uv = np.asarray(raster.uv[k:k + 1], dtype=np.float64)
     base_angle = error = None
     if normal is not None:
@@ -117,9 +119,7 @@ def pixel_reading(frame, col: int, row: int) -> PixelReading | None:
         elif ctx.surface is not None:
             exact = bump_vectors(ctx.surface, ctx.height, ctx.amplitude, uv).n_exact[0]
             error = float(angle_between(normal, exact))
-    facing = frame.facing
-    return PixelReading(col, row, normal, float(shading.n_dot_l[k]), base_angle, error,
-                        facing is not None and facing[k] < 0)
+    return PixelReading(col, row, normal, float(np.ravel(shading.n_dot_l)[0]), base_angle, error, sign < 0)
 
 
 def reading_at_marker(frame, marker, size) -> PixelReading | None:
