@@ -431,7 +431,7 @@ def test_the_help_lists_every_mouse_button():
 
 def _text_heights(ex) -> dict:
     """Rendered heights (pixels) of one text of each kind: panel legend and readout, slider title, toggle label,
-    caption line, and the font of the arrows' labels in the 3D view."""
+    caption line, and the fonts of the arrows' labels in the 3D view and of the help."""
     ex.screenshot()
 
     def height(actor, renderer):
@@ -447,12 +447,13 @@ def _text_heights(ex) -> dict:
         "toggle": height(ex.toggles["glyphs"].text, ex.controls_ren),
         "caption": max(ex.band.heights()),
         "label": ex.scene_view._label_px,
+        "help": ex.help.font,
     }
 
 
 def test_projector_scales_every_text_by_its_one_factor():
     """``--projector`` at a projector's 1920x1080: every text (legend, readout, slider titles, toggle labels,
-    the caption, the arrows' labels) is PROJECTOR_SCALE times its desk height, within a pixel's rounding;
+    the caption, the arrows' labels, the help) is PROJECTOR_SCALE times its desk height, within a pixel's rounding;
     and the arrows and the probe grow by the same factor."""
     from explorer.app.fonts import PROJECTOR_SCALE
 
