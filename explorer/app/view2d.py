@@ -22,6 +22,25 @@ MARKER_ON = (0.2, 0.95, 0.95)
 MARKER_HIDDEN = (0.55, 0.55, 0.6)
 
 
+BAR_BACKING = 4  # pixels of the colour bar's backing around its ink
+BAR_BACKING_ALPHA = 230
+
+
+def _backing(ink: np.ndarray, r: int) -> np.ndarray:
+    """Boxes behind ``ink`` (H, W): each band of rows holding ink, grown by ``r`` pixels, filled from its
+    leftmost to its rightmost ink column (grown by ``r`` too): one box a line of text, one for the bar."""
+    h, w = ink.shape
+    rows = np.flatnonzero(ink.any(axis=1))
+    out = np.zeros_like(ink)
+    if len(rows) == 0:
+        return out
+    breaks = np.flatnonzero(np.diff(rows) > 2 * r) + 1  # bands of rows closer than 2 r join
+    for band in np.split(rows, breaks):
+        cols = np.flatnonzero(ink[band[0]:band[-1] + 1].any(axis=0))
+        out[max(band[0] - r, 0):band[-1] + r + 1, max(cols[0] - r, 0):cols[-1] + r + 1] = True
+    return out
+
+
 def _image_data(width: int, height: int):
     """A (height, width, 4) uint8 RGBA buffer, opaque, and the vtkImageData whose scalars it is (no copy).
 
@@ -208,9 +227,11 @@ class ImageView:
             b = np.rint(np.clip(b[..., :3], 0, 1) * 255).astype(np.uint8)
         b = np.ascontiguousarray(b[::-1, :, :3])
         h, w = b.shape[:2]
-        # the bar's own background is see-through: only the bar and its numbers cover the picture
+        # the bar's own background is see-through, except for a backing around the bar and its numbers
+        # (BAR_BACKING pixels wide, BAR_BACKING_ALPHA opaque): they read over a bright lit picture too
         bg = b[0, 0]
-        alpha = np.where(np.all(b == bg, axis=-1), 0, 255).astype(np.uint8)
+        ink = ~np.all(b == bg, axis=-1)
+        alpha = np.where(ink, 255, np.where(_backing(ink, BAR_BACKING), BAR_BACKING_ALPHA, 0)).astype(np.uint8)
         rgba = np.concatenate((b, alpha[..., None]), axis=-1)
         data = vtk.vtkImageData()
         data.SetDimensions(w, h, 1)
@@ -318,11 +339,8 @@ def marker_position(camera: Camera, point, size: tuple[int, int], raster, probe)
 
 def pixel_uv(raster, col: int, row: int) -> tuple[float, float] | None:
     """(u, v) the raster sees at pixel (col, row), or None where it sees nothing."""
-    if not (0 <= col < raster.width and 0 <= row < raster.height):
-        return None
-    flat = row * raster.width + col
-    k = int(np.searchsorted(raster.index, flat))
-    if k >= len(raster.index) or raster.index[k] != flat:
+    k = pixel_index(raster, col, row)
+    if k is None:
         return None
     uv = raster.mesh.interpolate(raster.mesh.uv, raster.tri[k:k + 1], raster.bary[k:k + 1])[0]
     return float(uv[0]), float(uv[1])
@@ -330,13 +348,19 @@ def pixel_uv(raster, col: int, row: int) -> tuple[float, float] | None:
 
 def pixel_value(raster, values, col: int, row: int):
     """values[k] for the covered pixel (col, row), or None."""
-    if values is None or not (0 <= col < raster.width and 0 <= row < raster.height):
+    k = None if values is None else pixel_index(raster, col, row)
+    return None if k is None else np.asarray(values)[k]
+
+
+def pixel_index(raster, col: int, row: int) -> int | None:
+    """The index among ``raster``'s covered pixels of pixel (col, row), or None where it sees nothing."""
+    if not (0 <= col < raster.width and 0 <= row < raster.height):
         return None
     flat = row * raster.width + col
     k = int(np.searchsorted(raster.index, flat))
     if k >= len(raster.index) or raster.index[k] != flat:
         return None
-    return np.asarray(values)[k]
+    return k
 
 
 def frame_picture(frame, error_map: bool) -> np.ndarray:
@@ -347,15 +371,6 @@ def frame_picture(frame, error_map: bool) -> np.ndarray:
 
         return error_heatmap(frame.raster.scatter(frame.error_deg), frame.mask)
     return frame.rgb
-
-
-def probe_sees_back(frame, marker) -> bool:
-    """Whether the probe's pixel sees its triangle's back, so the image lights it by -N' (:attr:`Frame.facing
-    <explorer.render.renderer.Frame.facing>`); ``marker`` as for :func:`probe_pixel_error`."""
-    if frame is None or marker is None or not marker[2] or frame.facing is None:
-        return False
-    sign = pixel_value(frame.raster, frame.facing, int(marker[0]), int(marker[1]))
-    return sign is not None and sign < 0
 
 
 def probe_pixel_error(frame, error_map: bool, marker) -> float | None:

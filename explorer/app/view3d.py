@@ -30,6 +30,7 @@ from ..render.context import scene_camera, sees_only_fronts
 from .fonts import DESK, Sizes, style_text
 from .layers import AppContext
 from .onscreen import READABLE_LABELS, fit_scale, place_labels, project, tips_inside
+from .panel_model import label_texts
 from .state import AppState, surface_centre, surface_scale
 from .text import ARROWS, font_file, text_width
 
@@ -123,6 +124,7 @@ class SceneView:
         self._draws: dict = {}  # name -> (start, vector, width cap) at k = 1
         self._normal = None
         self._label_px = 18
+        self._thickness = sizes.arrow  # the arrows' and the probe's thickness (1 on a desk)
         self._fitted = None  # (what the last fit read, its k): the arrows and labels already stand there
         self._surface = None  # the parametric surface shown (None: a loaded mesh) and the camera last put on
         self._camera = None  # the renderer: together they decide the back-face culling
@@ -341,10 +343,10 @@ class SceneView:
                 self.labels[name].VisibilityOff()
         # N and N' end close together when D is short: one label "N, N'" then; D's label only when D is long
         ratio = np.linalg.norm(d) / base_len if base_len > 1e-12 else 0.0
-        prime = "N\u2032" if font_file() else "N'"
-        base_name = "n" if state.scene.mistake else "N"  # as the legend: the mistake adds D to the unit n
-        self.labels["N"].GetMapper().SetInput(base_name)
-        self.labels["N'"].GetMapper().SetInput(f"{base_name}, {prime}" if ratio < 0.15 else prime)
+        texts = label_texts(state.scene.mistake, font_file() is not None)  # the legend's spellings
+        self.labels["N"].GetMapper().SetInput(texts["N"])
+        base, prime = texts["N"], texts["N'"]
+        self.labels["N'"].GetMapper().SetInput(f"{base}, {prime}" if ratio < 0.15 else prime)
         self._merged = {"N": ratio < 0.15, "D": ratio < 0.3}  # labels not drawn: N inside "N, N'", D too short
         for name, key in (("Ou", "Ou"), ("Ov", "Ov"), ("N", "N"), ("D", "D"), ("N'", "N'"), ("exact", "exact")):
             if name in draws:
@@ -352,7 +354,7 @@ class SceneView:
                 self.glyph_starts[name] = np.asarray(draws[name][0], dtype=np.float64)
             else:
                 self.glyph_vectors.pop(name, None)
-        r = 0.035 * ref / 0.5
+        r = 0.035 * ref / 0.5 * self._thickness  # as thick as the arrows, so their bases never hide it
         self._probe_r = r
         self.probe_actor.SetScale(r, r, r)
         self.probe_actor.SetPosition(*origin)

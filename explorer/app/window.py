@@ -41,7 +41,8 @@ from .layers import AppContext, layer_keys
 from .layout import compute_layout
 from .preview import PreviewPolicy, preview_size
 from .state import AppState, is_finite_state
-from .text import font_file, legend_lines, readout_lines
+from .panel_model import panel_model
+from .text import font_file, legend_lines
 
 DEFAULT_WINDOW = (1280, 680)
 PANEL = (0.075, 0.08, 0.10)
@@ -171,8 +172,10 @@ class Explorer:
         self.saved: list[Path] = []
         self.quit_requested = False
         self.fullscreen = False
+        self._windowed = None  # (size, position) of the window before full screen
         self.applying = False
         self.glyph_scale = 1.0
+        self.panel_model = None  # the last PanelModel (explorer.app.panel_model): readout and the picture's reading
         self._suppress_render = False
         self._keys: dict = {}
         self._step_callbacks: list[Callable[[int], None]] = []
@@ -202,6 +205,11 @@ class Explorer:
             self.render_window.AddRenderer(r)
         self.caption_ren.SetDraw(False)
         self.caption_ren.SetInteractive(False)
+        self.filler_ren = vtk.vtkRenderer()  # the room a roomy layout leaves beside the views (Layout.filler)
+        self.filler_ren.SetBackground(*PANEL)
+        self.filler_ren.SetInteractive(False)
+        self.filler_ren.SetDraw(False)
+        self.render_window.AddRenderer(self.filler_ren)
         self.overlay_ren = vtk.vtkRenderer()
         layers = self.render_window.GetNumberOfLayers()
         self.render_window.SetNumberOfLayers(layers + 1)
@@ -310,6 +318,12 @@ class Explorer:
         self._step_callbacks.append(callback)
 
     def step(self, direction: int) -> None:
+        """A lesson's next / back / first step (``n``, ``b``, ``r``); without a lesson ``n`` and ``b`` say so."""
+        if not self._step_callbacks and direction:
+            from .keys import NO_LESSON
+
+            self.notify(NO_LESSON)
+            return
         for cb in self._step_callbacks:
             self.guard(lambda cb=cb: cb(direction))
 
@@ -335,12 +349,33 @@ class Explorer:
         return path
 
     def toggle_fullscreen(self) -> None:
-        """Full screen on / off (``f``); off screen only the flag changes."""
+        """Full screen on / off (``f``): the window moved to the screen's corner at the screen's size, then back
+        to the size and place it had; off screen only the flag changes.
+
+        VTK's ``SetFullScreen`` is not used: on X it destroys and re-creates the window under the running
+        interactor, which crashes in libX11 without a window manager and, with a second ``f``, leaves an
+        override-redirect window that takes no input. The one window keeps its events: a window manager
+        is asked for its full-screen state (:func:`explorer.app.x11.request_fullscreen`; it resizes the
+        window and gives the old size back), and without one the window is moved and sized here.
+        """
+        from .x11 import request_fullscreen, window_id
+
         self.fullscreen = not self.fullscreen
-        if self._shown:
-            self.render_window.SetFullScreen(self.fullscreen)
-            self.relayout()
-            self.render()
+        if not self._shown:
+            return
+        rw = self.render_window
+        if request_fullscreen(window_id(rw), self.fullscreen):
+            pass  # the window manager resizes the window: its ConfigureEvent lays it out again
+        elif self.fullscreen:
+            self._windowed = (tuple(rw.GetSize()), tuple(rw.GetPosition()))
+            rw.SetPosition(0, 0)
+            rw.SetSize(*rw.GetScreenSize())
+        elif self._windowed is not None:
+            size, position = self._windowed
+            rw.SetSize(*size)
+            rw.SetPosition(*position)
+        self.relayout()
+        self.render()
 
     def reset(self) -> None:
         """Everything back to the start (``r``): a lesson goes back to its first step."""
@@ -452,11 +487,12 @@ class Explorer:
         return probe_pixel_error(self.frame, self.state.error_map, self._marker())
 
     def _update_readout(self, state: AppState, vectors: dict) -> None:
-        from .view2d import probe_sees_back
-
-        seen = None if self.image_view is None or self.frame is None else self.image_view.marker_visible
-        self.panel.set_readout(readout_lines(state.probe, vectors, state.scene, seen, self.probe_pixel_error(),
-                                             probe_sees_back(self.frame, self._marker())))
+        """The readout of :func:`~explorer.app.panel_model.panel_model`: the picture's N' at the probe's pixel."""
+        frame = None if self.image_view is None else self.frame
+        outside = self.scene_view is not None and self.scene_view.glyphs_outside
+        self.panel_model = panel_model(state, vectors, frame, self._marker(), self.glyph_scale, state.scene.size,
+                                       outside=outside)
+        self.panel.set_readout(self.panel_model.readout)
 
     def _legend(self) -> list:
         s = self.state
@@ -497,6 +533,9 @@ class Explorer:
         if lay.controls is not None:
             self.controls_ren.SetViewport(*lay.normalized(lay.controls))
         self.controls_ren.SetDraw(lay.controls is not None)
+        if lay.filler is not None:
+            self.filler_ren.SetViewport(*lay.normalized(lay.filler))
+        self.filler_ren.SetDraw(lay.filler is not None)
         self.band.layout(lay)
         if self.ui is not None:
             self.ui.place(lay)
