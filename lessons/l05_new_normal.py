@@ -8,6 +8,7 @@ import numpy as np
 from explorer.bump import bump_vectors
 from explorer.heights import make_height
 from explorer.lesson import Lesson, cpu, equations, error, plot, right, vtk, wrong
+from explorer.render.image import deg_text
 from explorer.surfaces import make_surface
 from explorer.vecmath import norm
 
@@ -76,9 +77,10 @@ class NewNormal(Lesson):
                   caption=f"The classic mistake: adding D to the unit normal. D carries the length of the tangents, so "
                           f"the bumps come out up to 20x too strong: {m_mean:.1f} deg of error on average, against "
                           f"{b_mean:.3f} deg for Blinn's N'.")
-        self.snap("mistake-error", wrong(error(mistake=True, vmax=30.0), "unit n + D"),
-                  right(error(vmax=30.0), "N + D"),
+        self.snap("mistake-error", wrong(error(mistake=True, vmax=30.0, top=m_max), "unit n + D"),
+                  right(error(vmax=30.0, top=b_max), "N + D"),
                   formula=r"$\Vert O_u \times O_v \Vert = 2\pi^2 r^2 \cos(\mathrm{lat}) \neq 1$",
-                  caption=f"Angle to the exact normal on one scale (0 to 30 deg): mean {m_mean:.1f}, max {m_max:.0f} "
-                          f"deg for unit n + D; mean {b_mean:.3f}, max {b_max:.2f} deg for N + D. On the unit plane "
-                          "|Ou x Ov| = 1 and the two agree.")
+                  caption=f"Angle to the exact normal on one scale (0 to 30 deg), over the sphere (257 x 257 samples, "
+                          f"by area): mean {deg_text(m_mean)}, max {deg_text(m_max)} deg for unit n + D; mean "
+                          f"{deg_text(b_mean)}, max {deg_text(b_max)} deg for N + D. On the unit plane |Ou x Ov| = 1 "
+                          "and the two agree.")

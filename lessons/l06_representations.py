@@ -51,14 +51,14 @@ class Representations(Lesson):
                   formula=r"$\mathrm{every\ representation\ decodes\ to\ the\ same\ world\ normal\ } N'$",
                   caption="Shaded from each representation, the sphere looks the same: each decodes to the same "
                           "world-space normal. The normal map is baked for this surface and amplitude.")
-        self.snap("errors", error(label="height field", vmax=0.5), error(label="offset map", technique="offset-map",
-                  vmax=0.5), error(label="normal map, float", technique="normal-map", vmax=0.5),
+        self.snap("errors", error(label="height field = offset map", vmax=0.5),
+                  error(label="normal map, float", technique="normal-map", vmax=0.5),
                   error(label="normal map, 8-bit", technique="normal-map", normal_bits=8, vmax=0.5),
-                  columns=4,
                   formula=r"$c = \mathrm{round}(255\,(x/2 + 1/2)), \quad x = 2c/255 - 1$",
-                  caption="Their angle errors against the exact displaced normal, one scale (0 to 0.5 deg): "
-                          "bilinear map lookups add a little; 8-bit storage adds its quantization, "
-                          "a few tenths of a degree.")
+                  caption="Angle errors, one scale (0 to 0.5 deg). The offset map holds the height field's own Bu, Bv: "
+                          "the same error. The float normal map matches them below 60 deg of latitude, but not near "
+                          "the pole (bright dots), where texels squeeze and blending steep baked normals errs. 8-bit "
+                          "adds quantization everywhere.")
         self.set(surface="plane", camera="top", height="dimples", technique="normal-map", azimuth=90, elevation=40)
         self.snap("green", wrong(cpu(green="directx"), "decoded with DirectX green"),
                   right(cpu(), "decoded as stored (OpenGL)"), key=True,

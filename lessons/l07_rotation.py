@@ -38,18 +38,18 @@ def rotation_numbers(scene, probe):
     angle = np.degrees(2 * np.arctan2(np.linalg.norm(q[1:]), q[0]))
     residual = max(np.abs(m @ z - n_ts).max(), np.abs(quat_rotate(q, z) - n_ts).max())
     return [
-        f"probe (u, v) = ({probe[0]:.3f}, {probe[1]:.3f}), a = {a:g}",
-        "tangent space (t, b, n):",
+        f"tangent space (t, b, n), a = {a:g}:",
         f"  n  = {vec(z)}",
         f"  N' = {vec(n_ts)}",
-        f"axis k = {vec(axis)}   angle = {angle:.2f} deg",
+        f"axis k = {vec(axis)}",
+        f"angle = {angle:.2f} deg",
         "matrix R, 9 numbers:",
         *(f"  [{' '.join(f'{x:+.3f}' for x in row)}]" for row in m),
         "quaternion (w, x, y, z), 4 numbers:",
         f"  {vec(q, '{:+.4f}')}",
         "Euler (roll, pitch, yaw), 3 numbers:",
         f"  {vec(e, '{:+.2f}')} deg",
-        f"check: max |R n - N'|, |q n q* - N'| = {residual:.1e}",
+        f"check: |R n - N'|, |q n q* - N'| <= {residual:.0e}",
     ]
 
 
@@ -60,7 +60,7 @@ def axis_mark(scene, probe):
     bv = bump_vectors(make_surface(scene.surface), make_height(scene.height, scene.k), scene.effective_amplitude,
                       np.asarray(probe))
     k = normalize(np.cross(bv.geometry.n, bv.n_blinn))
-    ell = 0.45 * make_surface(scene.surface).scale
+    ell = 0.8 * make_surface(scene.surface).scale  # its labelled end past the glyphs' tips, the label clear of them
     o = bv.geometry.point
     return [(None, o, k * ell, (250, 250, 250)), ("k = n x N'", o, -k * ell, (250, 250, 250))]
 

@@ -20,6 +20,16 @@ def crop_uv(shift_texels=0.0):
     return uv + d * shift_texels / 512
 
 
+def crop_camera():
+    """An orthographic camera from above framing exactly the close-ups' patch (the plane is (u, v, 0))."""
+    uv = crop_uv()
+    cx, cy = (float(uv[..., 0].mean()), float(uv[..., 1].mean()))
+    return {"look_at": ((cx, cy, 2.0), (cx, cy, 0.0), (0.0, 1.0, 0.0)), "ortho_height": CROP / 512}
+
+
+OVERHEAD_VIEW = ((0.5, -0.6, 0.9), (0.5, 0.45, 0.0), (0.0, 0.0, 1.0))  # oblique: the flats do not mirror the light
+
+
 def first_pass(w, h):
     return make_height("brick").height(crop_uv())
 
@@ -42,8 +52,9 @@ class Emboss(Lesson):
     def story(self):
         self.set(surface="plane", camera="top", height="brick", technique="emboss", azimuth=AZIMUTH, elevation=35)
         self.snap("passes", picture(first_pass, label="pass 1: B(u, v)"),
-                  picture(second_pass, label="pass 2: shifted to the light"),
-                  picture(difference, label="pass 1 - pass 2"), cpu(label="+ smooth lighting"), columns=4,
+                  picture(second_pass, label="pass 2: shifted"),
+                  picture(difference, label="pass 1 - pass 2"), cpu(label="+ smooth lighting", **crop_camera()),
+                  columns=4,
                   formula=r"$E = B(u,v) - B(u + \Delta u,\ v + \Delta v), \quad (\Delta u, \Delta v) = "
                           r"\frac{(l'_x,\ l'_y)}{\Vert (l'_x, l'_y) \Vert}\,\frac{1}{r}$",
                   caption="Render the height twice, the second time with (u, v) moved one texel (1/r) towards the light "
@@ -56,7 +67,7 @@ class Emboss(Lesson):
                   live="The picture is emboss. Pick blinn on the technique selector (or press , four times): on the "
                        "plane the two pictures agree, since emboss is Blinn's first-order term D.L. It has no normal, "
                        "so no bumpy highlight and no error map.")
-        self.set(elevation=90, amplitude=0.012)
+        self.set(elevation=90, height="dimples", look_at=OVERHEAD_VIEW)
         self.snap("overhead", wrong(cpu(), "emboss, light overhead"), right(cpu(technique="blinn"), "Blinn, light overhead"),
                   key=True,
                   formula=r"$(l'_x, l'_y) = (0, 0) \ \Rightarrow\ \Delta u = \Delta v = 0 \ \Rightarrow\ E = 0$",
@@ -66,7 +77,8 @@ class Emboss(Lesson):
                   live="The flat, pale picture is the failure, not a broken render: with the light straight above, "
                        "emboss's shift is zero, the two passes cancel and every bump vanishes. Pick blinn on the technique "
                        "selector (or press , four times), same light: real bumps still show, their slopes lose the light.")
-        self.set(surface="sphere", camera="default", amplitude=None, azimuth=30, elevation=10)
+        self.set(surface="sphere", camera="default", look_at=None, height="brick", amplitude=None, azimuth=30,
+                 elevation=10)
         self.snap("grazing", wrong(cpu(), "emboss, light from the side"),
                   right(cpu(technique="blinn"), "Blinn"), cpu(label="true displacement", technique="displacement"),
                   formula=r"$\mathrm{emboss:}\ \ k_d\,\max(0,\ n \cdot L) + E \qquad "

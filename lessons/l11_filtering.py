@@ -42,17 +42,20 @@ class Filtering(Lesson):
                  azimuth=-60, elevation=35)
         self.snap("aliasing", wrong(cpu(samples=1), "1 sample per pixel"), right(cpu(samples=4), "4 x 4 samples, box filter"),
                   key=True,
-                  formula=r"$I_{pixel} \approx \frac{1}{N^2}\sum_{i,j=0}^{N-1} I\!\left(x + \frac{i + 1/2}{N},\ "
-                          r"y + \frac{j + 1/2}{N}\right)$",
-                  caption="Seen at a grazing angle, many of the 80 x 80 bumps fall into one pixel far away: shading only "
-                          "the pixel centre picks one of them at random, and the rows break into moire. Averaging "
-                          "N x N stratified samples per pixel (--samples N) approximates the box-filtered pixel; the "
-                          "error against a 16 x 16 reference falls about as N^-2 on smooth bumps.")
+                  formula=r"$I_{pixel} \approx \frac{1}{N^2} \sum_{i,j} I(x + \frac{i + 1/2}{N},\ y + \frac{j + 1/2}{N})$",
+                  caption="At a grazing angle many of the 80 x 80 bumps fall into one far pixel: shading only its centre "
+                          "picks one at random and the rows break into moire. N x N stratified samples (--samples N) "
+                          "average the pixel: the moire fades, except at the horizon, where a pixel holds more bumps "
+                          "than 4 x 4 samples can tell apart.")
         self.set(surface="sphere", height="brick", k=None, amplitude=None, look_at=None, camera="default")
-        self.snap("silhouette", cpu(label="1 sample per pixel", samples=1), cpu(label="3 x 3 samples", samples=3),
+        pole = (0.30, 0.06, 0.70, 0.46)  # the north pole and the silhouette beside it
+        self.snap("silhouette", cpu(label="1 sample per pixel: close-up", samples=1, crop=pole),
+                  cpu(label="3 x 3 samples: close-up", samples=3, crop=pole),
                   formula=r"$\mathrm{coverage} = \frac{\#\ \mathrm{samples\ on\ the\ surface}}{N^2}$",
-                  caption="On the sphere the bricks shrink towards the pole and the silhouette and alias there first; the edge "
-                          "itself is smoothed too, because samples that miss the surface count the background.")
+                  caption="Close-ups of the sphere's north pole, each pixel drawn as a block. The bricks shrink towards "
+                          "the pole until several fall into one pixel: 1 sample breaks them into noise and the edge "
+                          "into stairs. 3 x 3 samples average both; samples that miss the surface count the background, "
+                          "so the edge is smoothed too.")
         path = noisy_waves()
         self.set(surface="plane", camera="top", height=path, amplitude=0.004, azimuth=-60, elevation=40)
         self.snap("operators", wrong(cpu(gradient="central"), "central difference"), cpu(label="Sobel", gradient="sobel"),

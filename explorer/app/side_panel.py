@@ -176,9 +176,16 @@ class SidePanel:
                     + 1.45 * small + len(readout) * 1.36 * f + (2.0 * small if hint or notice else 0.3 * f))
             if need <= y1 - y0:
                 break
-        else:  # even at the floor the readout does not fit: keep the whole lines that do, and say so
+        titles = True
+        if need > y1 - y0:  # even at the floor it does not fit: first the section titles go (the rows speak for
+            # themselves), then the readout keeps the whole lines that fit, and says so
+            titles = False
+            need -= 1.45 * small * (2 if legend_rows else 1)
             room = int((y1 - y0 - (need - len(readout) * 1.36 * f)) // (1.36 * f))
             if room < len(readout):
+                from ..lesson.draw import clipped
+
+                clipped(f"{len(readout) - max(room - 1, 0)} of {len(readout)} lines of the probe readout")
                 readout = readout[:max(room - 1, 0)] + ["\u2026" if self.unicode_ok else "..."]
         y = y1 - pad
         if cap:
@@ -189,10 +196,12 @@ class SidePanel:
             y -= len(cap) * 1.25 * f + 0.8 * f
         else:
             self.caption.VisibilityOff()
+        self.legend_title.SetVisibility(bool(legend_rows) and titles)
+        self.readout_title.SetVisibility(titles)
         if legend_rows:
             self.legend_title.GetTextProperty().SetFontSize(small)
             self.legend_title.SetDisplayPosition(int(x0 + pad), int(y))
-            y -= 1.45 * small
+            y -= 1.45 * small if titles else 0
             for i, a in enumerate(self.legend):
                 a.GetTextProperty().SetFontSize(f)
                 a.SetDisplayPosition(int(x0 + pad), int(y))
@@ -201,7 +210,7 @@ class SidePanel:
             y -= 0.7 * f
         self.readout_title.GetTextProperty().SetFontSize(small)
         self.readout_title.SetDisplayPosition(int(x0 + pad), int(y))
-        y -= 1.45 * small
+        y -= 1.45 * small if titles else 0
         self.readout.SetInput(plain("\n".join(readout), self.unicode_ok))
         self.readout.GetTextProperty().SetFontSize(f)
         self.readout.SetDisplayPosition(int(x0 + pad), int(y))

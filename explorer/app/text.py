@@ -112,7 +112,7 @@ def _fmt(x: float, digits: int = 3) -> str:
 
 
 def readout_lines(probe, vectors: dict, scene, seen: bool | None, error_deg: float | None,
-                  back: bool = False) -> list[str]:
+                  back: bool = False, technique: bool = True) -> list[str]:
     """The live numbers at the probe.
 
     Parameters
@@ -129,6 +129,8 @@ def readout_lines(probe, vectors: dict, scene, seen: bool | None, error_deg: flo
         The technique's angle error at the probe's pixel (shown with the error map).
     back : bool
         The probe's pixel sees the surface's back: the image lights it by -N', as VTK does.
+    technique : bool
+        End with the technique's name and formula.
     """
     u, v = probe
     light_dir = np.asarray(scene.light.direction_to(vectors["point"]), dtype=np.float64)  # unit L at the probe
@@ -149,9 +151,10 @@ def readout_lines(probe, vectors: dict, scene, seen: bool | None, error_deg: flo
         lines.append("(the probe is hidden in the image)")
     elif error_deg is not None:
         lines.append(f"image error here: {error_deg:.2f}\u00b0")
-    formula = MISTAKE_FORMULA if scene.mistake and scene.technique in MISTAKE_TECHNIQUES else FORMULAS[scene.technique]
-    lines.append(f"technique: {scene.technique}")
-    lines.append(f"  {formula}")
+    if technique:
+        formula = MISTAKE_FORMULA if scene.mistake and scene.technique in MISTAKE_TECHNIQUES else FORMULAS[scene.technique]
+        lines.append(f"technique: {scene.technique}")
+        lines.append(f"  {formula}")
     if scene.mistake and scene.technique not in MISTAKE_TECHNIQUES:
         lines.append(f"(the mistake moves the arrows only: {scene.technique} has no N = Ou \u00d7 Ov to mistake)")
     return lines

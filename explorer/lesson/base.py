@@ -93,17 +93,25 @@ class Panel:
         return dataclasses.replace(self, probe=probe)
 
 
-def cpu(label: str = "", mark_probe: bool = False, **changes) -> Panel:
-    """The CPU image of the lesson's scene with ``changes`` (Scene fields, or azimuth / elevation)."""
-    return Panel("cpu", changes, label, options={"mark_probe": mark_probe})
+def cpu(label: str = "", mark_probe: bool = False, crop=None, **changes) -> Panel:
+    """The CPU image of the lesson's scene with ``changes`` (Scene fields, or azimuth / elevation).
+
+    ``crop`` = (x0, y0, x1, y1), fractions of the image: a close-up of the image rendered at
+    the panel's size, each of its pixels enlarged by a whole factor (the pixels themselves, not
+    a finer render), for a detail that is too small to see at slide size.
+    """
+    return Panel("cpu", changes, label, options={"mark_probe": mark_probe, "crop": crop})
 
 
-def error(label: str = "", vmax: float | None = None, **changes) -> Panel:
+def error(label: str = "", vmax: float | None = None, top: float | None = None, **changes) -> Panel:
     """Heat map of the angle between the technique's N' and the exact displaced normal (degrees).
 
     ``vmax`` fixes the top of the colour scale (give the same one to panels that are compared).
+    ``top``: the largest error the bar prints (default the largest of its pixels), for a
+    measurement over the whole surface that the caption quotes too, formatted by
+    :func:`explorer.render.image.deg_text` in both.
     """
-    return Panel("error", changes, label, options={"vmax": vmax})
+    return Panel("error", changes, label, options={"vmax": vmax, "top": top})
 
 
 def pixels(fn: Callable, label: str = "", title: str = "", vmax: float | None = None, vmin: float = 0.0,

@@ -42,6 +42,11 @@ def lesson_groups(shots) -> list[tuple[type, list]]:
     return sorted(groups, key=lambda g: g[0].number)  # the lecture's order, whatever order they were named in
 
 
+def deck_pages(shots) -> int:
+    """Pages (slides) of either deck of ``shots``: the title, each lesson's title and its snapshots."""
+    return 1 + len(lesson_groups(shots)) + len(shots)
+
+
 def _title_page(pdf, size, lines, sizes, colours) -> None:
     from matplotlib.figure import Figure
 
@@ -80,8 +85,8 @@ def pdf_deck(root: Path, shots, size) -> bytes:
     buf = io.BytesIO()
     with PdfPages(buf, metadata={"Title": "bump-explorer lessons", "Creator": "bump-explorer", "CreationDate": None,
                                  "Producer": "bump-explorer (matplotlib)"}) as pdf:
-        rows = [f"{c.number:2d}. {c.title}   ({len(g)} slides)" for c, g in groups]
-        _title_page(pdf, size, ["bump-explorer lessons", f"{len(shots)} slides from the lecture on bump mapping", *rows],
+        rows = [f"{c.number:2d}. {c.title}   ({len(g)} snapshots)" for c, g in groups]
+        _title_page(pdf, size, ["bump-explorer lessons", deck_summary(shots), *rows],
                     [unit * 1.8, unit * 0.9, *[unit * 0.8] * len(rows)],
                     [draw.TEXT, draw.DIM, *[draw.TEXT] * len(rows)])
         for cls, group in groups:
@@ -120,6 +125,13 @@ show((parseInt(location.hash.slice(1), 10) || 1) - 1);
 """
 
 
+def deck_summary(shots) -> str:
+    """The title page's count, the same words in both decks: its slides as the counter counts them, and what they are."""
+    n = len(lesson_groups(shots))
+    return (f"{deck_pages(shots)} slides from the lecture on bump mapping: {len(shots)} snapshots of {n} "
+            f"lesson{'s' if n != 1 else ''}, with title slides")
+
+
 def html_deck(shots, size) -> str:
     """The HTML deck of ``shots``: one self-contained page (inline style and script) showing the PNGs beside it.
 
@@ -136,14 +148,14 @@ def html_deck(shots, size) -> str:
              f"align-items:center;justify-content:center}}section[hidden]{{display:none}}"
              f"img{{max-width:100vw;max-height:100vh;width:auto;height:auto;display:block}}"
              f"h1{{font-size:max(28px,5vh);margin:0 0 .4em}}h2{{font-size:max(22px,4vh);color:{accent};margin:0 0 .3em}}"
-             f"p,li{{font-size:max(14px,2.4vh);color:{dim}}}ul{{text-align:left;list-style:none}}"
+             f"p,li{{font-size:max(14px,2.4vh);color:{dim}}}ul{{text-align:left;list-style:none;padding:0;margin:0}}"
              f"#counter[hidden]{{display:none}}#counter{{position:fixed;right:.6em;bottom:.4em;font-size:12px;color:{dim};opacity:.6}}")
     parts = ["<!doctype html>", "<html lang='en'><head><meta charset='utf-8'>",
              "<meta name='viewport' content='width=device-width,initial-scale=1'>",
              "<title>bump-explorer lessons</title>", f"<style>{style}</style></head><body>"]
-    items = "".join(f"<li>{c.number}. {e(c.title)} ({len(g)} slides)</li>" for c, g in groups)
-    parts.append(f"<section><h1>bump-explorer lessons</h1><p>{len(shots)} slides from the lecture on bump mapping; "
-                 f"arrow keys to step</p><ul>{items}</ul></section>")
+    items = "".join(f"<li>{c.number}. {e(c.title)} ({len(g)} snapshots)</li>" for c, g in groups)
+    parts.append(f"<section><h1>bump-explorer lessons</h1><p>{e(deck_summary(shots))}; arrow keys to step</p>"
+                 f"<ul>{items}</ul></section>")
     for cls, group in groups:
         parts.append(f"<section><h2>{cls.number}. {e(cls.title)}</h2><p>slide: {e(cls.slide)}</p>"
                      f"<p>{len(group)} snapshots</p></section>")

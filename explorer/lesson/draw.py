@@ -37,6 +37,16 @@ ACCENT = (250, 200, 90)
 MIN_TEXT_PX = 11  # no text on a slide is smaller than this (pixels): the layout gives text its room first
 
 
+class TextClipped(UserWarning):
+    """Text on a slide did not fit its room even at :data:`MIN_TEXT_PX`: it was cut (an added \u2026),
+    or lines were dropped, or it runs outside its panel. Lesson checks turn it into an error."""
+
+
+def clipped(what: str) -> None:
+    """Warn that ``what`` (the text, or where it is) did not fit on the slide."""
+    warnings.warn(TextClipped(f"text does not fit on the slide: {what}"), stacklevel=3)
+
+
 # ------------------------------------------------------------------ fonts and text
 
 
@@ -90,6 +100,8 @@ def fit_lines(text: str, width: int, height: int, size: int, mono: bool = False,
         lines = wrap(text, f, width)
         lh = int(round(s * 1.3))
         if len(lines) * lh <= height or s <= min_size:
+            if len(lines) * lh > height:
+                clipped(f"{len(lines)} lines of {text[:40]!r} in {height} px")
             return f, lines, lh
         s -= 1
 
@@ -175,6 +187,7 @@ def text_panel(rows, width: int, height: int, size: int) -> np.ndarray:
             lines += [parts[0]] + ["  " + p for p in parts[1:]]
     room = max(1, (height - 2 * pad) // lh)
     if len(lines) > room:
+        clipped(f"{len(lines) - room + 1} of {len(lines)} rows of a text panel")
         lines = lines[:room - 1] + ["\u2026"]
     y = max(pad, (height - lh * len(lines)) // 2)
     for r in lines:
@@ -233,13 +246,14 @@ def compose(width: int, height: int, images, labels, verdicts, title: str, right
     d.rectangle((0, 0, width, lay.title_h - 1), fill=(32, 35, 44))
     ft = font(int(u * 1.05), bold=True)
     fr = font(int(u * 0.9))
+    if ft.getlength(title) > width - fr.getlength(right_title) - 2 * u:  # narrow: the step number, not the slide
+        right_title = right_title.split("  \u00b7  ")[0]
     rw = int(fr.getlength(right_title))
     d.text((u // 2, (lay.title_h - u * 1.05) / 2 - u * 0.1), _clip(title, ft, width - rw - 2 * u), fill=TEXT, font=ft)
     d.text((width - rw - u // 2, (lay.title_h - u * 0.9) / 2 - u * 0.1), right_title, fill=DIM, font=fr)
 
     # Panels, centred in their slots, labels above.
     sw, sh = lay.slot
-    fl = font(int(u * 0.95), bold=True)
     for i, (img, label, verdict) in enumerate(zip(images, labels, verdicts)):
         img = fit(to_uint8(img), sw, sh)
         x0, y0 = lay.origin(i)
@@ -250,11 +264,10 @@ def compose(width: int, height: int, images, labels, verdicts, title: str, right
         if verdict:
             colour = WRONG if verdict == "wrong" else RIGHT
             d.rectangle((px - 2, py - 2, px + iw + 1, py + ih + 1), outline=colour, width=max(1, u // 8))
-            label = ("\u2717 WRONG: " if verdict == "wrong" else "\u2713 RIGHT: ") + label
         else:
             colour = TEXT
-        if label:
-            label = _clip(label, fl, sw)
+        if label or verdict:
+            label, fl = panel_label(label, verdict, sw, u)
             lw = fl.getlength(label)
             d.text((x0 + (sw - lw) / 2, py - lay.label_h + (lay.label_h - u) / 2), label, fill=colour, font=fl)
 
@@ -270,9 +283,25 @@ def compose(width: int, height: int, images, labels, verdicts, title: str, right
     return np.asarray(canvas)
 
 
+def panel_label(label: str, verdict: str | None, width: int, unit: int):
+    """The label drawn above a panel and its font: ``\u2717 WRONG: label`` / ``\u2713 RIGHT: label`` in bold at
+    0.95 unit, shrunk to fit ``width`` down to :data:`MIN_TEXT_PX`; where that is not enough the mark stays
+    and the word WRONG / RIGHT goes (the colour and the frame still say it); only then is it cut."""
+    mark = {"wrong": ("\u2717 WRONG: ", "\u2717 "), "right": ("\u2713 RIGHT: ", "\u2713 ")}.get(verdict, ("", ""))
+    for prefix in dict.fromkeys(mark):
+        text = prefix + label
+        for size in range(max(MIN_TEXT_PX, int(unit * 0.95)), MIN_TEXT_PX - 1, -1):
+            f = font(size, bold=True)
+            if f.getlength(text) <= width:
+                return text, f
+    f = font(MIN_TEXT_PX, bold=True)
+    return _clip(mark[1] + label, f, width), f
+
+
 def _clip(text: str, f, width: int) -> str:
     if f.getlength(text) <= width:
         return text
+    clipped(repr(text))
     while text and f.getlength(text + "\u2026") > width:
         text = text[:-1]
     return text + "\u2026"

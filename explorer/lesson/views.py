@@ -15,7 +15,7 @@ from ..memo import Memo
 from ..lighting import BACKGROUND
 from ..render import Renderer
 from ..render.context import scene_camera
-from ..render.image import error_heatmap
+from ..render.image import deg_text, error_heatmap
 from ..scene import Scene
 from . import draw
 from .base import Panel, Step
@@ -32,13 +32,20 @@ class Views:
         self.renderer = Renderer(Memo(capacity=8))
         self._vtk = None
         self.vtk_source = None  # "app", once a VTK panel was drawn (named in the index)
+        # What the last step drew, for checks of the finished slide: its panels' images, the text its
+        # panels print (colour-bar titles, table rows) and the marks drawn over 3D views
+        # ({label: box}, {name: segment}, picture pixels of the view)
+        self.panel_images: list = []
+        self.printed: list[str] = []
+        self.mark_boxes: list[tuple[dict, dict]] = []
 
     # ------------------------------------------------------------ a whole step
     def render_step(self, lesson, step: Step, index: int, count: int, width: int, height: int) -> np.ndarray:
         """The finished snapshot of ``step`` as (height, width, 3) uint8."""
         lay = draw.Layout(width, height, len(step.panels), step.columns)
         sw, sh = lay.slot
-        images = [self.render_panel(p, sw, sh, lay.unit) for p in step.panels]
+        self.printed, self.mark_boxes = [], []
+        images = self.panel_images = [self.render_panel(p, sw, sh, lay.unit) for p in step.panels]
         title = f"{lesson.number}. {lesson.title}"
         right = f"{index}/{count}" + (f"  \u00b7  slide: {lesson.slide}" if lesson.slide else "")
         return draw.compose(width, height, images, [p.label for p in step.panels], [p.verdict for p in step.panels],
@@ -48,9 +55,15 @@ class Views:
     def render_panel(self, panel: Panel, w: int, h: int, unit: int) -> np.ndarray:
         kind = panel.kind
         if kind == "cpu":
-            return self.cpu_image(panel.scene, square(w, h), panel.probe if panel.options.get("mark_probe") else None)
+            img = self.cpu_image(panel.scene, square(w, h), panel.probe if panel.options.get("mark_probe") else None)
+            crop = panel.options.get("crop")
+            if crop is not None:  # draw.fit enlarges it by a whole factor: each pixel a block
+                ih, iw = img.shape[:2]
+                x0, y0, x1, y1 = crop
+                img = img[int(y0 * ih):max(int(y1 * ih), int(y0 * ih) + 1), int(x0 * iw):max(int(x1 * iw), int(x0 * iw) + 1)]
+            return img
         if kind == "error":
-            return self.error_image(panel.scene, w, h, panel.options.get("vmax"), unit)
+            return self.error_image(panel.scene, w, h, panel.options.get("vmax"), unit, panel.options.get("top"))
         if kind == "pixels":
             return self.pixels_image(panel, w, h, unit)
         if kind == "equations":
@@ -60,12 +73,14 @@ class Views:
                                  panel.options.get("toggles", {}))
             marks = panel.options.get("marks")
             if marks is not None and panel.options.get("panes") != "image":
-                img = overlay_marks(img, panel.scene, marks(panel.scene, panel.probe), unit)
+                img, boxes, segments = overlay_marks(img, panel.scene, marks(panel.scene, panel.probe), unit)
+                self.mark_boxes.append((boxes, segments))
             return img
         if kind == "plot":
             return draw.plot_image(panel.payload, w, h, unit, figure=bool(panel.options.get("figure")))
         if kind == "table":
             rows = panel.payload() if callable(panel.payload) else panel.payload
+            self.printed += [str(r) for r in rows]
             return draw.text_panel([str(r) for r in rows], w, h, int(unit * panel.options.get("scale", 1.0)))
         if kind == "picture":  # draw.fit scales up by whole factors only: texels stay sharp
             return draw.to_uint8(panel.payload(w, h) if callable(panel.payload) else panel.payload)
@@ -80,14 +95,20 @@ class Views:
             img = mark(img, scene.replace(size=(s, s)), probe)
         return img
 
-    def error_image(self, scene: Scene, w: int, h: int, vmax, unit: int) -> np.ndarray:
-        bar = max(60, w // 7, 6 * draw.MIN_TEXT_PX)  # room for the bar's labels at the smallest text size
+    def error_image(self, scene: Scene, w: int, h: int, vmax, unit: int, top=None) -> np.ndarray:
+        """The error map at the slide's text size (the labels' 0.85 unit), its bar as wide as "max 0.231" needs."""
+        font_px = max(draw.MIN_TEXT_PX, int(unit * 0.85))
+        typeface = draw.font(font_px)
+        bar = int(max(typeface.getlength("error, deg"), typeface.getlength("max 00.00")) + 0.8 * font_px)
         s = max(16, min(h, w - bar))
         f = self.frame(scene, s)
         if f.error_deg is None:
             return draw.text_panel([f"{scene.technique}:", "no normal,", "no error map"], s, s, unit)
-        return draw.to_uint8(error_heatmap(f.raster.scatter(f.error_deg), f.mask, vmax=vmax,
-                                           font_px=max(draw.MIN_TEXT_PX, s // 28)))
+        if top is None:
+            top = float(f.error_deg.max()) if f.error_deg.size else 0.0
+        self.printed.append(f"max {deg_text(top)}")  # as error_heatmap prints it
+        return draw.to_uint8(error_heatmap(f.raster.scatter(f.error_deg), f.mask, vmax=vmax, font_px=font_px, top=top,
+                                           bar_width=bar, typeface=typeface))
 
     def pixels_image(self, panel: Panel, w: int, h: int, unit: int) -> np.ndarray:
         o = panel.options
@@ -138,8 +159,13 @@ def app_window(w: int, h: int, panes: str, side: bool) -> tuple[int, int]:
     return max(64, w), 64
 
 
-def overlay_marks(img: np.ndarray, scene: Scene, marks, unit: int) -> np.ndarray:
-    """Draw world-space arrows (label, origin, vector, rgb) over the 3D view (the left, square part of ``img``)."""
+def overlay_marks(img: np.ndarray, scene: Scene, marks, unit: int):
+    """Draw world-space arrows (label, origin, vector, rgb) over the 3D view (the left, square part of ``img``).
+
+    Returns the image, the labels' boxes ({label: (x0, y0, x1, y1)}) and the marks' segments
+    ({name: ((x, y), (x, y), half width)}, :data:`explorer.app.onscreen.Segment`), in the
+    view's pixels, for :func:`explorer.app.onscreen.label_arrow_hits`.
+    """
     from PIL import Image, ImageDraw
 
     s = img.shape[0]  # the 3D view is the top-left s x s square
@@ -148,18 +174,24 @@ def overlay_marks(img: np.ndarray, scene: Scene, marks, unit: int) -> np.ndarray
     d = ImageDraw.Draw(out)
     f = draw.font(max(draw.MIN_TEXT_PX, int(unit * 0.9)), bold=True)
     width = max(2, s // 150)
-    for label, origin, vector, rgb in marks:
+    boxes, segments = {}, {}
+    for i, (label, origin, vector, rgb) in enumerate(marks):
         a, b = np.asarray(origin, dtype=np.float64), np.asarray(origin, dtype=np.float64) + np.asarray(vector)
         x, y, _ = cam.project(np.stack((a, b)), s, s)
+        segments[label or f"mark {i + 1}"] = ((float(x[0]), float(y[0])), (float(x[1]), float(y[1])), width / 2)
         n = 14  # dashed: the mark is drawn over the scene, not part of it
         for k in range(0, n, 2):
             t0, t1 = k / n, (k + 1) / n
             d.line([(x[0] + (x[1] - x[0]) * t0, y[0] + (y[1] - y[0]) * t0),
                     (x[0] + (x[1] - x[0]) * t1, y[0] + (y[1] - y[0]) * t1)], fill=tuple(rgb), width=width)
         if label:
-            d.text((float(x[1]) + unit * 0.3, float(y[1])), label, fill=tuple(rgb), font=f, anchor="lm",
-                   stroke_width=max(1, width // 2), stroke_fill=(10, 10, 14))
-    return np.asarray(out)
+            at = (float(x[1]) + unit * 0.3, float(y[1]))
+            box = boxes[label] = d.textbbox(at, label, font=f, anchor="lm", stroke_width=max(1, width // 2))
+            if box[0] < 0 or box[1] < 0 or box[2] > s or box[3] > s:
+                draw.clipped(f"mark label {label!r} runs outside the 3D view")
+            d.text(at, label, fill=tuple(rgb), font=f, anchor="lm", stroke_width=max(1, width // 2),
+                   stroke_fill=(10, 10, 14))
+    return np.asarray(out), boxes, segments
 
 
 def find_vtk_snapshot():

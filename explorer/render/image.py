@@ -75,14 +75,23 @@ def heatmap(values_image, mask, vmin: float, vmax: float, title: str, font_px: i
     return np.asarray(pil)
 
 
+def deg_text(x: float) -> str:
+    """An angle in degrees as the error maps print it (three significant digits): the one format for a
+    number a slide's caption quotes from its error map, so the two read the same."""
+    return f"{float(x):.3g}"
+
+
 def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=BACKGROUND,
-                  font_px: int | None = None) -> np.ndarray:
+                  font_px: int | None = None, top: float | None = None, bar_width: int | None = None,
+                  typeface=None) -> np.ndarray:
     """An (H, W + bar, 3) float image: the angle error as colours, with a labelled colour bar in degrees.
 
     ``vmax`` defaults to the 99th percentile of the error (at least 0.01 degree), so a
     few outliers do not wash out the picture; values above it saturate. The bar says
     so: its top is labelled ``p99`` (when it is the percentile), and the largest error
-    is written under the title, ``max ...``.
+    is written under the title, ``max ...`` (:func:`deg_text`): the largest of the pixels, or
+    ``top`` (a measurement over the whole surface that a caption quotes as well). ``bar_width``
+    and ``typeface`` (a PIL font) size the bar and its text.
     """
     err = np.where(mask, np.nan_to_num(error_deg_image), 0.0)
     note = None
@@ -90,11 +99,13 @@ def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=B
         vmax = float(np.percentile(err[mask], 99)) if mask.any() else 1.0
         vmax = max(vmax, 0.01)
         note = "p99"
-    top = float(err[mask].max()) if mask.any() else 0.0
+    if top is None:
+        top = float(err[mask].max()) if mask.any() else 0.0
     h, w = err.shape
     font_px = font_px or max(9, h // 28)
-    img = heatmap(err, mask, 0.0, vmax, f"error, deg\nmax {top:.3g}", font_px, max(60, w // 6, int(5.5 * font_px)),
-                  background=background, top_note=note)
+    bar = bar_width or max(60, w // 6, int(5.5 * font_px))
+    img = heatmap(err, mask, 0.0, vmax, f"error, deg\nmax {deg_text(top)}", font_px, bar,
+                  background=background, top_note=note, typeface=typeface)
     return img.astype(np.float64) / 255.0
 
 

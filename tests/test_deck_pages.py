@@ -1,0 +1,131 @@
+"""Every deck page checked as a reader checks it, at the default size (1280 x 720) and at 640 x 360.
+
+Each lesson step is rendered once per size in this module (the ``pages`` fixture) and read
+for what a class would notice:
+
+* no text cut or dropped to fit (:class:`explorer.lesson.draw.TextClipped`, warned wherever
+  a label, caption, table, colour bar, probe readout or mark label is cut, loses lines or
+  runs outside its panel);
+* a number the caption quotes from a panel is the panel's own, written the same way: every
+  ``max N`` of a caption whose panels print maxima (the error maps' colour bars) is one of them;
+* no picture blown out: at most 25 % of its pixels at a luminance of 245 or more, and its
+  mean luminance between 20 and 215 (of 255);
+* the labels of the marks drawn over a 3D view overlap none of the drawn marks
+  (:func:`explorer.app.onscreen.label_arrow_hits`);
+* the PDF and HTML decks of those pages: the HTML title's slide count, its slides (what the
+  counter counts) and the PDF's pages agree, and each lesson has one page per step.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import numpy as np
+import pytest
+
+from explorer.app.onscreen import label_arrow_hits
+from explorer.lesson import discover
+from explorer.lesson.deck import deck_pages, html_deck, pdf_deck
+from explorer.lesson.draw import TextClipped
+from explorer.lesson.runner import Shot
+from explorer.lesson.views import Views
+
+SIZES = {"1280": (1280, 720), "640": (640, 360)}
+PICTURES = ("cpu", "vtk", "picture")  # panels that are pictures of the scene or its maps
+BRIGHT, MAX_BRIGHT_SHARE = 245, 0.25
+MEAN_RANGE = (20.0, 215.0)
+_MAX = re.compile(r"\bmax\s+(\d+(?:\.\d+)?)")
+
+
+@pytest.fixture(scope="module", params=list(SIZES))
+def pages(request, tmp_path_factory):
+    """Every step of every lesson at one size: a list of dicts (lesson, step, image, panel images,
+    printed text, mark boxes, clipped-text warnings), and the folder holding the PNGs."""
+    from explorer.render.image import write_png
+
+    w, h = SIZES[request.param]
+    root = tmp_path_factory.mktemp(f"deck{request.param}")
+    views, out = Views(), []
+    for cls in discover():
+        lesson = cls()
+        steps = lesson.steps()
+        for i, step in enumerate(steps, 1):
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", TextClipped)
+                image = views.render_step(lesson, step, i, len(steps), w, h)
+            rel = f"{cls.slug()}/{i:02d}-{step.name}.png"
+            write_png(root / rel, image)
+            out.append({"lesson": cls, "step": step, "page": f"{cls.slug()}/{step.name} at {w}",
+                        "shot": Shot(cls, step, i, len(steps), rel), "panels": list(views.panel_images),
+                        "printed": list(views.printed), "marks": list(views.mark_boxes),
+                        "clipped": [str(c.message) for c in caught if issubclass(c.category, TextClipped)]})
+    return out, root, (w, h)
+
+
+def test_no_text_is_cut_or_runs_outside_its_panel(pages):
+    bad = [f"{p['page']}: {m}" for p in pages[0] for m in p["clipped"]]
+    assert not bad, "\n".join(bad)
+
+
+def maxima(text: str) -> list[str]:
+    """The numbers written as ``max N`` (how an error map prints its largest value, and a caption quotes it)."""
+    return _MAX.findall(text)
+
+
+def test_a_number_quoted_from_a_panel_reads_as_the_panel_prints_it(pages):
+    checked, bad = 0, []
+    for p in pages[0]:
+        shown = {m for text in p["printed"] for m in maxima(text)}
+        if not shown:
+            continue
+        for c in maxima(p["step"].caption):
+            checked += 1
+            if c not in shown:
+                bad.append(f"{p['page']}: the caption says max {c}, its panels print max {', '.join(sorted(shown))}")
+    assert checked, "no caption quotes a panel's maximum"
+    assert not bad, "\n".join(bad)
+
+
+def luminance(image) -> np.ndarray:
+    return np.asarray(image[..., :3], dtype=np.float64) @ np.array([0.299, 0.587, 0.114])
+
+
+def test_no_picture_is_blown_out(pages):
+    bad = []
+    for p in pages[0]:
+        for k, (panel, image) in enumerate(zip(p["step"].panels, p["panels"]), 1):
+            if panel.kind not in PICTURES:
+                continue
+            y = luminance(np.asarray(image))
+            share, mean = float((y >= BRIGHT).mean()), float(y.mean())
+            if share > MAX_BRIGHT_SHARE or not MEAN_RANGE[0] <= mean <= MEAN_RANGE[1]:
+                bad.append(f"{p['page']} panel {k} ({panel.label or panel.kind}): {share:.0%} of its pixels at "
+                           f"{BRIGHT}+, mean {mean:.0f}")
+    assert not bad, "\n".join(bad)
+
+
+def test_mark_labels_cover_no_drawn_arrow(pages):
+    checked, bad = 0, []
+    for p in pages[0]:
+        for boxes, segments in p["marks"]:
+            checked += len(boxes)
+            bad += [f"{p['page']}: the label {a!r} covers {b!r}" for a, b in label_arrow_hits(boxes, segments)]
+    assert checked, "no lesson draws a labelled mark"
+    assert not bad, "\n".join(bad)
+
+
+def test_the_decks_title_counter_and_pages_agree_with_the_steps(pages):
+    shots = [p["shot"] for p in pages[0]]
+    root, size = pages[1], pages[2]
+    lessons = discover()
+    expected = 1 + len(lessons) + sum(len(c().steps()) for c in lessons)
+    assert deck_pages(shots) == expected
+    page = html_deck(shots, size)
+    slides = page.count("<section")
+    title = re.search(r"<h1>[^<]*</h1><p>(\d+) slides", page)
+    assert title and int(title.group(1)) == slides == expected  # the counter shows (k + 1) / slides.length
+    listed = [int(n) for n in re.findall(r"<li>[^<]*\((\d+) snapshots\)</li>", page)]
+    assert listed == [len(c().steps()) for c in lessons]
+    pdf = pdf_deck(root, shots, size)
+    assert len(re.findall(rb"/Type\s*/Page(?![s\w])", pdf)) == expected
