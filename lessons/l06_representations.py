@@ -55,10 +55,10 @@ class Representations(Lesson):
                   error(label="normal map, float", technique="normal-map", vmax=0.5),
                   error(label="normal map, 8-bit", technique="normal-map", normal_bits=8, vmax=0.5),
                   formula=r"$c = \mathrm{round}(255\,(x/2 + 1/2)), \quad x = 2c/255 - 1$",
-                  caption="Angle errors, one scale (0 to 0.5 deg). The offset map holds the height field's own Bu, Bv: "
-                          "the same error. The float normal map matches them below 60 deg of latitude, but not near "
-                          "the pole (bright dots), where texels squeeze and blending steep baked normals errs. 8-bit "
-                          "adds quantization everywhere.")
+                  caption="One scale, 0 to 0.5 deg. The offset map holds the height field's own Bu, Bv: the same "
+                          "error. The float normal map matches them below 60 deg of latitude, not near the pole (bright "
+                          "dots): texels squeeze there, the baked normals tilt steeply from texel to texel, and blending "
+                          "them errs. 8-bit adds quantization everywhere.")
         self.set(surface="plane", camera="top", height="dimples", technique="normal-map", azimuth=90, elevation=40)
         self.snap("green", wrong(cpu(green="directx"), "decoded with DirectX green"),
                   right(cpu(), "decoded as stored (OpenGL)"), key=True,

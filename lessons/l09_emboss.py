@@ -53,7 +53,7 @@ class Emboss(Lesson):
         self.set(surface="plane", camera="top", height="brick", technique="emboss", azimuth=AZIMUTH, elevation=35)
         self.snap("passes", picture(first_pass, label="pass 1: B(u, v)"),
                   picture(second_pass, label="pass 2: shifted"),
-                  picture(difference, label="pass 1 - pass 2"), cpu(label="+ smooth lighting", **crop_camera()),
+                  picture(difference, label="pass 1 - pass 2"), cpu(label="+ smooth lighting", multiple=CROP, **crop_camera()),
                   columns=4,
                   formula=r"$E = B(u,v) - B(u + \Delta u,\ v + \Delta v), \quad (\Delta u, \Delta v) = "
                           r"\frac{(l'_x,\ l'_y)}{\Vert (l'_x, l'_y) \Vert}\,\frac{1}{r}$",

@@ -42,13 +42,13 @@ class Filtering(Lesson):
                  azimuth=-60, elevation=35)
         self.snap("aliasing", wrong(cpu(samples=1), "1 sample per pixel"), right(cpu(samples=4), "4 x 4 samples, box filter"),
                   key=True,
-                  formula=r"$I_{pixel} \approx \frac{1}{N^2} \sum_{i,j} I(x + \frac{i + 1/2}{N},\ y + \frac{j + 1/2}{N})$",
+                  formula=r"$I_{pixel} \approx \mathrm{mean}_{\,i,\,j\, <\, N}\ I(x + (i + 0.5)/N,\ y + (j + 0.5)/N)$",
                   caption="At a grazing angle many of the 80 x 80 bumps fall into one far pixel: shading only its centre "
                           "picks one at random and the rows break into moire. N x N stratified samples (--samples N) "
                           "average the pixel: the moire fades, except at the horizon, where a pixel holds more bumps "
                           "than 4 x 4 samples can tell apart.")
         self.set(surface="sphere", height="brick", k=None, amplitude=None, look_at=None, camera="default")
-        pole = (0.30, 0.06, 0.70, 0.46)  # the north pole and the silhouette beside it
+        pole = (0.35, 0.09, 0.65, 0.39)  # the north pole and the silhouette beside it
         self.snap("silhouette", cpu(label="1 sample per pixel: close-up", samples=1, crop=pole),
                   cpu(label="3 x 3 samples: close-up", samples=3, crop=pole),
                   formula=r"$\mathrm{coverage} = \frac{\#\ \mathrm{samples\ on\ the\ surface}}{N^2}$",
@@ -58,13 +58,15 @@ class Filtering(Lesson):
                           "so the edge is smoothed too.")
         path = noisy_waves()
         self.set(surface="plane", camera="top", height=path, amplitude=0.004, azimuth=-60, elevation=40)
-        self.snap("operators", wrong(cpu(gradient="central"), "central difference"), cpu(label="Sobel", gradient="sobel"),
-                  cpu(label="Prewitt", gradient="prewitt"), right(cpu(gradient="sobel", blur=2.0), "Sobel after blur 2"),
+        close = (0.3, 0.3, 0.7, 0.7)  # the middle of the image, each pixel a block: the grain is a pixel's size
+        self.snap("operators", wrong(cpu(gradient="central", crop=close), "central difference"),
+                  cpu(label="Sobel", gradient="sobel", crop=close), cpu(label="Prewitt", gradient="prewitt", crop=close),
+                  right(cpu(gradient="sobel", blur=2.0, crop=close), "Sobel after blur 2"),
                   columns=4,
                   formula=r"$B_u \approx W \sum_k s_k\,\frac{B_{i+k,\,j+1} - B_{i+k,\,j-1}}{2}, \quad "
                           r"s = [1]\ (\mathrm{central}),\ \frac{[1\ 2\ 1]}{4}\ (\mathrm{Sobel}),\ "
                           r"\frac{[1\ 1\ 1]}{3}\ (\mathrm{Prewitt})$",
-                  caption=f"Waves as a {TEXELS}x{TEXELS} image with noise of {NOISE:g} added: the central difference "
+                  caption=f"Waves as a {TEXELS}x{TEXELS} image with noise of {NOISE:g} added (close-ups): the central difference "
                           "turns the noise into grain (Bu noise ~ sigma W / sqrt 2); Sobel and Prewitt smooth across "
-                          "and cut it by 0.61 and 0.58; a gaussian blur first removes most of it, at the cost of detail. "
-                          "On a clean image the central difference is the most accurate of all.")
+                          "and cut it by 0.61 and 0.58; a blur first removes most, at the cost of detail. On a clean "
+                          "image the central difference is the most accurate.")

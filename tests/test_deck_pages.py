@@ -11,7 +11,8 @@ for what a class would notice:
 * no picture blown out: at most 25 % of its pixels at a luminance of 245 or more, and its
   mean luminance between 20 and 215 (of 255);
 * the labels of the marks drawn over a 3D view overlap none of the drawn marks
-  (:func:`explorer.app.onscreen.label_arrow_hits`);
+  (:func:`explorer.app.onscreen.label_arrow_hits`) and none of the glyphs' pixels (arrows
+  and their labels: what the view changes when its glyphs are drawn);
 * the PDF and HTML decks of those pages: the HTML title's slide count, its slides (what the
   counter counts) and the PDF's pages agree, and each lesson has one page per step.
 """
@@ -106,11 +107,29 @@ def test_no_picture_is_blown_out(pages):
 
 
 def test_mark_labels_cover_no_drawn_arrow(pages):
+    """A mark's label covers neither a mark (as segments) nor a glyph arrow or its label (the pixels the 3D view
+    changes when its glyphs are drawn, against the same view without them)."""
+    views = Views()
     checked, bad = 0, []
     for p in pages[0]:
-        for boxes, segments in p["marks"]:
+        if not p["marks"]:
+            continue
+        vtk_panels = [(panel, image) for panel, image in zip(p["step"].panels, p["panels"]) if panel.kind == "vtk"
+                      and panel.options.get("marks") is not None]
+        for (boxes, segments), (panel, image) in zip(p["marks"], vtk_panels):
             checked += len(boxes)
-            bad += [f"{p['page']}: the label {a!r} covers {b!r}" for a, b in label_arrow_hits(boxes, segments)]
+            bad += [f"{p['page']}: the label {a!r} covers the mark {b!r}" for a, b in label_arrow_hits(boxes, segments)]
+            h, w = image.shape[:2]
+            toggles = dict(panel.options.get("toggles", {}), glyphs=False)
+            bare = views.vtk_image(panel.scene, panel.probe, w, h, panel.options.get("panes", "scene"), toggles)
+            assert bare.shape == image.shape
+            glyphs = np.abs(views.vtk_image(panel.scene, panel.probe, w, h, panel.options.get("panes", "scene"),
+                                            panel.options.get("toggles", {})).astype(int) - bare).max(axis=2) > 40
+            assert glyphs.any(), "the glyphs draw nothing"
+            for label, (x0, y0, x1, y1) in boxes.items():
+                covered = int(glyphs[max(0, int(y0)):int(y1) + 1, max(0, int(x0)):int(x1) + 1].sum())
+                if covered > 2:
+                    bad.append(f"{p['page']}: the label {label!r} covers {covered} pixels of the glyphs")
     assert checked, "no lesson draws a labelled mark"
     assert not bad, "\n".join(bad)
 

@@ -93,14 +93,16 @@ class Panel:
         return dataclasses.replace(self, probe=probe)
 
 
-def cpu(label: str = "", mark_probe: bool = False, crop=None, **changes) -> Panel:
+def cpu(label: str = "", mark_probe: bool = False, crop=None, multiple: int = 1, **changes) -> Panel:
     """The CPU image of the lesson's scene with ``changes`` (Scene fields, or azimuth / elevation).
 
     ``crop`` = (x0, y0, x1, y1), fractions of the image: a close-up of the image rendered at
     the panel's size, each of its pixels enlarged by a whole factor (the pixels themselves, not
-    a finer render), for a detail that is too small to see at slide size.
+    a finer render), for a detail that is too small to see at slide size. ``multiple``: the
+    image's side is a multiple of it (beside a :func:`picture` of that many texels, which is
+    enlarged by a whole factor, both come out the same size).
     """
-    return Panel("cpu", changes, label, options={"mark_probe": mark_probe, "crop": crop})
+    return Panel("cpu", changes, label, options={"mark_probe": mark_probe, "crop": crop, "multiple": multiple})
 
 
 def error(label: str = "", vmax: float | None = None, top: float | None = None, **changes) -> Panel:

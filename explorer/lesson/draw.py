@@ -362,6 +362,39 @@ def heat_map(values_image, mask, vmin: float, vmax: float, title: str, unit: int
                    bar_top=0.12, text=TEXT, background=background, typeface=f)
 
 
+def heat_map_below(values_image, mask, vmin: float, vmax: float, title: str, font_px: int, typeface,
+                   background=BACKGROUND) -> np.ndarray:
+    """(H + bar, W, 3) uint8: a scalar image with its colour bar under it, ``title`` on the bar's left and
+    the bar labelled at vmin, the middle and vmax, for a slot taller than wide (the bar beside it would
+    leave empty bands above and below)."""
+    from PIL import Image, ImageDraw
+
+    from ..render.image import colormap
+
+    h, w = values_image.shape
+    span = max(vmax - vmin, 1e-12)
+    img = colormap((np.nan_to_num(values_image) - vmin) / span)
+    img[~mask] = background
+    bar_h = int(3.2 * font_px)
+    canvas = np.empty((h + bar_h, w, 3))
+    canvas[:h] = img
+    canvas[h:] = background
+    pad = font_px // 2
+    tw = int(max(typeface.getlength(t) for t in title.split("\n"))) + 2 * pad
+    x0, x1 = tw + pad, w - int(typeface.getlength(f"{vmax:.3g}") / 2) - pad
+    y0 = h + pad
+    bh = max(5, font_px // 2 + 2)
+    if x1 > x0 + 8:
+        canvas[y0:y0 + bh, x0:x1] = colormap(np.linspace(0, 1, x1 - x0))[None, :, :]
+    pil = Image.fromarray(np.rint(canvas * 255).astype(np.uint8))
+    d = ImageDraw.Draw(pil)
+    for frac in (0.0, 0.5, 1.0):
+        d.text((x0 + frac * (x1 - x0), y0 + bh + 2), f"{vmin + frac * span:.3g}", fill=TEXT, font=typeface, anchor="ma")
+    for k, line in enumerate(title.split("\n")):
+        d.text((pad, y0 + k * 1.2 * font_px), line, fill=TEXT, font=typeface)
+    return np.asarray(pil)
+
+
 def equations_image(lines, width: int, height: int, unit: int) -> np.ndarray:
     """Lines of mathtext, left-aligned one under the other on the panel background, shrunk to fit."""
     def draw(fig):

@@ -55,7 +55,9 @@ class Views:
     def render_panel(self, panel: Panel, w: int, h: int, unit: int) -> np.ndarray:
         kind = panel.kind
         if kind == "cpu":
-            img = self.cpu_image(panel.scene, square(w, h), panel.probe if panel.options.get("mark_probe") else None)
+            m = max(1, int(panel.options.get("multiple", 1)))
+            side = max(m, square(w, h) // m * m)
+            img = self.cpu_image(panel.scene, side, panel.probe if panel.options.get("mark_probe") else None)
             crop = panel.options.get("crop")
             if crop is not None:  # draw.fit enlarges it by a whole factor: each pixel a block
                 ih, iw = img.shape[:2]
@@ -100,13 +102,24 @@ class Views:
         font_px = max(draw.MIN_TEXT_PX, int(unit * 0.85))
         typeface = draw.font(font_px)
         bar = int(max(typeface.getlength("error, deg"), typeface.getlength("max 00.00")) + 0.8 * font_px)
-        s = max(16, min(h, w - bar))
+        below = int(3.2 * font_px)  # a bar under the map instead, where that leaves the larger map
+        beneath = min(h - below, w) > min(h, w - bar)
+        s = max(16, min(h - below, w) if beneath else min(h, w - bar))
         f = self.frame(scene, s)
         if f.error_deg is None:
             return draw.text_panel([f"{scene.technique}:", "no normal,", "no error map"], s, s, unit)
         if top is None:
             top = float(f.error_deg.max()) if f.error_deg.size else 0.0
         self.printed.append(f"max {deg_text(top)}")  # as error_heatmap prints it
+        if beneath:
+            err = f.raster.scatter(f.error_deg)
+            if vmax is None:  # as error_heatmap: the 99th percentile, said on the bar
+                vmax = max(float(np.percentile(f.error_deg, 99)) if f.error_deg.size else 1.0, 0.01)
+                title = f"error, deg (top: p99)\nmax {deg_text(top)}"
+            else:
+                title = f"error, deg\nmax {deg_text(top)}"
+            return draw.heat_map_below(np.where(f.mask, np.nan_to_num(err), 0.0), f.mask, 0.0, vmax, title, font_px,
+                                       typeface)
         return draw.to_uint8(error_heatmap(f.raster.scatter(f.error_deg), f.mask, vmax=vmax, font_px=font_px, top=top,
                                            bar_width=bar, typeface=typeface))
 
