@@ -21,6 +21,7 @@ import shutil
 import sys
 import tempfile
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,6 +31,7 @@ from ..interrupts import deferred_interrupts
 from ..options import UsageError, check_folder
 from ..outputs import make_folders, remove_folders
 from .base import Lesson
+from .draw import TextClipped
 
 ENV_FOLDER = "BUMP_EXPLORER_LESSONS"
 _FILE = re.compile(r"^l(\d\d)_[a-z0-9_]+\.py$")
@@ -227,13 +229,21 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
             lessons = [c() for c in classes]
             plans = [(lesson, lesson.steps()) for lesson in lessons]
         bar = Progress(sum(len(s) for _, s in plans), stream, progress)
+        cut: list[str] = []
         views = Views()
         for lesson, steps in plans:
             folder = tmp / lesson.slug()
             folder.mkdir()
             for i, step in enumerate(steps, 1):
                 with deferred_interrupts():
-                    image = views.render_step(lesson, step, i, len(steps), w, h)
+                    with warnings.catch_warnings(record=True) as caught:
+                        warnings.simplefilter("always", TextClipped)
+                        image = views.render_step(lesson, step, i, len(steps), w, h)
+                    for c in caught:  # text cut to fit: one line for the run, below; other warnings as they were
+                        if issubclass(c.category, TextClipped):
+                            cut.append(f"{lesson.slug()}/{step.name}")
+                        else:
+                            warnings.warn_explicit(c.message, c.category, c.filename, c.lineno)
                     if not np.all(np.isfinite(image)):  # pragma: no cover - uint8 is always finite
                         raise UsageError(f"lesson {lesson.name}: snapshot {step.name} is not finite")
                     rel = f"{lesson.slug()}/{i:02d}-{step.name}.png"
@@ -257,6 +267,10 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
                 os.replace(tmp / DECK_NAMES[fmt], out / DECK_NAMES[fmt])
             os.replace(tmp / f"index.{index}", out / f"index.{index}")
         bar.close()
+        if cut:
+            pages = list(dict.fromkeys(cut))
+            print(f"note: at {w}x{h} text was cut to fit on {len(pages)} page(s) (every page fits at 640x360 "
+                  f"and 1280x720): {', '.join(pages[:6])}{', ...' if len(pages) > 6 else ''}", file=stream or sys.stderr)
         done = True
     finally:
         if tmp is not None:
