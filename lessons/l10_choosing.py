@@ -137,8 +137,7 @@ class Choosing(Lesson):
                           "accurate. Displacement pays for its geometry and is only as exact as its mesh; emboss has no "
                           "normal to measure; 'none' shows how far the bumps tilt the normal at all.")
         self.snap("table", table(trade_rows), measured=measured,
-                  formula=r"$\mathrm{choose:\ Blinn\ or\ a\ normal\ map;\ emboss\ only\ for\ cheap\ hardware;"
-                          r"\ displacement\ for\ silhouettes}$",
+                  formula=r"$\mathrm{Blinn\ or\ a\ normal\ map;\ emboss\ if\ cheap;\ displacement\ for\ outlines}$",
                   caption="Per pixel Blinn (or an offset map) is the most accurate bump; a normal map (Dot3) is what "
                           "hardware runs, baked per surface and 8-bit; emboss needs no normal at all but fails with "
                           "the light overhead or grazing; only displacement changes the outline.")

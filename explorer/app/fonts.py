@@ -41,9 +41,10 @@ class Sizes:
     min_px : int
         No text smaller than this, in pixels, where no widget labels set the floor (the
         window without widgets, as lessons draw it into slides: :data:`SLIDE`).
-    technique_lines : bool
-        The probe readout ends with the technique and its formula (a slide leaves them out:
-        its own formula strip says it, and the slide's side column has no room to spare).
+    slide : bool
+        The window drawn into a lesson slide: its probe readout leaves the technique and its
+        formula to the slide's own formula strip, and text cut to fit warns
+        (:class:`explorer.lesson.draw.TextClipped`) so that the slide's checks see it.
     """
 
     scale: float = 1.0
@@ -52,7 +53,7 @@ class Sizes:
     label: float = 1.05
     help_title: float = 1.15
     min_px: int = 7
-    technique_lines: bool = True
+    slide: bool = False
 
     def base_font(self, width: int, height: int) -> int:
         """Base font size in pixels: about 2.6% of the window's height (1.35% of its width if narrower)."""
@@ -62,7 +63,7 @@ class Sizes:
 
 DESK = Sizes()
 PROJECTOR = Sizes(scale=1.3, arrow=1.8)
-SLIDE = Sizes(min_px=11, technique_lines=False)  # the window drawn into a lesson slide: text as legible as the slide's own (11 px)
+SLIDE = Sizes(min_px=11, slide=True)  # the window drawn into a lesson slide: text as legible as the slide's own (11 px)
 
 
 def style_text(tp, size: int, colour, bold: bool = False) -> None:

@@ -183,9 +183,10 @@ class SidePanel:
             need -= 1.45 * small * (2 if legend_rows else 1)
             room = int((y1 - y0 - (need - len(readout) * 1.36 * f)) // (1.36 * f))
             if room < len(readout):
-                from ..lesson.draw import clipped
+                if self.sizes.slide:
+                    from ..lesson.draw import clipped
 
-                clipped(f"{len(readout) - max(room - 1, 0)} of {len(readout)} lines of the probe readout")
+                    clipped(f"{len(readout) - max(room - 1, 0)} of {len(readout)} lines of the probe readout")
                 readout = readout[:max(room - 1, 0)] + ["\u2026" if self.unicode_ok else "..."]
         y = y1 - pad
         if cap:

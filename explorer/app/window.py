@@ -457,7 +457,7 @@ class Explorer:
         seen = None if self.image_view is None or self.frame is None else self.image_view.marker_visible
         self.panel.set_readout(readout_lines(state.probe, vectors, state.scene, seen, self.probe_pixel_error(),
                                              probe_sees_back(self.frame, self._marker()),
-                                             technique=self.sizes.technique_lines))
+                                             technique=not self.sizes.slide))
 
     def _legend(self) -> list:
         s = self.state

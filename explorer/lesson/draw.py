@@ -42,6 +42,14 @@ class TextClipped(UserWarning):
     or lines were dropped, or it runs outside its panel. Lesson checks turn it into an error."""
 
 
+class TextShrunk(UserWarning):
+    """A formula had to shrink below :data:`FORMULA_MIN_SCALE` of its strip's type size to fit: too small
+    to read from the back of a room (write it flatter, or shorter)."""
+
+
+FORMULA_MIN_SCALE = 0.7
+
+
 def clipped(what: str) -> None:
     """Warn that ``what`` (the text, or where it is) did not fit on the slide."""
     warnings.warn(TextClipped(f"text does not fit on the slide: {what}"), stacklevel=3)
@@ -124,12 +132,15 @@ def formula_image(tex: str, width: int, height: int, colour=TEXT, bg=BG) -> np.n
     t = fig.text(0.5, 0.5, tex, ha="center", va="center", fontsize=size_pt, color=np.array(colour) / 255,
                  math_fontfamily="dejavusans")
     renderer = canvas.get_renderer()
+    nominal = size_pt
     for _ in range(12):
         bb = t.get_window_extent(renderer)
         if bb.width <= 0.96 * width and bb.height <= 0.95 * height:
             break
         size_pt *= min(0.96 * width / max(bb.width, 1), 0.95 * height / max(bb.height, 1), 0.97)
         t.set_fontsize(size_pt)
+    if size_pt < FORMULA_MIN_SCALE * nominal:
+        warnings.warn(TextShrunk(f"formula drawn at {size_pt / nominal:.0%} of its size: {tex[:50]!r}"), stacklevel=2)
     canvas.draw()
     return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 

@@ -31,7 +31,7 @@ from ..interrupts import deferred_interrupts
 from ..options import UsageError, check_folder
 from ..outputs import make_folders, remove_folders
 from .base import Lesson
-from .draw import TextClipped
+from .draw import TextClipped, TextShrunk
 
 ENV_FOLDER = "BUMP_EXPLORER_LESSONS"
 _FILE = re.compile(r"^l(\d\d)_[a-z0-9_]+\.py$")
@@ -238,9 +238,10 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
                 with deferred_interrupts():
                     with warnings.catch_warnings(record=True) as caught:
                         warnings.simplefilter("always", TextClipped)
+                        warnings.simplefilter("always", TextShrunk)
                         image = views.render_step(lesson, step, i, len(steps), w, h)
-                    for c in caught:  # text cut to fit: one line for the run, below; other warnings as they were
-                        if issubclass(c.category, TextClipped):
+                    for c in caught:  # text cut or shrunk to fit: one line for the run, below; other warnings as they were
+                        if issubclass(c.category, (TextClipped, TextShrunk)):
                             cut.append(f"{lesson.slug()}/{step.name}")
                         else:
                             warnings.warn_explicit(c.message, c.category, c.filename, c.lineno)
@@ -269,7 +270,7 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
         bar.close()
         if cut:
             pages = list(dict.fromkeys(cut))
-            print(f"note: at {w}x{h} text was cut to fit on {len(pages)} page(s) (every page fits at 640x360 "
+            print(f"note: at {w}x{h} text was cut or shrunk to fit on {len(pages)} page(s) (every page fits at 640x360 "
                   f"and 1280x720): {', '.join(pages[:6])}{', ...' if len(pages) > 6 else ''}", file=stream or sys.stderr)
         done = True
     finally:

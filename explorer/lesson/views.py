@@ -37,6 +37,7 @@ class Views:
         # ({label: box}, {name: segment}, picture pixels of the view)
         self.panel_images: list = []
         self.printed: list[str] = []
+        self.text_px: list[int] = []  # the size of the text the views draw into panels (colour bars)
         self.mark_boxes: list[tuple[dict, dict]] = []
 
     # ------------------------------------------------------------ a whole step
@@ -44,7 +45,7 @@ class Views:
         """The finished snapshot of ``step`` as (height, width, 3) uint8."""
         lay = draw.Layout(width, height, len(step.panels), step.columns)
         sw, sh = lay.slot
-        self.printed, self.mark_boxes = [], []
+        self.printed, self.mark_boxes, self.text_px = [], [], []
         images = self.panel_images = [self.render_panel(p, sw, sh, lay.unit) for p in step.panels]
         title = f"{lesson.number}. {lesson.title}"
         right = f"{index}/{count}" + (f"  \u00b7  slide: {lesson.slide}" if lesson.slide else "")
@@ -101,6 +102,7 @@ class Views:
         """The error map at the slide's text size (the labels' 0.85 unit), its bar as wide as "max 0.231" needs."""
         font_px = max(draw.MIN_TEXT_PX, int(unit * 0.85))
         typeface = draw.font(font_px)
+        self.text_px.append(font_px)
         bar = int(max(typeface.getlength("error, deg"), typeface.getlength("max 00.00")) + 0.8 * font_px)
         below = int(3.2 * font_px)  # a bar under the map instead, where that leaves the larger map
         beneath = min(h - below, w) > min(h, w - bar)
