@@ -38,7 +38,7 @@ def lengths(ax):
     ax.plot(lat, norm(ou), color="#eb5550", label="|Ou| = 2 pi r cos(lat)")
     ax.plot(lat, norm(ov), color="#5fcd5f", label="|Ov| = pi r")
     ax.plot(lat, norm(cross(ou, ov)), color="#5a96ff", label="|N| = |Ou x Ov|")
-    ax.set_xlabel("latitude (deg); v = 0 south pole, v = 1 north")
+    ax.set_xlabel("latitude (deg)")
     ax.set_xlim(-90, 90)
     ax.set_xticks([-90, -45, 0, 45, 90])
     ax.legend(loc="upper left")

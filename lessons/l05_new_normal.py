@@ -35,13 +35,13 @@ def sphere_errors(amplitude, mistake=False, n=257):
 def error_vs_amplitude(ax):
     amps = np.geomspace(0.002, 0.2, 9)
     errs = np.array([sphere_errors(a, n=129) for a in amps])
-    ax.loglog(amps, errs[:, 0], "o-", color="#f0b060", label="mean over the sphere")
+    ax.loglog(amps, errs[:, 0], "o-", color="#f0b060", label="mean")
     ax.loglog(amps, errs[:, 1], "s-", color="#eb5550", label="max")
-    ax.loglog(amps, errs[0, 0] * amps / amps[0], ":", color="#9aa0aa", label="proportional to a")
-    ax.loglog(amps, errs[0, 0] * (amps / amps[0]) ** 2, "--", color="#e0e0e0", label="proportional to a^2")
-    ax.set_xlabel("amplitude a (sphere of radius 1)")
-    ax.set_ylabel("angle to the exact normal (deg)")
-    ax.set_title("cost of dropping a B n_u, a B n_v")
+    ax.loglog(amps, errs[0, 0] * amps / amps[0], ":", color="#9aa0aa", label="~ a")
+    ax.loglog(amps, errs[0, 0] * (amps / amps[0]) ** 2, "--", color="#e0e0e0", label="~ a^2")
+    ax.set_xlabel("amplitude a (radius 1)")
+    ax.set_ylabel("error (deg)")
+    ax.set_title("error of Blinn's N'")
     ax.legend(loc="upper left")
 
 

@@ -49,7 +49,7 @@ def rotation_numbers(scene, probe):
         f"  {vec(q, '{:+.4f}')}",
         "Euler (roll, pitch, yaw), 3 numbers:",
         f"  {vec(e, '{:+.2f}')} deg",
-        f"check: |R n - N'|, |q n q* - N'| <= {residual:.0e}",
+        f"check: |R n - N'|, |q n q* - N'| <= {residual:.1g}",
     ]
 
 

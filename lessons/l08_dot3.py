@@ -53,7 +53,7 @@ def lerp_lengths(ax):
         l1, l2 = np.array([1.0, 0.0]), np.array([np.cos(a), np.sin(a)])
         ax.plot(s, np.linalg.norm((1 - s)[:, None] * l1 + s[:, None] * l2, axis=1), color=colour,
                 label=f"{deg} deg apart: min cos({deg // 2}) = {np.cos(a / 2):.2f}")
-    ax.set_xlabel("position along the edge, vertex 1 -> vertex 2")
+    ax.set_xlabel("along the edge, vertex 1 -> 2")
     ax.set_ylabel("|L'| (should be 1)")
     ax.set_ylim(0, 1.05)
     ax.legend(loc="lower center")

@@ -52,10 +52,16 @@ def _title_page(pdf, size, lines, sizes, colours) -> None:
 
     w, h = size
     fig = Figure(figsize=(w / 72, h / 72), dpi=72, facecolor=np.array(draw.BG) / 255)
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = FigureCanvasAgg(fig).get_renderer()
     y = 0.62 if len(lines) < 4 else 0.88
     for text, pt, colour in zip(lines, sizes, colours):
-        fig.text(0.5 if len(lines) < 4 else 0.08, y, text, ha="center" if len(lines) < 4 else "left", va="top",
-                 fontsize=pt, color=np.array(colour) / 255, family="DejaVu Sans")
+        t = fig.text(0.5 if len(lines) < 4 else 0.08, y, text, ha="center" if len(lines) < 4 else "left", va="top",
+                     fontsize=pt, color=np.array(colour) / 255, family="DejaVu Sans")
+        wide = t.get_window_extent(renderer).width
+        if wide > 0.84 * w:  # a long line shrinks to stay on the page
+            t.set_fontsize(pt * 0.84 * w / wide)
         y -= pt * 1.6 / h
     pdf.savefig(fig)
 
@@ -128,8 +134,8 @@ show((parseInt(location.hash.slice(1), 10) || 1) - 1);
 def deck_summary(shots) -> str:
     """The title page's count, the same words in both decks: its slides as the counter counts them, and what they are."""
     n = len(lesson_groups(shots))
-    return (f"{deck_pages(shots)} slides from the lecture on bump mapping: {len(shots)} snapshots of {n} "
-            f"lesson{'s' if n != 1 else ''}, with title slides")
+    return (f"{deck_pages(shots)} slides: {len(shots)} snapshots of {n} lesson{'s' if n != 1 else ''} "
+            "and their title slides")
 
 
 def html_deck(shots, size) -> str:

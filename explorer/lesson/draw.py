@@ -355,7 +355,18 @@ def plot_image(draw, width: int, height: int, unit: int, figure: bool = False) -
         except Exception:  # noqa: BLE001 - as above
             pass
         canvas.draw()
+        outside_figure(fig, canvas.get_renderer(), width, height)
         return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+
+
+def outside_figure(fig, renderer, width: int, height: int) -> None:
+    """Warn (:class:`TextClipped`) where what a drawn figure shows (each axes with its ticks, labels,
+    title and legend, as matplotlib lays them out; and the figure's own texts) runs past its edges."""
+    boxes = [(ax.get_title() or ax.get_ylabel() or "an axes", ax.get_tightbbox(renderer)) for ax in fig.axes]
+    boxes += [(t.get_text(), t.get_window_extent(renderer)) for t in fig.texts if t.get_visible() and t.get_text()]
+    for name, bb in boxes:
+        if bb is not None and (bb.x0 < -1 or bb.y0 < -1 or bb.x1 > width + 1 or bb.y1 > height + 1):
+            clipped(f"the plot {name[:40]!r} runs outside its panel")
 
 
 # ------------------------------------------------------------------ heat maps and equations
