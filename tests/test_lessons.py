@@ -33,7 +33,9 @@ from explorer.lesson.runner import run_lessons
 from explorer.lesson.views import Views
 from explorer.options import UsageError
 
-CI_SIZE = (320, 180)
+CI_SIZE = (320, 180)  # too small for the slides' text: what is cut or shrunk to fit there is not checked here
+pytestmark = [pytest.mark.filterwarnings("ignore::explorer.lesson.draw.TextClipped"),
+              pytest.mark.filterwarnings("ignore::explorer.lesson.draw.TextShrunk")]
 REFERENCES = Path(__file__).parent / "reference" / "lessons"
 MEAN_TOL = 1.0  # mean |difference|, in 1/255
 OUTLIER_LEVEL, OUTLIER_SHARE = 32, 0.005
