@@ -135,7 +135,7 @@ def deck_summary(shots) -> str:
     """The title page's count, the same words in both decks: its slides as the counter counts them, and what they are."""
     n = len(lesson_groups(shots))
     return (f"{deck_pages(shots)} slides: {len(shots)} snapshots of {n} lesson{'s' if n != 1 else ''} "
-            "and their title slides")
+            f"and {n + 1} title slides")
 
 
 def html_deck(shots, size) -> str:
