@@ -132,7 +132,7 @@ show((parseInt(location.hash.slice(1), 10) || 1) - 1);
 
 
 def deck_summary(shots) -> str:
-    """The title page's count, the same words in both decks: its slides as the counter counts them, and what they are."""
+    """The title page's count, in both decks: its slides as the counter counts them, and what they are."""
     n = len(lesson_groups(shots))
     return (f"{deck_pages(shots)} slides: {len(shots)} snapshots of {n} lesson{'s' if n != 1 else ''} "
             f"and {n + 1} title slides")

@@ -240,7 +240,7 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
                         warnings.simplefilter("always", TextClipped)
                         warnings.simplefilter("always", TextShrunk)
                         image = views.render_step(lesson, step, i, len(steps), w, h)
-                    for c in caught:  # text cut or shrunk to fit: one line for the run, below; other warnings as they were
+                    for c in caught:  # text cut or shrunk to fit: one line for the run, below; others as they were
                         if issubclass(c.category, (TextClipped, TextShrunk)):
                             cut.append(f"{lesson.slug()}/{step.name}")
                         else:
@@ -270,8 +270,9 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
         bar.close()
         if cut:
             pages = list(dict.fromkeys(cut))
-            print(f"note: at {w}x{h} text was cut or shrunk to fit on {len(pages)} page(s) (every page fits at 640x360 "
-                  f"and 1280x720): {', '.join(pages[:6])}{', ...' if len(pages) > 6 else ''}", file=stream or sys.stderr)
+            named = ", ".join(pages[:6]) + (", ..." if len(pages) > 6 else "")
+            print(f"note: at {w}x{h} text was cut or shrunk to fit on {len(pages)} page(s) (every page fits at "
+                  f"640x360 and 1280x720): {named}", file=stream or sys.stderr)
         done = True
     finally:
         if tmp is not None:

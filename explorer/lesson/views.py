@@ -15,7 +15,7 @@ from ..memo import Memo
 from ..lighting import BACKGROUND
 from ..render import Renderer
 from ..render.context import scene_camera
-from ..render.image import deg_text, error_heatmap
+from ..render.image import deg_text, error_heatmap, error_scale
 from ..scene import Scene
 from . import draw
 from .base import Panel, Step
@@ -63,7 +63,8 @@ class Views:
             if crop is not None:  # draw.fit enlarges it by a whole factor: each pixel a block
                 ih, iw = img.shape[:2]
                 x0, y0, x1, y1 = crop
-                img = img[int(y0 * ih):max(int(y1 * ih), int(y0 * ih) + 1), int(x0 * iw):max(int(x1 * iw), int(x0 * iw) + 1)]
+                r0, c0 = int(y0 * ih), int(x0 * iw)
+                img = img[r0:max(int(y1 * ih), r0 + 1), c0:max(int(x1 * iw), c0 + 1)]
             return img
         if kind == "error":
             return self.error_image(panel.scene, w, h, panel.options.get("vmax"), unit, panel.options.get("top"))
@@ -114,14 +115,10 @@ class Views:
             top = float(f.error_deg.max()) if f.error_deg.size else 0.0
         self.printed.append(f"max {deg_text(top)}")  # as error_heatmap prints it
         if beneath:
-            err = f.raster.scatter(f.error_deg)
-            if vmax is None:  # as error_heatmap: the 99th percentile, said on the bar
-                vmax = max(float(np.percentile(f.error_deg, 99)) if f.error_deg.size else 1.0, 0.01)
-                title = f"error, deg (top: p99)\nmax {deg_text(top)}"
-            else:
-                title = f"error, deg\nmax {deg_text(top)}"
-            return draw.heat_map_below(np.where(f.mask, np.nan_to_num(err), 0.0), f.mask, 0.0, vmax, title, font_px,
-                                       typeface)
+            vmax, note = error_scale(f.error_deg, vmax)
+            title = f"error, deg{f' (top: {note})' if note else ''}\nmax {deg_text(top)}"
+            err = np.where(f.mask, np.nan_to_num(f.raster.scatter(f.error_deg)), 0.0)
+            return draw.heat_map_below(err, f.mask, 0.0, vmax, title, font_px, typeface)
         return draw.to_uint8(error_heatmap(f.raster.scatter(f.error_deg), f.mask, vmax=vmax, font_px=font_px, top=top,
                                            bar_width=bar, typeface=typeface))
 

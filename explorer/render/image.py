@@ -81,6 +81,15 @@ def deg_text(x: float) -> str:
     return f"{float(x):.3g}"
 
 
+def error_scale(errors, vmax: float | None = None) -> tuple[float, str | None]:
+    """The top of an error map's colour scale and what the bar says of it: ``vmax`` as given (no note),
+    or the 99th percentile of ``errors`` (at least 0.01 degree), noted ``p99``."""
+    if vmax is not None:
+        return float(vmax), None
+    errors = np.asarray(errors)
+    return max(float(np.percentile(errors, 99)) if errors.size else 1.0, 0.01), "p99"
+
+
 def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=BACKGROUND,
                   font_px: int | None = None, top: float | None = None, bar_width: int | None = None,
                   typeface=None) -> np.ndarray:
@@ -94,11 +103,7 @@ def error_heatmap(error_deg_image, mask, vmax: float | None = None, background=B
     and ``typeface`` (a PIL font) size the bar and its text.
     """
     err = np.where(mask, np.nan_to_num(error_deg_image), 0.0)
-    note = None
-    if vmax is None:
-        vmax = float(np.percentile(err[mask], 99)) if mask.any() else 1.0
-        vmax = max(vmax, 0.01)
-        note = "p99"
+    vmax, note = error_scale(err[mask], vmax)
     if top is None:
         top = float(err[mask].max()) if mask.any() else 0.0
     h, w = err.shape
