@@ -271,8 +271,8 @@ def run_lessons(classes: list[type[Lesson]], out, size=None, index: str = "md", 
         if cut:
             pages = list(dict.fromkeys(cut))
             named = ", ".join(pages[:6]) + (", ..." if len(pages) > 6 else "")
-            print(f"note: at {w}x{h} text was cut or shrunk to fit on {len(pages)} page(s) (every page fits at "
-                  f"640x360 and 1280x720): {named}", file=stream or sys.stderr)
+            print(f"note: at {w}x{h} text was cut or shrunk to fit on {len(pages)} page(s) (the lessons are "
+                  f"checked at 640x360 and 1280x720): {named}", file=stream or sys.stderr)
         done = True
     finally:
         if tmp is not None:
