@@ -57,18 +57,18 @@ def rotation_numbers(scene, probe):
     z = np.array([0.0, 0.0, 1.0])
     n_ts, q, m, e, axis, angle, residual = rotation_at(scene, probe)
     return [
-        f"probe (u, v) = ({probe[0]:.3f}, {probe[1]:.3f}), a = {a:g}",
-        "tangent space (t, b, n):",
+        f"tangent space (t, b, n), a = {a:g}:",
         f"  n  = {vec(z)}",
         f"  N' = {vec(n_ts)}",
-        f"axis k = {vec(axis)}   angle = {angle:.2f} deg",
+        f"axis k = {vec(axis)}",
+        f"angle = {angle:.2f} deg",
         "matrix R, 9 numbers:",
         *(f"  [{' '.join(f'{x:+.3f}' for x in row)}]" for row in m),
         "quaternion (w, x, y, z), 4 numbers:",
         f"  {vec(q, '{:+.4f}')}",
         "Euler (roll, pitch, yaw), 3 numbers:",
         f"  {vec(e, '{:+.2f}')} deg",
-        f"check: max |R n - N'|, |q n q* - N'| = {residual:.1e}",
+        f"check: |R n - N'|, |q n q* - N'| <= {residual:.1g}",
     ]
 
 
@@ -79,7 +79,7 @@ def axis_mark(scene, probe):
     bv = bump_vectors(make_surface(scene.surface), make_height(scene.height, scene.k), scene.effective_amplitude,
                       np.asarray(probe))
     k = normalize(np.cross(bv.geometry.n, bv.n_blinn))
-    ell = 0.45 * make_surface(scene.surface).scale
+    ell = 0.8 * make_surface(scene.surface).scale  # its labelled end past the glyphs' tips, the label clear of them
     o = bv.geometry.point
     return [(None, o, k * ell, (250, 250, 250)), ("k = n x N'", o, -k * ell, (250, 250, 250))]
 

@@ -47,6 +47,10 @@ class Sizes:
         (its sliders in fewer columns, its toggles in more rows) where the base font would not
         fit in it, and the side column runs the window's whole height, beside the strip too
         (:func:`explorer.app.layout.compute_layout`).
+    slide : bool
+        The window drawn into a lesson slide: its probe readout leaves the technique and its
+        formula to the slide's own formula strip, and text cut to fit warns
+        (:class:`explorer.lesson.draw.TextClipped`) so that the slide's checks see it.
     """
 
     scale: float = 1.0
@@ -56,6 +60,7 @@ class Sizes:
     help_title: float = 1.15
     min_px: int = 7
     roomy: bool = False
+    slide: bool = False
 
     def base_font(self, width: int, height: int) -> int:
         """Base font size in pixels: about 2.6% of the window's height (1.35% of its width if narrower)."""
@@ -68,7 +73,7 @@ PROJECTOR_SCALE = 1.3
 """``--projector``'s one factor: every text of the window (panel, readout, sliders, toggles, captions, the
 arrows' labels) and the arrows' and probe's thickness are this many times their desk size."""
 PROJECTOR = Sizes(scale=PROJECTOR_SCALE, arrow=PROJECTOR_SCALE, roomy=True)
-SLIDE = Sizes(min_px=11)  # the window drawn into a lesson slide: text as legible as the slide's own (11 px)
+SLIDE = Sizes(min_px=11, slide=True)  # the window drawn into a lesson slide: text as legible as the slide's own (11 px)
 
 
 def style_text(tp, size: int, colour, bold: bool = False) -> None:

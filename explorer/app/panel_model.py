@@ -153,7 +153,8 @@ def label_texts(mistake: bool, unicode_ok: bool | None = None) -> dict:
             "exact": "exact"}
 
 
-def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading | None) -> list[str]:
+def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading | None,
+                  technique: bool = True) -> list[str]:
     """The readout: the probe, the technique and its formula, the picture's N' at the probe's pixel, then Blinn's
     arrows there.
 
@@ -166,11 +167,15 @@ def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading
         Whether the picture sees the probe (None: no picture shown).
     reading : PixelReading or None
         The picture at the probe's pixel (:func:`pixel_reading`).
+    technique : bool
+        Name the technique and its formula (a slide leaves them to its own formula strip).
     """
     scene = state.scene
     u, v = state.probe
     formula = MISTAKE_FORMULA if scene.mistake and scene.technique in MISTAKE_TECHNIQUES else FORMULAS[scene.technique]
-    lines = [f"u = {u:.3f}   v = {v:.3f}", f"technique: {scene.technique}", f"  {formula}"]
+    lines = [f"u = {u:.3f}   v = {v:.3f}"]
+    if technique:
+        lines += [f"technique: {scene.technique}", f"  {formula}"]
     if reading is not None:
         if reading.normal is None:
             lines.append(f"in the picture: N\u00b7L + shift = {reading.n_dot_l:.3f}  (no normal)")
@@ -198,7 +203,7 @@ def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading
 
 
 def panel_model(state, vectors: dict, frame, marker, glyph_scale: float = 1.0, size=None,
-                unicode_ok: bool | None = None, outside: bool = False) -> PanelModel:
+                unicode_ok: bool | None = None, outside: bool = False, technique: bool = True) -> PanelModel:
     """The panel of ``state``: legend, readout, label texts and marker.
 
     Parameters
@@ -215,6 +220,8 @@ def panel_model(state, vectors: dict, frame, marker, glyph_scale: float = 1.0, s
         How much the arrows were scaled to fit the view (the legend says so).
     outside : bool
         Whether even the shortest readable arrows leave the view (the legend says so).
+    technique : bool
+        The readout names the technique and its formula (:func:`readout_lines`).
     size : (W, H), optional
         The picture the marker is placed in (default: the scene's size).
     """
@@ -230,5 +237,5 @@ def panel_model(state, vectors: dict, frame, marker, glyph_scale: float = 1.0, s
     seen = None if frame is None else (marker is not None and bool(marker[2]))
     reading = reading_at_marker(frame, marker, size)
     legend = legend_lines(s.mistake, state.displaced, state.glyphs, state.field, glyph_scale, outside)
-    return PanelModel(legend, readout_lines(state, vectors, seen, reading), label_texts(s.mistake, unicode_ok),
+    return PanelModel(legend, readout_lines(state, vectors, seen, reading, technique), label_texts(s.mistake, unicode_ok),
                       marker, reading)

@@ -37,6 +37,24 @@ ACCENT = (250, 200, 90)
 MIN_TEXT_PX = 11  # no text on a slide is smaller than this (pixels): the layout gives text its room first
 
 
+class TextClipped(UserWarning):
+    """Text on a slide did not fit its room even at :data:`MIN_TEXT_PX`: it was cut (an added \u2026),
+    or lines were dropped, or it runs outside its panel. Lesson checks turn it into an error."""
+
+
+class TextShrunk(UserWarning):
+    """A formula had to shrink below :data:`FORMULA_MIN_SCALE` of its strip's type size to fit: too small
+    to read from the back of a room (write it flatter, or shorter)."""
+
+
+FORMULA_MIN_SCALE = 0.7
+
+
+def clipped(what: str) -> None:
+    """Warn that ``what`` (the text, or where it is) did not fit on the slide."""
+    warnings.warn(TextClipped(f"text does not fit on the slide: {what}"), stacklevel=3)
+
+
 # ------------------------------------------------------------------ fonts and text
 
 
@@ -90,6 +108,8 @@ def fit_lines(text: str, width: int, height: int, size: int, mono: bool = False,
         lines = wrap(text, f, width)
         lh = int(round(s * 1.3))
         if len(lines) * lh <= height or s <= min_size:
+            if len(lines) * lh > height:
+                clipped(f"{len(lines)} lines of {text[:40]!r} in {height} px")
             return f, lines, lh
         s -= 1
 
@@ -112,12 +132,15 @@ def formula_image(tex: str, width: int, height: int, colour=TEXT, bg=BG) -> np.n
     t = fig.text(0.5, 0.5, tex, ha="center", va="center", fontsize=size_pt, color=np.array(colour) / 255,
                  math_fontfamily="dejavusans")
     renderer = canvas.get_renderer()
+    nominal = size_pt
     for _ in range(12):
         bb = t.get_window_extent(renderer)
         if bb.width <= 0.96 * width and bb.height <= 0.95 * height:
             break
         size_pt *= min(0.96 * width / max(bb.width, 1), 0.95 * height / max(bb.height, 1), 0.97)
         t.set_fontsize(size_pt)
+    if size_pt < FORMULA_MIN_SCALE * nominal:
+        warnings.warn(TextShrunk(f"formula drawn at {size_pt / nominal:.0%} of its size: {tex[:50]!r}"), stacklevel=2)
     canvas.draw()
     return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
@@ -175,6 +198,7 @@ def text_panel(rows, width: int, height: int, size: int) -> np.ndarray:
             lines += [parts[0]] + ["  " + p for p in parts[1:]]
     room = max(1, (height - 2 * pad) // lh)
     if len(lines) > room:
+        clipped(f"{len(lines) - room + 1} of {len(lines)} rows of a text panel")
         lines = lines[:room - 1] + ["\u2026"]
     y = max(pad, (height - lh * len(lines)) // 2)
     for r in lines:
@@ -233,13 +257,14 @@ def compose(width: int, height: int, images, labels, verdicts, title: str, right
     d.rectangle((0, 0, width, lay.title_h - 1), fill=(32, 35, 44))
     ft = font(int(u * 1.05), bold=True)
     fr = font(int(u * 0.9))
+    if ft.getlength(title) > width - fr.getlength(right_title) - 2 * u:  # narrow: the step number, not the slide
+        right_title = right_title.split("  \u00b7  ")[0]
     rw = int(fr.getlength(right_title))
     d.text((u // 2, (lay.title_h - u * 1.05) / 2 - u * 0.1), _clip(title, ft, width - rw - 2 * u), fill=TEXT, font=ft)
     d.text((width - rw - u // 2, (lay.title_h - u * 0.9) / 2 - u * 0.1), right_title, fill=DIM, font=fr)
 
     # Panels, centred in their slots, labels above.
     sw, sh = lay.slot
-    fl = font(int(u * 0.95), bold=True)
     for i, (img, label, verdict) in enumerate(zip(images, labels, verdicts)):
         img = fit(to_uint8(img), sw, sh)
         x0, y0 = lay.origin(i)
@@ -250,11 +275,10 @@ def compose(width: int, height: int, images, labels, verdicts, title: str, right
         if verdict:
             colour = WRONG if verdict == "wrong" else RIGHT
             d.rectangle((px - 2, py - 2, px + iw + 1, py + ih + 1), outline=colour, width=max(1, u // 8))
-            label = ("\u2717 WRONG: " if verdict == "wrong" else "\u2713 RIGHT: ") + label
         else:
             colour = TEXT
-        if label:
-            label = _clip(label, fl, sw)
+        if label or verdict:
+            label, fl = panel_label(label, verdict, sw, u)
             lw = fl.getlength(label)
             d.text((x0 + (sw - lw) / 2, py - lay.label_h + (lay.label_h - u) / 2), label, fill=colour, font=fl)
 
@@ -270,9 +294,25 @@ def compose(width: int, height: int, images, labels, verdicts, title: str, right
     return np.asarray(canvas)
 
 
+def panel_label(label: str, verdict: str | None, width: int, unit: int):
+    """The label drawn above a panel and its font: ``\u2717 WRONG: label`` / ``\u2713 RIGHT: label`` in bold at
+    0.95 unit, shrunk to fit ``width`` down to :data:`MIN_TEXT_PX`; where that is not enough the mark stays
+    and the word WRONG / RIGHT goes (the colour and the frame still say it); only then is it cut."""
+    mark = {"wrong": ("\u2717 WRONG: ", "\u2717 "), "right": ("\u2713 RIGHT: ", "\u2713 ")}.get(verdict, ("", ""))
+    for prefix in dict.fromkeys(mark):
+        text = prefix + label
+        for size in range(max(MIN_TEXT_PX, int(unit * 0.95)), MIN_TEXT_PX - 1, -1):
+            f = font(size, bold=True)
+            if f.getlength(text) <= width:
+                return text, f
+    f = font(MIN_TEXT_PX, bold=True)
+    return _clip(mark[1] + label, f, width), f
+
+
 def _clip(text: str, f, width: int) -> str:
     if f.getlength(text) <= width:
         return text
+    clipped(repr(text))
     while text and f.getlength(text + "\u2026") > width:
         text = text[:-1]
     return text + "\u2026"
@@ -315,7 +355,18 @@ def plot_image(draw, width: int, height: int, unit: int, figure: bool = False) -
         except Exception:  # noqa: BLE001 - as above
             pass
         canvas.draw()
+        outside_figure(fig, canvas.get_renderer(), width, height)
         return np.asarray(canvas.buffer_rgba())[..., :3].copy()
+
+
+def outside_figure(fig, renderer, width: int, height: int) -> None:
+    """Warn (:class:`TextClipped`) where what a drawn figure shows (each axes with its ticks, labels,
+    title and legend, as matplotlib lays them out; and the figure's own texts) runs past its edges."""
+    boxes = [(ax.get_title() or ax.get_ylabel() or "an axes", ax.get_tightbbox(renderer)) for ax in fig.axes]
+    boxes += [(t.get_text(), t.get_window_extent(renderer)) for t in fig.texts if t.get_visible() and t.get_text()]
+    for name, bb in boxes:
+        if bb is not None and (bb.x0 < -1 or bb.y0 < -1 or bb.x1 > width + 1 or bb.y1 > height + 1):
+            clipped(f"the plot {name[:40]!r} runs outside its panel")
 
 
 # ------------------------------------------------------------------ heat maps and equations
@@ -331,6 +382,39 @@ def heat_map(values_image, mask, vmin: float, vmax: float, title: str, unit: int
     f = font(font_px)
     return heatmap(values_image, mask, vmin, vmax, _clip(title, f, bar_w - 4), font_px, bar_w,
                    bar_top=0.12, text=TEXT, background=background, typeface=f)
+
+
+def heat_map_below(values_image, mask, vmin: float, vmax: float, title: str, font_px: int, typeface,
+                   background=BACKGROUND) -> np.ndarray:
+    """(H + bar, W, 3) uint8: a scalar image with its colour bar under it, ``title`` on the bar's left and
+    the bar labelled at vmin, the middle and vmax, for a slot taller than wide (the bar beside it would
+    leave empty bands above and below)."""
+    from PIL import Image, ImageDraw
+
+    from ..render.image import colormap
+
+    h, w = values_image.shape
+    span = max(vmax - vmin, 1e-12)
+    img = colormap((np.nan_to_num(values_image) - vmin) / span)
+    img[~mask] = background
+    bar_h = int(3.2 * font_px)
+    canvas = np.empty((h + bar_h, w, 3))
+    canvas[:h] = img
+    canvas[h:] = background
+    pad = font_px // 2
+    tw = int(max(typeface.getlength(t) for t in title.split("\n"))) + 2 * pad
+    x0, x1 = tw + pad, w - int(typeface.getlength(f"{vmax:.3g}") / 2) - pad
+    y0 = h + pad
+    bh = max(5, font_px // 2 + 2)
+    if x1 > x0 + 8:
+        canvas[y0:y0 + bh, x0:x1] = colormap(np.linspace(0, 1, x1 - x0))[None, :, :]
+    pil = Image.fromarray(np.rint(canvas * 255).astype(np.uint8))
+    d = ImageDraw.Draw(pil)
+    for frac in (0.0, 0.5, 1.0):
+        d.text((x0 + frac * (x1 - x0), y0 + bh + 2), f"{vmin + frac * span:.3g}", fill=TEXT, font=typeface, anchor="ma")
+    for k, line in enumerate(title.split("\n")):
+        d.text((pad, y0 + k * 1.2 * font_px), line, fill=TEXT, font=typeface)
+    return np.asarray(pil)
 
 
 def equations_image(lines, width: int, height: int, unit: int) -> np.ndarray:
