@@ -341,7 +341,7 @@ def test_past_the_last_step_and_before_the_first_the_window_says_so():
         assert st.index == n - 1 and "last step" in ex.state.notice
         assert ex.panel.notice.GetVisibility()
         driver.press_key(ex, "r")
-        assert st.index == 0 and ex.state.scene == st.steps[0].scene
+        assert st.index == 0 and ex.state.scene == st.steps[0].shown.scene
         assert ex.errors == []
     finally:
         ex.close()

@@ -94,9 +94,10 @@ class HelpOverlay:
                 need_w = (columns * (key_col + text_col) + (columns - 1) * 1.5 + 2.2) * f
                 need_h = (lines + 3.2) * 1.2 * f * 1.15
                 size = max(8, int(f * min(1.0, (rw - 2 * f) / need_w, (rh - f) / need_h)))
-                if best is None or size > best[0]:
-                    best = (size, region, columns, split, chars, need_w, need_h, text_col)
-        size, (rx0, ry0, rx1, ry1), columns, split, chars, need_w, need_h, text_col = best
+                fits = need_w * size / f <= rw and need_h * size / f <= rh  # not at the floor past its region
+                if best is None or (fits, size) > best[0]:
+                    best = ((fits, size), region, columns, split, chars, need_w, need_h, text_col)
+        (_, size), (rx0, ry0, rx1, ry1), columns, split, chars, need_w, need_h, text_col = best
         self.columns = columns
         self._fill(split, chars)
         box_w, box_h = need_w * size / f, need_h * size / f

@@ -70,7 +70,7 @@ KEYMAP: dict[str, tuple[str, str, Callable[[AppState], AppState]]] = {
     "d": ("d", "true displacement of the 3D surface on / off", lambda s: s.replace(displaced=not s.displaced)),
     "x": ("x", "error heat map instead of the image", lambda s: s.replace(error_map=not s.error_map)),
     "k": ("k", "the classic mistake n + D on / off", lambda s: s.with_scene(mistake=not s.scene.mistake)),
-    "P": ("P", "raw point sampling of the heights (aliasing) / filtered by the pixel's footprint",
+    "P": ("P", "point-sampled heights on / off",
           lambda s: s.with_scene(mip=not s.scene.mip)),
     "G": ("G", "decode the normal map with DirectX green (mistake)",
           lambda s: s.with_scene(green="opengl" if s.scene.green == "directx" else "directx")),

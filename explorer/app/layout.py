@@ -38,11 +38,11 @@ TOGGLES = ("glyphs", "field", "displaced", "error_map", "mistake", "directx", "n
 TOGGLE_LABELS = {
     "glyphs": "arrows",
     "field": "N\u2032 field",
-    "displaced": "true displacement",
+    "displaced": "displaced 3D",
     "error_map": "error map",
     "mistake": "mistake n + D",
     "directx": "DirectX green",
-    "normal8": "8-bit normal map",
+    "normal8": "8-bit normals",
     "point": "point sampling",
 }
 EM = 0.62  # average advance of DejaVu Sans (with spaces), in font sizes

@@ -154,7 +154,7 @@ def label_texts(mistake: bool, unicode_ok: bool | None = None) -> dict:
 
 
 def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading | None,
-                  technique: bool = True) -> list[str]:
+                  slide: bool = False) -> list[str]:
     """The readout: the probe, the technique and its formula, the picture's N' at the probe's pixel, then Blinn's
     arrows there.
 
@@ -167,14 +167,15 @@ def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading
         Whether the picture sees the probe (None: no picture shown).
     reading : PixelReading or None
         The picture at the probe's pixel (:func:`pixel_reading`).
-    technique : bool
-        Name the technique and its formula (a slide leaves them to its own formula strip).
+    slide : bool
+        The compact readout of a slide: its formula strip names the technique, and where the picture's
+        own angles are shown, the arrows' heading and angles are left out (Bu, Bv, a and D stay).
     """
     scene = state.scene
     u, v = state.probe
     formula = MISTAKE_FORMULA if scene.mistake and scene.technique in MISTAKE_TECHNIQUES else FORMULAS[scene.technique]
     lines = [f"u = {u:.3f}   v = {v:.3f}"]
-    if technique:
+    if not slide:
         lines += [f"technique: {scene.technique}", f"  {formula}"]
     if reading is not None:
         if reading.normal is None:
@@ -190,20 +191,25 @@ def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading
     elif seen is False:
         lines.append("(the probe is hidden in the image)")
     base = "n" if scene.mistake else "N"
-    lines += [
-        f"Blinn's arrows: {base} + D = N\u2032",
+    arrows = [
         f"Bu = {_fmt(vectors['bu'], 2)}   Bv = {_fmt(vectors['bv'], 2)}",
         f"a = {_fmt(scene.effective_amplitude, 4)}   \u2016D\u2016 = {_fmt(np.linalg.norm(vectors['D']))}",
-        f"\u2220({base}, N\u2032) = {vectors['angle']:.2f}\u00b0",
-        f"\u2220(N\u2032, exact) = {vectors['error']:.2f}\u00b0",
     ]
+    if slide and reading is not None and reading.normal is not None:
+        lines += arrows
+    else:
+        lines += [
+            f"Blinn's arrows: {base} + D = N\u2032", *arrows,
+            f"\u2220({base}, N\u2032) = {vectors['angle']:.2f}\u00b0",
+            f"\u2220(N\u2032, exact) = {vectors['error']:.2f}\u00b0",
+        ]
     if scene.mistake and scene.technique not in MISTAKE_TECHNIQUES:
         lines.append(f"(the mistake moves the arrows only: {scene.technique} has no N = Ou \u00d7 Ov to mistake)")
     return lines
 
 
 def panel_model(state, vectors: dict, frame, marker, glyph_scale: float = 1.0, size=None,
-                unicode_ok: bool | None = None, outside: bool = False, technique: bool = True) -> PanelModel:
+                unicode_ok: bool | None = None, outside: bool = False, slide: bool = False) -> PanelModel:
     """The panel of ``state``: legend, readout, label texts and marker.
 
     Parameters
@@ -220,8 +226,8 @@ def panel_model(state, vectors: dict, frame, marker, glyph_scale: float = 1.0, s
         How much the arrows were scaled to fit the view (the legend says so).
     outside : bool
         Whether even the shortest readable arrows leave the view (the legend says so).
-    technique : bool
-        The readout names the technique and its formula (:func:`readout_lines`).
+    slide : bool
+        The compact readout of a slide (:func:`readout_lines`).
     size : (W, H), optional
         The picture the marker is placed in (default: the scene's size).
     """
@@ -237,5 +243,5 @@ def panel_model(state, vectors: dict, frame, marker, glyph_scale: float = 1.0, s
     seen = None if frame is None else (marker is not None and bool(marker[2]))
     reading = reading_at_marker(frame, marker, size)
     legend = legend_lines(s.mistake, state.displaced, state.glyphs, state.field, glyph_scale, outside)
-    return PanelModel(legend, readout_lines(state, vectors, seen, reading, technique), label_texts(s.mistake, unicode_ok),
+    return PanelModel(legend, readout_lines(state, vectors, seen, reading, slide), label_texts(s.mistake, unicode_ok),
                       marker, reading)

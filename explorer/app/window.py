@@ -491,7 +491,7 @@ class Explorer:
         frame = None if self.image_view is None else self.frame
         outside = self.scene_view is not None and self.scene_view.glyphs_outside
         self.panel_model = panel_model(state, vectors, frame, self._marker(), self.glyph_scale, state.scene.size,
-                                       outside=outside, technique=not self.sizes.slide)
+                                       outside=outside, slide=self.sizes.slide)
         self.panel.set_readout(self.panel_model.readout)
 
     def _legend(self) -> list:
