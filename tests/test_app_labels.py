@@ -11,7 +11,7 @@ pytest.importorskip("pyvista")
 from app_util import explorer_fixtures  # noqa: E402
 from explorer.app import driver  # noqa: E402
 from explorer.app.onscreen import READABLE_LABELS, label_arrow_hits  # noqa: E402
-from explorer.app.text import ARROWS  # noqa: E402
+from explorer.app.formulas import ARROWS  # noqa: E402
 from explorer.render.camera import CAMERA_PRESETS  # noqa: E402
 from explorer.surfaces import SURFACES  # noqa: E402
 
@@ -101,7 +101,7 @@ def test_no_label_covers_an_arrow_after_an_orbit_in_lesson_new_normal_at_the_lar
 
 
 def test_each_arrow_is_drawn_in_its_labels_colour(fresh):
-    """One colour per arrow (text.ARROWS) for the actor and its label, and mostly ambient: the L arrow, whose
+    """One colour per arrow (formulas.ARROWS) for the actor and its label, and mostly ambient: the L arrow, whose
     sides face away from the lamp it points at, shows its pale yellow on screen, as its label does."""
     ex = fresh
     sv = ex.scene_view

@@ -6,7 +6,7 @@ import pytest
 pytest.importorskip("vtk")
 
 from explorer.app import driver  # noqa: E402
-from explorer.app.keys import KEYMAP, VTK_DEFAULT_KEYS  # noqa: E402
+from explorer.app.keymap import KEYMAP, VTK_DEFAULT_KEYS  # noqa: E402
 from explorer.app.layout import TOGGLES  # noqa: E402
 from explorer.app.state import CHOICES, AppState  # noqa: E402
 from explorer.app.window import Explorer  # noqa: E402

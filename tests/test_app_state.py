@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from _core_util import assert_no_vtk_after
-from explorer.app.keys import KEYMAP, RESERVED, VTK_DEFAULT_KEYS, apply_key, help_lines
+from explorer.app.keymap import KEYMAP, RESERVED, VTK_DEFAULT_KEYS, apply_key, help_lines
 from explorer.app.layout import STRIP_FONTS, TOGGLES, compute_layout
 from explorer.app.layers import layer_keys
 from explorer.app.state import DEFAULT_PROBE, AppState, is_finite_state
@@ -20,10 +20,12 @@ def _changed(a: AppState, b: AppState, panes="both") -> set:
 
 
 def test_app_package_and_explore_command_import_without_vtk():
-    assert_no_vtk_after("import explorer.app, explorer.app.state, explorer.app.layout, explorer.app.keys, "
-                        "explorer.app.text, explorer.app.window, explorer.commands.explore, explorer.bench.app, "
-                        "explorer.app.fonts, explorer.app.onscreen, explorer.app.side_panel, explorer.app.help_overlay, "
-                        "explorer.app.controls, explorer.app.inputs, explorer.app.view3d, explorer.app.view2d, "
+    assert_no_vtk_after("import explorer.app, explorer.app.state, explorer.app.layout, explorer.app.keymap, "
+                        "explorer.app.typeset, explorer.app.formulas, explorer.app.text, explorer.app.window, "
+                        "explorer.commands.explore, explorer.bench.app, explorer.app.sizes, explorer.app.colours, "
+                        "explorer.app.onscreen, explorer.app.side_panel, explorer.app.help_overlay, "
+                        "explorer.app.widget_specs, explorer.app.vtk_widgets, explorer.app.events, "
+                        "explorer.app.view3d, explorer.app.view2d, "
                         "explorer.cli\nexplorer.cli.build_parser().format_help()\n")
 
 
@@ -187,7 +189,7 @@ def test_fit_scale_is_the_largest_that_keeps_every_tip_inside():
 @pytest.mark.parametrize("k, says", [(1.0, None), (0.997, None), (0.994, "0.99"), (0.5, "0.50")])
 def test_the_legend_names_the_arrows_scale_only_when_it_shows_below_one(k, says):
     """'arrows scaled 1.00x to fit' would contradict itself: a scale that rounds to 1.00 is drawn to scale."""
-    from explorer.app.text import legend_lines
+    from explorer.app.formulas import legend_lines
 
     scaled = [t for t, _ in legend_lines(False, False, True, False, k) if "scaled" in t]
     assert scaled == ([] if says is None else [f"arrows scaled {says}\u00d7 to fit"])

@@ -12,7 +12,7 @@ from app_util import SIZE, base_state, explorer_fixtures  # noqa: E402
 from explorer.app import driver  # noqa: E402
 from explorer.app.onscreen import boxes_overlap, place_labels  # noqa: E402
 from explorer.app.state import AppState  # noqa: E402
-from explorer.app.text import MISTAKE_TECHNIQUES  # noqa: E402
+from explorer.app.formulas import MISTAKE_TECHNIQUES  # noqa: E402
 from explorer.app.window import Explorer  # noqa: E402
 from explorer.lesson import Stepper, discover  # noqa: E402
 from explorer.lesson.live import open_lesson  # noqa: E402
@@ -395,7 +395,7 @@ def test_projector_has_bigger_text_and_thicker_arrows_with_the_same_layout():
 def test_the_window_drawn_into_a_slide_has_no_text_under_11_px(window):
     """Issue 13: lessons draw the window into slides with fonts.SLIDE; its texts are never under 11 px,
     and a readout that does not fit keeps whole lines and ends in an ellipsis rather than being cut."""
-    from explorer.app.fonts import SLIDE
+    from explorer.app.sizes import SLIDE
 
     e = Explorer(base_state(), window_size=window, off_screen=True, controls=False, side=True, sizes=SLIDE)
     try:
@@ -412,7 +412,7 @@ def test_the_window_drawn_into_a_slide_has_no_text_under_11_px(window):
 
 def test_n_and_b_outside_a_lesson_say_so(fresh):
     """Without a lesson ``n`` and ``b`` change nothing but say why, in the notice line."""
-    from explorer.app.keys import NO_LESSON
+    from explorer.app.keymap import NO_LESSON
 
     for key in ("n", "b"):
         fresh.apply(fresh.state.replace(notice=None))
@@ -423,7 +423,7 @@ def test_n_and_b_outside_a_lesson_say_so(fresh):
 
 
 def test_the_help_lists_every_mouse_button():
-    from explorer.app.keys import help_lines
+    from explorer.app.keymap import help_lines
 
     rows = dict(help_lines())
     assert "zoom" in rows["wheel"] and "pan" in rows["middle-drag"] and "zoom" in rows["right-drag"]
@@ -455,7 +455,7 @@ def test_projector_scales_every_text_by_its_one_factor():
     """``--projector`` at a projector's 1920x1080: every text (legend, readout, slider titles, toggle labels,
     the caption, the arrows' labels, the help) is PROJECTOR_SCALE times its desk height, within a pixel's rounding;
     and the arrows and the probe grow by the same factor."""
-    from explorer.app.fonts import PROJECTOR_SCALE
+    from explorer.app.sizes import PROJECTOR_SCALE
 
     caption = "The lecture's question: what does the picture light with? Its normal, read at the probe's pixel."
     desk = Explorer(base_state().replace(caption=caption), window_size=(1920, 1080), off_screen=True)

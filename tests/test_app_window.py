@@ -13,7 +13,7 @@ pytest.importorskip("pyvista")
 
 from app_util import SIZE, base_state, explorer_fixtures  # noqa: E402
 from explorer.app import driver  # noqa: E402
-from explorer.app.keys import KEYMAP, WINDOW_KEYS  # noqa: E402
+from explorer.app.keymap import KEYMAP, WINDOW_KEYS  # noqa: E402
 from explorer.app.state import AppState, DEFAULT_PROBE, surface_centre  # noqa: E402
 from explorer.app.window import Explorer  # noqa: E402
 from explorer.bump import bump_vectors, perturb_mistake  # noqa: E402

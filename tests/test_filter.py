@@ -280,7 +280,7 @@ def test_the_apps_default_picture_filters_the_pole_of_the_sphere_and_m_shows_poi
     at the pole, where the brick's texels shrink below a pixel, its error against the 4 x 4-supersampled render
     of the same scene is about half the raw point sampling's on average and a third at the 99th percentile
     (measured: mean 4.0 against 7.8, p99 27 against 90, of 255); ``P`` shows the point sampling and back."""
-    from explorer.app.keys import apply_key
+    from explorer.app.keymap import apply_key
     from explorer.app.state import AppState
 
     state = AppState()

@@ -1,7 +1,10 @@
-"""The math core is pure numpy: importing it must not pull in VTK or PyVista."""
+"""The math core is pure numpy: importing it must not pull in VTK or PyVista; no module imports itself
+through others."""
 
+import ast
 import subprocess
 import sys
+from pathlib import Path
 
 from _core_util import assert_no_vtk_after
 
@@ -29,6 +32,88 @@ def test_check_itself_can_fail():
     # Guard against a vacuous subprocess check: importing pyvista for real is detected.
     r = _run("import pyvista, sys; assert 'pyvista' not in sys.modules")
     assert r.returncode != 0
+
+
+PACKAGE = Path(__file__).resolve().parent.parent / "explorer"
+PENDING_CIRCLES = {frozenset({"explorer.heights", "explorer.images"}),
+                   frozenset({"explorer.bench.operators", "explorer.bench.report", "explorer.bench.trade"})}
+"""Circles still to be broken; one that is gone leaves this set (the test says so)."""
+
+
+def import_graph(root: Path) -> dict[str, set[str]]:
+    """Module -> the package's modules it imports anywhere in its text (lazy imports in functions too:
+    a circle broken only by importing late is still a circle), for the package at ``root``."""
+    def name(path):
+        parts = list(path.relative_to(root.parent).with_suffix("").parts)
+        return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+    files = {name(p): p for p in root.rglob("*.py")}
+    graph = {}
+    for mod, path in files.items():
+        package = mod.split(".") if path.name == "__init__.py" else mod.split(".")[:-1]
+        deps = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                deps |= {a.name for a in node.names if a.name in files}
+            elif isinstance(node, ast.ImportFrom):
+                base = ".".join(package[:len(package) - node.level + 1] + [node.module or ""]).strip(".") \
+                    if node.level else node.module
+                for a in node.names:  # "from . import x" imports the module x; "from .m import f" the module m
+                    dep = f"{base}.{a.name}" if f"{base}.{a.name}" in files else base
+                    if dep in files:
+                        deps.add(dep)
+        graph[mod] = deps - {mod}
+    return graph
+
+
+def import_circles(graph: dict[str, set[str]]) -> list[frozenset]:
+    """The strongly connected parts of ``graph`` with more than one module (Tarjan's algorithm)."""
+    index, low, stack, on_stack, out = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            part = set()
+            while not part or v not in part:
+                part.add(stack.pop())
+            on_stack.difference_update(part)
+            if len(part) > 1:
+                out.append(frozenset(part))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_circles_in_any_package():
+    graph = import_graph(PACKAGE)
+    assert {"explorer.app.window", "explorer.render.renderer", "explorer.web.view", "explorer.bench.trade"} <= set(graph)
+    assert "explorer.app.typeset" in graph["explorer.app.side_panel"]  # lazy and top-level imports alike are edges
+    circles = set(import_circles(graph))
+    assert not circles - PENDING_CIRCLES, sorted(sorted(c) for c in circles - PENDING_CIRCLES)
+    assert not PENDING_CIRCLES - circles, f"broken now, take out of PENDING_CIRCLES: {PENDING_CIRCLES - circles}"
+
+
+def test_the_circle_check_can_fail(tmp_path):
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from .sub import b\n")
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "sub" / "b.py").write_text("def f():\n    from .. import a\n")  # late, still a circle
+    (pkg / "c.py").write_text("import pkg.a\n")
+    graph = import_graph(pkg)
+    assert graph["pkg.a"] == {"pkg.sub.b"} and graph["pkg.sub.b"] == {"pkg.a"} and graph["pkg.c"] == {"pkg.a"}
+    assert import_circles(graph) == [frozenset({"pkg.a", "pkg.sub.b"})]
 
 
 FIRST_RUN = """

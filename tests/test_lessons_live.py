@@ -11,7 +11,7 @@ pytest.importorskip("pyvista")
 
 from explorer.app import driver  # noqa: E402
 from explorer.app.onscreen import label_arrow_hits  # noqa: E402
-from explorer.app.text import BAR  # noqa: E402
+from explorer.app.typeset import BAR  # noqa: E402
 from explorer.lesson import discover  # noqa: E402
 from explorer.lesson.live import LIVE_TOGGLES, attach  # noqa: E402
 from test_app_labels import drawn_arrows  # noqa: E402
@@ -99,8 +99,7 @@ def test_a_bar_in_the_caption_is_drawn_as_a_bar():
     wider than without bars."""
     import vtk
 
-    from explorer.app.fonts import style_text
-    from explorer.app.text import plain
+    from explorer.app.typeset import plain, style_text
 
     ren = vtk.vtkRenderer()
     rw = vtk.vtkRenderWindow()

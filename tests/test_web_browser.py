@@ -275,7 +275,7 @@ def test_every_selector_lists_its_names_and_each_pick_changes_the_picture_and_th
     every pick but the few the lecture says look the same (offset-map draws what blinn draws), the
     readout's technique line, the surface's probe, the height's Bu, Bv. The 3D texture changes the 3D
     view (vtk.js's canvas), not the CPU image."""
-    from explorer.app.controls import SLIDERS
+    from explorer.app.widget_specs import SLIDERS
     from explorer.app.state import AppState
     from explorer.render import Renderer
     from explorer.scene import Scene
@@ -334,7 +334,7 @@ def test_the_lamp_dragged_in_the_3d_view_moves_the_light_and_not_the_camera(serv
     page's views, explorer.web.view.PageView.light_towards, for that point), the lamp is drawn there (the
     grip's place and vtk.js's yellow ball), the sliders show the new angles, the CPU image is relit,
     and the camera did not turn (the probe marker stays)."""
-    from explorer.app.controls import SLIDERS
+    from explorer.app.widget_specs import SLIDERS
     from explorer.app.state import AppState
     from explorer.render import Renderer
     from explorer.scene import Scene

@@ -1,13 +1,15 @@
 """The classroom desktop app: the VTK scene with its glyphs beside the live CPU image.
 
 :mod:`explorer.app.state` (the one state), :mod:`~explorer.app.layers` (what each layer
-reads), :mod:`~explorer.app.layout` (where everything goes), :mod:`~explorer.app.fonts` (every
-size), :mod:`~explorer.app.onscreen` (arrows and labels kept in view), :mod:`~explorer.app.keys`
-and :mod:`~explorer.app.text` are pure Python. The VTK parts import VTK and PyVista only when
-used: :mod:`~explorer.app.view3d` and :mod:`~explorer.app.view2d` (the two views),
-:mod:`~explorer.app.side_panel` (caption band, legend, readout, notice),
-:mod:`~explorer.app.help_overlay`, :mod:`~explorer.app.widgets` and
-:mod:`~explorer.app.controls` (the strip), :mod:`~explorer.app.inputs` (events and the camera
+reads), :mod:`~explorer.app.layout` (where everything goes), :mod:`~explorer.app.sizes` (every
+size), :mod:`~explorer.app.colours`, :mod:`~explorer.app.typeset` (the font, measuring and wrapping
+text), :mod:`~explorer.app.formulas` (what the legend and readout say),
+:mod:`~explorer.app.onscreen` (arrows and labels kept in view), :mod:`~explorer.app.keymap` (key ->
+state change) and :mod:`~explorer.app.widget_specs` (what each widget is and changes) are pure
+Python. The VTK parts import VTK and PyVista only when used: :mod:`~explorer.app.view3d` and
+:mod:`~explorer.app.view2d` (the two views), :mod:`~explorer.app.side_panel` (caption band,
+legend, readout, notice), :mod:`~explorer.app.help_overlay`, :mod:`~explorer.app.vtk_widgets`
+(the strip), :mod:`~explorer.app.events` (events and the camera
 sync) and :mod:`~explorer.app.window` (the composition).
 
 Snapshot API (for lessons)
@@ -51,8 +53,8 @@ def snapshot(state_or_scene=None, probe_uv=None, window_size=(800, 400), panes: 
     caption : str, optional
     side : bool
         Show the text column (caption, legend, readout).
-    sizes : explorer.app.fonts.Sizes, optional
-        Text and arrow sizes (default the desk's; :data:`explorer.app.fonts.SLIDE` for slides).
+    sizes : explorer.app.sizes.Sizes, optional
+        Text and arrow sizes (default the desk's; :data:`explorer.app.sizes.SLIDE` for slides).
     **toggles
         AppState fields (glyphs, field, displaced, texture, error_map, help).
     """

@@ -2,16 +2,17 @@
 
 Drawn in its own renderer on a layer above the others; that renderer draws only while
 the help is shown (an empty overlay layer still costs about 10 ms a frame under
-llvmpipe). The rows come from :func:`explorer.app.keys.help_lines`; sizes from the
+llvmpipe). The rows come from :func:`explorer.app.keymap.help_lines`; sizes from the
 layout's base font, shrunk only to fit the window, in one column or two (whichever lets
 the text be larger: a projector's larger font takes two).
 """
 
 from __future__ import annotations
 
-from .fonts import ACCENT, CAPTION, TEXT, Sizes, style_text
-from .keys import help_lines
-from .text import plain
+from .colours import ACCENT, CAPTION, TEXT
+from .keymap import help_lines
+from .sizes import Sizes
+from .typeset import plain, style_text
 
 
 class HelpOverlay:

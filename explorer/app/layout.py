@@ -19,7 +19,7 @@ The two pictures have the aspect of the CPU image (``scene.size``), so with the 
 camera they frame exactly the same picture; in the live window the viewports take
 all the height the widget strip and the caption leave (the 3D view shows more of the
 scene above and below, the image view its background). The base font size follows
-the window (see :mod:`explorer.app.fonts`), so the same layout reads on a laptop and
+the window (see :mod:`explorer.app.sizes`), so the same layout reads on a laptop and
 on a projector.
 Rectangles are in pixels, origin at the bottom-left corner (VTK's display coordinates).
 """
@@ -28,8 +28,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .fonts import DESK, Sizes
-from .text import caption_height, caption_lines
+from .sizes import DESK, Sizes
+from .typeset import caption_height, caption_lines
 
 Rect = tuple[float, float, float, float]  # x0, y0, x1, y1 in pixels
 
@@ -73,7 +73,7 @@ class Layout:
     caption : Rect or None
         The caption band across the top of the window (a caption with the widget strip).
     caption_lines : list of (kind, text)
-        The caption as drawn in the band (see :func:`explorer.app.text.caption_lines`).
+        The caption as drawn in the band (see :func:`explorer.app.typeset.caption_lines`).
     caption_font : int
         Font size of the caption band (never below ``control_font``).
     filler : Rect or None
@@ -174,7 +174,7 @@ def compute_layout(width: int, height: int, aspect: float = 1.0, panes: str = "b
         With ``controls``: a caption drawn in a band across the top of the window
         (lines that are one ``$...$`` formula are typeset). Without: in the side column.
     sizes : Sizes
-        Text and arrow sizes (:data:`~explorer.app.fonts.PROJECTOR` for a room).
+        Text and arrow sizes (:data:`~explorer.app.sizes.PROJECTOR` for a room).
     """
     if panes not in ("both", "scene", "image"):
         raise ValueError(f"panes must be both, scene or image, got {panes!r}")

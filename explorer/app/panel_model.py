@@ -28,7 +28,8 @@ import numpy as np
 
 from ..bump import angle_between, bump_vectors, sample_surface
 from ..render.pixel import shading_at
-from .text import FORMULAS, MISTAKE_FORMULA, MISTAKE_TECHNIQUES, font_file, legend_lines
+from .formulas import FORMULAS, MISTAKE_FORMULA, MISTAKE_TECHNIQUES, legend_lines
+from .typeset import font_file
 from .view2d import marker_position, pixel_index
 
 

@@ -1,7 +1,7 @@
 """Coarser CPU pictures while the camera moves, when the full one would lag VTK's own frame.
 
 VTK redraws the 3D view of every step of an orbit, pan or wheel zoom; the CPU image
-follows in the same frame (:mod:`explorer.app.inputs`). A full re-render after a
+follows in the same frame (:mod:`explorer.app.events`). A full re-render after a
 camera change re-rasterizes and recomputes every per-pixel input, which on a slow
 machine costs more than VTK's whole frame (at 512^2 on two cores: about 14 ms against
 10). Then, only while the camera is being moved, the picture is rendered with k times

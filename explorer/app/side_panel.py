@@ -8,13 +8,14 @@ that fits, never smaller than the widget labels (the layout's ``control_font``);
 without the widget strip it also carries the caption, as before. Its last line is the
 key hint, replaced for a moment by a notice (a saved file's name, "last step").
 Every size comes from the :class:`~explorer.app.layout.Layout` and
-:mod:`explorer.app.fonts`.
+:mod:`explorer.app.sizes`; colours from :mod:`explorer.app.colours`.
 """
 
 from __future__ import annotations
 
-from .fonts import CAPTION, DIM, NOTICE, TEXT, Sizes, style_text
-from .text import TEXT_LINE, FORMULA_PAD, formula_font, formula_size, plain, wrap
+from .colours import CAPTION, DIM, NOTICE, TEXT
+from .sizes import Sizes
+from .typeset import TEXT_LINE, FORMULA_PAD, formula_font, formula_size, plain, style_text, wrap
 
 LEGEND_ROWS = 9
 

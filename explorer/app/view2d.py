@@ -128,7 +128,8 @@ class ImageView:
 
     def say(self, text: str | None, font_px: int = 16) -> None:
         """Show ``text`` centred where the picture goes, over the background (None: hide it)."""
-        from .fonts import TEXT, style_text
+        from .colours import TEXT
+        from .typeset import style_text
 
         self.actor.SetVisibility(text is None)  # no picture under the words (nor an image without data)
         if text is None:

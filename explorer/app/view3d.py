@@ -27,12 +27,13 @@ from ..memo import Memo
 from ..render.mesh import TriMesh
 from ..vecmath import normalize
 from ..render.context import scene_camera, sees_only_fronts
-from .fonts import DESK, Sizes, style_text
+from .sizes import DESK, Sizes
 from .layers import AppContext
 from .onscreen import READABLE_LABELS, fit_scale, place_labels, project, tips_inside
 from .panel_model import label_texts
 from .state import AppState, surface_centre, surface_scale
-from .text import ARROWS, font_file, text_width
+from .formulas import ARROWS
+from .typeset import font_file, style_text, text_width
 
 
 ARROW_AMBIENT = 0.8  # of an arrow's colour shown unlit: the rest is its diffuse shading

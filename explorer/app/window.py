@@ -4,16 +4,16 @@ This module is the composition. :class:`Explorer` owns a PyVista plotter whose
 render window holds the renderers the :class:`~explorer.app.layout.Layout` places:
 the 3D scene (:mod:`~explorer.app.view3d`), the CPU image (:mod:`~explorer.app.view2d`),
 the side column (:mod:`~explorer.app.side_panel`), the caption band, the control
-strip (:mod:`~explorer.app.controls`) and the help overlay
-(:mod:`~explorer.app.help_overlay`). Input goes through :mod:`~explorer.app.inputs`;
-sizes and fonts come from :mod:`~explorer.app.fonts`.
+strip (:mod:`~explorer.app.vtk_widgets`) and the help overlay
+(:mod:`~explorer.app.help_overlay`). Input goes through :mod:`~explorer.app.events`;
+sizes come from :mod:`~explorer.app.sizes`, the font from :mod:`~explorer.app.typeset`.
 
 Every input builds a new state and calls :meth:`Explorer.apply`, which compares
 :func:`~explorer.app.layers.layer_keys` of the old and new states and updates only
 the layers whose inputs changed. The CPU image comes from one
 :class:`~explorer.render.Renderer`, whose cache keeps the raster: moving the light or
 the amplitude re-shades, it never re-rasterizes. Window actions (quit, save, full
-screen, reset) are methods here, bound to keys by :data:`explorer.app.keys.WINDOW_KEYS`.
+screen, reset) are methods here, bound to keys by :data:`explorer.app.keymap.WINDOW_KEYS`.
 """
 
 from __future__ import annotations
@@ -36,13 +36,14 @@ from ..lighting import BACKGROUND
 from ..memo import Memo
 from ..render.context import scene_camera
 from ..scene import Scene
-from .fonts import DESK, PROJECTOR
+from .sizes import DESK, PROJECTOR
 from .layers import AppContext, layer_keys
 from .layout import compute_layout
 from .preview import PreviewPolicy, preview_size
 from .state import AppState, is_finite_state
 from .panel_model import panel_model
-from .text import font_file, legend_lines
+from .formulas import legend_lines
+from .typeset import font_file
 
 DEFAULT_WINDOW = (1280, 680)
 PANEL = (0.075, 0.08, 0.10)
@@ -108,12 +109,12 @@ class Explorer:
         Multisamples (0 = anti-aliasing off: under Mesa's software renderer any
         multisampling costs 2-4x per frame).
     projector : bool
-        Bigger text and thicker arrows for a room (:data:`explorer.app.fonts.PROJECTOR`).
+        Bigger text and thicker arrows for a room (:data:`explorer.app.sizes.PROJECTOR`).
     save_dir : path
         Where ``s`` saves the window.
-    sizes : explorer.app.fonts.Sizes, optional
+    sizes : explorer.app.sizes.Sizes, optional
         Text and arrow sizes; overrides ``projector`` (lessons draw the window into slides
-        with :data:`explorer.app.fonts.SLIDE`, text never under 11 px).
+        with :data:`explorer.app.sizes.SLIDE`, text never under 11 px).
     defer_picture : bool
         Open the window before the first CPU image (a first run, whose picture waits
         about 20 s for numba to compile the renderer): until :meth:`show` has put the
@@ -149,7 +150,7 @@ class Explorer:
 
         from ..render import Renderer
         from .help_overlay import HelpOverlay
-        from .inputs import Input
+        from .events import Input
         from .side_panel import CaptionBand, SidePanel
         from .view2d import ImageView
         from .view3d import SceneView
@@ -238,7 +239,7 @@ class Explorer:
         self.help = HelpOverlay(self.overlay_ren, unicode_ok, self.sizes)
         self.ui = None
         if controls:
-            from .controls import Controls
+            from .vtk_widgets import Controls
 
             self.ui = Controls(self.interactor, self.controls_ren, lambda: self.state,
                                lambda new: self.guard(lambda: self.apply(new)))
@@ -320,7 +321,7 @@ class Explorer:
     def step(self, direction: int) -> None:
         """A lesson's next / back / first step (``n``, ``b``, ``r``); without a lesson ``n`` and ``b`` say so."""
         if not self._step_callbacks and direction:
-            from .keys import NO_LESSON
+            from .keymap import NO_LESSON
 
             self.notify(NO_LESSON)
             return

@@ -6,7 +6,7 @@ value and ``EndInteractionEvent``; a mouse move with the button down in the 3D v
 one step of an orbit; a wheel step; the technique and surface selectors) and times
 until the window has been redrawn and the GPU has finished (``WaitForCompletion``).
 The orbit and zoom rows include the CPU image following the camera in the same
-frame (see :mod:`explorer.app.inputs`): first as the app runs (a coarser preview
+frame (see :mod:`explorer.app.events`): first as the app runs (a coarser preview
 while the camera moves when the full picture costs more than VTK's frame leaves it,
 see :mod:`explorer.app.preview`), then with the full picture at every step. Beside
 it: the time VTK alone takes to redraw the same window with nothing changed, and

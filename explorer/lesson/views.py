@@ -140,7 +140,7 @@ class Views:
 
     def vtk_image(self, scene: Scene, probe, w: int, h: int, panes: str, toggles: dict) -> np.ndarray:
         """The app's off-screen snapshot, its window sized so that the views fill it, its text at the slides' 11 px."""
-        from ..app.fonts import SLIDE
+        from ..app.sizes import SLIDE
 
         if self._vtk is None:
             self._vtk, self.vtk_source = find_vtk_snapshot()

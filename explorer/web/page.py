@@ -7,9 +7,9 @@ no page can change another's state. :class:`Page` builds that app:
 
 * the layout (Vuetify 3): the 3D scene (trame-vtk's ``VtkLocalView``: vtk.js draws it in
   the browser), the CPU image with the probe marker, the legend and the readout, and the
-  widgets of :data:`explorer.app.controls.SLIDERS` and ``TOGGLE_CHANGES`` with the
+  widgets of :data:`explorer.app.widget_specs.SLIDERS` and ``TOGGLE_CHANGES`` with the
   desktop's names and ranges: sliders for the light and the amplitude, selectors for the
-  choices, switches for the toggles; the desktop's keys (:data:`explorer.app.keys.KEYMAP`)
+  choices, switches for the toggles; the desktop's keys (:data:`explorer.app.keymap.KEYMAP`)
   on the whole page;
 * the 3D scene, serialized by trame-vtk in the render worker and published from the
   event loop (:meth:`Page.scene_delta`, :meth:`Page.scene_full`);
@@ -35,8 +35,8 @@ from __future__ import annotations
 import json
 import math
 
-from ..app.controls import SLIDERS, widget_values
-from ..app.keys import KEYMAP, WINDOW_KEYS
+from ..app.widget_specs import SLIDERS, widget_values
+from ..app.keymap import KEYMAP, WINDOW_KEYS
 from ..app.layout import TOGGLE_LABELS, TOGGLES
 
 DEG = "\u00b0"
@@ -124,7 +124,7 @@ DOWNLOAD = ("trame.state.watch(['download'], (d) => { if (!d) return;"
 
 
 def key_help() -> list[tuple[str, str]]:
-    """(keys, what they do) of the page: the desktop's keys (:data:`~explorer.app.keys.KEYMAP`), reset, the mouse."""
+    """(keys, what they do) of the page: the desktop's keys (:data:`~explorer.app.keymap.KEYMAP`), reset, the mouse."""
     rows = [(label, text) for label, text, _ in KEYMAP.values() if label and label != "h  or  ?"]
     rows.append(("r", WINDOW_KEYS["r"][1]))
     rows.append(("s", SAVE_TEXT))

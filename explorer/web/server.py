@@ -42,8 +42,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..app.controls import SLIDERS, TOGGLE_CHANGES
-from ..app.keys import WINDOW_KEYS, apply_key
+from ..app.widget_specs import SLIDERS, TOGGLE_CHANGES
+from ..app.keymap import WINDOW_KEYS, apply_key
 from ..app.state import AppState
 from ..render.context import scene_camera
 from .guard import LAUNCH_BODY_BYTES, ClientLimit, PageTokens, page_socket, quiet_library_logs, scrub
@@ -464,7 +464,7 @@ class Classroom:
         self.sessions.seen(sid)
 
     def on_widgets(self, sid: str, changes: dict, seq=None) -> None:
-        """Widget values from the page: each through its change of :mod:`explorer.app.controls`."""
+        """Widget values from the page: each through its change of :mod:`explorer.app.widget_specs`."""
         s = self.sessions.get(sid)
         if s is None:
             return
@@ -495,7 +495,7 @@ class Classroom:
             s.data["page"].say("; ".join(clamped))
 
     def on_key(self, sid: str, keysym) -> None:
-        """A key of :data:`explorer.app.keys.KEYMAP` (``r``: back to the start)."""
+        """A key of :data:`explorer.app.keymap.KEYMAP` (``r``: back to the start)."""
         s = self.sessions.get(sid)
         if s is None or not isinstance(keysym, str):
             return

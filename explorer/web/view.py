@@ -27,7 +27,7 @@ from ..app.layers import AppContext, layer_keys
 from ..app.preview import preview_size
 from ..app.state import AppState
 from ..app.panel_model import panel_model
-from ..app.text import legend_lines
+from ..app.formulas import legend_lines
 from ..app.view2d import frame_picture, marker_position, pixel_uv
 from ..memo import Memo
 from ..render.context import scene_camera
@@ -267,7 +267,7 @@ class PageView:
         The point's ray meets the sphere the lamp moves on (radius
         :meth:`~explorer.app.view3d.SceneView.handle_radius` about the surface centre) at its near
         side, or passes closest to it; the light shines from the centre towards there, as the
-        window's handle dragged there does (:meth:`explorer.app.inputs.Input._handle_moved`).
+        window's handle dragged there does (:meth:`explorer.app.events.Input._handle_moved`).
         """
         from ..app.state import surface_centre
 

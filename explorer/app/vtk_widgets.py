@@ -1,4 +1,10 @@
-"""Sliders, selectors and toggles bound explicitly to the control strip's renderer.
+"""The strip's VTK widgets: sliders, selectors and toggles bound explicitly to the control strip's renderer.
+
+:class:`Controls` builds one widget per spec of :mod:`explorer.app.widget_specs` in the
+control strip's renderer, each bound to its pure ``value -> AppState`` change that it
+hands to ``apply``; :meth:`Controls.sync` moves them to a state without firing them
+(after every change, whatever its source: key, pick, lesson step);
+:meth:`Controls.place` puts them where the :class:`~explorer.app.layout.Layout` says.
 
 Each widget passes one plain value (a float, a choice string, a bool) to its
 callback and knows nothing about the app; :meth:`set` moves it without firing (the
@@ -18,7 +24,11 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .fonts import ACCENT, TEXT, style_text as _setup_font
+from .colours import ACCENT, TEXT
+from .layout import TOGGLE_LABELS, TOGGLES
+from .state import AppState
+from .typeset import font_file, plain, style_text as _setup_font
+from .widget_specs import SLIDERS, TOGGLE_CHANGES, widget_values
 
 
 class Slider:
@@ -254,3 +264,67 @@ class Toggle:
     def centre(self) -> tuple[float, float]:
         x0, y0, x1, y1 = self.rect
         return (x0 + x1) / 2, (y0 + y1) / 2
+
+
+class Controls:
+    """Sliders and toggles of the strip.
+
+    Parameters
+    ----------
+    interactor, renderer
+        The window's interactor and the strip's renderer.
+    state : callable
+        () -> the current AppState.
+    apply : callable
+        A new AppState -> None (the explorer's guarded apply).
+    """
+
+    def __init__(self, interactor, renderer, state: Callable[[], AppState], apply: Callable[[AppState], None]):
+        self._state = state
+        deg = "\u00b0" if font_file() else " deg"
+
+        def slider(name, spec):
+            return Slider(name, interactor, renderer, lambda value: apply(spec.change(state(), value)),
+                          lambda v: spec.title(v, deg),
+                          rng=None if spec.choices else (spec.rng or (0.0, 1.0)),
+                          choices=spec.choices, stream=spec.stream)
+
+        self.sliders = {name: slider(name, spec) for name, spec in SLIDERS.items()}
+        unicode_ok = font_file() is not None
+        self.toggles = {name: Toggle(name, interactor, renderer,
+                                     lambda on, change=TOGGLE_CHANGES[name]: apply(change(state(), on)),
+                                     plain(TOGGLE_LABELS[name], unicode_ok))
+                        for name in TOGGLES}
+        self._amplitude_range = None
+        for wdg in self.widgets():
+            wdg.enable()
+
+    def widgets(self):
+        return (*self.sliders.values(), *self.toggles.values())
+
+    def place(self, lay) -> None:
+        """Put every widget where ``lay`` says (titles and labels at the layout's control font)."""
+        strip = (lay.controls[2] - lay.controls[0], lay.controls[3] - lay.controls[1]) if lay.controls else (1, 1)
+        for name, (title_xy, (p0, p1)) in lay.sliders.items():
+            self.sliders[name].place(title_xy, p0, p1, lay.control_font, strip, knob=lay.font)
+        for name, (rect, label_xy) in lay.toggles.items():
+            self.toggles[name].place(rect, label_xy, lay.control_font)
+
+    def sync(self, state: AppState) -> None:
+        """Move every widget to ``state`` without firing it (only those that differ: each change costs a redraw)."""
+        sl = self.sliders
+        rng = state.amplitude_range
+        if rng != self._amplitude_range:
+            sl["amplitude"].set_range(*rng)
+            self._amplitude_range = rng
+        values, flags = widget_values(state)
+        for name, v in values.items():
+            if sl[name].shown != v:
+                sl[name].set(v)
+        for name, on in flags.items():
+            if self.toggles[name].value != on:
+                self.toggles[name].set(on)
+
+    def off(self) -> None:
+        for wdg in self.widgets():
+            wdg.widget.Off()

@@ -37,7 +37,7 @@ import time
 import numpy as np
 
 from ..render.context import scene_camera
-from .keys import RESERVED, WINDOW_KEYS, apply_key
+from .keymap import RESERVED, WINDOW_KEYS, apply_key
 from .state import surface_centre
 
 MOUSE_EVENTS = ("LeftButtonPressEvent", "LeftButtonReleaseEvent", "MouseMoveEvent", "RightButtonPressEvent",

@@ -1,17 +1,12 @@
-"""The widget strip: which sliders, selectors and toggles there are, what each changes, and keeping them in step.
-
-:class:`Controls` builds the widgets of :mod:`explorer.app.widgets` in the control
-strip's renderer, each bound to a pure ``value -> AppState`` change that it hands to
-``apply``; :meth:`Controls.sync` moves them to a state without firing them (after
-every change, whatever its source: key, pick, lesson step); :meth:`Controls.place`
-puts them where the :class:`~explorer.app.layout.Layout` says. The light sliders and
-the amplitude slider stream while dragged (every technique re-shades live; only a
-surface or camera change re-rasterizes); the selectors apply on release.
+"""What the widget strip holds: which sliders, selectors and toggles there are and what each changes (no VTK).
 
 What each widget is (its name, title, range or choices) and what it changes are
 declared once, here, as pure data over :class:`~explorer.app.state.AppState`
 (:data:`SLIDERS`, :data:`TOGGLE_CHANGES`, :func:`widget_values`); the window's VTK
-widgets and the web page's controls (:mod:`explorer.web.page`) are two views of it.
+widgets (:mod:`explorer.app.vtk_widgets`) and the web page's controls
+(:mod:`explorer.web.page`) are two views of it. The light sliders and the amplitude
+slider stream while dragged (every technique re-shades live; only a surface or camera
+change re-rasterizes); the selectors apply on release.
 """
 
 from __future__ import annotations
@@ -20,9 +15,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..scene import TECHNIQUE_NAMES
-from .layout import TOGGLE_LABELS, TOGGLES
 from .state import CHOICES, ELEVATION_RANGE, AppState
-from .text import font_file, plain
 
 
 @dataclass(frozen=True)
@@ -93,69 +86,3 @@ def widget_values(state: AppState) -> tuple[dict, dict]:
              "error_map": state.error_map, "mistake": s.mistake, "directx": s.green == "directx",
              "normal8": s.normal_bits == 8, "point": not s.mip}
     return values, flags
-
-
-class Controls:
-    """Sliders and toggles of the strip.
-
-    Parameters
-    ----------
-    interactor, renderer
-        The window's interactor and the strip's renderer.
-    state : callable
-        () -> the current AppState.
-    apply : callable
-        A new AppState -> None (the explorer's guarded apply).
-    """
-
-    def __init__(self, interactor, renderer, state: Callable[[], AppState], apply: Callable[[AppState], None]):
-        from .widgets import Slider, Toggle
-
-        self._state = state
-        deg = "\u00b0" if font_file() else " deg"
-
-        def slider(name, spec):
-            return Slider(name, interactor, renderer, lambda value: apply(spec.change(state(), value)),
-                          lambda v: spec.title(v, deg),
-                          rng=None if spec.choices else (spec.rng or (0.0, 1.0)),
-                          choices=spec.choices, stream=spec.stream)
-
-        self.sliders = {name: slider(name, spec) for name, spec in SLIDERS.items()}
-        unicode_ok = font_file() is not None
-        self.toggles = {name: Toggle(name, interactor, renderer,
-                                     lambda on, change=TOGGLE_CHANGES[name]: apply(change(state(), on)),
-                                     plain(TOGGLE_LABELS[name], unicode_ok))
-                        for name in TOGGLES}
-        self._amplitude_range = None
-        for wdg in self.widgets():
-            wdg.enable()
-
-    def widgets(self):
-        return (*self.sliders.values(), *self.toggles.values())
-
-    def place(self, lay) -> None:
-        """Put every widget where ``lay`` says (titles and labels at the layout's control font)."""
-        strip = (lay.controls[2] - lay.controls[0], lay.controls[3] - lay.controls[1]) if lay.controls else (1, 1)
-        for name, (title_xy, (p0, p1)) in lay.sliders.items():
-            self.sliders[name].place(title_xy, p0, p1, lay.control_font, strip, knob=lay.font)
-        for name, (rect, label_xy) in lay.toggles.items():
-            self.toggles[name].place(rect, label_xy, lay.control_font)
-
-    def sync(self, state: AppState) -> None:
-        """Move every widget to ``state`` without firing it (only those that differ: each change costs a redraw)."""
-        sl = self.sliders
-        rng = state.amplitude_range
-        if rng != self._amplitude_range:
-            sl["amplitude"].set_range(*rng)
-            self._amplitude_range = rng
-        values, flags = widget_values(state)
-        for name, v in values.items():
-            if sl[name].shown != v:
-                sl[name].set(v)
-        for name, on in flags.items():
-            if self.toggles[name].value != on:
-                self.toggles[name].set(on)
-
-    def off(self) -> None:
-        for wdg in self.widgets():
-            wdg.widget.Off()

@@ -1,4 +1,4 @@
-"""Every size and font of the window in one place: text sizes from the window, arrow thickness, colours of text.
+"""Every size of the window in one place: text sizes from the window, arrow thickness.
 
 All text in the window is sized from one base font, a fixed share of the window
 (:meth:`Sizes.base_font`), so the same layout reads on a laptop and on a projector.
@@ -6,21 +6,13 @@ Every other size is a ratio of it, named here: the side panel's small titles, th
 arrow labels in the 3D view, the help overlay's title. ``--projector``
 (:data:`PROJECTOR`) scales the base font and the arrows' thickness by one factor,
 :data:`PROJECTOR_SCALE`, for a room; its layout gives the text the room that takes
-(:attr:`Sizes.roomy`). Pure Python except :func:`style_text`, which sets
-a VTK text property (VTK is imported by the caller, never here).
+(:attr:`Sizes.roomy`). Pure Python; the font itself is :mod:`explorer.app.typeset`'s, the
+colours :mod:`explorer.app.colours`'.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-from .text import font_file
-
-TEXT = (0.93, 0.93, 0.95)
-DIM = (0.62, 0.64, 0.70)
-ACCENT = (0.30, 0.72, 1.00)
-CAPTION = (1.0, 0.93, 0.75)
-NOTICE = (1.0, 0.85, 0.35)
 
 
 @dataclass(frozen=True)
@@ -75,15 +67,3 @@ arrows' labels) and the arrows' and probe's thickness are this many times their 
 PROJECTOR = Sizes(scale=PROJECTOR_SCALE, arrow=PROJECTOR_SCALE, roomy=True)
 SLIDE = Sizes(min_px=11, slide=True)  # the window drawn into a lesson slide: text as legible as the slide's own (11 px)
 
-
-def style_text(tp, size: int, colour, bold: bool = False) -> None:
-    """Set a VTK text property: DejaVu Sans if found, ``size`` in pixels, ``colour``."""
-    path = font_file()
-    if path:
-        import vtk
-
-        tp.SetFontFamily(vtk.VTK_FONT_FILE)
-        tp.SetFontFile(path)
-    tp.SetFontSize(int(size))
-    tp.SetColor(*colour)
-    tp.SetBold(bold)
