@@ -9,7 +9,7 @@ import pytest
 from _core_util import assert_no_vtk_after
 from explorer.app.keymap import KEYMAP, RESERVED, VTK_DEFAULT_KEYS, apply_key, help_lines
 from explorer.app.layout import STRIP_FONTS, TOGGLES, compute_layout
-from explorer.app.layers import layer_keys
+from explorer.app.layers import layer_keys, layers_to_update
 from explorer.app.state import DEFAULT_PROBE, AppState, is_finite_state
 from explorer.scene import Scene
 
@@ -27,6 +27,20 @@ def test_app_package_and_explore_command_import_without_vtk():
                         "explorer.app.widget_specs, explorer.app.vtk_widgets, explorer.app.events, "
                         "explorer.app.view3d, explorer.app.view2d, "
                         "explorer.cli\nexplorer.cli.build_parser().format_help()\n")
+
+
+def test_layers_to_update_from_the_keys_last_drawn():
+    s = AppState()
+    keys = layer_keys(s, "scene")
+    assert layers_to_update({}, keys) == list(keys)  # the first drawing: every layer, hidden ones too
+    assert keys["image"] is None and layers_to_update(keys, keys) == []
+    lit = s.with_light_angles(azimuth=20.0)
+    new = layer_keys(lit, "scene")
+    assert set(layers_to_update(keys, new)) == _changed(s, lit, "scene") and "light" in _changed(s, lit, "scene")
+    assert layers_to_update(keys, keys, redo=("marker", "image")) == ["image", "marker"]  # in the layers' order
+    both = layer_keys(s)
+    assert layers_to_update(both, both, full_picture=True) == ["image"]  # a preview at rest: the full picture
+    assert layers_to_update(both, both, redo=("image",), full_picture=True) == ["image"]
 
 
 def test_moving_the_light_touches_only_light_dependent_layers():

@@ -215,3 +215,20 @@ def layer_keys(state, panes: str = "both") -> dict[str, tuple | None]:
     view and their labels, which read the camera).
     """
     return {name: None if reads is None else state.key(reads) for name, reads in layer_reads(state, panes).items()}
+
+
+_NEVER_SHOWN = object()
+
+
+def layers_to_update(shown: dict, keys: dict, redo=(), full_picture: bool = False) -> list[str]:
+    """The layers a view updates to go from the layer keys it last drew, ``shown`` (empty at first), to ``keys``.
+
+    Each layer whose key changed (a layer never drawn counts as changed, hidden or not), those named in
+    ``redo``, and the image when ``full_picture``: a preview is on screen and the camera came to rest.
+    The window (:meth:`explorer.app.window.Explorer.apply`) and the web page
+    (:meth:`explorer.web.view.PageView.update`) both decide with it.
+    """
+    changed = [k for k, v in keys.items() if shown.get(k, _NEVER_SHOWN) != v or k in redo]
+    if full_picture and "image" not in changed:
+        changed.append("image")
+    return changed

@@ -37,7 +37,7 @@ from ..memo import Memo
 from ..render.context import scene_camera
 from ..scene import Scene
 from .sizes import DESK, PROJECTOR
-from .layers import AppContext, layer_keys
+from .layers import AppContext, layer_keys, layers_to_update
 from .layout import compute_layout
 from .preview import PreviewPolicy, preview_size
 from .state import AppState, is_finite_state
@@ -50,7 +50,6 @@ PANEL = (0.075, 0.08, 0.10)
 NOTICE_SECONDS = 2.5
 FIRST_RUN_MESSAGE = ("First run on this machine:\ncompiling the CPU renderer (20-30 s).\n"
                      "Later runs start in seconds.")
-_MISSING = object()
 
 
 def has_display() -> bool:
@@ -260,9 +259,7 @@ class Explorer:
         if not isinstance(new, AppState):
             raise ValueError(f"apply needs an AppState, got {type(new).__name__}")
         keys = layer_keys(new, self.panes)
-        changed = [k for k, v in keys.items() if self._keys.get(k, _MISSING) != v or k in redo]
-        if self._preview_at_rest() and "image" not in changed:
-            changed.append("image")  # the camera came to rest: the full picture
+        changed = layers_to_update(self._keys, keys, redo, full_picture=self._preview_at_rest())
         old, self.state = self.state, new
         sv, iv = self.scene_view, self.image_view
         probe = functools.cache(lambda: self.derived(new).probe_vectors)  # computed once, if a layer needs it

@@ -7,8 +7,9 @@ probe, lamp and light ray) in a VTK render window that is *never rendered* on th
 trame-vtk serializes it and the browser draws it with vtk.js. The CPU image is the
 desktop's renderer's picture (one :class:`~explorer.render.Renderer` shared by every
 page, whose cache is keyed on the scene alone, so sharing it shares no state), sent as a
-JPEG data URL. Which parts to recompute is decided as in the window, by comparing the
-:func:`~explorer.app.layers.layer_keys` of the new state with those last shown.
+JPEG data URL. Which parts to recompute is decided as in the window, by one rule over the
+:func:`~explorer.app.layers.layer_keys` of the new state and those last shown
+(:func:`~explorer.app.layers.layers_to_update`).
 
 Picking: a click on the picture maps to the raster's (u, v) under that pixel
 (:func:`explorer.app.view2d.pixel_uv`), a click in the 3D view to the surface hit by the
@@ -23,7 +24,7 @@ import io
 
 import numpy as np
 
-from ..app.layers import AppContext, layer_keys
+from ..app.layers import AppContext, layer_keys, layers_to_update
 from ..app.preview import preview_size
 from ..app.state import AppState
 from ..app.panel_model import panel_model
@@ -39,7 +40,6 @@ DRAG_PREVIEW = 2
 shown enlarged by the browser; the drag's end brings the full picture."""
 SCENE_LAYERS = ("camera", "surface", "texture", "glyphs", "light", "field", "labels")
 LIGHT_COLOUR = (1.0, 1.0, 0.75)
-_MISSING = object()
 
 
 def css(colour) -> str:
@@ -188,9 +188,7 @@ class PageView:
             The 3D scene changed (the page's vtk.js view needs the new scene).
         """
         keys = layer_keys(state)
-        changed = {k for k, v in keys.items() if self._keys.get(k, _MISSING) != v}
-        if self.preview_shown and not camera_moving:
-            changed.add("image")  # the drag ended: the full picture
+        changed = set(layers_to_update(self._keys, keys, full_picture=self.preview_shown and not camera_moving))
         self.state = state
         probe = functools.cache(lambda: self.derived(state).probe_vectors)  # computed once, if a layer needs it
 
