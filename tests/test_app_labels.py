@@ -24,7 +24,7 @@ def drawn_arrows(ex) -> dict:
     actor's matrix (start, vector, width) and the arrow source's radii, projected through the 3D view's
     renderer; each part only where it is in front of the eye and inside the viewport, its half width the
     widest on-screen radius there (as a pixel-sampled outline would show it)."""
-    sv, ren = ex.scene_view, ex.scene_ren
+    sv, ren = ex.scene_view, ex.rens.scene
     src = sv._arrow_source
     vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
     cam = ren.GetActiveCamera()
@@ -141,9 +141,9 @@ def _side_on_n(ex) -> float:
     """N's length on screen at scale 1, seen side-on at the probe (display pixels)."""
     sv = ex.scene_view
     start, vector, _ = sv._draws["N"]
-    cam = ex.scene_ren.GetActiveCamera()
+    cam = ex.rens.scene.GetActiveCamera()
     right = np.cross(np.subtract(cam.GetFocalPoint(), cam.GetPosition()), cam.GetViewUp())
     right /= np.linalg.norm(right)
-    a = driver.world_to_display(ex.scene_ren, start)
-    b = driver.world_to_display(ex.scene_ren, start + np.linalg.norm(vector) * right)
+    a = driver.world_to_display(ex.rens.scene, start)
+    b = driver.world_to_display(ex.rens.scene, start + np.linalg.norm(vector) * right)
     return float(np.hypot(b[0] - a[0], b[1] - a[1]))

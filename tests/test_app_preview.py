@@ -144,7 +144,7 @@ def test_an_orbit_shows_previews_while_dragged_and_the_full_picture_on_release(s
     assert ex.preview_factor == 2
     s = ex.state.scene
     assert ex.frame.scene.size == (100, 75) and ex.frame.scene == s.replace(size=(100, 75))  # same camera
-    c = ex.scene_ren.GetActiveCamera()
+    c = ex.rens.scene.GetActiveCamera()
     np.testing.assert_allclose(c.GetPosition(), scene_camera(s).eye, atol=1e-9)  # both views, one camera
     np.testing.assert_array_equal(shown(ex), rgb8(ex.frame))
     assert_preview_over_the_picture(ex, 2)  # the picture keeps its place and size

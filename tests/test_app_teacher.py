@@ -36,9 +36,9 @@ def assert_glyphs_inside(ex):
 
 def test_q_and_escape_quit(fresh):
     for key in ("q", "Escape"):
-        fresh.quit_requested = False
+        fresh.screen.quit_requested = False
         driver.press_key(fresh, key)
-        assert fresh.quit_requested, key
+        assert fresh.screen.quit_requested, key
 
 
 def test_s_saves_the_window_and_says_its_name(fresh, tmp_path):
@@ -59,9 +59,9 @@ def test_r_resets_the_whole_state_and_f_toggles_full_screen(fresh):
     driver.press_key(fresh, "r")
     assert fresh.state == start
     driver.press_key(fresh, "f")
-    assert fresh.fullscreen
+    assert fresh.screen.fullscreen
     driver.press_key(fresh, "f")
-    assert not fresh.fullscreen
+    assert not fresh.screen.fullscreen
 
 
 # ---------------------------------------------------------------- defect 2: arrows stay in view
@@ -200,7 +200,7 @@ def test_normal_map_mistake_as_in_the_issue(fresh):
 
 def test_error_map_keeps_the_image_and_the_marker_in_place(fresh):
     ex = fresh
-    cam = ex.image_ren.GetActiveCamera()
+    cam = ex.rens.image.GetActiveCamera()
     before = (cam.GetFocalPoint(), cam.GetParallelScale(), ex.image_view.buffer.shape,
               ex.image_view.marker.GetPosition())
     driver.set_toggle(ex, "error_map", True)
@@ -228,7 +228,7 @@ def test_a_camera_drag_rerenders_the_cpu_image_before_it_ends(fresh, button):
     driver.mouse(ex, x, y, f"{button}ButtonPressEvent")
     driver.mouse(ex, x + 30, y + 25, "MouseMoveEvent")  # the button is still down
     assert ex.renderer.memo.computed["raster"] > rasters
-    c = ex.scene_ren.GetActiveCamera()
+    c = ex.rens.scene.GetActiveCamera()
     cam = scene_camera(ex.state.scene)
     np.testing.assert_allclose(c.GetPosition(), cam.eye, atol=1e-9)
     np.testing.assert_allclose(c.GetFocalPoint(), cam.target, atol=1e-9)
@@ -244,7 +244,7 @@ def test_a_wheel_zoom_moves_both_views_identically(fresh):
     image0 = ex.image_view.buffer.copy()
     vx0, vy0, vx1, vy1 = ex.layout.views["scene"]
     driver.wheel(ex, (vx0 + vx1) / 2, (vy0 + vy1) / 2, forward=True)
-    c = ex.scene_ren.GetActiveCamera()
+    c = ex.rens.scene.GetActiveCamera()
     cam = scene_camera(ex.state.scene)
     assert ex.state.scene.look_at is not None
     np.testing.assert_allclose(c.GetPosition(), cam.eye, atol=1e-9)
@@ -252,7 +252,7 @@ def test_a_wheel_zoom_moves_both_views_identically(fresh):
     assert not np.array_equal(image0, ex.image_view.buffer)  # the CPU image zoomed too
     # a point of the surface lands on the same spot of both pictures
     p = ex.derived(ex.state).probe_vectors["point"]
-    x, y = driver.world_to_display(ex.scene_ren, p)
+    x, y = driver.world_to_display(ex.rens.scene, p)
     px0, py0, px1, py1 = ex.layout.pictures["scene"]
     u, v, _ = cam.project(p, *SIZE)
     assert abs((x - px0) / (px1 - px0) * SIZE[0] - u) < 0.6 and abs((py1 - y) / (py1 - py0) * SIZE[1] - v) < 0.6
@@ -269,12 +269,12 @@ def test_the_top_view_stays_orthographic_when_zoomed_and_turned(fresh):
     cx, cy = (vx0 + vx1) / 2, (vy0 + vy1) / 2
     driver.wheel(ex, cx, cy, forward=True)
     cam = scene_camera(ex.state.scene)
-    c = ex.scene_ren.GetActiveCamera()
+    c = ex.rens.scene.GetActiveCamera()
     assert cam.orthographic and c.GetParallelProjection()
     assert cam.ortho_height == pytest.approx(h0 / 1.1)
     assert not np.array_equal(image0, ex.image_view.buffer)
     p = ex.derived(ex.state).probe_vectors["point"]  # the same spot of both pictures
-    x, y = driver.world_to_display(ex.scene_ren, p)
+    x, y = driver.world_to_display(ex.rens.scene, p)
     px0, py0, px1, py1 = ex.layout.pictures["scene"]
     u, v, _ = cam.project(p, *SIZE)
     assert abs((x - px0) / (px1 - px0) * SIZE[0] - u) < 0.6 and abs((py1 - y) / (py1 - py0) * SIZE[1] - v) < 0.6
@@ -305,7 +305,7 @@ def test_lesson_caption_is_at_least_as_large_as_the_widget_labels():
         assert lay.caption is not None and lay.caption_font >= lay.control_font
         assert ex.panel.font >= lay.control_font  # legend and readout too
         label = [0.0] * 4
-        ex.sliders["amplitude"].label.GetBoundingBox(ex.controls_ren, label)
+        ex.sliders["amplitude"].label.GetBoundingBox(ex.rens.controls, label)
         heights = ex.band.heights()
         kinds = [k for k, _ in ex.band.shown]
         assert "formula" in kinds  # the formula is typeset, on a line of its own
@@ -441,10 +441,10 @@ def _text_heights(ex) -> dict:
 
     p = ex.panel
     return {
-        "legend": height(p.legend[0], ex.side_ren),
+        "legend": height(p.legend[0], ex.rens.side),
         "readout": p.readout.GetTextProperty().GetFontSize(),
-        "slider": height(ex.sliders["azimuth"].label, ex.controls_ren),
-        "toggle": height(ex.toggles["glyphs"].text, ex.controls_ren),
+        "slider": height(ex.sliders["azimuth"].label, ex.rens.controls),
+        "toggle": height(ex.toggles["glyphs"].text, ex.rens.controls),
         "caption": max(ex.band.heights()),
         "label": ex.scene_view._label_px,
         "help": ex.help.font,

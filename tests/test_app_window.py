@@ -105,7 +105,7 @@ def test_surface_selector_sets_camera_mesh_and_probe(fresh, surface):
     driver.set_slider(ex, "surface", surface)
     s = ex.state.scene
     assert s.surface == surface and ex.state.probe == DEFAULT_PROBE[surface]
-    cam, c = scene_camera(s), ex.scene_ren.GetActiveCamera()
+    cam, c = scene_camera(s), ex.rens.scene.GetActiveCamera()
     np.testing.assert_allclose(c.GetPosition(), cam.eye)
     np.testing.assert_allclose(c.GetFocalPoint(), cam.target)
     assert c.GetViewAngle() == pytest.approx(cam.fov_deg) and bool(c.GetParallelProjection()) == cam.orthographic
@@ -288,7 +288,7 @@ def test_click_on_the_image_moves_the_probe_to_that_pixel(fresh):
 
 def test_drag_on_the_image_moves_the_probe_and_not_the_image_camera(fresh):
     ex = fresh
-    cam = ex.image_ren.GetActiveCamera()
+    cam = ex.rens.image.GetActiveCamera()
     before = (cam.GetPosition(), cam.GetParallelScale())
     a, b = ex.image_view.pixel_to_display(30, 40), ex.image_view.pixel_to_display(60, 50)
     driver.drag(ex, a, b)
@@ -316,7 +316,7 @@ def test_the_two_views_share_one_camera(fresh, surface, camera):
     ex = fresh
     ex.apply(base_state(surface=surface, camera=camera))
     p = core_vectors(ex.state).geometry.point
-    x, y = driver.world_to_display(ex.scene_ren, p)
+    x, y = driver.world_to_display(ex.rens.scene, p)
     vx0, vy0, vx1, vy1 = ex.layout.pictures["scene"]
     u = (x - vx0) / (vx1 - vx0) * SIZE[0]
     v = (vy1 - y) / (vy1 - vy0) * SIZE[1]
@@ -332,7 +332,7 @@ def test_camera_drag_in_3d_becomes_the_scene_camera(fresh):
     driver.drag(ex, (vx0 + 20, (vy0 + vy1) / 2), (vx0 + 90, (vy0 + vy1) / 2 + 10))
     look = ex.state.scene.look_at
     assert look is not None
-    c = ex.scene_ren.GetActiveCamera()
+    c = ex.rens.scene.GetActiveCamera()
     np.testing.assert_allclose(c.GetPosition(), look[0], atol=1e-9)
     # the CPU image followed the camera on every step of the drag (6 moves), not only on release
     assert ex.renderer.memo.computed["raster"] >= raster + 6
@@ -391,7 +391,7 @@ def test_shortcuts(fresh):
 
 def test_vtk_default_keys_do_nothing(fresh):
     ex = fresh
-    state, cam = ex.state, ex.scene_ren.GetActiveCamera()
+    state, cam = ex.state, ex.rens.scene.GetActiveCamera()
     pos = cam.GetPosition()
     for key in ("3", "w", "e", "p", "j", "t", "c", "a", "u", "m", "v", "C", "plus", "minus"):
         driver.press_key(ex, key)
@@ -404,7 +404,7 @@ def test_vtk_default_keys_do_nothing(fresh):
 def test_help_overlay_lists_every_shortcut(fresh):
     ex = fresh
     driver.press_key(ex, "question")
-    assert ex.state.help and ex.overlay_ren.GetDraw() and ex.help.text.GetVisibility()
+    assert ex.state.help and ex.rens.overlay.GetDraw() and ex.help.text.GetVisibility()
     h = ex.help
     keys_text = h.keys.GetInput() + "\n" + (h.keys2.GetInput() if h.columns == 2 else "")
     texts = " ".join((h.text.GetInput() + "\n" + (h.text2.GetInput() if h.columns == 2 else "")).split())
@@ -412,7 +412,7 @@ def test_help_overlay_lists_every_shortcut(fresh):
         if label:
             assert label in keys_text and " ".join(text.split()) in texts
     driver.press_key(ex, "h")
-    assert not ex.state.help and not ex.overlay_ren.GetDraw()
+    assert not ex.state.help and not ex.rens.overlay.GetDraw()
 
 
 def test_lesson_hooks_next_back_and_caption(fresh):
@@ -425,9 +425,9 @@ def test_lesson_hooks_next_back_and_caption(fresh):
     ex._step_callbacks.clear()
     ex.set_caption("Blinn tilts the normal by D.")
     first = ex.band.actors[0]
-    assert ex.state.caption and first.GetVisibility() and "Blinn" in first.GetInput() and ex.caption_ren.GetDraw()
+    assert ex.state.caption and first.GetVisibility() and "Blinn" in first.GetInput() and ex.rens.caption.GetDraw()
     ex.set_caption(None)
-    assert not first.GetVisibility() and not ex.caption_ren.GetDraw()
+    assert not first.GetVisibility() and not ex.rens.caption.GetDraw()
 
 
 # ---------------------------------------------------------------- computing only what is needed

@@ -91,4 +91,4 @@ def click_image_pixel(ex, col: float, row: float) -> None:
 
 def click_surface_point(ex, point) -> None:
     """Click the 3D view where the world point ``point`` appears."""
-    click(ex, *world_to_display(ex.scene_ren, point))
+    click(ex, *world_to_display(ex.rens.scene, point))

@@ -142,8 +142,8 @@ class Input:
     # ------------------------------------------------------------ mouse
     def poked(self, x, y):
         ex = self.ex
-        for name, ren in (("image", ex.image_ren), ("scene", ex.scene_ren), ("side", ex.side_ren),
-                          ("controls", ex.controls_ren)):
+        for name, ren in (("image", ex.rens.image), ("scene", ex.rens.scene), ("side", ex.rens.side),
+                          ("controls", ex.rens.controls)):
             if ren.GetDraw() and ren.IsInViewport(int(x), int(y)):
                 return name
         return None
@@ -188,9 +188,9 @@ class Input:
         if cam.orthographic:  # VTK's Dolly does nothing to a parallel projection
             ex.apply(ex.state.with_camera(cam.eye, cam.target, cam.up, ortho_height=cam.ortho_height / factor))
             return
-        c = ex.scene_ren.GetActiveCamera()
+        c = ex.rens.scene.GetActiveCamera()
         c.Dolly(factor)
-        ex.scene_ren.ResetCameraClippingRange()
+        ex.rens.scene.ResetCameraClippingRange()
         self.sync_camera()
 
     def _probe_from_scene(self, x, y) -> None:
@@ -214,7 +214,7 @@ class Input:
 
     # ------------------------------------------------------------ camera
     def camera_tuple(self):
-        c = self.ex.scene_ren.GetActiveCamera()
+        c = self.ex.rens.scene.GetActiveCamera()
         return (*c.GetPosition(), *c.GetFocalPoint(), *c.GetViewUp(), c.GetParallelScale(), c.GetViewAngle())
 
     @property
@@ -237,7 +237,7 @@ class Input:
         if ex.scene_view is None or not self.camera_moved():
             return
         t = time.perf_counter()
-        c = ex.scene_ren.GetActiveCamera()
+        c = ex.rens.scene.GetActiveCamera()
         # an orthographic view keeps its projection, zoomed as VTK's style zoomed it
         height = scene_camera(ex.state.scene).ortho_height * c.GetParallelScale() / self.camera_applied[9]
         ex.guard(lambda: ex.apply(ex.state.with_camera(c.GetPosition(), c.GetFocalPoint(), c.GetViewUp(), height)))
@@ -275,8 +275,8 @@ class Input:
         ex = self.ex
         w = vtk.vtkSphereWidget()
         w.SetInteractor(ex.interactor)
-        w.SetDefaultRenderer(ex.scene_ren)
-        w.SetCurrentRenderer(ex.scene_ren)
+        w.SetDefaultRenderer(ex.rens.scene)
+        w.SetCurrentRenderer(ex.rens.scene)
         w.SetPriority(0.6)
         w.SetRepresentationToSurface()
         w.SetThetaResolution(20)

@@ -27,26 +27,27 @@ import time
 import traceback
 import weakref
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
-from ..lighting import BACKGROUND
 from ..memo import Memo
 from ..render.context import scene_camera
 from ..scene import Scene
-from .sizes import DESK, PROJECTOR
+from .sizes import DESK, PROJECTOR, Sizes
 from .layers import AppContext, layer_keys, layers_to_update
 from .layout import compute_layout
 from .preview import PreviewPolicy, preview_size
+from .renderers import Renderers
 from .state import AppState, is_finite_state
+from .timers import Timers
 from .panel_model import panel_model
 from .formulas import legend_lines
 from .typeset import font_file
 
 DEFAULT_WINDOW = (1280, 680)
-PANEL = (0.075, 0.08, 0.10)
 NOTICE_SECONDS = 2.5
 FIRST_RUN_MESSAGE = ("First run on this machine:\ncompiling the CPU renderer (20-30 s).\n"
                      "Later runs start in seconds.")
@@ -76,6 +77,30 @@ def as_state(state_or_scene=None, **changes) -> AppState:
     else:
         raise ValueError(f"expected a Scene or an AppState, got {type(state_or_scene).__name__}")
     return state.replace(**changes) if changes else state
+
+
+@dataclass(frozen=True)
+class Options:
+    """What a window is built with: its panes, whether it has the widget strip and the text column, off
+    screen or not, and its text and arrow sizes (see :class:`Explorer`'s parameters)."""
+
+    panes: str
+    controls: bool
+    side: bool
+    off_screen: bool
+    sizes: Sizes
+
+
+@dataclass
+class Screen:
+    """The window on screen: shown yet, its size when last laid out, full screen (and the size and
+    place it had before), a quit asked for (``q``, ``Esc``)."""
+
+    shown: bool = False
+    size: tuple | None = None
+    fullscreen: bool = False
+    windowed: tuple | None = None
+    quit_requested: bool = False
 
 
 _OPEN: "weakref.WeakSet[Explorer]" = weakref.WeakSet()
@@ -123,6 +148,14 @@ class Explorer:
     Attributes
     ----------
     state : AppState
+    options : Options
+        What the window was built with.
+    screen : Screen
+        The window on screen (shown, full screen, quit asked for).
+    rens : explorer.app.renderers.Renderers
+        The VTK renderers of the window's regions (``rens.scene``, ``rens.image``, ...).
+    timers : explorer.app.timers.Timers
+        One-shot callbacks in the event loop (:meth:`later`).
     renderer : explorer.render.Renderer
         The CPU renderer (its ``memo.computed`` counts rasterizations and the rest).
     memo : Memo
@@ -145,7 +178,6 @@ class Explorer:
         if off_screen:
             prepare_offscreen()
         import pyvista as pv
-        import vtk
 
         from ..render import Renderer
         from .help_overlay import HelpOverlay
@@ -156,11 +188,8 @@ class Explorer:
 
         state = as_state(state)
         w, h = (int(x) for x in window_size)
-        self.sizes = sizes or (PROJECTOR if projector else DESK)
-        compute_layout(w, h, panes=panes, controls=controls, side=side, sizes=self.sizes)  # validate early
-        self.panes, self.controls, self.side = panes, controls, side
-        self.off_screen = off_screen
-        self.msaa = int(msaa)
+        self.options = Options(panes, controls, side, off_screen, sizes or (PROJECTOR if projector else DESK))
+        compute_layout(w, h, panes=panes, controls=controls, side=side, sizes=self.options.sizes)  # validate early
         self.save_dir = Path(save_dir) if save_dir is not None else Path.cwd()
         self.errors: list[str] = []
         self.updates: Counter = Counter()
@@ -170,77 +199,42 @@ class Explorer:
         self.state: AppState | None = None
         self.start_state = state
         self.saved: list[Path] = []
-        self.quit_requested = False
-        self.fullscreen = False
-        self._windowed = None  # (size, position) of the window before full screen
+        self.screen = Screen()
         self.applying = False
         self.glyph_scale = 1.0
         self.panel_model = None  # the last PanelModel (explorer.app.panel_model): readout and the picture's reading
         self._suppress_render = False
         self._keys: dict = {}
         self._step_callbacks: list[Callable[[int], None]] = []
-        self._shown = False
-        self._size = None
-        self._timer = None
-        self._later: dict[str, tuple[float, Callable[[], None]]] = {}
         self.preview = PreviewPolicy()
         self.render_seconds = 0.0  # the CPU renderer's share of the last update (the previews' budget)
         self.preview_factor = 1  # the picture shown: 1 full, k a preview with 1/k of the pixels a side
 
-        pv.global_theme.multi_samples = self.msaa
+        pv.global_theme.multi_samples = int(msaa)
         self.plotter = pv.Plotter(off_screen=off_screen, window_size=[w, h], lighting="none", border=False,
                                   title=title)
         _OPEN.add(self)
         self.render_window = self.plotter.render_window
-        self.render_window.SetMultiSamples(self.msaa)
+        self.render_window.SetMultiSamples(int(msaa))
         self.interactor = self.plotter.iren.interactor
-        self.scene_ren = self.plotter.renderer
-        self.scene_ren.set_background(BACKGROUND)
-        self.plotter.camera_set = True  # show() must not reset the camera we set
-        self.image_ren, self.side_ren, self.controls_ren, self.caption_ren = (vtk.vtkRenderer() for _ in range(4))
-        self.image_ren.SetBackground(*BACKGROUND)
-        for r in (self.side_ren, self.controls_ren, self.caption_ren):
-            r.SetBackground(*PANEL)
-        for r in (self.image_ren, self.side_ren, self.controls_ren, self.caption_ren):
-            self.render_window.AddRenderer(r)
-        self.caption_ren.SetDraw(False)
-        self.caption_ren.SetInteractive(False)
-        self.filler_ren = vtk.vtkRenderer()  # the room a roomy layout leaves beside the views (Layout.filler)
-        self.filler_ren.SetBackground(*PANEL)
-        self.filler_ren.SetInteractive(False)
-        self.filler_ren.SetDraw(False)
-        self.render_window.AddRenderer(self.filler_ren)
-        self.overlay_ren = vtk.vtkRenderer()
-        layers = self.render_window.GetNumberOfLayers()
-        self.render_window.SetNumberOfLayers(layers + 1)
-        self.overlay_ren.SetLayer(layers)
-        self.overlay_ren.SetInteractive(False)
-        self.overlay_ren.SetViewport(0, 0, 1, 1)
-        self.overlay_ren.SetDraw(False)
-        self.render_window.AddRenderer(self.overlay_ren)
+        self.rens = Renderers(self.plotter)
+        self.timers = Timers(self.interactor, self.guard)
 
-        self.scene_view = SceneView(self.scene_ren, self.memo, self.derived, self.sizes) \
+        self.scene_view = SceneView(self.rens.scene, self.memo, self.derived, self.options.sizes) \
             if panes in ("both", "scene") else None
-        self.image_view = ImageView(self.image_ren) if panes in ("both", "image") else None
+        self.image_view = ImageView(self.rens.image) if panes in ("both", "image") else None
         self.picture_pending = bool(defer_picture) and self.image_view is not None  # see make_first_picture
         self.first_picture_hooks: list[Callable[[], None]] = []  # run once the deferred picture is made
-        if self.scene_view is None:
-            self.scene_ren.SetDraw(False)
-            self.scene_ren.SetInteractive(False)
-        if self.image_view is None:
-            self.image_ren.SetDraw(False)
-            self.image_ren.SetInteractive(False)
-        if not side:
-            self.side_ren.SetDraw(False)
+        self.rens.drop(scene=self.scene_view is not None, image=self.image_view is not None, side=side)
         unicode_ok = font_file() is not None
-        self.panel = SidePanel(self.side_ren, unicode_ok, self.sizes, hint=controls)
-        self.band = CaptionBand(self.caption_ren, unicode_ok)
-        self.help = HelpOverlay(self.overlay_ren, unicode_ok, self.sizes)
+        self.panel = SidePanel(self.rens.side, unicode_ok, self.options.sizes, hint=controls)
+        self.band = CaptionBand(self.rens.caption, unicode_ok)
+        self.help = HelpOverlay(self.rens.overlay, unicode_ok, self.options.sizes)
         self.ui = None
         if controls:
             from .vtk_widgets import Controls
 
-            self.ui = Controls(self.interactor, self.controls_ren, lambda: self.state,
+            self.ui = Controls(self.interactor, self.rens.controls, lambda: self.state,
                                lambda new: self.guard(lambda: self.apply(new)))
         self.sliders = self.ui.sliders if self.ui else {}
         self.toggles = self.ui.toggles if self.ui else {}
@@ -258,7 +252,7 @@ class Explorer:
         """Make the window show ``new``, updating only the layers whose inputs changed (and ``redo``)."""
         if not isinstance(new, AppState):
             raise ValueError(f"apply needs an AppState, got {type(new).__name__}")
-        keys = layer_keys(new, self.panes)
+        keys = layer_keys(new, self.options.panes)
         changed = layers_to_update(self._keys, keys, redo, full_picture=self._preview_at_rest())
         old, self.state = self.state, new
         sv, iv = self.scene_view, self.image_view
@@ -282,7 +276,7 @@ class Explorer:
                     self._update_marker(new, probe())
             if sv is not None and {"labels", "glyphs", "light", "camera", "marker", "image", "marks"} & set(changed):
                 self._fit_glyphs()
-            if self.side:
+            if self.options.side:
                 if "readout" in changed or "marker" in changed or "image" in changed:
                     self._update_readout(new, probe())
                 if "legend" in changed:
@@ -328,8 +322,8 @@ class Explorer:
     # ================================================================ window actions
     def quit(self) -> None:
         """Leave the event loop (``q``, ``Esc``); :meth:`close` then closes the window."""
-        self.quit_requested = True
-        if self._shown:
+        self.screen.quit_requested = True
+        if self.screen.shown:
             self.interactor.TerminateApp()
 
     def save(self, path=None) -> Path:
@@ -358,18 +352,19 @@ class Explorer:
         """
         from .x11 import request_fullscreen, window_id
 
-        self.fullscreen = not self.fullscreen
-        if not self._shown:
+        screen = self.screen
+        screen.fullscreen = not screen.fullscreen
+        if not screen.shown:
             return
         rw = self.render_window
-        if request_fullscreen(window_id(rw), self.fullscreen):
+        if request_fullscreen(window_id(rw), screen.fullscreen):
             pass  # the window manager resizes the window: its ConfigureEvent lays it out again
-        elif self.fullscreen:
-            self._windowed = (tuple(rw.GetSize()), tuple(rw.GetPosition()))
+        elif screen.fullscreen:
+            screen.windowed = (tuple(rw.GetSize()), tuple(rw.GetPosition()))
             rw.SetPosition(0, 0)
             rw.SetSize(*rw.GetScreenSize())
-        elif self._windowed is not None:
-            size, position = self._windowed
+        elif screen.windowed is not None:
+            size, position = screen.windowed
             rw.SetSize(*size)
             rw.SetPosition(*position)
         self.relayout()
@@ -392,19 +387,8 @@ class Explorer:
     def later(self, name: str, seconds: float, fn: Callable[[], None]) -> None:
         """Run ``fn`` once, ``seconds`` from now, in the event loop (shown windows only); a later call with the
         same ``name`` replaces the pending one."""
-        if not self._shown:
-            return
-        if self._timer is None:
-            self._timer = self.interactor.AddObserver("TimerEvent", lambda o, e: self._on_timer())
-        self._later[name] = (time.perf_counter() + seconds, fn)
-        self.interactor.CreateOneShotTimer(max(1, int(seconds * 1000)))
-
-    def _on_timer(self) -> None:
-        now = time.perf_counter() + 0.05  # a timer may fire a little early
-        for name, (due, fn) in list(self._later.items()):
-            if due <= now:
-                del self._later[name]
-                self.guard(fn)
+        if self.screen.shown:
+            self.timers.later(name, seconds, fn)
 
     def refine(self) -> None:
         """Replace a preview by the full picture once the camera has come to rest (:mod:`explorer.app.preview`)."""
@@ -489,7 +473,7 @@ class Explorer:
         frame = None if self.image_view is None else self.frame
         outside = self.scene_view is not None and self.scene_view.glyphs_outside
         self.panel_model = panel_model(state, vectors, frame, self._marker(), self.glyph_scale, state.scene.size,
-                                       outside=outside, technique=not self.sizes.slide)
+                                       outside=outside, technique=not self.options.sizes.slide)
         self.panel.set_readout(self.panel_model.readout)
 
     def _legend(self) -> list:
@@ -514,31 +498,22 @@ class Explorer:
         size = tuple(self.render_window.GetSize())
         if size[0] < 64 or size[1] < 64:
             return
-        if not force and size == self._size:
+        if not force and size == self.screen.size:
             return
-        self._size = size
+        self.screen.size = size
         st = self.state
         s = st.scene if st is not None else Scene()
-        lay = compute_layout(size[0], size[1], aspect=s.size[0] / s.size[1], panes=self.panes,
-                             controls=self.controls, side=self.side, caption=st.caption if st else None,
-                             sizes=self.sizes)
+        opt = self.options
+        lay = compute_layout(size[0], size[1], aspect=s.size[0] / s.size[1], panes=opt.panes,
+                             controls=opt.controls, side=opt.side, caption=st.caption if st else None,
+                             sizes=opt.sizes)
         self.layout = lay
-        for name, ren in (("scene", self.scene_ren), ("image", self.image_ren)):
-            if name in lay.views:
-                ren.SetViewport(*lay.normalized(lay.views[name]))
-        if lay.side is not None:
-            self.side_ren.SetViewport(*lay.normalized(lay.side))
-        if lay.controls is not None:
-            self.controls_ren.SetViewport(*lay.normalized(lay.controls))
-        self.controls_ren.SetDraw(lay.controls is not None)
-        if lay.filler is not None:
-            self.filler_ren.SetViewport(*lay.normalized(lay.filler))
-        self.filler_ren.SetDraw(lay.filler is not None)
+        self.rens.place(lay)
         self.band.layout(lay)
         if self.ui is not None:
             self.ui.place(lay)
         if self.scene_view is not None:
-            self.scene_view.set_label_size(round(self.sizes.label * lay.font))
+            self.scene_view.set_label_size(round(opt.sizes.label * lay.font))
         self.help.layout(lay)
         if self.image_view is not None:
             self.image_view.fit_camera()
@@ -577,7 +552,7 @@ class Explorer:
 
     def render(self) -> None:
         """Redraw the window (off screen always; on screen once shown)."""
-        if (self.off_screen or self._shown) and not self._suppress_render:
+        if (self.options.off_screen or self.screen.shown) and not self._suppress_render:
             self.render_window.Render()
 
     def screenshot(self, path=None) -> np.ndarray:
@@ -603,7 +578,7 @@ class Explorer:
 
     def show(self) -> None:
         """Open the window and run its event loop until it is closed or ``q`` / ``Esc`` is pressed."""
-        self._shown = True
+        self.screen.shown = True
         self.input.bind_style()
         if self.picture_pending:
             self.later("first picture", 0.05, self.make_first_picture)  # the window is drawn first

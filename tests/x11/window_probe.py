@@ -80,14 +80,14 @@ def main(argv):
                       "probe": list(ex.state.probe)}), flush=True)
     ex.show()
     final = {
-        "quit": ex.quit_requested,
+        "quit": ex.screen.quit_requested,
         "amplitude": ex.state.scene.effective_amplitude,
         "max": hi,
         "glyph_boxes": ex.scene_view.glyph_screen_boxes(),
         "scene_view": ex.layout.views["scene"],
         "caption_heights": [h for h, (k, _) in zip(ex.band.heights(), ex.band.shown) if k == "text"],
         "caption_font": ex.layout.caption_font if ex.layout.caption else None,
-        "slider_heights": boxes_of(ex.controls_ren, [s.label for s in ex.sliders.values()]),
+        "slider_heights": boxes_of(ex.rens.controls, [s.label for s in ex.sliders.values()]),
         "slider_font": ex.layout.control_font,
         "errors": ex.errors,
         "picture_sizes": sizes,
@@ -100,7 +100,7 @@ def main(argv):
         "label_arrow_hits": label_arrow_hits(ex.scene_view.label_boxes, ex.scene_view.arrow_segments),
         "caption": ex.state.caption,
         "probe": list(ex.state.probe),
-        "fullscreen": ex.fullscreen,
+        "fullscreen": ex.screen.fullscreen,
         "window_size": list(ex.render_window.GetSize()),
         "layout_size": list(ex.layout.size),
     }
