@@ -1,8 +1,8 @@
 """The explorer window: one :class:`AppState`, two views that follow it, widgets that change it.
 
-This module is the composition. :class:`Explorer` owns a PyVista plotter whose
-render window holds the renderers the :class:`~explorer.app.layout.Layout` places:
-the 3D scene (:mod:`~explorer.app.view3d`), the CPU image (:mod:`~explorer.app.view2d`),
+This module is the composition. :class:`Explorer` owns a PyVista plotter whose render
+window holds the renderers (:mod:`~explorer.app.renderers`) the
+:class:`~explorer.app.layout.Layout` places: the 3D scene (:mod:`~explorer.app.view3d`), the CPU image (:mod:`~explorer.app.view2d`),
 the side column (:mod:`~explorer.app.side_panel`), the caption band, the control
 strip (:mod:`~explorer.app.vtk_widgets`) and the help overlay
 (:mod:`~explorer.app.help_overlay`). Input goes through :mod:`~explorer.app.events`;
