@@ -34,6 +34,7 @@ flat (``scene.amplitude``) and settable flat (``scene.replace(amplitude=0.01)``)
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -44,12 +45,30 @@ from .limits import check_scene_range
 from .representations import NORMAL_CONVENTIONS
 from .surfaces import SURFACES
 
-TECHNIQUE_NAMES = ("none", "blinn", "offset-map", "normal-map", "rotation", "emboss", "displacement")
 RENORM_MODES = ("none", "normalize", "cube")
 MAX_PIXELS = 4096 * 4096  # memory budget of one render: about 3 GiB of float64 buffers at most
 MAX_SAMPLES = 8  # samples per pixel along each axis (N x N per pixel)
 DEFAULT_TESSELLATION = {"plane": (32, 32), "sphere": (96, 48), "torus": (96, 48), "cylinder": (96, 24), "mesh": (0, 0)}
 DEFAULT_LIGHT_ANGLES = (-60.0, 35.0)  # azimuth, elevation in degrees: the one default light
+
+
+@functools.cache
+def technique_names() -> tuple[str, ...]:
+    """The registered techniques' names in the lecture's order (:mod:`explorer.render.techniques`).
+
+    Read from the registry when first asked for: its modules import this one.
+    """
+    from .render.techniques import TECHNIQUE_NAMES
+
+    return TECHNIQUE_NAMES
+
+
+def __getattr__(name: str):
+    """``TECHNIQUE_NAMES``: :func:`technique_names`."""
+    if name == "TECHNIQUE_NAMES":
+        return technique_names()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 # Amplitude a, in world units, that gives a clearly visible but still small bump.
 # Image heights span [0, 1] and vary by ~0.1 per texel edge; procedural ones span [-1, 1].
@@ -338,7 +357,7 @@ class Scene:
                 raise ValueError(f"scene part {part!r} must be a {cls.__name__}")
         if not isinstance(self.light, Light) or not isinstance(self.material, Material):
             raise ValueError("scene light and material must be a Light and a Material")
-        _choice(self.technique, TECHNIQUE_NAMES, "technique")
+        _choice(self.technique, technique_names(), "technique")
         object.__setattr__(self, "float32", bool(self.float32))
         # The supported numeric range (explorer/limits.py): emboss shift, a * max|B| against the surface size.
         check_scene_range(self.effective_amplitude, self.surface, self.height, self.emboss_shift, self.float32)

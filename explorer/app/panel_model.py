@@ -28,7 +28,7 @@ import numpy as np
 
 from ..bump import angle_between, bump_vectors, sample_surface
 from ..render.pixel import shading_at
-from .text import FORMULAS, MISTAKE_FORMULA, MISTAKE_TECHNIQUES, font_file, legend_lines
+from .text import FORMULAS, MISTAKE_FORMULAS, MISTAKE_TECHNIQUES, font_file, legend_lines
 from .view2d import marker_position, pixel_index
 
 
@@ -172,7 +172,8 @@ def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading
     """
     scene = state.scene
     u, v = state.probe
-    formula = MISTAKE_FORMULA if scene.mistake and scene.technique in MISTAKE_TECHNIQUES else FORMULAS[scene.technique]
+    formula = MISTAKE_FORMULAS[scene.technique] if scene.mistake and scene.technique in MISTAKE_TECHNIQUES \
+        else FORMULAS[scene.technique]
     lines = [f"u = {u:.3f}   v = {v:.3f}"]
     if technique:
         lines += [f"technique: {scene.technique}", f"  {formula}"]

@@ -12,6 +12,8 @@ from __future__ import annotations
 from functools import lru_cache
 from pathlib import Path
 
+from ..render.techniques import TECHNIQUES
+
 # Arrow name -> (colour, legend text with the formula). Colours: u red and v green as on axes,
 # normals blue, the offset amber, the perturbed normal magenta, the light pale yellow.
 ARROWS = {
@@ -25,21 +27,11 @@ ARROWS = {
 }
 MISTAKE_LEGEND = {"N": "n = N/\u2016N\u2016  (the mistake)", "N'": "N\u2032 = n + D  (the mistake)"}
 
-# Technique -> the formula its picture shades with.
-FORMULAS = {
-    "none": "N\u2032 = n  (no bump)",
-    "blinn": "N\u2032 = Ou\u00d7Ov + D per pixel",
-    "offset-map": "N\u2032 = Ou\u00d7Ov + D, (Bu,Bv) stored",
-    "normal-map": "N\u2032\u00b7L in tangent space",
-    "rotation": "N\u2032 = R(q) n, q stored",
-    "emboss": "N\u00b7L + k[B(u,v) \u2212 B(u+\u0394)]",
-    "displacement": "O\u2032 = O + aBn, own normal",
-}
-MISTAKE_FORMULA = "N\u2032 = n + D  (the mistake)"
-# The techniques whose picture the mistake changes (their N' is Blinn's, baked or not; see
-# explorer.bump.BlinnTerms.normal). Emboss has no normal, displacement its own, none no bump:
-# the mistake moves only the arrows there, and the readout says so.
-MISTAKE_TECHNIQUES = ("blinn", "offset-map", "normal-map", "rotation")
+# Technique -> the formula its picture shades with, and with the mistake where it changes the picture
+# (each technique module's own lines; see explorer.render.techniques.base.Technique).
+FORMULAS = {name: t.formula for name, t in TECHNIQUES.items()}
+MISTAKE_FORMULAS = {name: t.mistake_formula for name, t in TECHNIQUES.items() if t.mistake_formula}
+MISTAKE_TECHNIQUES = tuple(MISTAKE_FORMULAS)
 
 _ASCII = {"\u2202": "d", "\u00d7": "x", "\u2212": "-", "\u2032": "'", "\u00b7": ".", "\u0394": "d", "\u00b0": " deg",
           "\u2220": "angle", "\u2016": "|", "\u2014": "-", "\u2190": "<-", "\u2192": "->", "\u2191": "up", "\u2193": "down"}

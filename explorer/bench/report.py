@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..render.techniques import TECHNIQUES
 from .measure import pareto_front
 
 TRADE_COLUMNS = ("id", "group", "label", "surface", "height", "reference", "amp_rel", "amplitude", "technique", "options",
@@ -38,8 +39,7 @@ TRADE_COLUMNS = ("id", "group", "label", "surface", "height", "reference", "amp_
 SCALING_COLUMNS = ("kind", "technique", "size", "pixels", "covered", "tessellation", "displace_tessellation", "triangles",
                    "full_ms", "reshade_ms", "peak_full_mb", "peak_reshade_mb")
 DPI = 96
-COLOURS = {"none": "#7f7f7f", "blinn": "#1f77b4", "offset-map": "#17becf", "normal-map": "#d62728",
-           "rotation": "#9467bd", "emboss": "#ff7f0e", "displacement": "#2ca02c"}
+COLOURS = {name: t.colour for name, t in TECHNIQUES.items()}  # each technique module's own
 
 
 def _finite(x) -> bool:

@@ -1,4 +1,4 @@
-"""The bump-mapping techniques of the lecture, one module each, in one registry.
+"""The bump-mapping techniques of the lecture, one module each, found by one registry.
 
 =============== ============================== ==========================================
 technique       module                         slide
@@ -12,23 +12,50 @@ technique       module                         slide
 ``displacement``:mod:`.displacement`           Surface Displacement
 =============== ============================== ==========================================
 
-To add a technique: write a module with a ``TECHNIQUE`` (see
-:class:`~explorer.render.techniques.base.Technique`), declare the maps it derives
-with :func:`explorer.render.context.derived`, list it in ``_MODULES`` below and its
-name in :data:`explorer.scene.TECHNIQUE_NAMES` (a test holds the two equal).
+To add a technique: write one module in this package with a ``TECHNIQUE`` (a
+:class:`~explorer.render.techniques.base.Technique`: its name, slide, formula line,
+colour, place in the lecture's order and numpy ``shade``), and declare the maps it
+derives with :func:`explorer.render.context.derived` (typed on
+:class:`~explorer.render.context.ShadeContext`). Every module of this package that
+has a ``TECHNIQUE`` is one; a module elsewhere is one when its distribution names it
+in the entry point group ``bump_explorer.techniques`` (``name = "package.module"``).
+Every list of techniques (the command line's, the app's selector, the trade's, the
+plots' colours, the app's formula lines) is read from :data:`TECHNIQUES`.
 """
 
 from __future__ import annotations
 
+import pkgutil
 from importlib import import_module
+from importlib.metadata import entry_points
 
 from .base import Shading, Technique
 
-_MODULES = ("none", "blinn", "offset_map", "normal_map", "rotation", "emboss", "displacement")
+ENTRY_POINTS = "bump_explorer.techniques"
 
-TECHNIQUES: dict[str, Technique] = {}
-for _module in _MODULES:
-    _t = import_module(f"{__name__}.{_module}").TECHNIQUE
-    TECHNIQUES[_t.name] = _t
 
-__all__ = ["TECHNIQUES", "Shading", "Technique"]
+def _modules():
+    """Every technique module: this package's (all of them imported here), then the entry points'."""
+    for info in pkgutil.iter_modules(__path__):
+        yield import_module(f"{__name__}.{info.name}")
+    for point in entry_points(group=ENTRY_POINTS):
+        yield point.load()
+
+
+def _registry() -> dict[str, Technique]:
+    """The techniques by name, in the lecture's order (:attr:`Technique.order`, then name)."""
+    found: dict[str, Technique] = {}
+    for module in _modules():
+        t = getattr(module, "TECHNIQUE", None)
+        if t is None:
+            continue
+        if t.name in found:
+            raise ValueError(f"technique {t.name!r} is registered twice ({module.__name__})")
+        found[t.name] = t
+    return {t.name: t for t in sorted(found.values(), key=lambda t: (t.order, t.name))}
+
+
+TECHNIQUES: dict[str, Technique] = _registry()
+TECHNIQUE_NAMES: tuple[str, ...] = tuple(TECHNIQUES)
+
+__all__ = ["TECHNIQUES", "TECHNIQUE_NAMES", "Shading", "Technique"]

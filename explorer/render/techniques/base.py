@@ -22,6 +22,11 @@ from ..context import ShadeContext
 from ..raster import Raster
 
 
+# The formula of every technique whose N' is Blinn's (baked or not) with ``bump.mistake`` on:
+# the unit n instead of Ou x Ov (see explorer.bump.BlinnTerms.normal).
+BLINN_MISTAKE = "N\u2032 = n + D  (the mistake)"
+
+
 @dataclass(frozen=True)
 class Shading:
     """Per-pixel result of a technique, over the covered pixels (P of them).
@@ -76,6 +81,15 @@ class Technique:
     facing : callable
         ``facing(ctx)``: per pixel of ``pixels(ctx)`` +1, or -1 where it sees its triangle's
         back and is lit by -N'; None where every pixel sees a front.
+    formula : str
+        The formula its picture shades with, as the app's readout shows it.
+    mistake_formula : str or None
+        The formula with ``bump.mistake`` on, where the mistake changes its picture (None: the
+        mistake moves only the arrows).
+    colour : str
+        Its colour in the benchmark plots.
+    order : int
+        Its place in the lecture's order: every list of techniques is sorted by it (then by name).
     """
 
     name: str
@@ -86,6 +100,10 @@ class Technique:
     pixels: Callable[[ShadeContext], Raster] = undisplaced
     inputs: Callable[[ShadeContext], list] | None = None
     facing: Callable[[ShadeContext], np.ndarray | None] = undisplaced_facing
+    formula: str = ""
+    mistake_formula: str | None = None
+    colour: str = "black"
+    order: int = 100
 
 
 def facing_normal(facing, normal):
@@ -123,11 +141,13 @@ def light_world_fast(ctx: ShadeContext, base, bump, amplitude: float, out: np.nd
                         facing_array(ctx.facing), *kernels.material_args(s.material, s.light), ctx.raster.index, out)
 
 
-def blinn_technique(name: str, slide: str, summary: str, terms: Callable[[ShadeContext], "BlinnTerms"]) -> Technique:
+def blinn_technique(name: str, slide: str, summary: str, terms: Callable[[ShadeContext], "BlinnTerms"],
+                    **record) -> Technique:
     """A technique that lights Blinn's N' = origin + a G from the terms ``terms(ctx)``.
 
     ``blinn`` and ``offset-map`` differ only in where Bu and Bv come from (the height
-    field, or the stored offset-vector map): both are this, with their own terms.
+    field, or the stored offset-vector map): both are this, with their own terms and
+    ``record`` (formula, colour, order: :class:`Technique`'s fields).
     """
 
     def shade(ctx: ShadeContext) -> Shading:
@@ -141,4 +161,4 @@ def blinn_technique(name: str, slide: str, summary: str, terms: Callable[[ShadeC
         t = terms(ctx)
         return [t.base, t.g, ctx.geometry.n, ctx.view_dirs]
 
-    return Technique(name, slide, summary, shade, fast, inputs=inputs)
+    return Technique(name, slide, summary, shade, fast, inputs=inputs, mistake_formula=BLINN_MISTAKE, **record)

@@ -13,4 +13,4 @@ from __future__ import annotations
 from .base import blinn_technique
 
 TECHNIQUE = blinn_technique("blinn", "Bump Mapping", "N' = Ou x Ov + D from the height derivatives, per pixel",
-                            lambda ctx: ctx.blinn)
+                            lambda ctx: ctx.blinn, formula="N′ = Ou×Ov + D per pixel", colour="#1f77b4", order=1)

@@ -105,4 +105,5 @@ def inputs(ctx) -> list:
 
 
 TECHNIQUE = Technique("displacement", "Surface Displacement", "true displacement O' = O + a B n (reference)", shade,
-                      fast, pixels=pixels, inputs=inputs, facing=lambda ctx: ctx.displaced_facing)
+                      fast, pixels=pixels, inputs=inputs, facing=lambda ctx: ctx.displaced_facing,
+                      formula="O′ = O + aBn, own normal", colour="#2ca02c", order=6)

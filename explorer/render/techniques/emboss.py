@@ -137,5 +137,5 @@ def inputs(ctx) -> list:
 
 
 TECHNIQUE = Technique("emboss", "Emboss Bump Mapping", "shift towards the light, subtract, add to N.L", shade, fast,
-                      inputs=inputs)
+                      inputs=inputs, formula="N·L + k[B(u,v) − B(u+Δ)]", colour="#ff7f0e", order=5)
 

@@ -20,4 +20,5 @@ def inputs(ctx) -> list:
     return [n, n, n, ctx.view_dirs]
 
 
-TECHNIQUE = Technique("none", "Basic Idea", "smooth shading with the unbumped normal", shade, fast, inputs=inputs)
+TECHNIQUE = Technique("none", "Basic Idea", "smooth shading with the unbumped normal", shade, fast, inputs=inputs,
+                      formula="N′ = n  (no bump)", colour="#7f7f7f", order=0)

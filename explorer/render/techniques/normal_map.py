@@ -40,7 +40,7 @@ from .. import kernels
 from ..camera import Camera
 from ..context import blinn_at, derived, frame_of, geometry_at, gradient_at, rasterizer
 from ..mesh import TriMesh, mesh_geometry
-from .base import Shading, Technique, facing_array, facing_normal
+from .base import BLINN_MISTAKE, Shading, Technique, facing_array, facing_normal
 
 # Looks at the unit uv square from +z: pixel rows run from v = 1 down, as texel rows do.
 UV_CAMERA = Camera(eye=(0.5, 0.5, 2.0), target=(0.5, 0.5, 0.0), up=(0.0, 1.0, 0.0), orthographic=True, ortho_height=1.0)
@@ -261,4 +261,5 @@ def inputs(ctx) -> list:
 
 
 TECHNIQUE = Technique("normal-map", "Dot3 Bump Mapping", "tangent-space normal map, per-vertex light in tangent space",
-                      shade, fast, inputs=inputs)
+                      shade, fast, inputs=inputs, formula="N′·L in tangent space", mistake_formula=BLINN_MISTAKE,
+                      colour="#d62728", order=3)

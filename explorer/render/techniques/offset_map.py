@@ -53,4 +53,5 @@ def offset_blinn(q):
 
 
 TECHNIQUE = blinn_technique("offset-map", "Bump Mapping Representation", "N' from a stored (Bu, Bv) offset-vector map",
-                            lambda ctx: ctx.offset_blinn)
+                            lambda ctx: ctx.offset_blinn, formula="N′ = Ou×Ov + D, (Bu,Bv) stored", colour="#17becf",
+                            order=2)

@@ -20,7 +20,7 @@ from ..jit import njit, prange
 from ...representations import normalize_quat, quat_rotate, rotation_map as rotation_map_reference
 from ...texture import TextureMap
 from ..context import derived
-from .base import Technique, light_world, light_world_fast
+from .base import BLINN_MISTAKE, Technique, light_world, light_world_fast
 
 
 def rotated_reference(rotation_map, stencil, frame) -> np.ndarray:
@@ -204,4 +204,5 @@ def inputs(ctx) -> list:
 
 
 TECHNIQUE = Technique("rotation", "Bump Mapping Representation", "n rotated by a stored quaternion map", shade, fast,
-                      inputs=inputs)
+                      inputs=inputs, formula="N′ = R(q) n, q stored", mistake_formula=BLINN_MISTAKE, colour="#9467bd",
+                      order=4)
