@@ -14,6 +14,10 @@ probe's vectors...) is a function registered with the parts of the state it read
 * the tests change every part a quantity does not read and assert that the
   cached object comes back (``tests/test_derive.py``).
 
+Each context class types its registry's quantities as class annotations (``raster: Raster``),
+so a reader and a type checker see them; every declared quantity is an attribute of the
+context classes bound to its registry (:class:`QuantityAttribute`), and nothing else is.
+
 Nothing here knows about rendering or VTK: the CPU renderer's
 :class:`~explorer.render.context.ShadeContext` and the app's 3D layers are two
 :class:`Derived` contexts over two registries.
@@ -23,7 +27,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any, Callable
+from typing import Any, Callable, ClassVar
 
 from .memo import Memo
 
@@ -60,6 +64,7 @@ class Registry:
     def __init__(self, name: str):
         self.name = name
         self.quantities: dict[str, Quantity] = {}
+        self.contexts: list[type] = []  # the Derived classes over this registry (they get every quantity)
 
     def derived(self, reads=(), uses=(), cached: bool = True, name: str | None = None):
         """Declare ``fn(scope)`` as a quantity (named after the function unless ``name`` says)."""
@@ -68,11 +73,19 @@ class Registry:
             q = Quantity(name or fn.__name__, fn, tuple(reads), tuple(uses), cached)
             if q.name in self.quantities:
                 raise ValueError(f"{self.name}: quantity {q.name!r} declared twice")
+            for cls in self.contexts:
+                _attach(cls, q.name)
             self.quantities[q.name] = q
             self.reads_of.cache_clear()
             return fn
 
         return register
+
+    def bind(self, cls: type) -> None:
+        """Give the context class ``cls`` every quantity of this registry, now and declared later."""
+        self.contexts.append(cls)
+        for name in self.quantities:
+            _attach(cls, name)
 
     def __contains__(self, name: str) -> bool:
         return name in self.quantities
@@ -108,6 +121,30 @@ class Registry:
         return self is other
 
 
+class QuantityAttribute:
+    """A context's attribute for one quantity: ``context.raster`` is :meth:`Derived.value` of ``raster``."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __get__(self, context, owner=None):
+        return self if context is None else context.value(self.name)
+
+
+def _attach(cls: type, name: str) -> None:
+    """Make quantity ``name`` an attribute of the context class ``cls``."""
+    if name.startswith("_") or not isinstance(getattr(cls, name, QuantityAttribute(name)), QuantityAttribute):
+        raise ValueError(f"{cls.__name__}: quantity {name!r} would hide an attribute")
+    setattr(cls, name, QuantityAttribute(name))
+
+
+def typed_quantities(cls: type) -> tuple[str, ...]:
+    """The quantities ``cls`` types: its own annotated names (tests hold them equal to its registry's)."""
+    return tuple(name for name in cls.__dict__.get("__annotations__", {}) if not name.startswith("_"))
+
+
 class Scope:
     """What one quantity's computation may read: its declared parts and quantities.
 
@@ -141,12 +178,17 @@ class Derived:
 
     ``context.raster`` computes (or fetches) the quantity ``raster``: from the memo
     under the key of what it reads when it is ``cached``, else once per context.
-    Subclasses set ``registry`` and say how the state reads (:meth:`state_key`,
-    :meth:`scoped_state`).
+    Subclasses set ``registry``, type its quantities as class annotations, and say
+    how the state reads (:meth:`state_key`, :meth:`scoped_state`).
     """
 
-    registry: Registry
-    trace: dict | None = None  # tests set a dict to collect every Scope computed, by quantity
+    registry: ClassVar[Registry]
+    trace: ClassVar[dict | None] = None  # tests set a dict to collect every Scope computed, by quantity
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if "registry" in cls.__dict__:
+            cls.registry.bind(cls)
 
     def __init__(self, state, memo: Memo, options=None):
         self.state = state
@@ -164,13 +206,11 @@ class Derived:
         """The cache key of quantity ``name`` in this state."""
         return self.state_key(self.registry.reads_of(name))
 
-    def __getattr__(self, name):
-        registry = type(self).registry
-        if name.startswith("_") or name not in registry:
-            raise AttributeError(f"{type(self).__name__} has no attribute or quantity {name!r}")
-        values = self.__dict__["_values"]
+    def value(self, name: str):
+        """Quantity ``name`` in this state (``context.name`` is this)."""
+        values = self._values
         if name not in values:
-            q = registry[name]
+            q = self.registry[name]
             if q.cached:
                 values[name] = self.memo.get(name, self.key_of(name), lambda: q.compute(Scope(self, q)))
             else:

@@ -219,3 +219,42 @@ def test_renderer_names_no_technique_and_blinn_is_written_once():
     hits = [(p.relative_to(root), i) for p in root.rglob("*.py") for i, line in enumerate(p.read_text().splitlines())
             if pattern.search(line)]
     assert len(hits) == 1 and hits[0][0] == Path("bump.py"), hits
+
+
+def test_every_quantity_is_a_typed_attribute_of_its_context():
+    """The contexts' annotations name exactly their registries' quantities (complete once explorer.render.quantities
+    is imported), each an attribute of the class; a name that is no quantity is no attribute."""
+    from explorer.derive import QuantityAttribute, typed_quantities
+    from explorer.render.quantities import QUANTITIES as COMPLETE
+
+    assert COMPLETE is QUANTITIES
+    for cls, registry in ((ShadeContext, QUANTITIES), (AppContext, APP_QUANTITIES)):
+        assert sorted(typed_quantities(cls)) == sorted(registry.quantities), cls.__name__
+        assert all(isinstance(vars(cls)[name], QuantityAttribute) for name in registry.quantities)
+    ctx = Renderer().context(Scene(**BASE))
+    assert ctx.raster is ctx.value("raster") is ctx.raster  # computed once per context
+    with pytest.raises(AttributeError):
+        ctx.no_such_quantity
+
+
+def test_a_quantity_declared_after_its_context_is_one_of_its_attributes():
+    reg = Registry("later")
+
+    class Ctx(Derived):
+        registry = reg
+        doubled: float
+
+        def scoped_state(self, reads):
+            return ScopedScene(self.state, reads)
+
+    with pytest.raises(AttributeError):
+        Ctx(Scene(amplitude=0.25), Memo()).doubled  # typed, not declared yet: nothing computes it
+
+    @reg.derived(reads=("bump.amplitude",))
+    def doubled(q):
+        return 2 * q.scene.amplitude
+
+    assert Ctx(Scene(amplitude=0.25), Memo()).doubled == 0.5
+    with pytest.raises(ValueError, match="would hide an attribute"):
+        reg.derived(name="scoped_state")(doubled)
+    assert "scoped_state" not in reg

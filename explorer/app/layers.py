@@ -11,7 +11,7 @@ The 3D view's data (the probe's vectors, the N' field) are derived quantities of
 :data:`APP_QUANTITIES` over the same state; those it shares with the CPU image (the
 height field, meshes, the baked normal map) are the renderer's own quantities,
 fetched through its cache with the reads the renderer declares for them
-(:data:`explorer.render.context.QUANTITIES`), so both views compute them once.
+(:data:`explorer.render.quantities.QUANTITIES`), so both views compute them once.
 """
 
 from __future__ import annotations
@@ -20,12 +20,13 @@ import numpy as np
 
 from ..bump import BumpSamples, bump_samples, bump_vectors
 from ..derive import Derived, Registry
-from ..render.context import QUANTITIES as RENDER
-from ..render.mesh import grid_uv
+from ..heights import HeightField
+from ..render.mesh import TriMesh, grid_uv
+from ..render.quantities import QUANTITIES as RENDER
 from ..representations import encode_rgb8
 from ..scene import PARTS, ScopedScene
-from ..surfaces import make_surface
-from ..texture import texel_centres
+from ..surfaces import Surface, make_surface
+from ..texture import TextureMap, texel_centres
 from ..vecmath import normalize
 from .state import APP_FIELDS
 
@@ -70,6 +71,18 @@ class AppContext(Derived):
 
     registry = APP_QUANTITIES
 
+    # Its quantities: the renderer's (SHARED), and those declared by ``@derived`` below.
+    surface: Surface | None
+    height: HeightField
+    mesh: TriMesh
+    displaced_mesh: TriMesh
+    normal_map: TextureMap
+    probe_samples: BumpSamples
+    probe_vectors: dict
+    normal_field: tuple[np.ndarray, np.ndarray]
+    height_texture: np.ndarray
+    normal_texture: np.ndarray
+
     def __init__(self, state, memo, render):
         super().__init__(state, memo)
         self.render = render
@@ -77,10 +90,10 @@ class AppContext(Derived):
     def scoped_state(self, reads):
         return ScopedAppState(self.state, reads)
 
-    def __getattr__(self, name):
+    def value(self, name: str):
         if name in SHARED:  # computed (once) by the renderer, in its cache
             return getattr(self.render.context(self.state.scene), name)
-        return super().__getattr__(name)
+        return super().value(name)
 
 
 def _computed_by_the_renderer(q):

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -31,6 +32,13 @@ from ..vecmath import normalize
 from .camera import Camera, preset_camera
 from .mesh import load_mesh, mesh_geometry, tessellate
 from .raster import Raster, rasterize, rasterize_reference
+
+if TYPE_CHECKING:
+    from ..bump import BlinnTerms
+    from ..heights import HeightField
+    from ..surfaces import Surface
+    from ..texture import Stencil, TextureMap
+    from .mesh import DisplacementSamples, TriMesh
 
 QUANTITIES = Registry("render")
 ONE_SHOT_PIXELS = 1024 * 1024  # below this, one picture by numpy takes less than starting the compiled kernels
@@ -78,6 +86,47 @@ class ShadeContext(Derived):
     """
 
     registry = QUANTITIES
+
+    # Its quantities, each declared with what it reads by ``@derived`` below,
+    camera: Camera
+    surface: Surface | None
+    height: HeightField
+    bump_field: HeightField
+    amplitude: float
+    dtype: type[np.floating]
+    loaded_mesh: TriMesh | None
+    mesh: TriMesh
+    raster: Raster
+    background: np.ndarray
+    uv: np.ndarray
+    geometry: SurfaceSample
+    frame: TangentFrame
+    heights: np.ndarray
+    uv_footprint: np.ndarray
+    gradient: tuple[np.ndarray, np.ndarray]
+    blinn: BlinnTerms
+    exact_normal: np.ndarray
+    facing: np.ndarray | None
+    light_dirs: np.ndarray
+    view_dirs: np.ndarray
+    half_dirs: np.ndarray
+    vertex_frame: TangentFrame
+    vertex_view_dirs: np.ndarray
+    vertex_light_tangent: tuple[np.ndarray, np.ndarray]
+    map_resolution: tuple[int, int]
+    map_stencil: Stencil
+    # or in the module of the technique that derives it (explorer.render.techniques).
+    displacement_samples: DisplacementSamples
+    displaced_mesh: TriMesh
+    displaced_raster: Raster
+    displaced_facing: np.ndarray | None
+    texel_terms: BlinnTerms
+    normal_map: TextureMap
+    map_normal_tangent: np.ndarray
+    offset_map: TextureMap
+    offset_blinn: BlinnTerms
+    rotation_map: TextureMap
+    rotated_normal: np.ndarray
 
     def __init__(self, scene: Scene, memo, options: "RenderOptions | None" = None):
         super().__init__(scene, memo, options or RenderOptions())
