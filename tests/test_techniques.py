@@ -58,13 +58,16 @@ print(json.dumps({
 
 
 def _plugin_folder(root):
-    """A folder with the plugin module and the metadata of a distribution naming it in the entry point group."""
-    root.mkdir()
-    (root / "smooth_again_technique.py").write_text(textwrap.dedent(PLUGIN), encoding="utf-8")
-    info = root / "smooth_again-0.dist-info"
+    """A folder with a package holding the plugin module, and the metadata of a distribution naming the module in
+    the entry point group."""
+    package = root / "more_techniques"
+    package.mkdir(parents=True)
+    (package / "__init__.py").write_text("")
+    (package / "smooth_again.py").write_text(textwrap.dedent(PLUGIN), encoding="utf-8")
+    info = root / "more_techniques-0.dist-info"
     info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: smooth-again\nVersion: 0\n")
-    (info / "entry_points.txt").write_text("[bump_explorer.techniques]\nsmooth-again = smooth_again_technique\n")
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: more-techniques\nVersion: 0\n")
+    (info / "entry_points.txt").write_text("[bump_explorer.techniques]\nsmooth-again = more_techniques.smooth_again\n")
     return root
 
 
