@@ -379,6 +379,10 @@ class Scene:
         """The cache key of a quantity that reads exactly ``reads`` (part or ``part.field`` names)."""
         return tuple(self.read(name) for name in reads)
 
+    def scoped(self, reads) -> "ScopedScene":
+        """This scene seen through a quantity's declaration ``reads``: nothing else can be read."""
+        return ScopedScene(self, reads)
+
     # ------------------------------------------------------------ derived settings
     @property
     def is_image_height(self) -> bool:

@@ -25,7 +25,6 @@ from ..frame import TangentFrame
 from ..heights import ImageHeight, make_height
 from ..lighting import BACKGROUND, half_vector
 from ..representations import range_compress_8bit
-from ..scene import Scene, ScopedScene
 from ..surfaces import make_surface
 from ..texture import bilinear_stencil
 from ..vecmath import normalize
@@ -128,12 +127,12 @@ class ShadeContext(Derived):
     rotation_map: TextureMap
     rotated_normal: np.ndarray
 
-    def __init__(self, scene: Scene, memo, options: "RenderOptions | None" = None):
+    def __init__(self, scene, memo, options: "RenderOptions | None" = None):
         super().__init__(scene, memo, options or RenderOptions())
         self.scene = scene
 
     def scoped_state(self, reads):
-        return ScopedScene(self.scene, reads)
+        return self.scene.scoped(reads)
 
     def exact_error(self, raster: Raster, normal) -> np.ndarray:
         """Degrees between ``normal`` at ``raster``'s pixels and the exact displaced normal there."""
