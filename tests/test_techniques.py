@@ -45,14 +45,19 @@ out = Path(sys.argv[1])
 help_text = io.StringIO()
 with contextlib.redirect_stdout(help_text), contextlib.suppress(SystemExit):
     main(["render", "--help"])
-codes = [main(["render", "--technique", t, "--size", "40", "-o", str(out / f"{t}.png")]) for t in ("smooth-again", "none")]
+codes = [main(["render", "--technique", t, "--size", "40", "-o", str(out / f"{t}.png")])
+         for t in ("smooth-again", "none")]
 images = [np.asarray(Image.open(out / f"{t}.png")) for t in ("smooth-again", "none")]
+bench_error = io.StringIO()
+with contextlib.redirect_stderr(bench_error):
+    bench = main(["bench", "render", "--techniques", "smooth-again", "--sizes", "16"])
 print(json.dumps({
     "names": list(TECHNIQUE_NAMES), "help": " ".join(help_text.getvalue().split()), "codes": codes,
     "same_picture": bool(np.array_equal(*images)), "lit": float(images[0].std()),
     "selector": list(SLIDERS["technique"].choices), "formula": FORMULAS.get("smooth-again"),
     "colour": COLOURS.get("smooth-again"),
     "trade": sorted({c.scene.technique for c in build_configs(QUICK, out)}),
+    "bench": [bench, bench_error.getvalue()],
 }))
 '''
 
@@ -78,8 +83,8 @@ def test_a_technique_from_one_new_module_appears_everywhere(tmp_path):
     out = tmp_path / "out"
     out.mkdir()
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, (str(folder), os.environ.get("PYTHONPATH"))))}
-    proc = subprocess.run([sys.executable, "-c", PROBE, str(out)], capture_output=True, text=True, encoding="utf-8", env=env,
-                          timeout=600)
+    proc = subprocess.run([sys.executable, "-c", PROBE, str(out)], capture_output=True, text=True, encoding="utf-8",
+                          env=env, timeout=600)
     assert proc.returncode == 0, proc.stderr
     seen = json.loads(proc.stdout.strip().splitlines()[-1])
     assert seen["names"] == list(TECHNIQUE_NAMES) + ["smooth-again"]  # after the lecture's own (default order)
@@ -89,6 +94,9 @@ def test_a_technique_from_one_new_module_appears_everywhere(tmp_path):
     assert seen["selector"] == seen["names"]
     assert seen["formula"] == "N′ = n  (once more)" and seen["colour"] == "#123456"
     assert "smooth-again" in seen["trade"] and set(TECHNIQUE_NAMES) <= set(seen["trade"])
+    # bench render measures a re-shade's memory floor from the arrays a technique names; this one names none
+    assert seen["bench"] == [2, "bump-explorer: error: technique 'smooth-again' names no re-shade inputs; choose from "
+                             + ", ".join(TECHNIQUE_NAMES) + "\n"]
 
 
 def test_without_the_plugin_the_lists_are_the_packages_own():

@@ -32,14 +32,17 @@ import sys
 
 import numpy as np
 
-from ..scene import TECHNIQUE_NAMES
+from ..render.techniques import TECHNIQUES
 from .interaction import median_ms as _median_ms
+
+MEASURED = tuple(name for name, t in TECHNIQUES.items() if t.inputs)  # those that name what their re-shade reads
 
 
 
 def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sizes", default="512", help="comma-separated square image sizes (default 512, where the goals are)")
-    p.add_argument("--techniques", default=",".join(TECHNIQUE_NAMES), help="comma-separated techniques (default all)")
+    p.add_argument("--techniques", default=",".join(MEASURED),
+                   help="comma-separated techniques (default all that name their re-shade inputs)")
     p.add_argument("--repeats", type=int, default=7, help="runs per figure; the median is printed (default 7)")
     p.add_argument("--surface", default="sphere", help="surface (default sphere)")
     p.add_argument("--height", default="brick", help="height field (default brick)")
@@ -47,8 +50,6 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 def reshade_inputs(ctx) -> list[np.ndarray]:
     """The per-pixel arrays the re-shade of ``ctx.scene.technique`` reads (for the memory floor)."""
-    from ..render.techniques import TECHNIQUES
-
     return TECHNIQUES[ctx.scene.technique].inputs(ctx)
 
 
@@ -187,8 +188,9 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--sizes must be comma-separated integers, got {args.sizes!r}") from None
     techniques = args.techniques.split(",")
     for t in techniques:
-        if t not in TECHNIQUE_NAMES:
-            raise UsageError(f"unknown technique {t!r}; choose from {', '.join(TECHNIQUE_NAMES)}")
+        if t not in MEASURED:
+            why = "names no re-shade inputs" if t in TECHNIQUES else "is unknown"
+            raise UsageError(f"technique {t!r} {why}; choose from {', '.join(MEASURED)}")
     if args.repeats < 1:
         raise UsageError("--repeats must be at least 1")
 
