@@ -21,7 +21,7 @@ def _changed(a: AppState, b: AppState, panes="both") -> set:
 
 def test_app_package_and_explore_command_import_without_vtk():
     assert_no_vtk_after("import explorer.app, explorer.app.state, explorer.app.layout, explorer.app.keymap, "
-                        "explorer.app.typeset, explorer.app.formulas, explorer.app.text, explorer.app.window, "
+                        "explorer.app.typeset, explorer.app.formulas, explorer.app.window, "
                         "explorer.commands.explore, explorer.bench.app, explorer.app.sizes, explorer.app.colours, "
                         "explorer.app.onscreen, explorer.app.side_panel, explorer.app.help_overlay, "
                         "explorer.app.widget_specs, explorer.app.vtk_widgets, explorer.app.events, "
