@@ -3,10 +3,10 @@
 Slide "Bump Mapping in Graphics Hardware": lighting for every fragment is N.L for
 the diffuse and (N.H)^8 for the specular term. Here
 
-    colour = ka albedo + kd max(0, N.L) albedo light + ks max(0, N.H)^s light,
+    colour = (ka + kd max(0, N.L)) albedo light + ks max(0, N.H)^s light,
 
-clamped to [0, 1], with H = normalize(L + V), s = 8 by default, and the specular
-term zeroed where N.L <= 0 (no highlight on the unlit side). The same functions
+clamped to [0, 1]: the ambient term too is tinted by the light's colour. H = normalize(L + V),
+s = 8 by default, and the specular term is zeroed where N.L <= 0 (no highlight on the unlit side). The same functions
 serve world-space and tangent-space vectors (Dot3 lights in tangent space).
 """
 
@@ -131,7 +131,7 @@ def diffuse_specular(n, l, h, shininess: float = 8.0) -> tuple[np.ndarray, np.nd
 def combine(diffuse, specular, material: Material, light: Light, extra=0.0) -> np.ndarray:
     """RGB colour (..., 3) from the two terms; ``extra`` is added to the intensity (emboss).
 
-    colour = ka albedo + (kd diffuse + extra) albedo light + ks specular light, clamped.
+    colour = (ka + kd diffuse + extra) albedo light + ks specular light, clamped (ambient tinted by the light).
     """
     albedo = np.asarray(material.albedo)
     lc = np.asarray(light.colour)

@@ -241,6 +241,13 @@ def filtered_image_errors(rgb, reference_rgb) -> tuple[float, float, float]:
 # ----------------------------------------------------------------------------- height files
 
 
+def downsample(values: np.ndarray, texels: int) -> np.ndarray:
+    """``values`` box-averaged to ``texels`` x ``texels`` (the rows and columns beyond a whole multiple dropped)."""
+    h, w = values.shape
+    fy, fx = h // texels, w // texels
+    return values[: texels * fy, : texels * fx].reshape(texels, fy, texels, fx).mean(axis=(1, 3))
+
+
 def write_height_file(path, values) -> str:
     """Write a height image that ``Scene.height`` can name; returns the path as a string.
 

@@ -35,7 +35,7 @@ def variants(blurs) -> list[tuple[str, float]]:
 def operator_study(resolutions, noises, blurs, brick_resolutions) -> list[dict]:
     """Rows {height, texels, noise, operator, blur, rel_err} (see the module docstring)."""
     from ..images import bundled_height
-    from .trade import _downsample
+    from .measure import downsample
 
     uv = np.random.default_rng(7).random((POINTS, 2))
     rows = []
@@ -52,10 +52,10 @@ def operator_study(resolutions, noises, blurs, brick_resolutions) -> list[dict]:
     full = np.asarray(brick.values, dtype=np.float64)
     fine_u, fine_v = derivative_maps(full, "central", 0.0, brick.wrap)
     for n in brick_resolutions:
-        ref_u, ref_v = _downsample(fine_u, n), _downsample(fine_v, n)
+        ref_u, ref_v = downsample(fine_u, n), downsample(fine_v, n)
         norm = np.mean(ref_u ** 2 + ref_v ** 2)
         for op, blur in variants(blurs):
-            bu, bv = derivative_maps(_downsample(full, n), op, blur, brick.wrap)
+            bu, bv = derivative_maps(downsample(full, n), op, blur, brick.wrap)
             err = float(np.sqrt(np.mean((bu - ref_u) ** 2 + (bv - ref_v) ** 2) / norm))
             rows.append({"height": "brick", "texels": n, "noise": 0.0, "operator": op, "blur": blur, "rel_err": err})
     return rows

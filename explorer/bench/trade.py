@@ -154,24 +154,18 @@ class Config:
     filtered: bool = False  # also measure the box-filtered picture against the 16 x 16 filtered reference
 
 
-def _downsample(values: np.ndarray, texels: int) -> np.ndarray:
-    h, w = values.shape
-    fy, fx = h // texels, w // texels
-    return values[: texels * fy, : texels * fx].reshape(texels, fy, texels, fx).mean(axis=(1, 3))
-
-
 def build_configs(plan: Plan, workdir: Path) -> list[Config]:
     """The fixed set of configurations of ``plan`` (image files for custom heights go to ``workdir``)."""
     from ..heights import Waves, rasterize_height
     from ..images import bundled_height
     from ..scene import Scene
-    from .measure import write_height_file as _write_height
+    from .measure import downsample, write_height_file as _write_height
 
     if plan.brick_texels is None:
         brick, brick_label = "brick", "brick"
     else:
         brick = _write_height(workdir / f"brick{plan.brick_texels}.tif",
-                              _downsample(bundled_height("brick").values, plan.brick_texels))
+                              downsample(bundled_height("brick").values, plan.brick_texels))
         brick_label = f"brick@{plan.brick_texels}"
     base = Scene(size=(plan.size, plan.size), map_size=plan.map_size)
     configs: list[Config] = []
