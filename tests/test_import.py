@@ -35,7 +35,7 @@ FIRST_RUN = """
 import io, os, sys
 os.environ["NUMBA_CACHE_DIR"] = sys.argv[1]  # numba reads it on import
 import numpy as np
-from explorer.render import jit, raster_kernels
+from explorer.render.fast import jit, raster_kernels
 
 class Terminal(io.StringIO):
     def isatty(self):

@@ -2,7 +2,7 @@
 
 numba keys a cached kernel on its own file's mtime and size, but the machine code also holds
 the code of every kernel it calls from other files (``kernels.unit`` inside a technique's
-kernel). :mod:`explorer.render.jit` adds a digest of those files to the stamp.
+kernel). :mod:`explorer.render.fast.jit` adds a digest of those files to the stamp.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ import sys
 import textwrap
 from pathlib import Path
 
-from explorer.render import jit
+from explorer.render.fast import jit
 
 RENDER = Path(jit.__file__).resolve().parent
 
@@ -26,11 +26,11 @@ def _declared(name):
 
 
 def test_a_kernels_sources_are_its_file_and_those_of_the_kernels_it_calls():
-    shade = _declared("techniques.displacement._shade")  # calls kernels.unit, kernels.lit, ...
+    shade = _declared("fast.displacement._shade")  # calls kernels.unit, kernels.lit, ...
     fn = getattr(shade, "fn", None) or shade.py_func
-    assert [Path(p).resolve() for p in jit.kernel_sources(fn)] == [RENDER / "kernels.py",
-                                                                   RENDER / "techniques" / "displacement.py"]
-    unit = _declared("kernels.unit")
+    assert [Path(p).resolve() for p in jit.kernel_sources(fn)] == [RENDER / "displacement.py",
+                                                                   RENDER / "kernels.py"]
+    unit = _declared("fast.kernels.unit")
     assert [Path(p).resolve() for p in jit.kernel_sources(getattr(unit, "fn", None) or unit.py_func)] == [
         RENDER / "kernels.py"]
     for kernel in jit._DECLARED:  # every kernel's own file is among its sources
@@ -38,7 +38,7 @@ def test_a_kernels_sources_are_its_file_and_those_of_the_kernels_it_calls():
 
 
 CALLEE = """
-from explorer.render.jit import njit
+from explorer.render.fast.jit import njit
 
 @njit(inline="always", cache=True)
 def step(x):
@@ -50,7 +50,7 @@ def helper(x):  # not inlined: numba still links its code into the caller's
 """
 
 CALLER = """
-from explorer.render.jit import njit
+from explorer.render.fast.jit import njit
 from . import callee
 
 @njit(cache=True)
@@ -61,7 +61,7 @@ def run(x):
 RUN = """
 import sys
 sys.path.insert(0, sys.argv[1])
-from explorer.render import jit
+from explorer.render.fast import jit
 from pkg import caller
 cold = jit.cold_kernels(["caller.run"])
 value = caller.run(1.0)

@@ -1,6 +1,6 @@
 """The compiled rasterizer equals the numpy reference: same pixels, same triangles, same numbers.
 
-``rasterize`` (numba, explorer.render.raster_kernels) must give exactly the covered
+``rasterize`` (numba, explorer.render.fast.raster_kernels) must give exactly the covered
 pixel set and the triangle per pixel of ``rasterize_reference`` (numpy), with
 barycentrics, (u, v) and depth to 1e-9 -- on every built-in surface and the pebble
 mesh, perspective and orthographic, with triangles crossing the image border or
@@ -19,7 +19,7 @@ from explorer.render.camera import Camera, preset_camera
 from explorer.render.mesh import TriMesh, load_mesh, tessellate
 from explorer.render.raster import Raster, rasterize, rasterize_reference
 from explorer.render import raster_kernels
-from explorer.render.raster_kernels import project, rasterize_fast
+from explorer.render.fast.raster_kernels import project, rasterize_fast
 from explorer.surfaces import make_surface
 
 TESSELLATION = {"plane": (32, 32), "sphere": (96, 48), "torus": (96, 48), "cylinder": (96, 24)}

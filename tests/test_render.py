@@ -213,7 +213,7 @@ def test_fused_kernels_equal_the_numpy_reference(renderer, technique, variant):
 def test_the_kernels_unit_vector_is_numpys_normalize_on_both_of_its_paths(scale):
     """kernels.unit takes one square root where |v|^2 is representable and scales by the largest
     component first elsewhere (tiny and huge vectors): both agree with the core's normalize."""
-    from explorer.render import kernels
+    from explorer.render.fast import kernels
 
     rng = np.random.default_rng(3)
     for v in rng.normal(size=(200, 3)) * scale:
@@ -527,7 +527,7 @@ def test_rendering_processes_stop_numpy_advising_huge_pages_unless_the_user_chos
     env = {k: v for k, v in os.environ.items() if k != "NUMPY_MADVISE_HUGEPAGE"}
     if chosen is not None:
         env["NUMPY_MADVISE_HUGEPAGE"] = chosen
-    code = "import numpy as np; from explorer.render import jit; jit.compile_all(); print(np._core.multiarray._get_madvise_hugepage())"
+    code = "import numpy as np; from explorer.render.fast import jit; jit.compile_all(); print(np._core.multiarray._get_madvise_hugepage())"
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout.split()
     assert out == (["True"] if chosen else ["False"])
 
@@ -535,7 +535,7 @@ def test_rendering_processes_stop_numpy_advising_huge_pages_unless_the_user_chos
 def test_only_arrays_mapped_afresh_at_every_call_ask_for_huge_pages(monkeypatch):
     """jit.fresh_array: numpy's advice on for an array of HUGE_BYTES or more and back as it was after it;
     never for a smaller one, nor against the user's NUMPY_MADVISE_HUGEPAGE."""
-    from explorer.render import jit
+    from explorer.render.fast import jit
 
     state, calls = [False], []
 
@@ -559,8 +559,8 @@ def test_only_arrays_mapped_afresh_at_every_call_ask_for_huge_pages(monkeypatch)
 def test_compiled_sincos_is_within_two_ulp_of_libm():
     """kernels.sincos (one reduction, fdlibm's polynomials, no call) against numpy's sin and cos: the angles
     the surfaces take (a few turns), far ones up to 2^19, quarter turns, and libm's own answer beyond."""
-    from explorer.render import kernels
-    from explorer.render.jit import compile_all
+    from explorer.render.fast import kernels
+    from explorer.render.fast.jit import compile_all
 
     compile_all()
     import numba
@@ -589,8 +589,8 @@ def test_compiled_surface_pass_is_its_point_by_point_twin(kind, a, b):
     has the bits of the same point computed by itself (kernels._surface_point), for sizes around a
     block, at the poles and seams, with angles beyond the fast reduction's range or NaN, and with
     radii whose |Ou x Ov|^2 overflows or underflows (the normal's scaled path)."""
-    from explorer.render import kernels
-    from explorer.render.jit import compile_all
+    from explorer.render.fast import kernels
+    from explorer.render.fast.jit import compile_all
 
     compile_all()
     import numba
@@ -622,8 +622,8 @@ def test_vectorized_world_shading_is_its_pixel_by_pixel_twin(point_light, amplit
     image has the bits of the pixel-by-pixel kernel, with backs lit by -N, a light straight behind the
     eye's view vector (H without a direction), normals without a direction, NaN, and |base + a G|^2
     overflowing (huge amplitude): the pixels that need unit()'s fallbacks or scaling."""
-    from explorer.render import kernels
-    from explorer.render.jit import compile_all
+    from explorer.render.fast import kernels
+    from explorer.render.fast.jit import compile_all
     from explorer.vecmath import normalize
 
     compile_all()
@@ -657,7 +657,7 @@ def test_vectorized_world_shading_is_its_pixel_by_pixel_twin(point_light, amplit
 def test_rotation_lookup_with_its_own_frame_is_the_frame_quantitys(where):
     """The compiled rotation lookup computes each pixel's frame where it uses it; its N' is the one from the
     frame quantity's (t, b, n), to the bit, the pole (where the frame's fallbacks are taken) included."""
-    from explorer.render.techniques import rotation
+    from explorer.render.fast import rotation
 
     kw = {"sphere": {}, "sphere-pole": dict(camera="top"), "torus": dict(surface="torus"),
           "mesh": dict(surface="mesh", mesh_path="assets/pebble.obj")}[where]
@@ -686,8 +686,8 @@ def test_rotation_lookup_by_blocks_is_its_pixel_by_pixel_twin():
     pixel has the bits of the same pixel computed by itself (rotation._framed_pixel), with Ou scaled so
     that |t|^2 underflows or overflows (unit_exact's scaled path), Ou along n or zero (no frame: left and
     counted), NaN, and sizes around a block."""
-    from explorer.render import kernels
-    from explorer.render.techniques import rotation
+    from explorer.render.fast import kernels
+    from explorer.render.fast import rotation
     import numba
 
     ctx = Renderer().context(Scene(technique="rotation", size=(96, 80)))
@@ -720,7 +720,7 @@ def test_compiled_tangent_frame_marks_exactly_the_points_that_need_fallbacks():
     """Where Ou has no direction off n the kernel leaves NaN (the frame quantity then takes numpy's
     fallbacks there); everywhere else t and b = w (n x t) are TangentFrame.from_tangents', to the bit."""
     from explorer.frame import TangentFrame
-    from explorer.render import kernels
+    from explorer.render.fast import kernels
 
     rng = np.random.default_rng(3)
     n = rng.normal(size=(64, 3))

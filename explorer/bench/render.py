@@ -15,7 +15,7 @@ each image size and technique the median of ``--repeats`` full renders after
 with the memory floor of the light step (copying its per-pixel inputs once), and
 the goals of the "everything live" issue checked at 512^2.
 
-Before the table it times the compiled rasterizer (:mod:`explorer.render.raster_kernels`)
+Before the table it times the compiled rasterizer (:mod:`explorer.render.fast.raster_kernels`)
 against the numpy reference at 512^2, and checks how it scales: with the image size
 (128^2 .. 2048^2, default tessellation) and with the tessellation (24x12 .. 384x192
 cells at 512^2, beside VTK's own frame of the same meshes, :func:`~explorer.bench.peer.mesh_frame_ms`),
@@ -54,7 +54,7 @@ def reshade_inputs(ctx) -> list[np.ndarray]:
 
 def _cold_start() -> tuple[float, float]:
     code = (
-        "import time;t=time.perf_counter();import explorer.render.kernels as k;t1=time.perf_counter();"
+        "import time;t=time.perf_counter();import explorer.render.fast.kernels as k;t1=time.perf_counter();"
         "from explorer.render import Renderer;from explorer.scene import Scene;"
         "r=Renderer();s=Scene(size=(64,64));r.context(s).raster;t2=time.perf_counter();r.render(s);"
         "t3=time.perf_counter();print(t1-t,t3-t2)"
@@ -87,7 +87,7 @@ def raster_report(repeats: int) -> None:
     from ..render.camera import preset_camera
     from ..render.mesh import tessellate
     from ..render.raster import rasterize, rasterize_reference
-    from ..render.raster_kernels import PARALLEL_PIXELS, rasterize_fast
+    from ..render.fast.raster_kernels import PARALLEL_PIXELS, rasterize_fast
     from ..surfaces import make_surface
 
     with tempfile.TemporaryDirectory() as cache:

@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
 
     state = _state(args)
     size = args.window_size or DEFAULT_WINDOW
-    from ..render.jit import announce_first_compile, first_run
+    from ..render.fast.jit import announce_first_compile, first_run
 
     announce_first_compile()  # a first run compiles for 20 s before the first picture
     headless = not args.screenshot and not has_display() and not args.force_window

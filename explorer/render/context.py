@@ -17,8 +17,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..bump import (SurfaceSample, angle_between, blinn_terms, blinn_terms_of, bump_vectors, exact_displaced_normal,
-                    sample_surface, surface_tangents)
+from ..bump import angle_between, blinn_terms, bump_vectors, exact_displaced_normal, sample_surface
 from ..derive import Derived, Registry
 from ..frame import TangentFrame
 from ..heights import ImageHeight, make_height
@@ -31,6 +30,7 @@ from ..vecmath import normalize
 from .camera import Camera, preset_camera
 from .mesh import load_mesh, mesh_geometry, tessellate
 from .raster import Raster, rasterize, rasterize_reference
+from .twins import accelerated, fast_available
 
 QUANTITIES = Registry("render")
 ONE_SHOT_PIXELS = 1024 * 1024  # below this, one picture by numpy takes less than starting the compiled kernels
@@ -44,9 +44,9 @@ class RenderOptions:
     Attributes
     ----------
     compiled : bool
-        Compiled kernels (:mod:`explorer.render.jit`) for the rasterizer, the bakes and
-        the re-shades; False for the numpy reference path, which is faster for one
-        small picture than starting numba (about 0.5 s).
+        Compiled twins (:mod:`explorer.render.fast`) for the rasterizer, the bakes and
+        the re-shades, where that package is there; False for the numpy reference path,
+        which is faster for one small picture than starting numba.
     """
 
     compiled: bool = True
@@ -151,7 +151,7 @@ def mesh(q):
 
 def rasterizer(options):
     """The compiled rasterizer, or the numpy reference (same result, see tests/test_raster_fast.py)."""
-    return rasterize if options.compiled else rasterize_reference
+    return rasterize if options.compiled and fast_available() else rasterize_reference
 
 
 @derived(reads=("view.size",), uses=("mesh", "camera", "surface"))
@@ -188,15 +188,10 @@ def background(q) -> np.ndarray:
 
 
 @derived(uses=("raster", "surface", "dtype"))
+@accelerated
 def uv(q) -> np.ndarray:
     """(u, v) of each covered pixel, in the working precision on a surface (a mesh's as interpolated)."""
     r = q.raster
-    if q.options.compiled:  # the compiled twin of Raster.uv
-        from . import kernels
-
-        out = np.empty((len(r.index), 2))
-        kernels.interpolate(r.mesh.uv, r.mesh.faces, r.tri, r.bary, out)
-        return out if q.surface is None else out.astype(q.dtype, copy=False)
     return r.uv if q.surface is None else r.uv.astype(q.dtype)
 
 
@@ -204,12 +199,7 @@ def uv(q) -> np.ndarray:
 def geometry(q):
     """Surface point, tangents and unit normal at each covered pixel (a SurfaceSample).
 
-    On a surface in float64 with the compiled kernels, n, Ou x Ov and the bitangent sign come
-    from one compiled pass (:func:`explorer.render.kernels.tangent_geometry`,
-    the same numbers as :func:`explorer.bump.sample_surface` and the sample's own properties);
-    with analytic tangents on the four built-in surfaces, O, Ou and Ov come from the same
-    pass (:func:`explorer.render.kernels.surface_geometry`; its sines and cosines are
-    :func:`explorer.render.kernels.sincos`'s, within 1 ulp of numpy's at these angles).
+    On a surface: :func:`geometry_at` (compiled in float64: :func:`explorer.render.fast.context.geometry_at`).
     """
     r = q.raster
     if q.surface is None:
@@ -217,74 +207,30 @@ def geometry(q):
     return geometry_at(q.surface, q.uv, q.scene.tangent_step, q.options.compiled)
 
 
+@accelerated
 def geometry_at(surface, uv, tangent_step=None, compiled: bool = True):
-    """:func:`explorer.bump.sample_surface` at any (P, 2) ``uv`` (covered pixels, texel centres), by the
-    compiled kernels where they apply (see :data:`geometry`)."""
-    if not (compiled and uv.dtype == np.float64):
-        return sample_surface(surface, uv, tangent_step)
-    from . import kernels
-
-    code = kernels.surface_code(surface) if tangent_step is None else None
-    point, ou, ov, n, base = (np.empty((len(uv), 3)) for _ in range(5))
-    w = np.empty(len(uv))
-    if code is not None:  # analytic tangents: the surface itself evaluated in the same pass
-        kernels.surface_geometry(*code, uv, point, ou, ov, n, base, w)
-    else:
-        ou, ov = surface_tangents(surface, uv, tangent_step)
-        point = surface.point(uv)
-        kernels.tangent_geometry(ou, ov, surface.unit_normal(uv), n, base, w)
-    g = SurfaceSample(uv, point, ou, ov, n)
-    # seed the sample's cached properties (n x Ov and n x Ou are left to whoever needs them: the compiled
-    # G of blinn and offset-map computes them in its own pass)
-    g.__dict__.update(normal=base, handedness=None if np.all(w > 0) else w[:, None])
-    return g
+    """:func:`explorer.bump.sample_surface` at any (P, 2) ``uv`` (covered pixels, texel centres)."""
+    return sample_surface(surface, uv, tangent_step)
 
 
 @derived(uses=("geometry",))
 def frame(q) -> TangentFrame:
-    """The tangent frame (t, b, n) at each covered pixel, with the sample's own bitangent sign.
-
-    Compiled in float64 (:func:`explorer.render.kernels.tangent_frame`, the same bits as
-    :meth:`TangentFrame.from_tangents`, whose fallbacks it takes at the few points that need them).
-    """
+    """The tangent frame (t, b, n) at each covered pixel, with the sample's own bitangent sign."""
     return frame_of(q.geometry, q.options.compiled)
 
 
+@accelerated
 def frame_of(g, compiled: bool = True) -> TangentFrame:
     """The tangent frame of a sample ``g`` (P points) with its own bitangent sign (see :data:`frame`)."""
     w = np.ones(len(g.n), dtype=g.n.dtype) if g.handedness is None else g.handedness[:, 0]
-    if not (compiled and g.n.dtype == np.float64):
-        return TangentFrame.from_tangents(g.ou, g.ov, g.n, w)
-    from . import kernels
-
-    t, b = np.empty_like(g.n), np.empty_like(g.n)
-    kernels.tangent_frame(g.ou, g.ov, g.n, np.ascontiguousarray(w, dtype=np.float64), t, b)
-    lost = np.isnan(t[:, 0])  # Ou without a direction off n (a pole): numpy's fallbacks, point by point
-    if np.any(lost):
-        f = TangentFrame.from_tangents(g.ou[lost], g.ov[lost], g.n[lost], w[lost])
-        t[lost], b[lost] = f.t, f.b
-    return TangentFrame(t=t, b=b, n=g.n, w=w)
-
-
-def _image_values(q, field):
-    """``field``'s image texels when the compiled lookups apply (float64 image and uv), else None."""
-    values = getattr(field, "values", None)
-    if q.options.compiled and values is not None and values.dtype == np.float64 and q.uv.dtype == np.float64:
-        return values
-    return None
+    return TangentFrame.from_tangents(g.ou, g.ov, g.n, w)
 
 
 @derived(uses=("height", "uv", "dtype"))
+@accelerated
 def heights(q) -> np.ndarray:
     """B at each covered pixel."""
-    values = _image_values(q, q.height)
-    if values is None:
-        return q.height.height(q.uv).astype(q.dtype)
-    from . import kernels
-
-    out = np.empty(len(q.uv))
-    kernels.bilinear(values, q.uv, *q.height.wrap, out)
-    return out
+    return q.height.height(q.uv).astype(q.dtype)
 
 
 @derived(uses=("raster", "uv"))
@@ -326,13 +272,8 @@ def gradient(q) -> tuple[np.ndarray, np.ndarray]:
 
     With ``maps.mip`` on an image height: read trilinearly from the mip pyramid of its
     derivative maps at the level log2(rho), rho the footprint in texels,
-    max over x and y of |(du W, dv H)| (the GPU's isotropic formula); numpy only (no
-    compiled twin).
-
-    Image heights have compiled twins: the per-pixel central difference
-    (:func:`explorer.render.kernels.image_gradient`) at the default operator, and
-    bilinear lookups of the operator's texel-centre derivative maps otherwise
-    (:func:`explorer.render.kernels.bilinear`, the twin of ``sample_bilinear``).
+    max over x and y of |(du W, dv H)| (the GPU's isotropic formula). Otherwise
+    :func:`gradient_at`.
     """
     f = q.bump_field
     if q.scene.mip and getattr(f, "values", None) is not None:
@@ -345,22 +286,10 @@ def gradient(q) -> tuple[np.ndarray, np.ndarray]:
     return bu.astype(q.dtype, copy=False), bv.astype(q.dtype, copy=False)
 
 
+@accelerated
 def gradient_at(field, uv, compiled: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """(Bu, Bv) of a bump field at any (P, 2) ``uv``, by the compiled lookups where they apply (see
-    :data:`gradient`; no mip levels here)."""
-    values = getattr(field, "values", None)
-    if not (compiled and values is not None and values.dtype == np.float64 and uv.dtype == np.float64):
-        return field.gradient(uv)
-    from . import kernels
-
-    bu, bv = np.empty(len(uv)), np.empty(len(uv))
-    if field.filtered:  # the operator's maps, read bilinearly (never the central-difference kernel)
-        mu, mv = field.derivative_maps
-        kernels.bilinear(mu, uv, *field.wrap, bu)
-        kernels.bilinear(mv, uv, *field.wrap, bv)
-    else:
-        kernels.image_gradient(values, uv, *field.wrap, bu, bv)
-    return bu, bv
+    """(Bu, Bv) of a bump field at any (P, 2) ``uv`` (see :data:`gradient`; no mip levels here)."""
+    return field.gradient(uv)
 
 
 @derived(uses=("geometry", "gradient"))
@@ -370,15 +299,10 @@ def blinn(q):
     return blinn_at(q.geometry, bu, bv, q.options.compiled)
 
 
+@accelerated
 def blinn_at(g, bu, bv, compiled: bool = True):
-    """:func:`explorer.bump.blinn_terms` of a sample, by the compiled kernel where it applies (see :data:`blinn`)."""
-    if not (compiled and bu.dtype == np.float64 and g.n.dtype == np.float64):
-        return blinn_terms(g, bu, bv)
-    from . import kernels
-
-    bump = np.empty_like(g.n)
-    kernels.blinn_bump(bu, bv, g.n, g.ou, g.ov, bump)  # the same bits as blinn_terms
-    return blinn_terms_of(g, bump)
+    """:func:`explorer.bump.blinn_terms` of a sample (see :data:`blinn`)."""
+    return blinn_terms(g, bu, bv)
 
 
 @derived(uses=("raster", "surface", "height", "amplitude"))
@@ -420,14 +344,12 @@ def facing_of(raster: Raster, camera: Camera, body=None, compiled: bool = True) 
     looking for a closed ``body`` seen from outside (:func:`sees_only_fronts`)."""
     if not len(raster.index) or sees_only_fronts(body, camera):
         return None
-    if compiled:
-        from . import kernels
+    return facing_signs(raster, camera, compiled)
 
-        out = np.empty(len(raster.index), dtype=np.int8)
-        eye, forward = (np.asarray(v, dtype=np.float64) for v in (camera.eye, camera.basis()[2]))
-        back = kernels.facing_signs(raster.tri, raster.mesh.faces, np.asarray(raster.mesh.positions, dtype=np.float64),
-                                    eye, forward, bool(camera.orthographic), out)
-        return out if back else None
+
+@accelerated
+def facing_signs(raster: Raster, camera: Camera, compiled: bool = True) -> np.ndarray | None:
+    """:func:`facing_reference` over pixels that may see a back, or None where none does."""
     out = facing_reference(raster, camera)
     return out if (out < 0).any() else None
 
@@ -460,16 +382,10 @@ def light_dirs(q) -> np.ndarray:
 
 
 @derived(uses=("camera", "geometry", "dtype"))
+@accelerated
 def view_dirs(q) -> np.ndarray:
     """Unit V (towards the eye) at each covered pixel, world space."""
-    points, cam = q.geometry.point, q.camera
-    if not (q.options.compiled and points.dtype == np.float64 and not cam.orthographic):
-        return cam.view_vectors(points).astype(q.dtype)
-    from . import kernels
-
-    out = np.empty_like(points)
-    kernels.towards(np.asarray(cam.eye, dtype=np.float64), points, out)  # the same bits as Camera.view_vectors
-    return out
+    return q.camera.view_vectors(q.geometry.point).astype(q.dtype)
 
 
 @derived(uses=("light_dirs", "view_dirs"), cached=False)
@@ -521,7 +437,7 @@ def map_resolution(q) -> tuple[int, int]:
 def map_stencil(q):
     """Where bilinear lookups in the baked maps read, per covered pixel (amplitude-free; numpy paths).
 
-    The compiled lookups compute it per pixel where they read (:func:`kernels.texel_stencil`).
+    The compiled lookups compute it per pixel where they read (:func:`explorer.render.fast.kernels.texel_stencil`).
     """
     w, h = q.map_resolution
     return bilinear_stencil(q.uv, w, h, (True, True))

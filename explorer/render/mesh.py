@@ -25,6 +25,7 @@ from ..limits import check_bump
 from ..memo import ContentKeyed, array_key
 from ..surfaces import Surface
 from ..vecmath import cross, normalize
+from .twins import accelerated
 
 MAX_TESSELLATION = 2048
 
@@ -53,7 +54,7 @@ class TriMesh(ContentKeyed):
     @cached_property
     def faces_key(self) -> tuple:
         """The faces' part of :attr:`key`; a displaced copy, which shares the faces, is given it
-        (hashing the displacement grid's faces costs 1.5 ms)."""
+        (so the displacement grid's faces are hashed once, not at every amplitude)."""
         return array_key(self.faces)
 
     @cached_property
@@ -165,28 +166,26 @@ class DisplacementSamples:
     def displace(self, amplitude: float, compiled: bool = False) -> TriMesh:
         """O' = O + a B n, with the exact displaced normals per vertex (Blinn's N' on a loaded mesh).
 
-        ``compiled``: on a parametric surface, by :func:`explorer.render.kernels.displace_exact`
-        in one pass (the same bits; about 1 against 8 ms at the sphere's 74k vertices), the
+        ``compiled``: by the compiled twin of :meth:`displaced_vertices` where it applies, the
         amplitude slider's step with ``displacement``.
         """
         check_bump(amplitude, *self._extremes)  # a height field from Python may be beyond the range
-        if compiled and self.dn_du is not None and self._float64:
-            from . import kernels
-
-            points, normal = np.empty_like(self.points), np.empty_like(self.n)
-            kernels.displace_exact(self.points, self.ou, self.ov, self.n, self.dn_du, self.dn_dv, self.b, self.bu,
-                                   self.bv, self.handedness, float(amplitude), points, normal)
-        else:
-            points = displace(self.points, self.n, self.b, amplitude)
-            if self.dn_du is None:
-                normal = perturb_blinn(self.ou, self.ov, self.n, self.bu, self.bv, amplitude)
-            else:
-                normal = exact_displaced_normal(self.ou, self.ov, self.n, self.dn_du, self.dn_dv, self.b, self.bu,
-                                                self.bv, amplitude)
-            normal = normalize(normal, fallback=self.n)
+        points, normal = self.displaced_vertices(amplitude, compiled)
         out = TriMesh(points, self.uv, self.faces, self.ou, self.ov, normal, label=f"{self.label}+{amplitude:g}")
         out.__dict__["faces_key"] = self.faces_key  # the same faces at every amplitude: their key hashed once
         return out
+
+    @accelerated
+    def displaced_vertices(self, amplitude: float, compiled: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """O' = O + a B n and the unit displaced normals at the vertices (the exact ones on a parametric
+        surface, Blinn's on a loaded mesh)."""
+        points = displace(self.points, self.n, self.b, amplitude)
+        if self.dn_du is None:
+            normal = perturb_blinn(self.ou, self.ov, self.n, self.bu, self.bv, amplitude)
+        else:
+            normal = exact_displaced_normal(self.ou, self.ov, self.n, self.dn_du, self.dn_dv, self.b, self.bu,
+                                            self.bv, amplitude)
+        return points, normalize(normal, fallback=self.n)
 
     @cached_property
     def faces_key(self) -> tuple:
@@ -196,7 +195,7 @@ class DisplacementSamples:
     @cached_property
     def _extremes(self) -> tuple:
         """max |B|, max |Bu|, max |Bv| (NaN or inf where a value is), each as a one-element array of its
-        dtype: all that :func:`explorer.limits.check_bump` reads of them, found once (0.5 ms at 74k vertices)."""
+        dtype: all that :func:`explorer.limits.check_bump` reads of them, found once per sample set."""
         return tuple(np.abs(x).max(keepdims=True).ravel() if np.size(x) else np.asarray(x)
                      for x in (self.b, self.bu, self.bv))
 

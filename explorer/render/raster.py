@@ -1,6 +1,6 @@
 """Z-buffer rasterization into a per-pixel record (the renderer's first pass).
 
-:func:`rasterize` runs the compiled kernel of :mod:`explorer.render.raster_kernels`
+:func:`rasterize` runs the compiled kernel of :mod:`explorer.render.fast.raster_kernels`
 (a few ms at 512^2); :func:`rasterize_reference`, the vectorized numpy version, is
 the reference it is tested against (identical covered pixels and triangles,
 barycentrics and depth to 1e-9). In the reference, for every triangle the pixels
@@ -25,7 +25,6 @@ import numpy as np
 
 from .camera import Camera
 from .mesh import TriMesh
-from .raster_kernels import project, rasterize_fast
 
 CHUNK_CANDIDATES = 4_000_000
 
@@ -102,8 +101,10 @@ def rasterize(mesh: TriMesh, camera: Camera, width: int, height: int, cull_back:
     -------
     Raster
         The same record as :func:`rasterize_reference` (see
-        :mod:`explorer.render.raster_kernels`).
+        :mod:`explorer.render.fast.raster_kernels`).
     """
+    from .fast.raster_kernels import project, rasterize_fast
+
     px, py, pz = project(camera, mesh.positions, width, height)
     index, tri, bary, depth = rasterize_fast(
         px, py, pz, mesh.faces, width, height, camera.orthographic, cull_back=cull_back)

@@ -252,7 +252,7 @@ class Renderer:
         technique = TECHNIQUES[scene.technique]
         raster = technique.pixels(ctx)
         shading = None
-        if technique.fast is not None and self.options.compiled:
+        if self.options.compiled and technique.fast is not None:
             out = ctx.background.copy()
             technique.fast(ctx, out)
             rgb = out.reshape(raster.height, raster.width, 3)

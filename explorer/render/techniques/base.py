@@ -20,6 +20,7 @@ from ...lighting import diffuse_specular
 from ...vecmath import dot
 from ..context import ShadeContext
 from ..raster import Raster
+from ..twins import twin
 
 
 @dataclass(frozen=True)
@@ -65,9 +66,6 @@ class Technique:
         Its command-line name, the lecture slide it comes from, and one line on what it does.
     shade : callable
         ``shade(ctx) -> Shading``, the numpy reference.
-    fast : callable or None
-        ``fast(ctx, out)``: the same colours written into ``out`` (H W, 3) float32 (a copy of
-        the background) by compiled kernels; None where the technique has none.
     pixels : callable
         ``pixels(ctx) -> Raster``: which pixels it shades (the displaced surface's for ``displacement``).
     inputs : callable or None
@@ -76,16 +74,25 @@ class Technique:
     facing : callable
         ``facing(ctx)``: per pixel of ``pixels(ctx)`` +1, or -1 where it sees its triangle's
         back and is lit by -N'; None where every pixel sees a front.
+    terms : callable or None
+        ``terms(ctx) -> BlinnTerms``: the terms a technique of Blinn's N' lights (:func:`blinn_technique`).
     """
 
     name: str
     slide: str
     summary: str
     shade: Callable[[ShadeContext], Shading]
-    fast: Callable[[ShadeContext, np.ndarray], None] | None = None
     pixels: Callable[[ShadeContext], Raster] = undisplaced
     inputs: Callable[[ShadeContext], list] | None = None
     facing: Callable[[ShadeContext], np.ndarray | None] = undisplaced_facing
+    terms: Callable[[ShadeContext], "BlinnTerms"] | None = None
+
+    @property
+    def fast(self) -> Callable[[ShadeContext, np.ndarray], None] | None:
+        """``fast(ctx, out)``: the same colours written into ``out`` (H W, 3) float32 (a copy of the
+        background) by compiled kernels, registered as ``technique.<name>`` (:mod:`explorer.render.fast`);
+        None where the technique has none or the fast package is not there."""
+        return twin(f"technique.{self.name}")
 
 
 def facing_normal(facing, normal):
@@ -94,33 +101,11 @@ def facing_normal(facing, normal):
     return normal if facing is None else normal * facing[:, None]
 
 
-def facing_array(facing) -> np.ndarray:
-    """The compiled kernels' ``facing``: the per-pixel signs, or an empty array where all are +1 (None)."""
-    from .. import kernels
-
-    return kernels.NO_FACING if facing is None else facing
-
-
 def light_world(ctx: ShadeContext, normal) -> Shading:
     """World-space Blinn-Phong of unit normals: max(0, N.L), max(0, N.H)^s (-N where a pixel sees a back)."""
     lit = facing_normal(ctx.facing, normal)
     d, s = diffuse_specular(lit, ctx.light_dirs, ctx.half_dirs, ctx.scene.material.shininess)
     return Shading(d, s, normal, dot(lit, ctx.light_dirs))
-
-
-def light_world_fast(ctx: ShadeContext, base, bump, amplitude: float, out: np.ndarray) -> None:
-    """The compiled twin of ``light_world(ctx, normalize(base + a bump))``: colours into ``out``.
-
-    See :func:`explorer.render.kernels.shade_world`; the unit normal n is the fallback
-    where base + a bump has no direction, as in :meth:`explorer.bump.BlinnTerms.unit_normal`.
-    """
-    from .. import kernels
-
-    s = ctx.scene
-    g = ctx.geometry
-    light = np.asarray(s.light.vector, dtype=np.float64)
-    kernels.shade_world(base, bump, amplitude, g.n, g.point, light, s.light.kind == "point", ctx.view_dirs,
-                        facing_array(ctx.facing), *kernels.material_args(s.material, s.light), ctx.raster.index, out)
 
 
 def blinn_technique(name: str, slide: str, summary: str, terms: Callable[[ShadeContext], "BlinnTerms"]) -> Technique:
@@ -133,12 +118,8 @@ def blinn_technique(name: str, slide: str, summary: str, terms: Callable[[ShadeC
     def shade(ctx: ShadeContext) -> Shading:
         return light_world(ctx, terms(ctx).unit_normal(ctx.amplitude, ctx.scene.mistake))
 
-    def fast(ctx: ShadeContext, out: np.ndarray) -> None:
-        t = terms(ctx)
-        light_world_fast(ctx, t.origin(ctx.scene.mistake), t.g, ctx.amplitude, out)
-
     def inputs(ctx: ShadeContext) -> list:
         t = terms(ctx)
         return [t.base, t.g, ctx.geometry.n, ctx.view_dirs]
 
-    return Technique(name, slide, summary, shade, fast, inputs=inputs)
+    return Technique(name, slide, summary, shade, inputs=inputs, terms=terms)

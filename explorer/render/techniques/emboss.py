@@ -19,10 +19,8 @@ of several texels give double images.
 from __future__ import annotations
 
 import numpy as np
-from ..jit import njit, prange
 
-from .. import kernels
-from .base import Shading, Technique, facing_array
+from .base import Shading, Technique
 from .none import shade as shade_smooth
 
 
@@ -37,7 +35,7 @@ def vertex_shifts(ctx) -> tuple[np.ndarray, np.ndarray]:
     return direction * (ctx.scene.emboss_shift / np.array([w, h])), length
 
 
-def _scale(ctx) -> float:
+def difference_scale(ctx) -> float:
     """a r / shift, r = sqrt(W H) the texture resolution: makes the difference Blinn's first-order a (D.L) on the plane."""
     w, h = ctx.map_resolution
     return ctx.amplitude * np.sqrt(w * h) / ctx.scene.emboss_shift
@@ -52,83 +50,11 @@ def shade(ctx) -> Shading:
     weight = r.mesh.interpolate(length, r.tri, r.bary)
     b0 = ctx.heights
     b1 = ctx.height.height(ctx.geometry.uv + shift)
-    extra = s.material.diffuse * _scale(ctx) * weight * (b0 - b1)
+    extra = s.material.diffuse * difference_scale(ctx) * weight * (b0 - b1)
     if ctx.facing is not None:  # seen from its back, N.L and its first-order change flip together
         extra = extra * ctx.facing
     base = shade_smooth(ctx)
     return Shading(base.diffuse, base.specular, None, base.n_dot_l + extra / max(s.material.diffuse, 1e-12), extra)
-
-
-@njit(cache=True, parallel=True)
-def _shifted(tri, bary, faces, uv, shift_v, length_v, uv_out, weight_out):
-    """Per pixel: (u, v) plus the interpolated shift, and the interpolated |(lx', ly')|."""
-    for p in prange(uv_out.shape[0]):
-        uv_out[p, 0], uv_out[p, 1], weight_out[p] = _shifted_at(p, tri, bary, faces, uv, shift_v, length_v)
-
-
-@njit(cache=True, inline="always")
-def _shifted_at(p, tri, bary, faces, uv, shift_v, length_v):
-    """Pixel p's (u, v) plus its interpolated shift, and its interpolated |(lx', ly')|."""
-    i0, i1, i2 = faces[tri[p], 0], faces[tri[p], 1], faces[tri[p], 2]
-    b0, b1, b2 = bary[p, 0], bary[p, 1], bary[p, 2]
-    return (uv[p, 0] + (shift_v[i0, 0] * b0 + shift_v[i1, 0] * b1 + shift_v[i2, 0] * b2),
-            uv[p, 1] + (shift_v[i0, 1] * b0 + shift_v[i1, 1] * b1 + shift_v[i2, 1] * b2),
-            length_v[i0] * b0 + length_v[i1] * b1 + length_v[i2] * b2)
-
-
-@njit(cache=True, parallel=True)
-def _shade_image(tri, bary, faces, uv, shift_v, length_v, values, wrap_u, wrap_v, n, points, view, light, point_light,
-                 b0, facing, kd_scale, ka, kd, ks, shin, albedo, lc, index, out):
-    """:func:`_shifted`, the bilinear B1 of a (H, W) height image at the shifted (u, v), and :func:`_shade`, in one
-    pass (the same numbers: no per-pixel array between them)."""
-    for p in prange(n.shape[0]):
-        u1, v1, weight = _shifted_at(p, tri, bary, faces, uv, shift_v, length_v)
-        b1 = kernels.bilinear_at(values, u1, v1, wrap_u, wrap_v)
-        _lit(p, n, points, view, light, point_light, kd_scale * weight * (b0[p] - b1), facing, ka, kd, ks, shin,
-             albedo, lc, index, out)
-
-
-@njit(cache=True, parallel=True)
-def _shade(n, points, view, light, point_light, b0, b1, weight, facing, kd_scale, ka, kd, ks, shin, albedo, lc, index,
-           out):
-    """Colours: smooth N.L and (N.H)^s with extra = kd a r / shift |l'_xy| (B0 - B1) added to the diffuse."""
-    for p in prange(n.shape[0]):
-        _lit(p, n, points, view, light, point_light, kd_scale * weight[p] * (b0[p] - b1[p]), facing, ka, kd, ks, shin,
-             albedo, lc, index, out)
-
-
-@njit(cache=True, inline="always")
-def _lit(p, n, points, view, light, point_light, extra, facing, ka, kd, ks, shin, albedo, lc, index, out):
-    """Pixel p lit with the smooth normal, ``extra`` (the embossed difference) added to its diffuse term; both
-    flipped where the pixel sees its triangle's back."""
-    lx, ly, lz, hx, hy, hz = kernels.light_and_half(points[p, 0], points[p, 1], points[p, 2], light, point_light,
-                                                    view[p, 0], view[p, 1], view[p, 2])
-    s = kernels.side(facing, p)
-    kernels.lit(s * n[p, 0], s * n[p, 1], s * n[p, 2], lx, ly, lz, hx, hy, hz, s * extra, ka, kd, ks, shin, albedo, lc,
-                out, index[p])
-
-
-def fast(ctx, out) -> None:
-    """The compiled twin of :func:`shade` and the lighting, for every height (image heights sampled compiled)."""
-    s, r, g = ctx.scene, ctx.raster, ctx.geometry
-    shift_v, length = vertex_shifts(ctx)
-    length = np.ascontiguousarray(length)
-    height = ctx.height
-    values = getattr(height, "values", None)
-    light = np.asarray(s.light.vector, dtype=np.float64)
-    ka, kd, ks, shin, albedo, lc = kernels.material_args(s.material, s.light)
-    lighting = (kd * _scale(ctx), ka, kd, ks, shin, albedo, lc, r.index, out)
-    if values is not None and values.dtype == np.float64:
-        _shade_image(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, length, values, height.wrap[0], height.wrap[1], g.n,
-                     g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, facing_array(ctx.facing), *lighting)
-        return
-    # a procedural height: evaluated at the shifted (u, v) by its own (vectorized) formula
-    uv1 = np.empty((len(r.index), 2))
-    weight = np.empty(len(r.index))
-    _shifted(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, length, uv1, weight)
-    b1 = np.asarray(height.height(uv1), dtype=np.float64)
-    _shade(g.n, g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, b1, weight, facing_array(ctx.facing),
-           *lighting)
 
 
 def inputs(ctx) -> list:
@@ -136,6 +62,6 @@ def inputs(ctx) -> list:
     return [g.uv, g.n, g.point, ctx.heights, r.tri, r.bary]
 
 
-TECHNIQUE = Technique("emboss", "Emboss Bump Mapping", "shift towards the light, subtract, add to N.L", shade, fast,
+TECHNIQUE = Technique("emboss", "Emboss Bump Mapping", "shift towards the light, subtract, add to N.L", shade,
                       inputs=inputs)
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .base import Technique, light_world, light_world_fast
+from .base import Technique, light_world
 
 
 def shade(ctx):
@@ -10,14 +10,9 @@ def shade(ctx):
     return light_world(ctx, ctx.geometry.n)
 
 
-def fast(ctx, out) -> None:
-    n = ctx.geometry.n
-    light_world_fast(ctx, n, n, 0.0, out)
-
-
 def inputs(ctx) -> list:
     n = ctx.geometry.n
     return [n, n, n, ctx.view_dirs]
 
 
-TECHNIQUE = Technique("none", "Basic Idea", "smooth shading with the unbumped normal", shade, fast, inputs=inputs)
+TECHNIQUE = Technique("none", "Basic Idea", "smooth shading with the unbumped normal", shade, inputs=inputs)
