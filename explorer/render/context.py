@@ -7,6 +7,10 @@ with the scene parts it reads; its cache key is generated from that declaration,
 and a technique that does not ask for a quantity never causes it to be computed.
 Quantities that belong to one technique (its baked maps) are declared in that
 technique's module under :mod:`explorer.render.techniques`.
+
+Everything here is the numpy definition. A function marked :func:`~explorer.render.twins.accelerated`
+may have a compiled twin in :mod:`explorer.render.fast` that runs in its place where it applies (the
+same numbers, tested beside it); ``compiled`` arguments and :class:`RenderOptions` say whether it may.
 """
 
 from __future__ import annotations

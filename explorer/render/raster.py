@@ -1,7 +1,7 @@
 """Z-buffer rasterization into a per-pixel record (the renderer's first pass).
 
-:func:`rasterize` runs the compiled kernel of :mod:`explorer.render.fast.raster_kernels`
-(a few ms at 512^2); :func:`rasterize_reference`, the vectorized numpy version, is
+:func:`rasterize` runs the compiled kernel of :mod:`explorer.render.fast.raster_kernels`;
+:func:`rasterize_reference`, the vectorized numpy version, is
 the reference it is tested against (identical covered pixels and triangles,
 barycentrics and depth to 1e-9). In the reference, for every triangle the pixels
 whose centres fall in its screen bounding box are enumerated at once (numpy
@@ -25,6 +25,7 @@ import numpy as np
 
 from .camera import Camera
 from .mesh import TriMesh
+from .pixel_rule import CENTRE, INSIDE, MIN_AREA, MIN_DEPTH
 
 CHUNK_CANDIDATES = 4_000_000
 
@@ -114,8 +115,8 @@ def rasterize(mesh: TriMesh, camera: Camera, width: int, height: int, cull_back:
 def rasterize_reference(mesh: TriMesh, camera: Camera, width: int, height: int, cull_back: bool = False) -> Raster:
     """Rasterize ``mesh`` seen by ``camera`` into a W x H :class:`Raster` (numpy; the reference).
 
-    Pixel centres at half-integers, both windings kept, nearest depth wins and on
-    equal depth the lowest triangle index (see the module docstring).
+    The pixel rule of :mod:`explorer.render.pixel_rule` (centres, boxes, inside test, dropped
+    triangles, nearest depth and on a tie the lowest index), both windings kept.
 
     With ``cull_back`` the triangles that turn their back to the eye are dropped: those
     whose corners wind clockwise on the screen (signed doubled area > 0 with pixel rows
@@ -130,11 +131,11 @@ def rasterize_reference(mesh: TriMesh, camera: Camera, width: int, height: int, 
     x, y, z = px[f], py[f], pz[f]  # (F, 3) each
     # Signed doubled area in screen space; both windings are kept (open surfaces show their back).
     area = (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
-    x0 = np.clip(np.ceil(x.min(1) - 0.5), 0, width).astype(np.int64)
-    x1 = np.clip(np.floor(x.max(1) - 0.5), -1, width - 1).astype(np.int64)
-    y0 = np.clip(np.ceil(y.min(1) - 0.5), 0, height).astype(np.int64)
-    y1 = np.clip(np.floor(y.max(1) - 0.5), -1, height - 1).astype(np.int64)
-    live = (np.abs(area) > 1e-12) & (z.min(1) > 1e-6) & (x1 >= x0) & (y1 >= y0)
+    x0 = np.clip(np.ceil(x.min(1) - CENTRE), 0, width).astype(np.int64)
+    x1 = np.clip(np.floor(x.max(1) - CENTRE), -1, width - 1).astype(np.int64)
+    y0 = np.clip(np.ceil(y.min(1) - CENTRE), 0, height).astype(np.int64)
+    y1 = np.clip(np.floor(y.max(1) - CENTRE), -1, height - 1).astype(np.int64)
+    live = (np.abs(area) > MIN_AREA) & (z.min(1) > MIN_DEPTH) & (x1 >= x0) & (y1 >= y0)
     if cull_back:
         live &= ~(area > 0.0)
     tris = np.flatnonzero(live)
@@ -159,14 +160,13 @@ def rasterize_reference(mesh: TriMesh, camera: Camera, width: int, height: int, 
         w_ = np.repeat(bw[sel], counts[sel])
         cx = x0[t] + local % w_
         cy = y0[t] + local // w_
-        sx, sy = cx + 0.5, cy + 0.5
+        sx, sy = cx + CENTRE, cy + CENTRE
         X, Y, A = x[t], y[t], area[t]
         # Edge functions: b0 is the weight of corner 0, etc.
         b0 = ((X[:, 1] - sx) * (Y[:, 2] - sy) - (X[:, 2] - sx) * (Y[:, 1] - sy)) / A
         b1 = ((X[:, 2] - sx) * (Y[:, 0] - sy) - (X[:, 0] - sx) * (Y[:, 2] - sy)) / A
         b2 = 1.0 - b0 - b1
-        eps = -1e-9
-        inside = (b0 >= eps) & (b1 >= eps) & (b2 >= eps)
+        inside = (b0 >= INSIDE) & (b1 >= INSIDE) & (b2 >= INSIDE)
         t, cx, cy = t[inside], cx[inside], cy[inside]
         b = np.stack((b0[inside], b1[inside], b2[inside]), axis=1)
         zz = z[t]

@@ -15,15 +15,12 @@ def _shade(tri, bary, faces, positions, normals, eye, forward, orthographic, lig
            shin, albedo, lc, index, out):
     """Colours of the displaced raster: interpolated exact vertex normals and positions, renormalized, lit."""
     for p in prange(tri.shape[0]):
-        i0, i1, i2 = faces[tri[p], 0], faces[tri[p], 1], faces[tri[p], 2]
-        b0, b1, b2 = bary[p, 0], bary[p, 1], bary[p, 2]
-        nx = normals[i0, 0] * b0 + normals[i1, 0] * b1 + normals[i2, 0] * b2
-        ny = normals[i0, 1] * b0 + normals[i1, 1] * b1 + normals[i2, 1] * b2
-        nz = normals[i0, 2] * b0 + normals[i1, 2] * b1 + normals[i2, 2] * b2
-        nx, ny, nz = kernels.unit(nx, ny, nz, 0.0, 0.0, 1.0)
-        px = positions[i0, 0] * b0 + positions[i1, 0] * b1 + positions[i2, 0] * b2
-        py = positions[i0, 1] * b0 + positions[i1, 1] * b1 + positions[i2, 1] * b2
-        pz = positions[i0, 2] * b0 + positions[i1, 2] * b1 + positions[i2, 2] * b2
+        nx, ny, nz = kernels.unit(kernels.barycentric(normals, faces, tri, bary, p, 0),
+                                  kernels.barycentric(normals, faces, tri, bary, p, 1),
+                                  kernels.barycentric(normals, faces, tri, bary, p, 2), 0.0, 0.0, 1.0)
+        px, py, pz = (kernels.barycentric(positions, faces, tri, bary, p, 0),
+                      kernels.barycentric(positions, faces, tri, bary, p, 1),
+                      kernels.barycentric(positions, faces, tri, bary, p, 2))
         if orthographic:
             vx, vy, vz = -forward[0], -forward[1], -forward[2]
         else:

@@ -21,11 +21,9 @@ def _shifted(tri, bary, faces, uv, shift_v, length_v, uv_out, weight_out):
 @njit(cache=True, inline="always")
 def _shifted_at(p, tri, bary, faces, uv, shift_v, length_v):
     """Pixel p's (u, v) plus its interpolated shift, and its interpolated |(lx', ly')|."""
-    i0, i1, i2 = faces[tri[p], 0], faces[tri[p], 1], faces[tri[p], 2]
-    b0, b1, b2 = bary[p, 0], bary[p, 1], bary[p, 2]
-    return (uv[p, 0] + (shift_v[i0, 0] * b0 + shift_v[i1, 0] * b1 + shift_v[i2, 0] * b2),
-            uv[p, 1] + (shift_v[i0, 1] * b0 + shift_v[i1, 1] * b1 + shift_v[i2, 1] * b2),
-            length_v[i0] * b0 + length_v[i1] * b1 + length_v[i2] * b2)
+    return (uv[p, 0] + kernels.barycentric(shift_v, faces, tri, bary, p, 0),
+            uv[p, 1] + kernels.barycentric(shift_v, faces, tri, bary, p, 1),
+            kernels.barycentric(length_v, faces, tri, bary, p, 0))
 
 
 @njit(cache=True, parallel=True)
@@ -65,7 +63,7 @@ def emboss(ctx, out) -> None:
     """The compiled twin of :func:`shade` and the lighting, for every height (image heights sampled compiled)."""
     s, r, g = ctx.scene, ctx.raster, ctx.geometry
     shift_v, length = vertex_shifts(ctx)
-    length = np.ascontiguousarray(length)
+    length = np.ascontiguousarray(length).reshape(-1, 1)  # a column: kernels.barycentric reads (V, C)
     height = ctx.height
     values = getattr(height, "values", None)
     light = np.asarray(s.light.vector, dtype=np.float64)

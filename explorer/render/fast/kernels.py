@@ -95,16 +95,22 @@ def bilinear(values, uv, wrap_u, wrap_v, out):
         out[p] = bilinear_at(values, uv[p, 0], uv[p, 1], wrap_u, wrap_v)
 
 
+@njit(cache=True, inline="always")
+def barycentric(values, faces, tri, bary, p, c):
+    """Column c of per-vertex ``values`` (V, C) blended at pixel p by its triangle's barycentrics: the one
+    compiled interpolation, :meth:`TriMesh.interpolate <explorer.render.mesh.TriMesh.interpolate>`'s sum in
+    its order."""
+    f = tri[p]
+    return (values[faces[f, 0], c] * bary[p, 0] + values[faces[f, 1], c] * bary[p, 1]) + \
+        values[faces[f, 2], c] * bary[p, 2]
+
+
 @njit(cache=True, parallel=True)
 def interpolate(values, faces, tri, bary, out):
-    """Barycentric blend of per-vertex rows at pixels: the twin of TriMesh.interpolate (same order)."""
+    """Barycentric blend of per-vertex rows at pixels: the twin of TriMesh.interpolate."""
     for p in prange(out.shape[0]):
-        i0, i1, i2 = faces[tri[p], 0], faces[tri[p], 1], faces[tri[p], 2]
         for c in range(out.shape[1]):
-            a = values[i0, c] * bary[p, 0]
-            a += values[i1, c] * bary[p, 1]
-            a += values[i2, c] * bary[p, 2]
-            out[p, c] = a
+            out[p, c] = barycentric(values, faces, tri, bary, p, c)
 
 
 @njit(cache=True, inline="always")

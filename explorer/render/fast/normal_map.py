@@ -106,14 +106,10 @@ def shade_dot3(n_ts, tri, bary, faces, l_v, h_v, mode, cube_size, facing, ka, kd
     ``facing``: see :func:`explorer.render.fast.kernels.shade_world`. Pixel k is written to out[index[k]].
     """
     for k in prange(n_ts.shape[0]):
-        i0, i1, i2 = faces[tri[k], 0], faces[tri[k], 1], faces[tri[k], 2]
-        b0, b1, b2 = bary[k, 0], bary[k, 1], bary[k, 2]
-        lx = b0 * l_v[i0, 0] + b1 * l_v[i1, 0] + b2 * l_v[i2, 0]
-        ly = b0 * l_v[i0, 1] + b1 * l_v[i1, 1] + b2 * l_v[i2, 1]
-        lz = b0 * l_v[i0, 2] + b1 * l_v[i1, 2] + b2 * l_v[i2, 2]
-        hx = b0 * h_v[i0, 0] + b1 * h_v[i1, 0] + b2 * h_v[i2, 0]
-        hy = b0 * h_v[i0, 1] + b1 * h_v[i1, 1] + b2 * h_v[i2, 1]
-        hz = b0 * h_v[i0, 2] + b1 * h_v[i1, 2] + b2 * h_v[i2, 2]
+        lx, ly, lz = (kernels.barycentric(l_v, faces, tri, bary, k, 0), kernels.barycentric(l_v, faces, tri, bary, k, 1),
+                      kernels.barycentric(l_v, faces, tri, bary, k, 2))
+        hx, hy, hz = (kernels.barycentric(h_v, faces, tri, bary, k, 0), kernels.barycentric(h_v, faces, tri, bary, k, 1),
+                      kernels.barycentric(h_v, faces, tri, bary, k, 2))
         if mode == 1:
             lx, ly, lz = kernels.unit(lx, ly, lz, 0.0, 0.0, 1.0)
             hx, hy, hz = kernels.unit(hx, hy, hz, 0.0, 0.0, 1.0)

@@ -19,6 +19,7 @@ import time
 
 import numpy as np
 
+from ..pixel_rule import CENTRE, INSIDE, MIN_AREA, MIN_DEPTH
 from .jit import fresh_array, njit, prange
 
 BAND_ROWS = 32
@@ -34,9 +35,9 @@ PARALLEL_PIXELS = 256 * 256
 """Images of at least this many pixels are rasterized on numba's threads (see :func:`rasterize_fast`):
 the app's 1/2 previews of a 512 x 512 picture included (``bump-explorer bench render`` times both)."""
 
-_EPS = -1e-9  # inside-test tolerance, as in the reference
-_MIN_AREA = 1e-12  # |signed doubled area| at or below this: dropped
-_MIN_Z = 1e-6  # a corner at or nearer than this view depth: dropped
+_EPS = INSIDE  # the pixel rule's constants (explorer.render.pixel_rule)
+_MIN_AREA = MIN_AREA
+_MIN_Z = MIN_DEPTH
 _SURE = 1e-13  # margin of the division-free decisions, >= 30x their worst rounding error
 _SPAN_EPS = 2e-9  # row-span tolerance (barycentric units), looser than -_EPS
 _SPAN_ERR = 1e-14  # ~90 ulp: 10x the rounding of an edge crossing, relative to its terms (see _edge_line)
@@ -160,10 +161,10 @@ def _setup_one(f, px, py, pz, faces, fw, fh, area, box, cull):
     box[f, 0], box[f, 1], box[f, 2], box[f, 3] = 0, -1, 0, -1
     # NaN coordinates make the area NaN, and a NaN depth fails the comparisons: both dropped.
     if abs(a) > _MIN_AREA and not (cull and a > 0.0) and z0 > _MIN_Z and z1 > _MIN_Z and z2 > _MIN_Z:
-        c0 = int(min(max(np.ceil(min(x0, min(x1, x2)) - 0.5), 0.0), fw))
-        c1 = int(min(max(np.floor(max(x0, max(x1, x2)) - 0.5), -1.0), fw - 1.0))
-        r0 = int(min(max(np.ceil(min(y0, min(y1, y2)) - 0.5), 0.0), fh))
-        r1 = int(min(max(np.floor(max(y0, max(y1, y2)) - 0.5), -1.0), fh - 1.0))
+        c0 = int(min(max(np.ceil(min(x0, min(x1, x2)) - CENTRE), 0.0), fw))
+        c1 = int(min(max(np.floor(max(x0, max(x1, x2)) - CENTRE), -1.0), fw - 1.0))
+        r0 = int(min(max(np.ceil(min(y0, min(y1, y2)) - CENTRE), 0.0), fh))
+        r1 = int(min(max(np.floor(max(y0, max(y1, y2)) - CENTRE), -1.0), fh - 1.0))
         if c1 >= c0 and r1 >= r0:
             box[f, 0], box[f, 1], box[f, 2], box[f, 3] = c0, c1, r0, r1
 
@@ -341,7 +342,7 @@ def _scan_triangle(f, row_a, row_b, px, py, pz, pw, faces, area, box, width, fw,
     r0 = max(box[f, 2], row_a)
     r1 = min(box[f, 3], row_b - 1)
     for cy in range(r0, r1 + 1):
-        sy = cy + 0.5
+        sy = cy + CENTRE
         row = cy * width
         flo, fhi = float(c0), float(c1)
         flo, fhi = _clip_span(kd0, al0, be0, sy, flo, fhi)
@@ -352,7 +353,7 @@ def _scan_triangle(f, row_a, row_b, px, py, pz, pw, faces, area, box, width, fw,
         while cx <= hi:
             # The common path: a tight loop that leaves at a decision too close to call.
             while cx <= hi:
-                sx = cx + 0.5
+                sx = cx + CENTRE
                 # The reference's edge-function numerators, bit for bit, times 1/a.
                 e0 = (x1 - sx) * (y2 - sy) - (x2 - sx) * (y1 - sy)
                 e1 = (x2 - sx) * (y0 - sy) - (x0 - sx) * (y2 - sy)
@@ -523,12 +524,12 @@ def _gather_band(b, px, py, pz, faces, area, best_tri, width, height, orthograph
     """Band ``b`` of :func:`_gather_serial`."""
     k = offsets[b]
     for cy in range(b * BAND_ROWS, min((b + 1) * BAND_ROWS, height)):
-        sy = cy + 0.5
+        sy = cy + CENTRE
         for cx in range(width):
             p = cy * width + cx
             f = best_tri[p]
             if f >= 0:
-                _, w0, w1, w2, d = _exact(px, py, pz, faces, area, f, cx + 0.5, sy, orthographic)
+                _, w0, w1, w2, d = _exact(px, py, pz, faces, area, f, cx + CENTRE, sy, orthographic)
                 index[k] = p
                 tri[k] = f
                 bary[k, 0], bary[k, 1], bary[k, 2] = w0, w1, w2

@@ -15,7 +15,8 @@ technique       module                         slide
 To add a technique: write a module with a ``TECHNIQUE`` (see
 :class:`~explorer.render.techniques.base.Technique`), declare the maps it derives
 with :func:`explorer.render.context.derived`, list it in ``_MODULES`` below and its
-name in :data:`explorer.scene.TECHNIQUE_NAMES` (a test holds the two equal).
+name in :data:`explorer.scene.TECHNIQUE_NAMES` (a test holds the two equal). A compiled twin, if
+any, goes in :mod:`explorer.render.fast`, registered as ``technique.<name>``.
 """
 
 from __future__ import annotations
