@@ -6,8 +6,10 @@ the diffuse and (N.H)^8 for the specular term. Here
     colour = (ka + kd max(0, N.L)) albedo light + ks max(0, N.H)^s light,
 
 clamped to [0, 1]: the ambient term too is tinted by the light's colour. H = normalize(L + V),
-s = 8 by default, and the specular term is zeroed where N.L <= 0 (no highlight on the unlit side). The same functions
-serve world-space and tangent-space vectors (Dot3 lights in tangent space).
+s = 8 by default, and the specular term is zeroed where N.L <= 0 (no highlight on the unlit
+side). The same functions serve world-space and tangent-space vectors (Dot3 lights in tangent
+space). The compiled renderer lights its pixels by the same formula, one pixel at a time
+(explorer/render/fast/lighting.py).
 """
 
 from __future__ import annotations

@@ -26,10 +26,10 @@ def _declared(name):
 
 
 def test_a_kernels_sources_are_its_file_and_those_of_the_kernels_it_calls():
-    shade = _declared("fast.displacement._shade")  # calls kernels.unit, kernels.lit, ...
+    shade = _declared("fast.displacement._shade")  # calls kernels.unit, lighting.lit, ...
     fn = getattr(shade, "fn", None) or shade.py_func
     assert [Path(p).resolve() for p in jit.kernel_sources(fn)] == [RENDER / "displacement.py",
-                                                                   RENDER / "kernels.py"]
+                                                                   RENDER / "kernels.py", RENDER / "lighting.py"]
     unit = _declared("fast.kernels.unit")
     assert [Path(p).resolve() for p in jit.kernel_sources(getattr(unit, "fn", None) or unit.py_func)] == [
         RENDER / "kernels.py"]

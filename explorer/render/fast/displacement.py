@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..twins import register
-from . import kernels
+from . import kernels, lighting
 from .base import facing_array
 from .jit import njit, prange
 
@@ -27,7 +27,7 @@ def _shade(tri, bary, faces, positions, normals, eye, forward, orthographic, lig
             vx, vy, vz = kernels.unit(eye[0] - px, eye[1] - py, eye[2] - pz, 0.0, 0.0, 1.0)
         lx, ly, lz, hx, hy, hz = kernels.light_and_half(px, py, pz, light, point_light, vx, vy, vz)
         s = kernels.side(facing, p)
-        kernels.lit(s * nx, s * ny, s * nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[p])
+        lighting.lit(s * nx, s * ny, s * nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[p])
 
 
 @register("technique.displacement")

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..techniques.emboss import difference_scale, vertex_shifts
 from ..twins import register
-from . import kernels
+from . import kernels, lighting
 from .base import facing_array
 from .jit import njit, prange
 
@@ -54,7 +54,7 @@ def _lit(p, n, points, view, light, point_light, extra, facing, ka, kd, ks, shin
     lx, ly, lz, hx, hy, hz = kernels.light_and_half(points[p, 0], points[p, 1], points[p, 2], light, point_light,
                                                     view[p, 0], view[p, 1], view[p, 2])
     s = kernels.side(facing, p)
-    kernels.lit(s * n[p, 0], s * n[p, 1], s * n[p, 2], lx, ly, lz, hx, hy, hz, s * extra, ka, kd, ks, shin, albedo, lc,
+    lighting.lit(s * n[p, 0], s * n[p, 1], s * n[p, 2], lx, ly, lz, hx, hy, hz, s * extra, ka, kd, ks, shin, albedo, lc,
                 out, index[p])
 
 
@@ -68,10 +68,10 @@ def emboss(ctx, out) -> None:
     values = getattr(height, "values", None)
     light = np.asarray(s.light.vector, dtype=np.float64)
     ka, kd, ks, shin, albedo, lc = kernels.material_args(s.material, s.light)
-    lighting = (kd * difference_scale(ctx), ka, kd, ks, shin, albedo, lc, r.index, out)
+    light_args = (kd * difference_scale(ctx), ka, kd, ks, shin, albedo, lc, r.index, out)
     if values is not None and values.dtype == np.float64:
         _shade_image(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, length, values, height.wrap[0], height.wrap[1], g.n,
-                     g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, facing_array(ctx.facing), *lighting)
+                     g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, facing_array(ctx.facing), *light_args)
         return
     # a procedural height: evaluated at the shifted (u, v) by its own (vectorized) formula
     uv1 = np.empty((len(r.index), 2))
@@ -79,5 +79,5 @@ def emboss(ctx, out) -> None:
     _shifted(r.tri, r.bary, r.mesh.faces, g.uv, shift_v, length, uv1, weight)
     b1 = np.asarray(height.height(uv1), dtype=np.float64)
     _shade(g.n, g.point, ctx.view_dirs, light, s.light.kind == "point", ctx.heights, b1, weight, facing_array(ctx.facing),
-           *lighting)
+           *light_args)
 

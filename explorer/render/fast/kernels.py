@@ -23,55 +23,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from . import lighting
 from .jit import njit, prange
 
 _TINY = 1e-150
 _UNIT_LO, _UNIT_HI = 1e-200, 1e200
-
-
-@njit(cache=True, inline="always")
-def _pow(x, s):
-    """x ** s, by repeated squaring for small whole exponents (the lecture's 8 costs 3 multiplies)."""
-    if s == 8.0:
-        x2 = x * x
-        x4 = x2 * x2
-        return x4 * x4
-    n = int(s)
-    if n == s and 0 < n <= 64:
-        r = 1.0
-        b = x
-        while n:
-            if n & 1:
-                r *= b
-            b *= b
-            n >>= 1
-        return r
-    return x ** s
-
-
-@njit(cache=True, inline="always")
-def _clamp01(v):
-    """v clamped to [0, 1], a colour's range (NaN stays NaN)."""
-    return 0.0 if v < 0.0 else (1.0 if v > 1.0 else v)
-
-
-@njit(cache=True, inline="always")
-def lit(nx, ny, nz, lx, ly, lz, hx, hy, hz, extra, ka, kd, ks, shin, albedo, lc, out, k):
-    """Blinn-Phong of one pixel into out[k], ``extra`` added to the diffuse intensity (emboss; 0 elsewhere).
-
-    See explorer.lighting.combine: (ka + kd max(0, N.L) + extra) albedo light + ks (N.H)^s light, clamped.
-    """
-    ndl = nx * lx + ny * ly + nz * lz
-    diff = ndl if ndl > 0.0 else 0.0
-    spec = 0.0
-    if ndl > 0.0:
-        ndh = nx * hx + ny * hy + nz * hz
-        if ndh > 0.0:
-            spec = _pow(ndh, shin)
-        elif shin == 0.0:
-            spec = 1.0
-    for c in range(3):
-        out[k, c] = _clamp01((ka + (kd * diff + extra)) * albedo[c] * lc[c] + ks * spec * lc[c])
 
 
 @njit(cache=True, inline="always")
@@ -688,7 +644,7 @@ def _world_pixel(k, base, bump, amplitude, fallback, points, light, point_light,
         lx, ly, lz = lx0, ly0, lz0
     hx, hy, hz = unit(lx + view[k, 0], ly + view[k, 1], lz + view[k, 2], lx, ly, lz)
     s = side(facing, k)
-    lit(s * nx, s * ny, s * nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[k])
+    lighting.lit(s * nx, s * ny, s * nz, lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin, albedo, lc, out, index[k])
 
 
 @njit(cache=True)  # not inlined: rarely called, and compiled once
@@ -711,8 +667,8 @@ def _unit_lanes(x, y, z):
 def _world_lanes8(m, t, lx0, ly0, lz0, point_light, light, ka, kd, ks, a0, a1, a2, c0, c1, c2):
     """A block of :func:`_shade_world8` in place, without a branch: rows base + a bump (0-2), view (3-5),
     points (6-8, for a point light), side (10) in; the colour (0-2) out, and row 9 = 1 where the pixel
-    needs :func:`unit`'s other paths (then :func:`_shade_world8` computes it pixel by pixel). :func:`lit`
-    with the exponent 8, operation for operation."""
+    needs :func:`unit`'s other paths (then :func:`_shade_world8` computes it pixel by pixel).
+    :func:`lighting.lit` with the exponent 8, operation for operation."""
     b = BLOCK
     for i in range(m):
         nx, ny, nz, odd_n = _unit_lanes(t[i], t[b + i], t[2 * b + i])
@@ -723,16 +679,10 @@ def _world_lanes8(m, t, lx0, ly0, lz0, point_light, light, ka, kd, ks, a0, a1, a
         hx, hy, hz, odd_h = _unit_lanes(lx + t[3 * b + i], ly + t[4 * b + i], lz + t[5 * b + i])
         s = t[10 * b + i]
         nx, ny, nz = s * nx, s * ny, s * nz
-        ndl = nx * lx + ny * ly + nz * lz
-        diff = ndl if ndl > 0.0 else 0.0
-        ndh = nx * hx + ny * hy + nz * hz
-        x2 = ndh * ndh
-        x4 = x2 * x2
-        spec = (x4 * x4) if ((ndl > 0.0) & (ndh > 0.0)) else 0.0
-        lambert = ka + (kd * diff + 0.0)
-        t[i] = _clamp01(lambert * a0 * c0 + ks * spec * c0)
-        t[b + i] = _clamp01(lambert * a1 * c1 + ks * spec * c1)
-        t[2 * b + i] = _clamp01(lambert * a2 * c2 + ks * spec * c2)
+        diff, spec = lighting.diffuse_specular(nx * lx + ny * ly + nz * lz, nx * hx + ny * hy + nz * hz, 8.0)
+        t[i] = lighting.combine(diff, spec, 0.0, ka, kd, ks, a0, c0)
+        t[b + i] = lighting.combine(diff, spec, 0.0, ka, kd, ks, a1, c1)
+        t[2 * b + i] = lighting.combine(diff, spec, 0.0, ka, kd, ks, a2, c2)
         t[9 * b + i] = 1.0 if (odd_n | odd_l | odd_h) else 0.0
 
 

@@ -10,7 +10,7 @@ from ...representations import SNAP8, green_sign
 from ...texture import TextureMap, texel_centres
 from ..context import blinn_at, frame_of, geometry_at, gradient_at
 from ..twins import register
-from . import kernels
+from . import kernels, lighting
 from .base import facing_array
 from .jit import njit, prange
 
@@ -117,7 +117,7 @@ def shade_dot3(n_ts, tri, bary, faces, l_v, h_v, mode, cube_size, facing, ka, kd
             lx, ly, lz = _cube(lx, ly, lz, cube_size)
             hx, hy, hz = _cube(hx, hy, hz, cube_size)
         s = kernels.side(facing, k)
-        kernels.lit(s * n_ts[k, 0], s * n_ts[k, 1], s * n_ts[k, 2], lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin,
+        lighting.lit(s * n_ts[k, 0], s * n_ts[k, 1], s * n_ts[k, 2], lx, ly, lz, hx, hy, hz, 0.0, ka, kd, ks, shin,
                     albedo, lc, out, index[k])
 
 
