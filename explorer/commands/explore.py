@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
 
     state = _state(args)
     size = args.window_size or DEFAULT_WINDOW
-    from ..render.jit import announce_first_compile, first_run
+    from ..render.fast.jit import announce_first_compile, first_run
 
     headless = not args.screenshot and not has_display() and not args.force_window
     if not args.screenshot and not headless:

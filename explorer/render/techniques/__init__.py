@@ -21,6 +21,7 @@ has a ``TECHNIQUE`` is one; a module elsewhere is one when its distribution name
 in the entry point group ``bump_explorer.techniques`` (``name = "package.module"``).
 Every list of techniques (the command line's, the app's selector, the trade's, the
 plots' colours, the app's formula lines) is read from :data:`TECHNIQUES`.
+A compiled twin, if any, goes in :mod:`explorer.render.fast`, registered as ``technique.<name>``.
 """
 
 from __future__ import annotations
