@@ -245,12 +245,14 @@ def test_mip_pyramid_levels_are_box_averages_and_level_zero_is_todays_gradient()
 def test_mip_lookups_by_the_compiled_twin_equal_numpys_and_the_footprint_keeps_its_rule():
     """The renderer reads each mip level by the compiled bilinear lookup: the same (Bu, Bv) as numpy's, at
     every level blend; and its whole picture equals the one rendered with numpy only."""
-    from explorer.render.context import compiled_bilinear
+    from explorer.render.context import level_sampler
 
     img = rasterize_height(Waves(k=3), 64)
     rng = np.random.default_rng(7)
     uv, lod = rng.random((2000, 2)), rng.uniform(-1, 8, 2000)
-    for a, b in zip(img.gradient_lod(uv, lod), img.gradient_lod(uv, lod, compiled_bilinear(img.wrap))):
+    compiled = level_sampler(img.wrap)
+    assert compiled is not None  # the fast package's twin, not the reference's None
+    for a, b in zip(img.gradient_lod(uv, lod), img.gradient_lod(uv, lod, compiled)):
         np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
     scene = Scene(height="brick", size=(96, 96), mip=True)
     np.testing.assert_allclose(Renderer(compiled=True).render(scene).rgb, Renderer(compiled=False).render(scene).rgb,

@@ -35,8 +35,7 @@ def test_check_itself_can_fail():
 
 
 PACKAGE = Path(__file__).resolve().parent.parent / "explorer"
-PENDING_CIRCLES = {frozenset({"explorer.heights", "explorer.images"}),
-                   frozenset({"explorer.bench.operators", "explorer.bench.report", "explorer.bench.trade"})}
+PENDING_CIRCLES = {frozenset({"explorer.heights", "explorer.images"})}
 """Circles still to be broken; one that is gone leaves this set (the test says so)."""
 
 
