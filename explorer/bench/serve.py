@@ -44,6 +44,9 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--drag", type=int, default=0, metavar="K",
                    help="of the students, K drag the 3D view (as the page sends cameras) instead of the slider "
                         "(default 0)")
+    p.add_argument("--churn", type=int, nargs="?", const=200, default=None, metavar="N",
+                   help="instead: N pages (default 200) opened, used and closed a few at a time; the server's "
+                        "memory and threads before and after (explorer.bench.churn)")
 
 
 def _proc_cpu_seconds(pid: int) -> float | None:
@@ -159,6 +162,14 @@ async def _run_students(base: str, args, out: dict) -> float:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.churn is not None:
+        if args.churn < 1:
+            raise ValueError(f"--churn must be at least 1, got {args.churn}")
+        if not 16 <= args.size <= 2048:
+            raise ValueError(f"--size must be in 16..2048, got {args.size}")
+        from .churn import run_churn
+
+        return run_churn(args.churn, args.size, args.surface, args.technique)
     if args.students < 1 or args.seconds <= 0 or args.rate <= 0:
         raise ValueError("--students, --seconds and --rate must be positive")
     if not 0 <= args.drag <= args.students:

@@ -42,6 +42,8 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="teacher mode: print a teacher URL; students follow that page live and can detach")
     p.add_argument("--idle-timeout", type=_seconds, default=900.0, metavar="S",
                    help="free a page's session after S seconds without input (default 900; followers are kept)")
+    p.add_argument("--grace", type=_seconds, default=60.0, metavar="S",
+                   help="keep a closed page's session S seconds for a reload (default 60)")
     p.add_argument("--size", type=int, default=512, metavar="N", help="CPU image size N x N (default 512)")
     p.add_argument("--surface", default="sphere", help="surface the pages start on (default sphere)")
     p.add_argument("--technique", default="blinn", help="technique the pages start with (default blinn)")
@@ -69,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
     os.environ.setdefault("WSLINK_MAX_AUTHENTICATED_MSG_SIZE", str(8 * 1024 * 1024))
     start = AppState(scene=Scene(surface=args.surface, technique=args.technique, size=(args.size, args.size)))
     classroom = Classroom(start, host=args.host, port=args.port, max_sessions=args.max_sessions,
-                          follow=args.follow, idle_timeout=args.idle_timeout)
+                          follow=args.follow, idle_timeout=args.idle_timeout, grace=args.grace)
     classroom.warm_up()
 
     async def main():

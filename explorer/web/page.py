@@ -333,6 +333,27 @@ class Page:
         finally:
             self.syncing = False
 
+    def release(self) -> None:
+        """Let go of what trame-vtk keeps for this page beyond the page itself (called when its session ends).
+
+        trame-vtk files each trame server's helper in a module-level table by server name, never
+        removed: the helper's ``vtkWebApplication`` (its encoder threads) and, through its object
+        map and protocols, the page's trame server, VTK scene and last pictures would outlive the
+        session. The scene's deletion observers go first (:func:`explorer.web.scene_sync.forget`).
+        The render window is finalized too, in case anything gave it an OpenGL context.
+        """
+        from trame_vtk.modules import vtk as vtk_module
+
+        from .scene_sync import forget
+
+        helper = vtk_module.HELPERS_PER_SERVER.pop(self.server.name, None)
+        root = getattr(helper, "_root_protocol", None)
+        for link in root.getLinkProtocols() if root is not None else ():
+            if hasattr(link, "context"):  # trame-vtk's local rendering: the scene's serialization context
+                forget(link.context)
+        self.vtk_view.release_resources()
+        self.view.release()
+
     def say(self, notice: str) -> None:
         """Show ``notice`` on the page (an error, a refused upload)."""
         self.syncing = True

@@ -17,13 +17,23 @@ no-op. A page mounting its scene (``new_state``: every property sent) is always
 serialized afresh, and so is a mapper any of whose arrays trame-vtk has let go of (it
 drops arrays unused for 20 s; a page missing one could not fetch it). The arrays' use
 times are refreshed as the serializer would, so trame-vtk keeps them.
+
+Letting go of a page (:func:`forget`). trame-vtk puts a Python observer on the deletion of
+every VTK object it serializes (to drop the object's entry in its module-level property
+cache). When the page's Python objects are collected as a cycle, an observed object whose
+wrapper the collector clears calls that observer half torn down, and the process dies.
+:func:`install` therefore also notes, per page, a weak reference to every object
+serialized; :func:`forget` removes those observers while the objects are whole and drops
+their cache entries itself, as the observers would have.
 """
 
 from __future__ import annotations
 
 import time
+import weakref
 
 _MEMO = "_bump_explorer_mappers"  # on trame-vtk's synchronization context (one per page): mapper id -> (stamp, result)
+_SEEN = "_bump_explorer_serialized"  # on the same context: object id -> weak reference to the object
 
 
 def _stamp(mapper) -> tuple | None:
@@ -82,6 +92,43 @@ def memoized(serializer):
     return serialize_mapper
 
 
+def noting(serialize):
+    """``serialize`` (trame-vtk's entry for every object of a scene) noting each object it sees (:func:`forget`)."""
+
+    def serialize_noted(parent, instance, instance_id, context, depth):
+        seen = context.__dict__.setdefault(_SEEN, {})
+        if instance_id not in seen:
+            try:
+                seen[instance_id] = weakref.ref(instance)
+            except TypeError:  # not a wrapped VTK object: nothing observed
+                pass
+        return serialize(parent, instance, instance_id, context, depth)
+
+    serialize_noted.__wrapped__ = serialize
+    return serialize_noted
+
+
+def forget(context) -> None:
+    """Take trame-vtk's deletion observers off the objects a page's ``context`` serialized, and their cache entries.
+
+    Called when the page ends, before its objects are collected. An object whose wrapper is
+    already gone cannot be cleared by the collector: its observer stays and runs as usual.
+    """
+    from trame_vtk.modules.vtk.serializers.cache import remove_from_cache
+    from vtkmodules.vtkCommonCore import vtkCommand
+
+    module = _serialize_module()
+    for instance_id, ref in context.__dict__.pop(_SEEN, {}).items():
+        instance = ref()
+        if instance is None:
+            continue
+        instance.RemoveObservers(vtkCommand.DeleteEvent)
+        remove_from_cache(instance_id)
+        if instance_id in module.DELETE_CALLBACKS:
+            module.DELETE_CALLBACKS.remove(instance_id)
+    context.__dict__.pop(_MEMO, None)
+
+
 def install() -> None:
     """Memoize trame-vtk's serialization of every polygonal mapper class (idempotent).
 
@@ -99,3 +146,26 @@ def install() -> None:
     for name, fn in list(SERIALIZERS.items()):
         if fn is original:
             SERIALIZERS[name] = wrapped
+    _install_noting()
+
+
+def _serialize_module():
+    """trame-vtk's ``serializers.serialize`` module (the package's attribute of that name is its function)."""
+    import importlib
+
+    return importlib.import_module("trame_vtk.modules.vtk.serializers.serialize")
+
+
+def _install_noting() -> None:
+    """Route every module's ``serialize`` through :func:`noting` (each imported trame-vtk's by name)."""
+    from trame_vtk.modules.vtk import serializers
+    from trame_vtk.modules.vtk.protocols import local_rendering
+    from trame_vtk.modules.vtk.serializers import actors, data, mappers, properties, render_windows, textures
+
+    original = _serialize_module().serialize
+    noted = getattr(serializers, "_bump_explorer_noted", None)
+    if noted is None:
+        noted = serializers._bump_explorer_noted = noting(original)
+    for module in (serializers, actors, data, mappers, properties, render_windows, textures, local_rendering):
+        if getattr(module, "serialize", None) is original:
+            module.serialize = noted

@@ -101,6 +101,28 @@ def _draw(page, state, camera_moving=False):
     return values, (page.scene_delta() if scene_changed else None)
 
 
+def return_freed_memory() -> None:
+    """Collect freed sessions now and give the C heap's free pages back to the system.
+
+    A page's trame server, views and VTK scene refer to each other, so they go only at a
+    collection of reference cycles, which Python runs rarely: it is run here (in the render
+    worker, the one thread that touches VTK objects). Their memory was allocated from the
+    heaps of the threads that made it; glibc keeps what they free for reuse (``malloc_trim``
+    returns it; elsewhere nothing is done), so a day of pages coming and going would
+    otherwise hold the largest class's memory all day.
+    """
+    import ctypes
+    import ctypes.util
+    import gc
+
+    gc.collect()
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        libc.malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
+
+
 def _one_line(exc: BaseException) -> str:
     return (str(exc).splitlines() or [type(exc).__name__])[0]
 
@@ -279,6 +301,7 @@ class Classroom:
             CoreServer.bind_server(page.server)  # the protocol made next belongs to this page's trame server
             page.server._server_options = None
             protocol = CoreServer()
+            CoreServer.server = None  # the class attribute would keep the last page (and its scene) after it ends
             protocol.updateSecret(s.id)
             handler = AioHttpWsHandler(protocol, _SessionWebApp())
             protocol.port_callback(self.port)  # the page's trame server is ready
@@ -296,6 +319,7 @@ class Classroom:
             return
         handler = s.data.get("handler")
         upload = s.data.get("upload")
+        page = s.data.get("page")
         self.sessions.close(sid)  # drops the page, its trame server and its VTK scene
         self._queued.discard(sid)
         if handler is not None:
@@ -305,12 +329,17 @@ class Classroom:
                 pass
         if upload is not None:
             Path(upload).unlink(missing_ok=True)
+        if page is not None:  # in the render worker: only it touches a page's VTK objects
+            await asyncio.get_running_loop().run_in_executor(self._worker, page.release)
 
     async def _reap(self) -> None:
         while True:
             await asyncio.sleep(self.reap_every)
-            for s in self.sessions.expired():
+            expired = self.sessions.expired()
+            for s in expired:
                 await self._free(s.id)
+            if expired:
+                await asyncio.get_running_loop().run_in_executor(self._worker, return_freed_memory)
 
     # ================================================================ rendering
     def schedule(self, sid: str, seq=None) -> None:

@@ -150,6 +150,10 @@ class PageView:
         self.vtk_camera = None  # the camera on the VTK view (what the page's vtk.js view is sent)
         self.preview_shown = False  # the picture shown is a drag's preview (DRAG_PREVIEW)
 
+    def release(self) -> None:
+        """Free the render window's graphics resources (an OpenGL context and its threads, if it got one)."""
+        self.render_window.Finalize()
+
     def derived(self, state: AppState) -> AppContext:
         return AppContext(state, self.memo, self.renderer)
 
