@@ -67,9 +67,13 @@ def polydata_from_mesh(mesh: TriMesh):
     """
     import pyvista as pv
 
+    from vtk.util.numpy_support import numpy_to_vtk
+
     poly = pv.PolyData.from_regular_faces(np.array(mesh.positions), mesh.faces)
-    poly.point_data["Normals"] = np.array(mesh.normals)
-    poly.point_data.active_normals_name = "Normals"
+    normals = numpy_to_vtk(np.ascontiguousarray(mesh.normals, dtype=np.float64), deep=True)
+    normals.SetName("Normals")
+    poly.GetPointData().SetNormals(normals)  # not point_data[...]: PyVista makes that the scalars too, which
+    # trame-vtk sends to vtk.js as scalars, not normals (a browser's surface shaded facet by facet)
     poly.active_texture_coordinates = np.array(mesh.uv)
     return poly
 

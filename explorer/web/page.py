@@ -91,6 +91,10 @@ CAMERA_MOVING = (f"(Date.now() - camera_sent >= {1000 // CAMERA_RATE}) && (camer
 CAMERA_END = f"trigger('camera', [{_CAMERA}, false])"
 """``EndAnimation``: the camera where the drag or zoom ended."""
 
+SET_CAMERA = "camera3d && trame.refs.scene3d && trame.refs.scene3d.setCamera(camera3d)"
+"""A camera the server put on the 3D view (Home, ``r``, a preset, the teacher's) becomes vtk.js's: the
+``camera3d`` state key changes (:meth:`Page.push`), and the page sets its view's camera to it."""
+
 CLICK_SLOP = 4
 """Pixels the pointer may move between press and release in the 3D view for a click (a pick); farther, it
 was a drag that turned the camera (the browser calls both a click)."""
@@ -132,6 +136,34 @@ def close_enough(a, b) -> bool:
     return a == b
 
 
+def _look_at(camera) -> tuple | None:
+    """(eye, target, up) of a vtk.js camera's properties, or None if they are not three finite points."""
+    try:
+        t = tuple(tuple(float(x) for x in camera[k]) for k in ("position", "focalPoint", "viewUp"))
+    except (TypeError, ValueError, KeyError):
+        return None
+    return t if all(len(p) == 3 and all(math.isfinite(x) for x in p) for p in t) else None
+
+
+def same_view(a, b, tol: float = 1e-6) -> bool:
+    """Two (eye, target, up) show the same view: eye and target agree, and so do the ups across the view
+    direction (a camera keeps only the part of its up orthogonal to where it looks)."""
+    import numpy as np
+
+    (ea, ta, ua), (eb, tb, ub) = (np.asarray(x, dtype=np.float64) for x in a), (np.asarray(x, dtype=np.float64) for x in b)
+    scale = max(1.0, float(np.linalg.norm(ea - ta)))
+    if not (np.allclose(ea, eb, atol=tol * scale) and np.allclose(ta, tb, atol=tol * scale)):
+        return False
+    d = (ta - ea) / max(1e-300, float(np.linalg.norm(ta - ea)))
+
+    def across(u):
+        u = u - (u @ d) * d
+        n = float(np.linalg.norm(u))
+        return u / n if n > 0 else u
+
+    return bool(np.allclose(across(ua), across(ub), atol=1e-5))
+
+
 class Page:
     """One session's trame app.
 
@@ -163,6 +195,8 @@ class Page:
         self.view = view
         self.handlers = handlers
         self.syncing = True  # until ready(): trame calls every change listener once when its server starts
+        self.client_camera = None  # (eye, target, up) of the page's vtk.js camera, as last sent or set
+        self.cameras_set = 0
         srv = Server(name=f"bump-explorer-{sid[:8]}")
         srv.client_type = "vue3"
         srv.enable_module(client_module)
@@ -171,7 +205,8 @@ class Page:
         st.trame__title = TITLE
         st.update({"image": "", "image_size": [1, 1], "marker": None, "labels": [], "readout": [], "legend": [],
                    "notice": "", "frame_seq": 0, "event_seq": 0, "following": bool(follow_mode and not teacher),
-                   "upload": None, "picking_modes": ["click"], "camera_sent": 0, "pressed_3d": [0, 0], "moved_3d": 0})
+                   "upload": None, "picking_modes": ["click"], "camera_sent": 0, "pressed_3d": [0, 0], "moved_3d": 0,
+                   "camera3d": None})
         st.client_only("camera_sent", "pressed_3d", "moved_3d")  # the page's own bookkeeping, never sent
         st.update(page_values(state))
 
@@ -179,6 +214,7 @@ class Page:
         with VAppLayout(srv, theme="dark") as layout:
             client.Style(CSS)
             client.ClientTriggers(mounted=_keys_script())
+            client.ClientStateChange(value="camera3d", change=SET_CAMERA)
             with v3.VContainer(fluid=True, classes="bx pa-2"):
                 with v3.VRow(dense=True, align="center", classes="mb-1"):
                     html.Div("bump-explorer", classes="text-h6 ml-2")
@@ -288,8 +324,11 @@ class Page:
         srv.controller.trigger("key")(lambda keysym=None: h.on_key(sid, keysym))
         srv.controller.trigger("pick_image")(lambda fx=None, fy=None: h.on_pick_image(sid, fx, fy))
         srv.controller.trigger("pick_3d")(lambda event=None: h.on_pick_3d(sid, event))
-        srv.controller.trigger("camera")(lambda camera=None, moving=False, seq=None: h.on_camera(sid, camera, moving,
-                                                                                                seq))
+        def _camera(camera=None, moving=False, seq=None):
+            self.client_camera = _look_at(camera)
+            h.on_camera(sid, camera, moving, seq)
+
+        srv.controller.trigger("camera")(_camera)
 
     def ready(self) -> None:
         """From now on the page's changes are events (called once its trame server has started)."""
@@ -301,6 +340,13 @@ class Page:
         st = self.server.state
         values = {k: v for k, v in page_values(state).items() if not close_enough(st[k], v)}
         values.update(page)
+        camera = values.pop("camera3d", None)
+        if camera is not None:
+            shown = _look_at(camera)
+            if self.client_camera is None or shown is None or not same_view(shown, self.client_camera):
+                self.cameras_set += 1  # numbered: the same camera again (Home twice, a drag between) is a change
+                values["camera3d"] = dict(camera, n=self.cameras_set)
+            self.client_camera = shown
         if seq is not None:
             values["frame_seq"] = int(seq)
         if notice is not None:

@@ -174,11 +174,13 @@ class PageView:
             of the picture content), ``marker`` ({x, y, seen} as fractions of the picture,
             or None), ``labels`` (the arrows' labels, :meth:`SceneView.label_marks
             <explorer.app.view3d.SceneView.label_marks>`; none while the page's own camera
-            turns), ``readout`` (lines), ``legend`` ([text, css colour] rows).
+            turns), ``readout`` (lines), ``legend`` ([text, css colour] rows), ``camera3d``
+            (vtk.js's camera properties, when the VTK view took a new camera).
         scene_changed : bool
             The 3D scene changed (the page's vtk.js view needs the new scene).
         """
         keys = layer_keys(state)
+        page: dict = {}
         changed = {k for k, v in keys.items() if self._keys.get(k, _MISSING) != v}
         if self.preview_shown and not camera_moving:
             changed.add("image")  # the drag ended: the full picture
@@ -186,12 +188,12 @@ class PageView:
         probe = functools.cache(lambda: self.derived(state).probe_vectors)  # computed once, if a layer needs it
 
         sv, s = self.scene_view, state.scene
-        page: dict = {}
         camera = scene_camera(s)
         camera_applied = not camera_moving and camera != self.vtk_camera
         if camera_applied:
             sv.apply_camera(camera)
             self.vtk_camera = camera
+            page["camera3d"] = self._camera_for_page()
         sv.apply_layers(state, changed, probe)
         if "light" in changed:
             self.lamp_actor.SetPosition(*sv.light_handle_centre)
@@ -230,6 +232,13 @@ class PageView:
         return page, camera_applied or bool(changed & set(SCENE_LAYERS))
 
     # ------------------------------------------------------------ pieces
+    def _camera_for_page(self) -> dict:
+        """The VTK view's camera as vtk.js's camera properties (what the page's view is set to)."""
+        c = self.vtk_renderer.GetActiveCamera()
+        return {"position": list(c.GetPosition()), "focalPoint": list(c.GetFocalPoint()), "viewUp": list(c.GetViewUp()),
+                "viewAngle": c.GetViewAngle(), "parallelProjection": bool(c.GetParallelProjection()),
+                "parallelScale": c.GetParallelScale()}
+
     def _readout(self, state: AppState, vectors: dict) -> list[str]:
         seen = None if self.marker is None else bool(self.marker[2])
         error = probe_pixel_error(self.frame, state.error_map, self.marker)
