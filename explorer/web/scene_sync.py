@@ -18,13 +18,17 @@ serialized afresh, and so is a mapper any of whose arrays trame-vtk has let go o
 drops arrays unused for 20 s; a page missing one could not fetch it). The arrays' use
 times are refreshed as the serializer would, so trame-vtk keeps them.
 
-Letting go of a page (:func:`forget`). trame-vtk puts a Python observer on the deletion of
-every VTK object it serializes (to drop the object's entry in its module-level property
-cache). When the page's Python objects are collected as a cycle, an observed object whose
-wrapper the collector clears calls that observer half torn down, and the process dies.
-:func:`install` therefore also notes, per page, a weak reference to every object
-serialized; :func:`forget` removes those observers while the objects are whole and drops
-their cache entries itself, as the observers would have.
+Deletion without Python. trame-vtk puts a Python observer on the deletion of every VTK
+object it serializes, to drop the object's entry in its module-level property cache (keyed
+by the object's address). Python code run inside VTK's deletion is what a server with a
+render worker cannot afford: VTK holds its garbage collector's lock while the observer waits
+for the interpreter lock, and a thread holding that one and making or freeing any VTK
+object waits for the first (a deadlock); and a page's objects collected as a Python cycle
+call the observer half torn down (a crash). :func:`install` therefore keeps trame-vtk from
+adding the observer, and does its work at the times that need it: an object a page's
+context serializes for the first time, or whose address now holds another object (its
+weakly held wrapper is gone), starts without a cached entry (all its properties are sent,
+as for a new object), and :func:`forget` drops the entries of a page that ends.
 """
 
 from __future__ import annotations
@@ -92,16 +96,32 @@ def memoized(serializer):
     return serialize_mapper
 
 
+class _Observed:
+    """In place of trame-vtk's list of observed objects: every object counts as observed, so it adds no observer."""
+
+    def __contains__(self, instance_id) -> bool:
+        return True
+
+    def append(self, instance_id) -> None:
+        pass
+
+    def remove(self, instance_id) -> None:
+        pass
+
+
 def noting(serialize):
-    """``serialize`` (trame-vtk's entry for every object of a scene) noting each object it sees (:func:`forget`)."""
+    """``serialize`` (trame-vtk's entry for every object of a scene), with the cache care its observers took."""
+    from trame_vtk.modules.vtk.serializers.cache import remove_from_cache
 
     def serialize_noted(parent, instance, instance_id, context, depth):
         seen = context.__dict__.setdefault(_SEEN, {})
-        if instance_id not in seen:
+        held = seen.get(instance_id)
+        if held is None or held() is not instance:  # new here, or another object at a freed one's address
+            remove_from_cache(instance_id)
             try:
                 seen[instance_id] = weakref.ref(instance)
-            except TypeError:  # not a wrapped VTK object: nothing observed
-                pass
+            except TypeError:
+                seen.pop(instance_id, None)
         return serialize(parent, instance, instance_id, context, depth)
 
     serialize_noted.__wrapped__ = serialize
@@ -109,23 +129,11 @@ def noting(serialize):
 
 
 def forget(context) -> None:
-    """Take trame-vtk's deletion observers off the objects a page's ``context`` serialized, and their cache entries.
-
-    Called when the page ends, before its objects are collected. An object whose wrapper is
-    already gone cannot be cleared by the collector: its observer stays and runs as usual.
-    """
+    """Drop trame-vtk's cached properties of the objects a page's ``context`` serialized (the page ended)."""
     from trame_vtk.modules.vtk.serializers.cache import remove_from_cache
-    from vtkmodules.vtkCommonCore import vtkCommand
 
-    module = _serialize_module()
-    for instance_id, ref in context.__dict__.pop(_SEEN, {}).items():
-        instance = ref()
-        if instance is None:
-            continue
-        instance.RemoveObservers(vtkCommand.DeleteEvent)
+    for instance_id in context.__dict__.pop(_SEEN, {}):
         remove_from_cache(instance_id)
-        if instance_id in module.DELETE_CALLBACKS:
-            module.DELETE_CALLBACKS.remove(instance_id)
     context.__dict__.pop(_MEMO, None)
 
 
@@ -157,12 +165,15 @@ def _serialize_module():
 
 
 def _install_noting() -> None:
-    """Route every module's ``serialize`` through :func:`noting` (each imported trame-vtk's by name)."""
+    """No deletion observers; every module's ``serialize`` through :func:`noting` (each imported trame-vtk's by name)."""
     from trame_vtk.modules.vtk import serializers
     from trame_vtk.modules.vtk.protocols import local_rendering
     from trame_vtk.modules.vtk.serializers import actors, data, mappers, properties, render_windows, textures
 
-    original = _serialize_module().serialize
+    module = _serialize_module()
+    if not isinstance(module.DELETE_CALLBACKS, _Observed):
+        module.DELETE_CALLBACKS = _Observed()
+    original = module.serialize
     noted = getattr(serializers, "_bump_explorer_noted", None)
     if noted is None:
         noted = serializers._bump_explorer_noted = noting(original)
