@@ -5,7 +5,10 @@ its own), opens N pages through the page's own protocol (:class:`explorer.web.cl
 the launcher POST, the websocket, ``trame.state.update``), and has every student move the
 amplitude slider twice a second (``--rate``) for ``--seconds``, each at a random phase;
 ``--drag K`` of them drag the 3D view instead, sending the camera as often as the page does
-during a drag (:data:`explorer.web.page.CAMERA_RATE` times a second), along an orbit.
+during a drag (:data:`explorer.web.page.CAMERA_RATE` times a second), along an orbit, in
+drags of :data:`DRAG_HOLD` seconds each ended by a release. For them it prints how far the
+CPU image (the drag's preview) trails the 3D view, from a camera sent to the picture at that
+camera, and the time from a release to the full picture.
 Every move carries an ``event_seq`` (a camera its ``seq``); the latency of a move is the time
 from sending it to receiving the pushed image whose ``frame_seq`` reaches it (a move the
 server skipped, because a newer one of the same student came first, is answered by that
@@ -32,6 +35,12 @@ import time
 import numpy as np
 
 GOAL_P95_MS = 150.0
+GOAL_DRAG_TRAIL_MS = 100.0
+"""During a drag the CPU image (a preview) trails the 3D view by at most this, at p95."""
+GOAL_RELEASE_MS = 150.0
+"""The full picture arrives within this of the drag's release, at p95."""
+DRAG_HOLD, DRAG_PAUSE = 1.1, 0.4
+"""A dragging student holds the button this long (s), lets go, and drags again after the pause."""
 
 
 def configure(p: argparse.ArgumentParser) -> None:
@@ -44,27 +53,48 @@ def configure(p: argparse.ArgumentParser) -> None:
     p.add_argument("--drag", type=int, default=0, metavar="K",
                    help="of the students, K drag the 3D view (as the page sends cameras) instead of the slider "
                         "(default 0)")
+    p.add_argument("--workers", type=int, default=1, metavar="N",
+                   help="the server's render processes (serve --workers, default 1)")
     p.add_argument("--churn", type=int, nargs="?", const=200, default=None, metavar="N",
                    help="instead: N pages (default 200) opened, used and closed a few at a time; the server's "
                         "memory and threads before and after (explorer.bench.churn)")
 
 
-def _proc_cpu_seconds(pid: int) -> float | None:
+def _tree(pid: int) -> list[int]:
+    """``pid`` and its child processes (a front's workers), from /proc."""
+    out = [pid]
     try:
-        fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        for task in os.listdir(f"/proc/{pid}/task"):
+            with open(f"/proc/{pid}/task/{task}/children") as f:
+                out += [int(c) for c in f.read().split()]
+    except OSError:
+        pass
+    return out
+
+
+def _proc_cpu_seconds(pid: int) -> float | None:
+    """CPU seconds of ``pid`` and its children."""
+    try:
+        total = 0.0
+        for p in _tree(pid):
+            fields = open(f"/proc/{p}/stat").read().rsplit(")", 1)[1].split()
+            total += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+        return total
     except (OSError, IndexError, ValueError):
         return None
 
 
 def _proc_peak_mb(pid: int) -> float | None:
+    """Peak resident memory (VmHWM) of ``pid`` and its children, added."""
     try:
-        for line in open(f"/proc/{pid}/status"):
-            if line.startswith("VmHWM:"):
-                return int(line.split()[1]) / 1024
+        total = 0.0
+        for p in _tree(pid):
+            for line in open(f"/proc/{p}/status"):
+                if line.startswith("VmHWM:"):
+                    total += int(line.split()[1]) / 1024
+        return total
     except (OSError, ValueError):
         return None
-    return None
 
 
 def _amplitudes(k: int, hi: float) -> tuple[float, float]:
@@ -103,6 +133,7 @@ async def _student(k: int, base: str, seconds: float, rate: float, http, out: di
         initial = _readout_amplitude(page.state.get("readout"))
         allowed = {round(v, 4) for v in mine} | ({round(initial, 4)} if initial is not None else set())
         sent: dict[int, float] = {}
+        released: dict[int, float] = {}  # a drag's end: its number, when the button was let go
         loop = asyncio.get_running_loop()
 
         async def reader():
@@ -112,6 +143,8 @@ async def _student(k: int, base: str, seconds: float, rate: float, http, out: di
                     seq = int(push["frame_seq"])
                     for n in [n for n in sent if n <= seq]:
                         out["drag_latency" if drag else "latency"].append(t - sent.pop(n))
+                    for n in [n for n in released if n <= seq]:
+                        out["release_latency"].append(t - released.pop(n))
                     a = _readout_amplitude(push.get("readout", page.state.get("readout")))
                     if a is not None and round(a, 4) not in allowed:
                         out["shared"].append((k, a))
@@ -123,6 +156,7 @@ async def _student(k: int, base: str, seconds: float, rate: float, http, out: di
         await asyncio.sleep(max(0.0, start_at - loop.time()) + random.random() / rate)
         end = start_at + seconds
         n = 0
+        held = loop.time()  # a drag student's button went down then
         while loop.time() < end:
             n += 1
             sent[n] = loop.time()
@@ -132,12 +166,16 @@ async def _student(k: int, base: str, seconds: float, rate: float, http, out: di
                 await page.update(amplitude=mine[n % 2], event_seq=n)
             out["drags" if drag else "events"] += 1
             await asyncio.sleep(1.0 / (CAMERA_RATE if drag else rate))
-        if drag:
-            await page.trigger("camera", _orbit_camera(k, n), False, n)  # the button let go
+            if drag and (loop.time() - held >= DRAG_HOLD or loop.time() >= end):
+                n += 1
+                released[n] = loop.time()
+                await page.trigger("camera", _orbit_camera(k, n - 1), False, n)  # let go: the full picture
+                await asyncio.sleep(DRAG_PAUSE)
+                held = loop.time()
         grace = loop.time() + 10.0
-        while sent and loop.time() < grace:
+        while (sent or released) and loop.time() < grace:
             await asyncio.sleep(0.05)
-        out["unanswered"] += len(sent)
+        out["unanswered"] += len(sent) + len(released)
         task.cancel()
         last, expected = _readout_amplitude(page.state.get("readout")), initial if drag else mine[n % 2]
         if last is None or expected is None or round(last, 4) != round(expected, 4):
@@ -176,6 +214,8 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--drag must be in 0..{args.students} (the students), got {args.drag}")
     if not 16 <= args.size <= 2048:
         raise ValueError(f"--size must be in 16..2048, got {args.size}")
+    if args.workers < 1:
+        raise ValueError(f"--workers must be at least 1, got {args.workers}")
     from importlib.util import find_spec
 
     if find_spec("trame") is None:
@@ -185,9 +225,11 @@ def run(args: argparse.Namespace) -> int:
 
     env = dict(os.environ)
     env.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
-    out = {"latency": [], "drag_latency": [], "errors": [], "shared": [], "events": 0, "drags": 0, "unanswered": 0}
+    out = {"latency": [], "drag_latency": [], "release_latency": [], "errors": [], "shared": [], "events": 0,
+           "drags": 0, "unanswered": 0}
     try:
-        server, base = spawn_server("--max-sessions", str(args.students + 2), "--size", str(args.size),
+        server, base = spawn_server("--max-sessions", str(args.students + 2), "--workers", str(args.workers),
+                                    "--size", str(args.size),
                                     "--surface", args.surface, "--technique", args.technique, env=env)
     except RuntimeError as exc:
         raise ValueError(str(exc)) from None
@@ -200,23 +242,27 @@ def run(args: argparse.Namespace) -> int:
         peak = _proc_peak_mb(server.pid)
     finally:
         stop_server(server)
-    said = re.search(r"answered \d+ numbered events, (.*)", server.stdout.read() if server.stdout else "")
+    said = re.findall(r"answered \d+ numbered events, (.*)", server.stdout.read() if server.stdout else "")
     errors = len(out["errors"]) + out["unanswered"]
     sliding = args.students - args.drag
     print(f"bench serve: {args.students} students x {args.seconds:g} s, {sliding} moving the amplitude slider "
           f"{args.rate:g} times a second, {args.drag} dragging the 3D view ({CAMERA_RATE} cameras a second); "
-          f"{args.size}x{args.size} {args.technique} on the {args.surface}, loopback")
-    for what, key, n in (("slider move", "latency", sliding), ("drag step", "drag_latency", args.drag)):
+          f"{args.size}x{args.size} {args.technique} on the {args.surface}, loopback, "
+          f"{args.workers} server process{'es' if args.workers > 1 else ''}")
+    for what, key, n, goal in (("slider move -> updated image", "latency", sliding, GOAL_P95_MS),
+                               ("drag step (3D view turned) -> CPU image at that camera", "drag_latency", args.drag,
+                                GOAL_DRAG_TRAIL_MS),
+                               ("drag released -> full picture", "release_latency", args.drag, GOAL_RELEASE_MS)):
         lat = np.asarray(out[key]) * 1e3
         if lat.size:
             p50, p95 = np.percentile(lat, [50, 95])
-            verdict = "met" if p95 <= GOAL_P95_MS else f"missed by {p95 - GOAL_P95_MS:.0f} ms"
-            print(f"  {what} -> updated image: median {p50:.1f} ms, p95 {p95:.1f} ms, max {lat.max():.1f} ms "
-                  f"over {lat.size} answered (goal p95 <= {GOAL_P95_MS:.0f} ms: {verdict})")
+            verdict = "met" if p95 <= goal else f"missed by {p95 - goal:.0f} ms"
+            print(f"  {what}: median {p50:.1f} ms, p95 {p95:.1f} ms, max {lat.max():.1f} ms "
+                  f"over {lat.size} answered (goal p95 <= {goal:.0f} ms: {verdict})")
         elif n:
-            print(f"  {what} -> updated image: no image arrived")
-    if said:  # what the client's figures include besides the server: loopback, the pages' decoding, this process
-        print(f"  server side, all events: {said.group(1)}")
+            print(f"  {what}: no image arrived")
+    for k, line in enumerate(said):  # what the client's figures include besides the server: loopback, decoding
+        print(f"  server side, all events{f' (process {k + 1})' if len(said) > 1 else ''}: {line}")
     if cpu is not None and cpu0 is not None:
         print(f"  server CPU: {cpu - cpu0:.1f} s in {wall:.1f} s of wall time = {(cpu - cpu0) / wall:.2f} cores "
               f"of {os.cpu_count()}; peak memory {peak:.0f} MB (VmHWM)")

@@ -44,6 +44,9 @@ def configure(p: argparse.ArgumentParser) -> None:
                    help="free a page's session after S seconds without input (default 900; followers are kept)")
     p.add_argument("--grace", type=_seconds, default=60.0, metavar="S",
                    help="keep a closed page's session S seconds for a reload (default 60)")
+    p.add_argument("--workers", type=_positive, default=1, metavar="N",
+                   help="processes that render (default 1; N shares the class out over N processes behind the one "
+                        "port, for a class larger than one core can draw for)")
     p.add_argument("--size", type=int, default=512, metavar="N", help="CPU image size N x N (default 512)")
     p.add_argument("--surface", default="sphere", help="surface the pages start on (default sphere)")
     p.add_argument("--technique", default="blinn", help="technique the pages start with (default blinn)")
@@ -69,10 +72,25 @@ def run(args: argparse.Namespace) -> int:
 
     # a page's websocket messages are small; an upload is the largest (see explorer.web.server.MAX_UPLOAD_BYTES)
     os.environ.setdefault("WSLINK_MAX_AUTHENTICATED_MSG_SIZE", str(8 * 1024 * 1024))
+    from ..web.workers import KEY_VARIABLE, Workers
+
+    if args.workers > 1 and args.follow:
+        raise UsageError("--follow needs one process (the class follows one lesson state): leave out --workers")
     start = AppState(scene=Scene(surface=args.surface, technique=args.technique, size=(args.size, args.size)))
+    workers = None
+    if args.workers > 1:
+        workers = Workers(args.workers, args.max_sessions,
+                          ["--size", str(args.size), "--surface", args.surface, "--technique", args.technique,
+                           "--idle-timeout", repr(args.idle_timeout), "--grace", repr(args.grace)])
+        try:
+            workers.start()
+        except RuntimeError as exc:
+            raise UsageError(str(exc)) from None
     classroom = Classroom(start, host=args.host, port=args.port, max_sessions=args.max_sessions,
-                          follow=args.follow, idle_timeout=args.idle_timeout, grace=args.grace)
-    classroom.warm_up()
+                          follow=args.follow, idle_timeout=args.idle_timeout, grace=args.grace, workers=workers,
+                          worker_key=os.environ.pop(KEY_VARIABLE, None))
+    if workers is None:
+        classroom.warm_up()  # the workers warm up their own renderers
 
     async def main():
         stop = asyncio.Event()
@@ -84,5 +102,9 @@ def run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise UsageError(f"cannot listen on {args.host}:{args.port}: {exc.strerror or exc}") from None
 
-    asyncio.run(main())
+    try:
+        asyncio.run(main())
+    finally:
+        if workers is not None:
+            workers.stop()  # already stopped unless the front could not listen
     return 0

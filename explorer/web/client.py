@@ -14,6 +14,8 @@ import itertools
 import re
 import subprocess
 import sys
+import threading
+from collections import deque
 
 import msgpack
 from wslink.chunking import UnChunker, generate_chunks
@@ -153,6 +155,9 @@ def spawn_server(*args: str, env=None) -> tuple[subprocess.Popen, str]:
     for line in proc.stdout:
         m = re.search(r"students open (http://\S+)", line)
         if m:
+            # its error lines are read as they come (a full pipe would stop the server), the last ones kept
+            proc.stderr_tail = deque(maxlen=50)
+            threading.Thread(target=proc.stderr_tail.extend, args=(proc.stderr,), daemon=True).start()
             return proc, m.group(1)
     proc.wait()
     last = (proc.stderr.read().strip().splitlines() or ["no output"])[-1]

@@ -152,6 +152,10 @@ class Classroom:
         Seconds.
     log : file
         Where errors are written (one line each).
+    workers : explorer.web.workers.Workers, optional
+        This is the front of worker processes: their sessions, through this port.
+    worker_key : str, optional
+        This is a worker: the key its front opens sessions with.
 
     Attributes
     ----------
@@ -164,7 +168,7 @@ class Classroom:
 
     def __init__(self, start: AppState | None = None, host: str = "127.0.0.1", port: int = 8080,
                  max_sessions: int = 40, follow: bool = False, idle_timeout: float | None = None,
-                 grace: float | None = None, log=None):
+                 grace: float | None = None, log=None, workers=None, worker_key: str | None = None):
         from ..memo import Memo
         from ..render import Renderer
         from .sessions import DEFAULT_GRACE, DEFAULT_IDLE_TIMEOUT
@@ -174,6 +178,7 @@ class Classroom:
                                  grace=DEFAULT_GRACE if grace is None else grace)
         self.host, self.port = host, int(port)
         self.log = log or sys.stderr
+        self.workers, self.worker_key = workers, worker_key
         # one cache for every page: keys are scenes, so pages on the same surface share one raster
         self.renderer = Renderer(memo=Memo(capacity=max(8, min(int(max_sessions), 48))))
         self.drag_renderer = Renderer(memo=Memo(capacity=16))  # drags' previews: see PageView
@@ -218,6 +223,11 @@ class Classroom:
         app = web.Application(client_max_size=MAX_UPLOAD_BYTES + 65536)
         app.add_routes([web.get("/", self._index), web.get("/index.html", self._index),
                         web.post("/paraview/", self._launch), web.get("/ws/{sid}", self._websocket)])
+        if self.workers is not None or self.worker_key is not None:
+            from .workers import session_route
+
+            app.add_routes([web.get("/w/{k}/ws/{sid}", self.workers.relay)] if self.workers is not None else
+                           [web.post("/worker/session", session_route(self, self.worker_key))])
         for prefix in sorted(self._serve, reverse=True):
             app.add_routes([web.static(f"/{prefix}", self._serve[prefix], follow_symlinks=False)])
         app.add_routes([web.static("/", self._www, follow_symlinks=False)])
@@ -236,6 +246,9 @@ class Classroom:
             await self._free(s.id)
         if self._runner is not None:
             await self._runner.cleanup()
+        if self.workers is not None:
+            await self.workers.close()
+            await asyncio.get_running_loop().run_in_executor(None, self.workers.stop)
         self._worker.shutdown(wait=True, cancel_futures=True)
         shutil.rmtree(self._upload_dir, ignore_errors=True)
 
@@ -257,6 +270,8 @@ class Classroom:
         except Exception:  # noqa: BLE001 - a body that is not JSON asks for a plain student session
             body = {}
         token = body.get("teacher") if isinstance(body, dict) else None
+        if self.workers is not None:  # a worker's session, through this port (explorer.web.workers)
+            return await self.workers.launch(token)
         try:
             s = await self.open_session(token)
         except ClassFull as exc:
