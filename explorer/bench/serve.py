@@ -242,7 +242,9 @@ def run(args: argparse.Namespace) -> int:
         peak = _proc_peak_mb(server.pid)
     finally:
         stop_server(server)
-    said = re.findall(r"answered \d+ numbered events, (.*)", server.stdout.read() if server.stdout else "")
+    printed = server.stdout.read() if server.stdout else ""
+    said = re.findall(r"answered \d+ numbered events, (.*)", printed)
+    stages = re.findall(r"per picture on the server, over (\d+): (.*)", printed)
     errors = len(out["errors"]) + out["unanswered"]
     sliding = args.students - args.drag
     print(f"bench serve: {args.students} students x {args.seconds:g} s, {sliding} moving the amplitude slider "
@@ -263,9 +265,22 @@ def run(args: argparse.Namespace) -> int:
             print(f"  {what}: no image arrived")
     for k, line in enumerate(said):  # what the client's figures include besides the server: loopback, decoding
         print(f"  server side, all events{f' (process {k + 1})' if len(said) > 1 else ''}: {line}")
+    for k, (n, line) in enumerate(stages):
+        print(f"  where a picture's server time goes{f' (process {k + 1})' if len(stages) > 1 else ''}: {line}")
+    pictures = sum(int(n) for n, _ in stages)
     if cpu is not None and cpu0 is not None:
-        print(f"  server CPU: {cpu - cpu0:.1f} s in {wall:.1f} s of wall time = {(cpu - cpu0) / wall:.2f} cores "
+        cores = (cpu - cpu0) / wall
+        print(f"  server CPU: {cpu - cpu0:.1f} s in {wall:.1f} s of wall time = {cores:.2f} cores "
               f"of {os.cpu_count()}; peak memory {peak:.0f} MB (VmHWM)")
+        if pictures:
+            print(f"  server CPU per picture, all of it (the stages above and the event loop: websockets, events): "
+                  f"{1e3 * (cpu - cpu0) / pictures:.1f} ms over {pictures} pictures")
+        lat = np.asarray(out["latency"] or out["drag_latency"]) * 1e3
+        if lat.size and cores > 0:
+            met = np.percentile(lat, 95) <= GOAL_P95_MS
+            print(f"  students per busy server core: {args.students / cores:.1f} "
+                  f"({args.students} students on {cores:.2f} cores, p95 {'within' if met else 'over'} "
+                  f"{GOAL_P95_MS:.0f} ms)")
     print(f"  errors: {errors} ({len(out['errors'])} reported, {out['unanswered']} never answered) of "
           f"{out['events']} slider moves and {out['drags']} drag steps")
     print("  state shared between students: " + ("none (every readout showed the student's own amplitude)"

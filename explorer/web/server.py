@@ -36,7 +36,7 @@ import shutil
 import sys
 import tempfile
 import time
-from collections import deque
+from collections import Counter, deque
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -95,10 +95,31 @@ ANSWERS_KEPT = 200_000
 """The latest numbered events whose server-side answer times are kept (for the line printed at the stop)."""
 
 
-def _draw(page, state, camera_moving=False):
-    """In the render worker: a page's views for ``state``, and the 3D scene's delta if it changed."""
+def _draw(page, state, camera_moving=False, spent=None):
+    """In the render worker: a page's views for ``state``, and the 3D scene's delta if it changed.
+
+    ``spent`` (a Counter) gets the seconds of each stage: ``render`` and ``encode`` (the CPU
+    picture), ``views`` (the rest of the views: arrows, labels, readout), ``3D serialization``.
+    """
+    t0 = time.perf_counter()
     values, scene_changed = page.view.update(state, camera_moving)
-    return values, (page.scene_delta() if scene_changed else None)
+    t1 = time.perf_counter()
+    delta = page.scene_delta() if scene_changed else None
+    if spent is not None:
+        inner, page.view.spent = page.view.spent, type(page.view.spent)()
+        spent.update(inner)
+        spent["views"] += t1 - t0 - sum(inner.values())
+        spent["3D serialization"] += time.perf_counter() - t1
+    return values, delta
+
+
+def stage_summary(spent, pictures: int) -> str | None:
+    """One line on where a picture's time on the server went (means per picture), or None before any."""
+    if not pictures:
+        return None
+    parts = ", ".join(f"{name} {1e3 * spent[name] / pictures:.1f} ms"
+                      for name in ("render", "encode", "views", "3D serialization", "protocol"))
+    return f"per picture on the server, over {pictures}: {parts}"
 
 
 def return_freed_memory() -> None:
@@ -184,6 +205,7 @@ class Classroom:
         self.drag_renderer = Renderer(memo=Memo(capacity=16))  # drags' previews: see PageView
         self.errors: list[str] = []
         self.renders = 0
+        self.spent: Counter = Counter()  # seconds per stage of the pictures drawn (stage_summary)
         self.answer_seconds: deque[float] = deque(maxlen=ANSWERS_KEPT)  # numbered events: received to pushed
         self.reap_every = REAP_SECONDS
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="bump-render")
@@ -404,7 +426,7 @@ class Classroom:
             page, state, seq, moving = s.data["page"], s.state, s.data.get("seq"), s.data.get("camera_moving", False)
             self._busy.add(sid)
             try:
-                result = await loop.run_in_executor(self._worker, _draw, page, state, moving)
+                result = await loop.run_in_executor(self._worker, _draw, page, state, moving, self.spent)
             except Exception as exc:  # noqa: BLE001 - one page's failure must not stop the class
                 self._busy.discard(sid)
                 self._error(sid, f"could not draw this state: {_one_line(exc)}")
@@ -417,7 +439,9 @@ class Classroom:
             if s is None or s.data.get("page") is not page:
                 return
             values, delta = result
+            t0 = time.perf_counter()
             page.push(values, delta, s.state, seq, following=s.following)
+            self.spent["protocol"] += time.perf_counter() - t0
             self.renders += 1
             received = s.data.get("received")
             if seq is not None and received:
@@ -656,9 +680,9 @@ async def serve_forever(classroom: Classroom, out=None, stop: asyncio.Event | No
         await (stop.wait() if stop is not None else asyncio.Event().wait())
     finally:
         await classroom.stop()
-        said = answer_summary(classroom.answer_seconds)
-        if said:
-            print(f"bump-explorer serve: {said}", file=out, flush=True)
+        for said in (answer_summary(classroom.answer_seconds), stage_summary(classroom.spent, classroom.renders)):
+            if said:
+                print(f"bump-explorer serve: {said}", file=out, flush=True)
 
 
 def answer_summary(seconds) -> str | None:

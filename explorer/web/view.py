@@ -20,6 +20,7 @@ from __future__ import annotations
 import base64
 import functools
 import io
+import time
 
 import numpy as np
 
@@ -146,6 +147,7 @@ class PageView:
         self.marker = None  # (x, y, seen) on the picture, or None
         self.glyph_scale = 1.0
         self.updates: Counter = Counter()
+        self.spent: Counter = Counter()  # seconds in rendering and encoding the picture (taken by the server)
         self._keys: dict = {}
         self.vtk_camera = None  # the camera on the VTK view (what the page's vtk.js view is sent)
         self.preview_shown = False  # the picture shown is a drag's preview (DRAG_PREVIEW)
@@ -202,8 +204,12 @@ class PageView:
         if "image" in changed:
             self.preview_shown = camera_moving
             shown = s.replace(size=preview_size(s.size, DRAG_PREVIEW)) if camera_moving else s
+            t0 = time.perf_counter()
             self.frame = (self.drag_renderer if camera_moving else self.renderer).render(shown)
+            t1 = time.perf_counter()
             page["image"] = encode_jpeg(frame_picture(self.frame, state.error_map))  # colour bar on the right
+            self.spent["render"] += t1 - t0
+            self.spent["encode"] += time.perf_counter() - t1
             page["image_size"] = list(s.size)
         if changed & {"marker", "image"}:
             point = probe()["displaced"] if s.technique == "displacement" else probe()["point"]
