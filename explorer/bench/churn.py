@@ -101,6 +101,7 @@ def settle(pid: int, seconds: float) -> tuple[float, int]:
 def run_churn(pages: int, size: int, surface: str, technique: str) -> int:
     from ..web.client import spawn_server, stop_server
     from ..web.server import REAP_SECONDS
+    from .serve import print_tail
 
     env = dict(os.environ)
     env.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
@@ -139,10 +140,5 @@ def run_churn(pages: int, size: int, surface: str, technique: str) -> int:
     print(f"  kept: {d_mb:+.0f} MB and {d_threads:+d} threads ({d_mb / pages * 1024:+.0f} kB a page; goal at most "
           f"+{GOAL_MB:.0f} MB and +{GOAL_THREADS} threads: {'met' if ok else 'missed'})")
     print(f"  errors: {len(errors)}")
-    for e in errors[:5]:
-        print(f"    {e}")
-    try:
-        print("  load average (1, 5, 15 min): " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
-    except OSError:
-        pass
+    print_tail(errors)
     return 0

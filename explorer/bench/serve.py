@@ -286,10 +286,15 @@ def run(args: argparse.Namespace) -> int:
     print("  state shared between students: " + ("none (every readout showed the student's own amplitude)"
                                                  if not out["shared"] else f"{len(out['shared'])} readouts showed "
                                                  f"another amplitude, e.g. {out['shared'][:3]}"))
-    for e in out["errors"][:5]:
+    print_tail(out["errors"])
+    return 0
+
+
+def print_tail(errors: list[str]) -> None:
+    """The first errors, one line each, and the machine's load average (the closing lines of a serve bench)."""
+    for e in errors[:5]:
         print(f"    {e}")
     try:
         print("  load average (1, 5, 15 min): " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
     except OSError:
         pass
-    return 0

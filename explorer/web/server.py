@@ -101,12 +101,13 @@ def _draw(page, state, camera_moving=False, spent=None):
     ``spent`` (a Counter) gets the seconds of each stage: ``render`` and ``encode`` (the CPU
     picture), ``views`` (the rest of the views: arrows, labels, readout), ``3D serialization``.
     """
+    page.view.spent.clear()  # what an update outside this (a session's first) spent is not this picture's
     t0 = time.perf_counter()
     values, scene_changed = page.view.update(state, camera_moving)
     t1 = time.perf_counter()
     delta = page.scene_delta() if scene_changed else None
     if spent is not None:
-        inner, page.view.spent = page.view.spent, type(page.view.spent)()
+        inner = page.view.spent
         spent.update(inner)
         spent["views"] += t1 - t0 - sum(inner.values())
         spent["3D serialization"] += time.perf_counter() - t1
