@@ -109,3 +109,28 @@ def test_the_memoized_scene_delta_says_what_a_fresh_serialization_says():
             for h in scene_sync._hashes(got):  # every array it names can still be fetched
                 assert h in ctx.data_array_cache, (what, mid)
     assert hits > 20  # the memory answered most unchanged mappers (else this test proves nothing of it)
+
+
+def test_described_objects_get_no_python_deletion_observers_and_a_page_that_ends_drops_its_entries():
+    """trame-vtk's observers ran Python inside VTK's deletion (a deadlock against the event loop, a crash
+    in a collected cycle): none are added, and forget() drops the page's cached properties."""
+    import vtk
+    from trame_vtk.modules.vtk.serializers import cache, initialize_serializers, serialize
+    from trame_vtk.modules.vtk.serializers.synchronization_context import SynchronizationContext
+
+    from explorer.render import Renderer
+    from explorer.web import scene_sync
+    from explorer.web.view import PageView
+
+    initialize_serializers()
+    scene_sync.install()
+    v = PageView(Renderer())
+    v.update(AppState(scene=Scene(size=(64, 64))))
+    ctx = SynchronizationContext()
+    serialize(None, v.render_window, "view", ctx, 1)
+    objects = dict(ctx.__dict__[scene_sync._SEEN])
+    assert len(objects) > 20
+    assert not any(o.HasObserver(vtk.vtkCommand.DeleteEvent) for o in objects.values())
+    assert any(i in cache.PROP_CACHE for i in objects)
+    scene_sync.forget(ctx)
+    assert not any(i in cache.PROP_CACHE for i in objects)

@@ -25,19 +25,20 @@ render worker cannot afford: VTK holds its garbage collector's lock while the ob
 for the interpreter lock, and a thread holding that one and making or freeing any VTK
 object waits for the first (a deadlock); and a page's objects collected as a Python cycle
 call the observer half torn down (a crash). :func:`install` therefore keeps trame-vtk from
-adding the observer, and does its work at the times that need it: an object a page's
-context serializes for the first time, or whose address now holds another object (its
-weakly held wrapper is gone), starts without a cached entry (all its properties are sent,
-as for a new object), and :func:`forget` drops the entries of a page that ends.
+adding the observer, and does its work at the times that need it: a page's context holds
+the objects of the scene it described last (no other object can take their addresses), an
+object new to it starts without a cached entry (all its properties are sent, as for a new
+object), an object gone from the scene is let go with its entry, and :func:`forget` drops
+the entries of a page that ends.
 """
 
 from __future__ import annotations
 
 import time
-import weakref
 
 _MEMO = "_bump_explorer_mappers"  # on trame-vtk's synchronization context (one per page): mapper id -> (stamp, result)
-_SEEN = "_bump_explorer_serialized"  # on the same context: object id -> weak reference to the object
+_SEEN = "_bump_explorer_serialized"  # on the same context: object id -> the object, as last described
+_WALK = "_bump_explorer_walk"  # on the same context, during a description: the ids described so far
 
 
 def _stamp(mapper) -> tuple | None:
@@ -110,19 +111,33 @@ class _Observed:
 
 
 def noting(serialize):
-    """``serialize`` (trame-vtk's entry for every object of a scene), with the cache care its observers took."""
+    """``serialize`` (trame-vtk's entry for every object of a scene), with the cache care its observers took.
+
+    The context holds each object of the scene it last described (so no other object can take
+    its address meanwhile); an object not held starts without cached properties. At the end of
+    each description from the render window down, the objects no longer in the scene are let go,
+    their entries dropped.
+    """
     from trame_vtk.modules.vtk.serializers.cache import remove_from_cache
 
     def serialize_noted(parent, instance, instance_id, context, depth):
-        seen = context.__dict__.setdefault(_SEEN, {})
-        held = seen.get(instance_id)
-        if held is None or held() is not instance:  # new here, or another object at a freed one's address
+        held = context.__dict__.setdefault(_SEEN, {})
+        if held.get(instance_id) is not instance:  # new here, or another object at a freed one's address
             remove_from_cache(instance_id)
-            try:
-                seen[instance_id] = weakref.ref(instance)
-            except TypeError:
-                seen.pop(instance_id, None)
-        return serialize(parent, instance, instance_id, context, depth)
+            held[instance_id] = instance
+        if parent is not None:
+            walk = context.__dict__.get(_WALK)
+            if walk is not None:  # (None: a part described on its own, outside a whole description)
+                walk.add(instance_id)
+            return serialize(parent, instance, instance_id, context, depth)
+        context.__dict__[_WALK] = {instance_id}  # the render window: a whole description begins
+        try:
+            return serialize(parent, instance, instance_id, context, depth)
+        finally:
+            walked = context.__dict__.pop(_WALK)
+            for gone in [i for i in held if i not in walked]:
+                del held[gone]
+                remove_from_cache(gone)
 
     serialize_noted.__wrapped__ = serialize
     return serialize_noted
