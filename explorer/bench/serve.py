@@ -7,8 +7,9 @@ amplitude slider twice a second (``--rate``) for ``--seconds``, each at a random
 ``--drag K`` of them drag the 3D view instead, sending the camera as often as the page does
 during a drag (:data:`explorer.web.page.CAMERA_RATE` times a second), along an orbit, in
 drags of :data:`DRAG_HOLD` seconds each ended by a release. For them it prints how far the
-CPU image (the drag's preview) trails the 3D view, from a camera sent to the picture at that
-camera, and the time from a release to the full picture.
+CPU image (the drag's preview) trails the 3D view: from a camera sent to the picture at that
+camera, plus the page's interval between cameras (the 3D view turns on meanwhile), and the time
+from a release to the full picture.
 Every move carries an ``event_seq`` (a camera its ``seq``); the latency of a move is the time
 from sending it to receiving the pushed image whose ``frame_seq`` reaches it (a move the
 server skipped, because a newer one of the same student came first, is answered by that
@@ -252,10 +253,14 @@ def run(args: argparse.Namespace) -> int:
           f"{args.size}x{args.size} {args.technique} on the {args.surface}, loopback, "
           f"{args.workers} server process{'es' if args.workers > 1 else ''}")
     for what, key, n, goal in (("slider move -> updated image", "latency", sliding, GOAL_P95_MS),
-                               ("drag step (3D view turned) -> CPU image at that camera", "drag_latency", args.drag,
+                               ("CPU image behind the 3D view in a drag: camera sent -> its picture", "drag_latency",
+                                args.drag,
                                 GOAL_DRAG_TRAIL_MS),
                                ("drag released -> full picture", "release_latency", args.drag, GOAL_RELEASE_MS)):
         lat = np.asarray(out[key]) * 1e3
+        if lat.size and key == "drag_latency":  # the 3D view runs ahead of the last camera sent by up to this
+            lat = lat + 1e3 / CAMERA_RATE
+            what += f" + the page's {1e3 / CAMERA_RATE:.0f} ms between cameras"
         if lat.size:
             p50, p95 = np.percentile(lat, [50, 95])
             verdict = "met" if p95 <= goal else f"missed by {p95 - goal:.0f} ms"

@@ -80,10 +80,12 @@ def _keys_script() -> str:
 
 
 _CAMERA = "$event.pokedRenderer.getActiveCamera().get()"
-CAMERA_RATE = 15
-"""Cameras a page sends a second at most while its 3D view is dragged: each costs the server the class
-shares a preview (:data:`explorer.web.view.DRAG_PREVIEW`), so a few students dragging at once leave
-room for the others (see ``bump-explorer bench serve --drag``)."""
+CAMERA_RATE = 30
+"""Cameras a page sends a second at most while its 3D view is dragged. The CPU image trails the 3D
+view by the time since the last camera sent (up to 1/CAMERA_RATE) and that camera's picture's round
+trip; each costs the server the class shares a preview (:data:`explorer.web.view.DRAG_PREVIEW`), drawn
+only when no other page waits and from the page's latest camera, so a busy server skips cameras rather
+than queue them (see ``bump-explorer bench serve --drag``)."""
 CAMERA_MOVING = (f"(Date.now() - camera_sent >= {1000 // CAMERA_RATE}) && (camera_sent = Date.now(),"
                  f" trigger('camera', [{_CAMERA}, true]))")
 """vtk.js's ``Animation`` event, every frame of a drag or wheel zoom in the 3D view: the camera, at most
