@@ -76,6 +76,12 @@ async def turn(page):
     return r
 
 
+def at_eye(eye) -> str:
+    """A page expression: vtk.js's camera is at ``eye``."""
+    return (f"(() => {{ const c = trame.refs.scene3d.getCamera().position;"
+            f" return Math.hypot(c[0] - {eye[0]}, c[1] - {eye[1]}, c[2] - {eye[2]}) < 1e-3; }})()")
+
+
 def assert_camera(got, eye, target, up, tol=1e-3):
     e, t, u = (np.asarray(x, dtype=float) for x in got)
     assert np.allclose(e, eye, atol=tol) and np.allclose(t, target, atol=tol), (got, eye, target)
@@ -103,9 +109,7 @@ def test_after_a_drag_home_and_r_put_vtk_js_back_on_the_servers_camera(server, k
             assert not np.allclose(turned[0], home.eye, atol=0.1)  # the drag did turn vtk.js's camera
             dragged = pixels(await page.screenshot(clip=r))
             await press(page, *key)
-            await page.wait_for(f"(() => {{ const c = trame.refs.scene3d.getCamera().position;"
-                                f" return Math.hypot(c[0] - {home.eye[0]}, c[1] - {home.eye[1]},"
-                                f" c[2] - {home.eye[2]}) < 1e-3; }})()", 30)
+            await page.wait_for(at_eye(home.eye), 30)
             assert_camera(await page.eval(CAMERA), home.eye, home.target, home.up)
             await asyncio.sleep(1.0)
             back = pixels(await page.screenshot(clip=r))
@@ -128,9 +132,7 @@ def test_a_following_students_vtk_js_camera_follows_the_teachers_drag():
             await turn(teacher)
             eye, target, up = await teacher.eval(CAMERA)
             assert not np.allclose(eye, before[0], atol=0.1)
-            await student.wait_for(f"(() => {{ const c = trame.refs.scene3d.getCamera().position;"
-                                   f" return Math.hypot(c[0] - {eye[0]}, c[1] - {eye[1]}, c[2] - {eye[2]}) < 1e-3; }})()",
-                                   30)
+            await student.wait_for(at_eye(eye), 30)
             assert_camera(await student.eval(CAMERA), eye, target, up)
             assert teacher.errors == [] and student.errors == []
 

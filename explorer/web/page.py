@@ -152,7 +152,8 @@ def same_view(a, b, tol: float = 1e-6) -> bool:
     direction (a camera keeps only the part of its up orthogonal to where it looks)."""
     import numpy as np
 
-    (ea, ta, ua), (eb, tb, ub) = (np.asarray(x, dtype=np.float64) for x in a), (np.asarray(x, dtype=np.float64) for x in b)
+    ea, ta, ua = (np.asarray(x, dtype=np.float64) for x in a)
+    eb, tb, ub = (np.asarray(x, dtype=np.float64) for x in b)
     scale = max(1.0, float(np.linalg.norm(ea - ta)))
     if not (np.allclose(ea, eb, atol=tol * scale) and np.allclose(ta, tb, atol=tol * scale)):
         return False
@@ -326,6 +327,7 @@ class Page:
         srv.controller.trigger("key")(lambda keysym=None: h.on_key(sid, keysym))
         srv.controller.trigger("pick_image")(lambda fx=None, fy=None: h.on_pick_image(sid, fx, fy))
         srv.controller.trigger("pick_3d")(lambda event=None: h.on_pick_3d(sid, event))
+
         def _camera(camera=None, moving=False, seq=None):
             self.client_camera = _look_at(camera)
             h.on_camera(sid, camera, moving, seq)
@@ -387,8 +389,8 @@ class Page:
         trame-vtk files each trame server's helper in a module-level table by server name, never
         removed: the helper's ``vtkWebApplication`` (its encoder threads) and, through its object
         map and protocols, the page's trame server, VTK scene and last pictures would outlive the
-        session. The scene's deletion observers go first (:func:`explorer.web.scene_sync.forget`).
-        The render window is finalized too, in case anything gave it an OpenGL context.
+        session. The scene's cached properties in trame-vtk go too (:func:`explorer.web.scene_sync.forget`),
+        and the render window is finalized, in case anything gave it an OpenGL context.
         """
         from trame_vtk.modules import vtk as vtk_module
 

@@ -180,7 +180,7 @@ def _serialize_module():
 
 
 def _install_noting() -> None:
-    """No deletion observers; every module's ``serialize`` through :func:`noting` (each imported trame-vtk's by name)."""
+    """No deletion observers; every module's ``serialize`` through :func:`noting` (each imported it by name)."""
     from trame_vtk.modules.vtk import serializers
     from trame_vtk.modules.vtk.protocols import local_rendering
     from trame_vtk.modules.vtk.serializers import actors, data, mappers, properties, render_windows, textures
