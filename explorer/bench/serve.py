@@ -235,10 +235,11 @@ def run(args: argparse.Namespace) -> int:
     except RuntimeError as exc:
         raise ValueError(str(exc)) from None
     try:
-        cpu0 = _proc_cpu_seconds(server.pid)
+        cpu0, mine0 = _proc_cpu_seconds(server.pid), time.process_time()
         t0 = time.perf_counter()
         asyncio.run(_run_students(base, args, out))
         wall = time.perf_counter() - t0
+        mine = time.process_time() - mine0
         cpu = _proc_cpu_seconds(server.pid)
         peak = _proc_peak_mb(server.pid)
     finally:
@@ -276,7 +277,8 @@ def run(args: argparse.Namespace) -> int:
     if cpu is not None and cpu0 is not None:
         cores = (cpu - cpu0) / wall
         print(f"  server CPU: {cpu - cpu0:.1f} s in {wall:.1f} s of wall time = {cores:.2f} cores "
-              f"of {os.cpu_count()}; peak memory {peak:.0f} MB (VmHWM)")
+              f"of {os.cpu_count()}; peak memory {peak:.0f} MB (VmHWM); the simulated students' own process: "
+              f"{mine / wall:.2f} cores (on the same machine)")
         if pictures:
             print(f"  server CPU per picture, all of it (the stages above and the event loop: websockets, events): "
                   f"{1e3 * (cpu - cpu0) / pictures:.1f} ms over {pictures} pictures")
