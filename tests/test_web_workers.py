@@ -82,10 +82,12 @@ def test_a_worker_opens_sessions_only_for_its_front():
     run(body())
 
 
-def test_follow_with_workers_is_refused_in_one_line():
-    r = subprocess.run([sys.executable, "-m", "explorer.cli", "serve", "--follow", "--workers", "2", "--port", "0"],
+@pytest.mark.parametrize("args, says", [(["--follow", "--workers", "2"], "--follow"), (["--workers", "0"], "--workers"),
+                                        (["--grace", "0"], "--grace")])
+def test_follow_with_workers_and_bad_counts_are_refused_in_one_line(args, says):
+    r = subprocess.run([sys.executable, "-m", "explorer.cli", "serve", *args, "--port", "0"],
                        capture_output=True, text=True, timeout=120)
-    assert r.returncode == 2 and "--follow" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert r.returncode == 2 and says in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
 
 
 @pytest.mark.skipif(shutil.which("chromium") is None, reason="chromium not installed (apt-get install chromium)")
