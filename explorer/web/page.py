@@ -24,7 +24,8 @@ The page's protocol (what the bench speaks too): the widgets are trame state key
 whether the drag goes on (see :data:`CAMERA_MOVING`) and optionally an event number answered
 as ``frame_seq``). The server
 pushes ``image`` (a JPEG data URL), ``marker``, ``labels`` (the arrows' names, drawn over the
-3D view), ``readout``, ``legend``, ``notice`` and the widgets' values, and the 3D scene through
+3D view), ``readout``, ``legend``, ``notice``, ``camera3d`` (a camera set on the server, which the
+page gives its vtk.js view: :data:`SET_CAMERA`) and the widgets' values, and the 3D scene through
 trame-vtk.
 """
 

@@ -19,6 +19,9 @@ names, or a PNG uploaded as bytes, at most :data:`MAX_UPLOAD_BYTES` and
 :data:`MAX_UPLOAD_PIXELS`, decoded by the command line's own checks
 (:func:`explorer.images.load_image_height`).
 
+More than one process (``serve --workers N``): this server is then the front of N others,
+each a whole classroom server holding its share of the class (:mod:`explorer.web.workers`).
+
 Rendering. Every change of a session's state queues the session; one worker thread
 renders queued sessions one at a time from their *latest* state (a slider dragged faster
 than the server renders skips the intermediate values, never queues them) and
