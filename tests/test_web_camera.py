@@ -5,7 +5,7 @@ page is a separate browser context (tests/web_cdp.py). vtk.js's camera is read f
 (``trame.refs.scene3d.getCamera()``, the trame-vtk view's own method) through the DevTools
 protocol. Checked: after a drag, Home and ``r`` put vtk.js's camera back on the server's (the
 start scene's) and the 3D view looks as it did when the page loaded, labels over their
-arrows; a following student's vtk.js camera follows the teacher's drag; the sphere in vtk.js
+arrows, and ``o`` puts it on the next surface's preset; a following student's vtk.js camera follows the teacher's drag; the sphere in vtk.js
 is shaded without facets. Skipped where chromium or the ``[web]`` extra is missing.
 """
 
@@ -94,9 +94,15 @@ def assert_camera(got, eye, target, up, tol=1e-3):
     assert np.allclose(across(u), across(up), atol=tol), (u, up)
 
 
-@pytest.mark.parametrize("key", [("Home", "Home", 36), ("r", "KeyR", 82)], ids=["Home", "r"])
-def test_after_a_drag_home_and_r_put_vtk_js_back_on_the_servers_camera(server, key):
-    home = scene_camera(Scene(size=(SIZE, SIZE)))
+@pytest.mark.parametrize("key", [("Home", "Home", 36), ("r", "KeyR", 82), ("o", "KeyO", 79)],
+                         ids=["Home", "r", "o (the next surface's preset)"])
+def test_after_a_drag_home_r_and_a_preset_put_vtk_js_on_the_servers_camera(server, key):
+    from explorer.app.keys import apply_key
+    from explorer.app.state import AppState
+
+    start = AppState(scene=Scene(size=(SIZE, SIZE)))
+    home = scene_camera(start.scene)
+    want = scene_camera(apply_key(start, "o").scene) if key[0] == "o" else home
 
     async def body():
         async with Browser(size=(1400, 1000)) as b:
@@ -109,13 +115,14 @@ def test_after_a_drag_home_and_r_put_vtk_js_back_on_the_servers_camera(server, k
             assert not np.allclose(turned[0], home.eye, atol=0.1)  # the drag did turn vtk.js's camera
             dragged = pixels(await page.screenshot(clip=r))
             await press(page, *key)
-            await page.wait_for(at_eye(home.eye), 30)
-            assert_camera(await page.eval(CAMERA), home.eye, home.target, home.up)
-            await asyncio.sleep(1.0)
-            back = pixels(await page.screenshot(clip=r))
-            # the 3D view with its HTML labels is the one of the loaded page: the labels sit over their arrows
-            off = np.abs(back - loaded).max(axis=-1) > 40
-            assert off.mean() < 0.01, off.mean()
+            await page.wait_for(at_eye(want.eye), 30)
+            assert_camera(await page.eval(CAMERA), want.eye, want.target, want.up)
+            if key[0] != "o":
+                await asyncio.sleep(1.0)
+                back = pixels(await page.screenshot(clip=r))
+                # the 3D view with its HTML labels is the one of the loaded page: the labels sit over their arrows
+                off = np.abs(back - loaded).max(axis=-1) > 40
+                assert off.mean() < 0.01, off.mean()
             assert (np.abs(dragged - loaded).max(axis=-1) > 40).mean() > 0.05  # the check can see a turned view
             assert page.errors == [], page.errors
     run(body())
