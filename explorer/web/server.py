@@ -335,7 +335,7 @@ class Classroom:
         s = self.sessions.open(teacher_token)
         loop = asyncio.get_running_loop()
         try:
-            view = PageView(self.renderer, self.drag_renderer)
+            view = await loop.run_in_executor(self._worker, PageView, self.renderer, self.drag_renderer)
             first, _ = await loop.run_in_executor(self._worker, view.update, s.state)
             page = Page(s.id, view, self, s.state, follow_mode=self.sessions.follow_mode, teacher=s.teacher)
             page.server.state.update(first)
