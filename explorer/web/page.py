@@ -26,7 +26,8 @@ whether the drag goes on (see :data:`CAMERA_MOVING`) and optionally an event num
 as ``frame_seq``). The server
 pushes ``image`` (a JPEG data URL), ``marker``, ``labels`` (the arrows' names, drawn over the
 3D view), ``lamp`` (where the lamp's grip goes over it), ``download`` (``s``: a PNG to save), ``readout``,
-``legend``, ``notice`` and the widgets' values, and the 3D scene through
+``legend``, ``notice``, ``camera3d`` (a camera set on the server, which the page gives its vtk.js view:
+:data:`SET_CAMERA`) and the widgets' values, and the 3D scene through
 trame-vtk.
 """
 
@@ -86,16 +87,22 @@ def _keys_script() -> str:
 
 
 _CAMERA = "$event.pokedRenderer.getActiveCamera().get()"
-CAMERA_RATE = 15
-"""Cameras a page sends a second at most while its 3D view is dragged: each costs the server the class
-shares a preview (:data:`explorer.web.view.DRAG_PREVIEW`), so a few students dragging at once leave
-room for the others (see ``bump-explorer bench serve --drag``)."""
+CAMERA_RATE = 30
+"""Cameras a page sends a second at most while its 3D view is dragged. The CPU image trails the 3D
+view by the time since the last camera sent (up to 1/CAMERA_RATE) and that camera's picture's round
+trip; each costs the server the class shares a preview (:data:`explorer.web.view.DRAG_PREVIEW`), drawn
+only when no other page waits and from the page's latest camera, so a busy server skips cameras rather
+than queue them (see ``bump-explorer bench serve --drag``)."""
 CAMERA_MOVING = (f"(Date.now() - camera_sent >= {1000 // CAMERA_RATE}) && (camera_sent = Date.now(),"
                  f" trigger('camera', [{_CAMERA}, true]))")
 """vtk.js's ``Animation`` event, every frame of a drag or wheel zoom in the 3D view: the camera, at most
 :data:`CAMERA_RATE` times a second (the server draws each page's latest state only, one picture at a time)."""
 CAMERA_END = f"trigger('camera', [{_CAMERA}, false])"
 """``EndAnimation``: the camera where the drag or zoom ended."""
+
+SET_CAMERA = "camera3d && trame.refs.scene3d && trame.refs.scene3d.setCamera(camera3d)"
+"""A camera the server put on the 3D view (Home, ``r``, a preset, the teacher's) becomes vtk.js's: the
+``camera3d`` state key changes (:meth:`Page.push`), and the page sets its view's camera to it."""
 
 CLICK_SLOP = 4
 """Pixels the pointer may move between press and release in the 3D view for a click (a pick); farther, it
@@ -155,6 +162,35 @@ def close_enough(a, b) -> bool:
     return a == b
 
 
+def _look_at(camera) -> tuple | None:
+    """(eye, target, up) of a vtk.js camera's properties, or None if they are not three finite points."""
+    try:
+        t = tuple(tuple(float(x) for x in camera[k]) for k in ("position", "focalPoint", "viewUp"))
+    except (TypeError, ValueError, KeyError):
+        return None
+    return t if all(len(p) == 3 and all(math.isfinite(x) for x in p) for p in t) else None
+
+
+def same_view(a, b, tol: float = 1e-6) -> bool:
+    """Two (eye, target, up) show the same view: eye and target agree, and so do the ups across the view
+    direction (a camera keeps only the part of its up orthogonal to where it looks)."""
+    import numpy as np
+
+    ea, ta, ua = (np.asarray(x, dtype=np.float64) for x in a)
+    eb, tb, ub = (np.asarray(x, dtype=np.float64) for x in b)
+    scale = max(1.0, float(np.linalg.norm(ea - ta)))
+    if not (np.allclose(ea, eb, atol=tol * scale) and np.allclose(ta, tb, atol=tol * scale)):
+        return False
+    d = (ta - ea) / max(1e-300, float(np.linalg.norm(ta - ea)))
+
+    def across(u):
+        u = u - (u @ d) * d
+        n = float(np.linalg.norm(u))
+        return u / n if n > 0 else u
+
+    return bool(np.allclose(across(ua), across(ub), atol=1e-5))
+
+
 class Page:
     """One session's trame app.
 
@@ -189,6 +225,8 @@ class Page:
         self.view = view
         self.handlers = handlers
         self.syncing = True  # until ready(): trame calls every change listener once when its server starts
+        self.client_camera = None  # (eye, target, up) of the page's vtk.js camera, as last sent or set
+        self.cameras_set = 0
         srv = Server(name=f"bump-explorer-{sid[:8]}")
         srv.client_type = "vue3"
         srv.enable_module(client_module)
@@ -198,7 +236,7 @@ class Page:
         st.update({"image": "", "image_size": [1, 1], "marker": None, "labels": [], "readout": [], "legend": [],
                    "notice": "", "frame_seq": 0, "event_seq": 0, "following": bool(follow_mode and not teacher),
                    "upload": None, "picking_modes": ["click"], "camera_sent": 0, "pressed_3d": [0, 0], "moved_3d": 0,
-                   "lamp": None, "lamp_held": False, "lamp_at": [0, 0], "download": None})
+                   "lamp": None, "lamp_held": False, "lamp_at": [0, 0], "download": None, "camera3d": None})
         # the page's own bookkeeping, never sent
         st.client_only("camera_sent", "pressed_3d", "moved_3d", "lamp_held", "lamp_at")
         st.update(page_values(state))
@@ -207,6 +245,7 @@ class Page:
         with VAppLayout(srv, theme="dark") as layout:
             client.Style(CSS)
             client.ClientTriggers(mounted=_keys_script() + "; " + DOWNLOAD)
+            client.ClientStateChange(value="camera3d", change=SET_CAMERA)
             with v3.VContainer(fluid=True, classes="bx pa-2"):
                 with v3.VRow(dense=True, align="center", classes="mb-1"):
                     html.Div("bump-explorer", classes="text-h6 ml-2")
@@ -329,8 +368,12 @@ class Page:
         srv.controller.trigger("pick_3d")(lambda event=None: h.on_pick_3d(sid, event))
         srv.controller.trigger("light_drag")(lambda fx=None, fy=None, moving=False: h.on_light_drag(sid, fx, fy,
                                                                                                     moving))
-        srv.controller.trigger("camera")(lambda camera=None, moving=False, seq=None: h.on_camera(sid, camera, moving,
-                                                                                                seq))
+
+        def _camera(camera=None, moving=False, seq=None):
+            self.client_camera = _look_at(camera)
+            h.on_camera(sid, camera, moving, seq)
+
+        srv.controller.trigger("camera")(_camera)
 
     def ready(self) -> None:
         """From now on the page's changes are events (called once its trame server has started)."""
@@ -342,6 +385,13 @@ class Page:
         st = self.server.state
         values = {k: v for k, v in page_values(state).items() if not close_enough(st[k], v)}
         values.update(page)
+        camera = values.pop("camera3d", None)
+        if camera is not None:
+            shown = _look_at(camera)
+            if self.client_camera is None or shown is None or not same_view(shown, self.client_camera):
+                self.cameras_set += 1  # numbered: the same camera again (Home twice, a drag between) is a change
+                values["camera3d"] = dict(camera, n=self.cameras_set)
+            self.client_camera = shown
         if seq is not None:
             values["frame_seq"] = int(seq)
         if notice is not None:
@@ -373,6 +423,27 @@ class Page:
                 st[self.scene_key] = full
         finally:
             self.syncing = False
+
+    def release(self) -> None:
+        """Let go of what trame-vtk keeps for this page beyond the page itself (called when its session ends).
+
+        trame-vtk files each trame server's helper in a module-level table by server name, never
+        removed: the helper's ``vtkWebApplication`` (its encoder threads) and, through its object
+        map and protocols, the page's trame server, VTK scene and last pictures would outlive the
+        session. The scene's cached properties in trame-vtk go too (:func:`explorer.web.scene_sync.forget`),
+        and the render window is finalized, in case anything gave it an OpenGL context.
+        """
+        from trame_vtk.modules import vtk as vtk_module
+
+        from .scene_sync import forget
+
+        helper = vtk_module.HELPERS_PER_SERVER.pop(self.server.name, None)
+        root = getattr(helper, "_root_protocol", None)
+        for link in root.getLinkProtocols() if root is not None else ():
+            if hasattr(link, "context"):  # trame-vtk's local rendering: the scene's serialization context
+                forget(link.context)
+        self.vtk_view.release_resources()
+        self.view.release()
 
     def say(self, notice: str, **values) -> None:
         """Show ``notice`` on the page (an error, a refused upload), and set the state ``values`` with it."""

@@ -17,6 +17,19 @@ no-op. A page mounting its scene (``new_state``: every property sent) is always
 serialized afresh, and so is a mapper any of whose arrays trame-vtk has let go of (it
 drops arrays unused for 20 s; a page missing one could not fetch it). The arrays' use
 times are refreshed as the serializer would, so trame-vtk keeps them.
+
+Deletion without Python. trame-vtk puts a Python observer on the deletion of every VTK
+object it serializes, to drop the object's entry in its module-level property cache (keyed
+by the object's address). Python code run inside VTK's deletion is what a server with a
+render worker cannot afford: VTK holds its garbage collector's lock while the observer waits
+for the interpreter lock, and a thread holding that one and making or freeing any VTK
+object waits for the first (a deadlock); and a page's objects collected as a Python cycle
+call the observer half torn down (a crash). :func:`install` therefore keeps trame-vtk from
+adding the observer, and does its work at the times that need it: a page's context holds
+the objects of the scene it described last (no other object can take their addresses), an
+object new to it starts without a cached entry (all its properties are sent, as for a new
+object), an object gone from the scene is let go with its entry, and :func:`forget` drops
+the entries of a page that ends.
 """
 
 from __future__ import annotations
@@ -24,6 +37,8 @@ from __future__ import annotations
 import time
 
 _MEMO = "_bump_explorer_mappers"  # on trame-vtk's synchronization context (one per page): mapper id -> (stamp, result)
+_SEEN = "_bump_explorer_serialized"  # on the same context: object id -> the object, as last described
+_WALK = "_bump_explorer_walk"  # on the same context, during a description: the ids described so far
 
 
 def _stamp(mapper) -> tuple | None:
@@ -82,6 +97,61 @@ def memoized(serializer):
     return serialize_mapper
 
 
+class _Observed:
+    """In place of trame-vtk's list of observed objects: every object counts as observed, so it adds no observer."""
+
+    def __contains__(self, instance_id) -> bool:
+        return True
+
+    def append(self, instance_id) -> None:
+        pass
+
+    def remove(self, instance_id) -> None:
+        pass
+
+
+def noting(serialize):
+    """``serialize`` (trame-vtk's entry for every object of a scene), with the cache care its observers took.
+
+    The context holds each object of the scene it last described (so no other object can take
+    its address meanwhile); an object not held starts without cached properties. At the end of
+    each description from the render window down, the objects no longer in the scene are let go,
+    their entries dropped.
+    """
+    from trame_vtk.modules.vtk.serializers.cache import remove_from_cache
+
+    def serialize_noted(parent, instance, instance_id, context, depth):
+        held = context.__dict__.setdefault(_SEEN, {})
+        if held.get(instance_id) is not instance:  # new here, or another object at a freed one's address
+            remove_from_cache(instance_id)
+            held[instance_id] = instance
+        if parent is not None:
+            walk = context.__dict__.get(_WALK)
+            if walk is not None:  # (None: a part described on its own, outside a whole description)
+                walk.add(instance_id)
+            return serialize(parent, instance, instance_id, context, depth)
+        context.__dict__[_WALK] = {instance_id}  # the render window: a whole description begins
+        try:
+            return serialize(parent, instance, instance_id, context, depth)
+        finally:
+            walked = context.__dict__.pop(_WALK)
+            for gone in [i for i in held if i not in walked]:
+                del held[gone]
+                remove_from_cache(gone)
+
+    serialize_noted.__wrapped__ = serialize
+    return serialize_noted
+
+
+def forget(context) -> None:
+    """Drop trame-vtk's cached properties of the objects a page's ``context`` serialized (the page ended)."""
+    from trame_vtk.modules.vtk.serializers.cache import remove_from_cache
+
+    for instance_id in context.__dict__.pop(_SEEN, {}):
+        remove_from_cache(instance_id)
+    context.__dict__.pop(_MEMO, None)
+
+
 def install() -> None:
     """Memoize trame-vtk's serialization of every polygonal mapper class (idempotent).
 
@@ -99,3 +169,29 @@ def install() -> None:
     for name, fn in list(SERIALIZERS.items()):
         if fn is original:
             SERIALIZERS[name] = wrapped
+    _install_noting()
+
+
+def _serialize_module():
+    """trame-vtk's ``serializers.serialize`` module (the package's attribute of that name is its function)."""
+    import importlib
+
+    return importlib.import_module("trame_vtk.modules.vtk.serializers.serialize")
+
+
+def _install_noting() -> None:
+    """No deletion observers; every module's ``serialize`` through :func:`noting` (each imported it by name)."""
+    from trame_vtk.modules.vtk import serializers
+    from trame_vtk.modules.vtk.protocols import local_rendering
+    from trame_vtk.modules.vtk.serializers import actors, data, mappers, properties, render_windows, textures
+
+    module = _serialize_module()
+    if not isinstance(module.DELETE_CALLBACKS, _Observed):
+        module.DELETE_CALLBACKS = _Observed()
+    original = module.serialize
+    noted = getattr(serializers, "_bump_explorer_noted", None)
+    if noted is None:
+        noted = serializers._bump_explorer_noted = noting(original)
+    for module in (serializers, actors, data, mappers, properties, render_windows, textures, local_rendering):
+        if getattr(module, "serialize", None) is original:
+            module.serialize = noted

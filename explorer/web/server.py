@@ -19,6 +19,9 @@ names, or a PNG uploaded as bytes, at most :data:`MAX_UPLOAD_BYTES` and
 :data:`MAX_UPLOAD_PIXELS`, decoded by the command line's own checks
 (:func:`explorer.images.load_image_height`).
 
+More than one process (``serve --workers N``): this server is then the front of N others,
+each a whole classroom server holding its share of the class (:mod:`explorer.web.workers`).
+
 Rendering. Every change of a session's state queues the session; one worker thread
 renders queued sessions one at a time from their *latest* state (a slider dragged faster
 than the server renders skips the intermediate values, never queues them) and
@@ -36,7 +39,7 @@ import shutil
 import sys
 import tempfile
 import time
-from collections import deque
+from collections import Counter, deque
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -99,10 +102,54 @@ ANSWERS_KEPT = 200_000
 """The latest numbered events whose server-side answer times are kept (for the line printed at the stop)."""
 
 
-def _draw(page, state, camera_moving=False):
-    """In the render worker: a page's views for ``state``, and the 3D scene's delta if it changed."""
+def _draw(page, state, camera_moving=False, spent=None):
+    """In the render worker: a page's views for ``state``, and the 3D scene's delta if it changed.
+
+    ``spent`` (a Counter) gets the seconds of each stage: ``render`` and ``encode`` (the CPU
+    picture), ``views`` (the rest of the views: arrows, labels, readout), ``3D serialization``.
+    """
+    page.view.spent.clear()  # what an update outside this (a session's first) spent is not this picture's
+    t0 = time.perf_counter()
     values, scene_changed = page.view.update(state, camera_moving)
-    return values, (page.scene_delta() if scene_changed else None)
+    t1 = time.perf_counter()
+    delta = page.scene_delta() if scene_changed else None
+    if spent is not None:
+        inner = page.view.spent
+        spent.update(inner)
+        spent["views"] += t1 - t0 - sum(inner.values())
+        spent["3D serialization"] += time.perf_counter() - t1
+    return values, delta
+
+
+def stage_summary(spent, pictures: int) -> str | None:
+    """One line on where a picture's time on the server went (means per picture), or None before any."""
+    if not pictures:
+        return None
+    parts = ", ".join(f"{name} {1e3 * spent[name] / pictures:.1f} ms"
+                      for name in ("render", "encode", "views", "3D serialization", "protocol"))
+    return f"per picture on the server, over {pictures}: {parts}"
+
+
+def return_freed_memory() -> None:
+    """Collect freed sessions now and give the C heap's free pages back to the system.
+
+    A page's trame server, views and VTK scene refer to each other, so they go only at a
+    collection of reference cycles, which Python runs rarely: it is run here (in the render
+    worker, the one thread that touches VTK objects). Their memory was allocated from the
+    heaps of the threads that made it; glibc keeps what they free for reuse (``malloc_trim``
+    returns it; elsewhere nothing is done), so a day of pages coming and going would
+    otherwise hold the largest class's memory all day.
+    """
+    import ctypes
+    import ctypes.util
+    import gc
+
+    gc.collect()
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        libc.malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
 
 
 def _one_line(exc: BaseException) -> str:
@@ -152,6 +199,10 @@ class Classroom:
         Seconds.
     log : file
         Where errors are written (one line each).
+    workers : explorer.web.workers.Workers, optional
+        This is the front of worker processes: their sessions, through this port.
+    worker_key : str, optional
+        This is a worker: the key its front opens sessions with.
 
     Attributes
     ----------
@@ -164,7 +215,8 @@ class Classroom:
 
     def __init__(self, start: AppState | None = None, host: str = "127.0.0.1", port: int = 8080,
                  max_sessions: int = 40, follow: bool = False, idle_timeout: float | None = None,
-                 grace: float | None = None, log=None, per_client: int | None = None):
+                 grace: float | None = None, log=None, per_client: int | None = None, workers=None,
+                 worker_key: str | None = None):
         from ..memo import Memo
         from ..render import Renderer
         from .sessions import DEFAULT_GRACE, DEFAULT_IDLE_TIMEOUT
@@ -174,17 +226,20 @@ class Classroom:
                                  grace=DEFAULT_GRACE if grace is None else grace)
         self.host, self.port = host, int(port)
         self.log = log or sys.stderr
+        self.workers, self.worker_key = workers, worker_key
         from .guard import DEFAULT_PER_CLIENT
 
         self.tokens = PageTokens()  # a session for a page that was served (its HTML carries one)
-        self.clients = ClientLimit(DEFAULT_PER_CLIENT if per_client is None else per_client,
-                                   lambda sid: self.sessions.get(sid) is not None)
+        # the pages open from one address: this process's sessions, or behind workers the ones they hold for it
+        alive = workers.alive if workers is not None else (lambda sid: self.sessions.get(sid) is not None)
+        self.clients = ClientLimit(DEFAULT_PER_CLIENT if per_client is None else per_client, alive)
         quiet_library_logs(self.log, "bump-explorer serve: ")  # a malformed request: one line, no traceback
         # one cache for every page: keys are scenes, so pages on the same surface share one raster
         self.renderer = Renderer(memo=Memo(capacity=max(8, min(int(max_sessions), 48))))
         self.drag_renderer = Renderer(memo=Memo(capacity=16))  # drags' previews: see PageView
         self.errors: list[str] = []
         self.renders = 0
+        self.spent: Counter = Counter()  # seconds per stage of the pictures drawn (stage_summary)
         self.answer_seconds: deque[float] = deque(maxlen=ANSWERS_KEPT)  # numbered events: received to pushed
         self.reap_every = REAP_SECONDS
         self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="bump-render")
@@ -226,6 +281,11 @@ class Classroom:
         app = web.Application(client_max_size=LAUNCH_BODY_BYTES)  # uploads come over the page's websocket
         app.add_routes([web.get("/", self._index), web.get("/index.html", self._index),
                         web.post("/paraview/", self._launch), web.get("/ws/{sid}", self._websocket)])
+        if self.workers is not None or self.worker_key is not None:
+            from .workers import session_route
+
+            app.add_routes([web.get("/w/{k}/ws/{sid}", self.workers.relay)] if self.workers is not None else
+                           [web.post("/worker/session", session_route(self, self.worker_key))])
         for prefix in sorted(self._serve, reverse=True):
             app.add_routes([web.static(f"/{prefix}", self._serve[prefix], follow_symlinks=False)])
         app.add_routes([web.static("/", self._www, follow_symlinks=False)])
@@ -244,6 +304,9 @@ class Classroom:
             await self._free(s.id)
         if self._runner is not None:
             await self._runner.cleanup()
+        if self.workers is not None:
+            await self.workers.close()
+            await asyncio.get_running_loop().run_in_executor(None, self.workers.stop)
         self._worker.shutdown(wait=True, cancel_futures=True)
         shutil.rmtree(self._upload_dir, ignore_errors=True)
 
@@ -273,11 +336,18 @@ class Classroom:
         token = body.get("teacher") if isinstance(body, dict) else None
         client = request.remote or "?"
         if not self.sessions.is_teacher_token(token) and not self.clients.has_room(client):
-            # a page of this address that was closed (or reloaded) gives its place up first
-            gone = [s for s in map(self.sessions.get, self.clients.open_here(client)) if s.disconnected_at is not None]
+            # a page of this address that was closed (or reloaded) gives its place up first (behind workers
+            # a closed page's place is free already: it counts while its websocket is relayed)
+            gone = [] if self.workers is not None else [
+                s for s in map(self.sessions.get, self.clients.open_here(client)) if s.disconnected_at is not None]
             if not gone:
                 return web.json_response({"error": self.clients.message()}, status=429)
             await self._free(min(gone, key=lambda s: s.disconnected_at).id)
+        if self.workers is not None:  # a worker's session, through this port (explorer.web.workers)
+            answer, sid = await self.workers.launch(token)
+            if sid is not None:
+                self.clients.add(client, sid)
+            return answer
         try:
             s = await self.open_session(token)
         except ClassFull as exc:
@@ -315,13 +385,14 @@ class Classroom:
         s = self.sessions.open(teacher_token)
         loop = asyncio.get_running_loop()
         try:
-            view = PageView(self.renderer, self.drag_renderer)
+            view = await loop.run_in_executor(self._worker, PageView, self.renderer, self.drag_renderer)
             first, _ = await loop.run_in_executor(self._worker, view.update, s.state)
             page = Page(s.id, view, self, s.state, follow_mode=self.sessions.follow_mode, teacher=s.teacher)
             page.server.state.update(first)
             CoreServer.bind_server(page.server)  # the protocol made next belongs to this page's trame server
             page.server._server_options = None
             protocol = CoreServer()
+            CoreServer.server = None  # the class attribute would keep the last page (and its scene) after it ends
             protocol.updateSecret(s.id)
             handler = page_socket(protocol, _SessionWebApp(), MAX_MESSAGE_BYTES,
                                   lambda size, sid=s.id: self._refuse_upload(sid, too_big(size)))
@@ -340,6 +411,7 @@ class Classroom:
             return
         handler = s.data.get("handler")
         upload = s.data.get("upload")
+        page = s.data.get("page")
         self.sessions.close(sid)  # drops the page, its trame server and its VTK scene
         self._queued.discard(sid)
         if handler is not None:
@@ -349,12 +421,17 @@ class Classroom:
                 pass
         if upload is not None:
             Path(upload).unlink(missing_ok=True)
+        if page is not None:  # in the render worker: only it touches a page's VTK objects
+            await asyncio.get_running_loop().run_in_executor(self._worker, page.release)
 
     async def _reap(self) -> None:
         while True:
             await asyncio.sleep(self.reap_every)
-            for s in self.sessions.expired():
+            expired = self.sessions.expired()
+            for s in expired:
                 await self._free(s.id)
+            if expired:
+                await asyncio.get_running_loop().run_in_executor(self._worker, return_freed_memory)
 
     # ================================================================ rendering
     def schedule(self, sid: str, seq=None) -> None:
@@ -408,7 +485,7 @@ class Classroom:
             page, state, seq, moving = s.data["page"], s.state, s.data.get("seq"), s.data.get("camera_moving", False)
             self._busy.add(sid)
             try:
-                result = await loop.run_in_executor(self._worker, _draw, page, state, moving)
+                result = await loop.run_in_executor(self._worker, _draw, page, state, moving, self.spent)
             except Exception as exc:  # noqa: BLE001 - one page's failure must not stop the class
                 self._busy.discard(sid)
                 self._error(sid, f"could not draw this state: {_one_line(exc)}")
@@ -421,7 +498,9 @@ class Classroom:
             if s is None or s.data.get("page") is not page:
                 return
             values, delta = result
+            t0 = time.perf_counter()
             page.push(values, delta, s.state, seq, following=s.following)
+            self.spent["protocol"] += time.perf_counter() - t0
             self.renders += 1
             received = s.data.get("received")
             answered = [received.pop(n) for n in list(received or ()) if seq is not None and n <= seq]
@@ -711,9 +790,9 @@ async def serve_forever(classroom: Classroom, out=None, stop: asyncio.Event | No
         await (stop.wait() if stop is not None else asyncio.Event().wait())
     finally:
         await classroom.stop()
-        said = answer_summary(classroom.answer_seconds)
-        if said:
-            print(f"bump-explorer serve: {said}", file=out, flush=True)
+        for said in (answer_summary(classroom.answer_seconds), stage_summary(classroom.spent, classroom.renders)):
+            if said:
+                print(f"bump-explorer serve: {said}", file=out, flush=True)
 
 
 def answer_summary(seconds) -> str | None:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import base64
 import functools
 import io
+import time
 
 import numpy as np
 
@@ -158,10 +159,15 @@ class PageView:
         self.marker = None  # (x, y, seen) on the picture, or None
         self.glyph_scale = 1.0
         self.updates: Counter = Counter()
+        self.spent: Counter = Counter()  # seconds in rendering and encoding the picture (taken by the server)
         self._keys: dict = {}
         self.vtk_camera = None  # the camera on the VTK view (what the page's vtk.js view is sent)
         self.preview_shown = False  # the picture shown is a drag's preview (DRAG_PREVIEW)
         self._lamp_sent = None
+
+    def release(self) -> None:
+        """Free the render window's graphics resources (an OpenGL context and its threads, if it got one)."""
+        self.render_window.Finalize()
 
     def derived(self, state: AppState) -> AppContext:
         return AppContext(state, self.memo, self.renderer)
@@ -183,22 +189,24 @@ class PageView:
             of the picture content), ``marker`` ({x, y, seen} as fractions of the picture,
             or None), ``labels`` (the arrows' labels, :meth:`SceneView.label_marks
             <explorer.app.view3d.SceneView.label_marks>`; none while the page's own camera
-            turns), ``readout`` (lines), ``legend`` ([text, css colour] rows).
+            turns), ``readout`` (lines), ``legend`` ([text, css colour] rows), ``camera3d``
+            (vtk.js's camera properties, when the VTK view took a new camera).
         scene_changed : bool
             The 3D scene changed (the page's vtk.js view needs the new scene).
         """
         keys = layer_keys(state)
+        page: dict = {}
         changed = set(layers_to_update(self._keys, keys, full_picture=self.preview_shown and not camera_moving))
         self.state = state
         probe = functools.cache(lambda: self.derived(state).probe_vectors)  # computed once, if a layer needs it
 
         sv, s = self.scene_view, state.scene
-        page: dict = {}
         camera = scene_camera(s)
         camera_applied = not camera_moving and camera != self.vtk_camera
         if camera_applied:
             sv.apply_camera(camera)
             self.vtk_camera = camera
+            page["camera3d"] = self._camera_for_page()
         sv.apply_layers(state, changed, probe)
         if "light" in changed:
             self.lamp_actor.SetPosition(*sv.light_handle_centre)
@@ -207,8 +215,12 @@ class PageView:
         if "image" in changed:
             self.preview_shown = camera_moving
             shown = s.replace(size=preview_size(s.size, DRAG_PREVIEW)) if camera_moving else s
+            t0 = time.perf_counter()
             self.frame = (self.drag_renderer if camera_moving else self.renderer).render(shown)
+            t1 = time.perf_counter()
             page["image"] = encode_jpeg(frame_picture(self.frame, state.error_map))  # colour bar on the right
+            self.spent["render"] += t1 - t0
+            self.spent["encode"] += time.perf_counter() - t1
             page["image_size"] = list(s.size)
         if changed & {"marker", "image"}:
             point = probe()["displaced"] if s.technique == "displacement" else probe()["point"]
@@ -240,6 +252,13 @@ class PageView:
         return page, camera_applied or bool(changed & set(SCENE_LAYERS))
 
     # ------------------------------------------------------------ pieces
+    def _camera_for_page(self) -> dict:
+        """The VTK view's camera as vtk.js's camera properties (what the page's view is set to)."""
+        c = self.vtk_renderer.GetActiveCamera()
+        return {"position": list(c.GetPosition()), "focalPoint": list(c.GetFocalPoint()), "viewUp": list(c.GetViewUp()),
+                "viewAngle": c.GetViewAngle(), "parallelProjection": bool(c.GetParallelProjection()),
+                "parallelScale": c.GetParallelScale()}
+
     def _readout(self, state: AppState, vectors: dict) -> list[str]:
         size = None if self.frame is None else self.frame.scene.size  # the marker is in the picture's own pixels
         return panel_model(state, vectors, self.frame, self.marker, self.glyph_scale, size).readout
