@@ -275,13 +275,12 @@ def test_every_selector_lists_its_names_and_each_pick_changes_the_picture_and_th
     every pick but the few the lecture says look the same (offset-map draws what blinn draws), the
     readout's technique line, the surface's probe, the height's Bu, Bv. The 3D texture changes the 3D
     view (vtk.js's canvas), not the CPU image."""
+    from explorer.app.state import AppState, app_scene
     from explorer.app.widget_specs import SLIDERS
-    from explorer.app.state import AppState
     from explorer.render import Renderer
-    from explorer.scene import Scene
     from explorer.web.view import PageView
 
-    state = AppState(scene=Scene(size=(256, 256)))  # the server's start (--size 256)
+    state = AppState(scene=app_scene(size=(256, 256)))  # the server's start (--size 256)
     views = PageView(Renderer())
     expected, _ = views.update(state)
     changed_pictures = 0

@@ -27,7 +27,7 @@ def run(coro):
 
 @pytest.fixture(scope="module")
 def two_workers():
-    proc, base = spawn_server("--size", "96", "--workers", "2", "--max-sessions", "4")
+    proc, base = spawn_server("--size", "96", "--workers", "2", "--max-sessions", "4", "--per-client", "5")
     try:
         yield base
     finally:
@@ -55,6 +55,33 @@ def test_pages_are_shared_over_the_workers_through_the_one_port_and_keep_their_o
             for p in pages:
                 await p.close()
     run(body())
+
+
+def test_behind_workers_the_front_holds_the_per_client_limit_and_the_page_tokens():
+    """The front counts an address's pages while their websockets are relayed: a third page of one address
+    at --per-client 2 is refused, and a page closed gives its place back; a bare POST opens nothing."""
+    from aiohttp import ClientSession
+
+    proc, base = spawn_server("--size", "64", "--workers", "2", "--max-sessions", "8", "--per-client", "2")
+
+    async def body():
+        pages = [await PageClient(base).open() for _ in range(2)]
+        try:
+            with pytest.raises(RuntimeError, match="already has 2"):
+                await PageClient(base).open()
+            await pages.pop().close()
+            await asyncio.sleep(0.5)  # the relay sees the close
+            pages.append(await PageClient(base).open())
+            async with ClientSession() as http:
+                async with http.post(base + "paraview/", data="x") as r:
+                    assert r.status == 403
+        finally:
+            for p in pages:
+                await p.close()
+    try:
+        run(body())
+    finally:
+        stop_server(proc)
 
 
 def test_a_worker_opens_sessions_only_for_its_front():
