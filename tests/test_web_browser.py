@@ -12,7 +12,6 @@ Skipped where chromium or the ``[web]`` extra is missing.
 
 import asyncio
 import base64
-import io
 import os
 import shutil
 
@@ -25,12 +24,10 @@ pytest.importorskip("trame_vuetify")
 pytestmark = pytest.mark.skipif(shutil.which("chromium") is None,
                                 reason="chromium not installed (apt-get install chromium)")
 
-from web_cdp import Browser  # noqa: E402
+from web_cdp import Browser, open_page, pixels  # noqa: E402
 
 SHOTS = os.environ.get("BUMP_EXPLORER_SHOTS")  # a folder for the screenshots the tests take, if set
 DEG = "\u00b0"
-LOADED = ("document.querySelector('#cpu-image') && document.querySelector('#cpu-image').src.startsWith('data:')"
-          " && document.querySelectorAll('#readout div').length > 3 && document.querySelector('canvas') !== null")
 
 
 @pytest.fixture(scope="module")
@@ -49,25 +46,12 @@ def run(coro):
     return asyncio.run(asyncio.wait_for(coro, 180))
 
 
-async def open_page(browser, base):
-    page = await browser.new_page()
-    await page.goto(base)
-    await page.wait_for(LOADED, 60)
-    return page
-
-
 async def readout(page):
     return await page.eval("Array.from(document.querySelectorAll('#readout div')).map(d => d.textContent)")
 
 
 async def image_src(page):
     return await page.eval("document.querySelector('#cpu-image').src")
-
-
-def pixels(png: bytes) -> np.ndarray:
-    from PIL import Image
-
-    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
 
 
 async def click_slider(page, name, fraction):

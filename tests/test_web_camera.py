@@ -23,11 +23,10 @@ pytestmark = pytest.mark.skipif(shutil.which("chromium") is None,
 
 from explorer.render.context import scene_camera  # noqa: E402
 from explorer.scene import Scene  # noqa: E402
-from web_cdp import Browser  # noqa: E402
+from web_cdp import Browser, pixels  # noqa: E402
+from web_cdp import open_page as load_page  # noqa: E402
 
 SIZE = 256
-LOADED = ("document.querySelector('#cpu-image') && document.querySelector('#cpu-image').src.startsWith('data:')"
-          " && document.querySelectorAll('#readout div').length > 3 && document.querySelector('canvas') !== null")
 CAMERA = "(() => { const c = trame.refs.scene3d.getCamera(); return [c.position, c.focalPoint, c.viewUp]; })()"
 
 
@@ -46,20 +45,8 @@ def run(coro):
     return asyncio.run(asyncio.wait_for(coro, 240))
 
 
-def pixels(png: bytes) -> np.ndarray:
-    import io
-
-    from PIL import Image
-
-    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
-
-
 async def open_page(browser, url):
-    page = await browser.new_page()
-    await page.goto(url)
-    await page.wait_for(LOADED, 60)
-    await asyncio.sleep(1.5)  # vtk.js fetches the arrays, then draws
-    return page
+    return await load_page(browser, url, settle=1.5)  # vtk.js fetches the arrays, then draws
 
 
 async def press(page, key, code, vk):

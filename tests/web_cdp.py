@@ -215,3 +215,29 @@ class Page:
         """The bounding box {x, y, width, height} of the first element matching ``selector``."""
         return await self.eval(f"(() => {{ const r = document.querySelector({json.dumps(selector)})"
                                ".getBoundingClientRect(); return {x: r.x, y: r.y, width: r.width, height: r.height}; })()")
+
+
+LOADED = ("document.querySelector('#cpu-image') && document.querySelector('#cpu-image').src.startsWith('data:')"
+          " && document.querySelectorAll('#readout div').length > 3 && document.querySelector('canvas') !== null")
+"""The explorer's page has loaded: its CPU image, its readout and vtk.js's canvas are there."""
+
+
+async def open_page(browser, url, settle: float = 0.0):
+    """A new page of ``browser`` at the explorer's ``url``, once it has loaded (:data:`LOADED`), then
+    ``settle`` seconds more (vtk.js fetches the scene's arrays, then draws)."""
+    page = await browser.new_page()
+    await page.goto(url)
+    await page.wait_for(LOADED, 60)
+    if settle:
+        await asyncio.sleep(settle)
+    return page
+
+
+def pixels(png: bytes):
+    """An encoded picture's RGB pixels as an (H, W, 3) int16 array (differences do not wrap)."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(np.int16)
