@@ -93,3 +93,17 @@ def test_a_kernel_is_recompiled_when_a_kernel_it_calls_changes_in_another_file(t
         stat = (pkg / "caller.py").stat()
         assert caller_stat is None or (stat.st_mtime_ns, stat.st_size) == caller_stat  # the caller never changed
         caller_stat = (stat.st_mtime_ns, stat.st_size)
+
+
+def test_an_empty_cache_is_a_first_run_and_a_warm_one_is_not(tmp_path):
+    """``first_run`` (what defers the window's first picture) looks for the rasterizer's scan among the declared
+    kernels: with numba's cache empty it is True, in a fresh process that imported nothing else first."""
+    code = "from explorer.render.fast.jit import first_run; print(first_run())"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "empty"))
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert out.stdout.strip() == "True", out.stderr
+    from explorer.render import Renderer
+    from explorer.scene import Scene
+
+    Renderer().render(Scene(size=(32, 32)))  # a picture: the scan is compiled and cached now
+    assert not jit.first_run()

@@ -8,4 +8,6 @@ equal to its reference. :mod:`.jit` declares the kernels and compiles them on th
 The product runs without this package: then every reference runs as numpy.
 """
 
-from . import base, context, displacement, emboss, mesh, normal_map, offset_map, rotation  # noqa: F401 (register)
+# each declares its kernels and registers its twins: the rasterizer's too, whose scan a first run compiles
+# (explorer.render.fast.jit.first_run looks for it among the declared kernels)
+from . import base, context, displacement, emboss, mesh, normal_map, offset_map, raster_kernels, rotation  # noqa: F401
