@@ -17,6 +17,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..derive import Scope
 from .context import QUANTITIES
 from .raster import Raster
 from .techniques import TECHNIQUES, Shading
@@ -52,14 +53,26 @@ def _row(value, k: int, p: int):
 
 
 class PixelContext:
-    """``ctx`` at its covered pixel ``k``: raster-dependent quantities cut to row k, the rest as they are."""
+    """``ctx`` at its covered pixel ``k``: raster-dependent quantities cut to row k, the rest as they are.
+
+    A raster-dependent quantity that is not cached (the light and half vectors: cheap per pixel,
+    new at every light) and that the picture did not compute is computed at pixel k alone, from
+    its inputs cut to row k: the same numbers as row k of the whole, without the whole.
+    """
 
     def __init__(self, ctx, k: int):
         self._ctx, self._k, self._p = ctx, int(k), len(ctx.raster.index)
+        self._own: dict = {}
 
     def __getattr__(self, name):
-        value = getattr(self._ctx, name)
-        return _row(value, self._k, self._p) if name in per_pixel_quantities() else value
+        if name not in per_pixel_quantities():
+            return getattr(self._ctx, name)
+        q = QUANTITIES.quantities.get(name)
+        if q is not None and not q.cached and name not in self._ctx._values:
+            if name not in self._own:
+                self._own[name] = q.compute(Scope(self, q))
+            return self._own[name]
+        return _row(getattr(self._ctx, name), self._k, self._p)
 
 
 def shading_at(frame, k: int) -> tuple[Shading, float]:
