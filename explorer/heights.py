@@ -11,7 +11,7 @@ units. Heights are dimensionless (roughly in [-1, 1] or [0, 1]); the amplitude
 that turns them into a length is applied by the technique.
 
 Image heights are sampled with :mod:`explorer.texture` (which owns the image-row
-convention) and read from files by :mod:`explorer.images`. This module owns the
+convention); :mod:`explorer.images` reads their texels from files. This module owns the
 names: :data:`PROCEDURAL`, :data:`BUNDLED_IMAGES`, :data:`HEIGHT_NAMES`.
 """
 
@@ -25,6 +25,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from .images import bundled_heights, read_heights
 from .limits import check_heights
 from .memo import ContentKeyed, array_key
 from .texture import check_map, sample_bilinear, texel_centres, uv_components as _uv
@@ -362,6 +363,25 @@ def rasterize_height(field_: HeightField, width: int, height: int | None = None,
     return ImageHeight(vals, wrap=wrap, label=f"{getattr(field_, 'name', 'field')}@{width}x{height}")
 
 
+def load_image_height(path, wrap=(True, True)) -> ImageHeight:
+    """A PNG or TIFF file as a height field (its texels read by :func:`explorer.images.read_heights`).
+
+    Raises
+    ------
+    ValueError
+        If the file is missing, unreadable, empty or holds NaN/inf.
+    """
+    return ImageHeight(read_heights(path), wrap=wrap, label=Path(path).name)
+
+
+def bundled_height(name: str, wrap=(True, True)) -> ImageHeight:
+    """One of scikit-image's bundled textures (brick, gravel, grass) as a height field
+    (:func:`explorer.images.bundled_heights`)."""
+    if name not in BUNDLED_IMAGES:
+        raise ValueError(f"unknown bundled image {name!r}; choose one of {', '.join(BUNDLED_IMAGES)}")
+    return ImageHeight(bundled_heights(name), wrap=wrap, label=name)
+
+
 PROCEDURAL: dict[str, type[HeightField]] = {c.name: c for c in (Waves, Ripples, Dimples, Constant)}
 HEIGHT_NAMES = (*BUNDLED_IMAGES, *PROCEDURAL)
 
@@ -384,8 +404,6 @@ def make_height(spec: str, k: int | None = None) -> HeightField:
                 raise ValueError(f"frequency k must be an integer in 1..4096, got {k}")
             return cls(k=int(k))
         return cls()
-    from .images import bundled_height, load_image_height
-
     if spec in BUNDLED_IMAGES:
         return bundled_height(spec)
     if spec.lower().endswith(IMAGE_SUFFIXES) or Path(spec).exists():

@@ -3,7 +3,7 @@
 Slide "Bump Mapping Representation": "another way is to represent the bump as a
 height field", stored as an image. Reading one is this module's only job: decode
 the file (through scikit-image), turn colour into one height per texel, check it,
-and hand back an :class:`~explorer.heights.ImageHeight`.
+and hand back the array (:mod:`explorer.heights` makes the height field of it).
 """
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .heights import BUNDLED_IMAGES, ImageHeight
 from .limits import check_heights
 from .texture import check_map
 
@@ -50,8 +49,8 @@ def to_gray(img) -> np.ndarray:
     return a
 
 
-def load_image_height(path, wrap=(True, True)) -> ImageHeight:
-    """Read a PNG or TIFF (through scikit-image) as a height field.
+def read_heights(path) -> np.ndarray:
+    """Read a PNG or TIFF (through scikit-image) as heights in [0, 1], one per texel (row 0 the image's top).
 
     Raises
     ------
@@ -72,7 +71,7 @@ def load_image_height(path, wrap=(True, True)) -> ImageHeight:
     gray = to_gray(img)
     check_map(gray, what=f"height image {p.name}")
     check_heights(gray, what=f"height image {p.name}")
-    return ImageHeight(gray, wrap=wrap, label=p.name)
+    return gray
 
 
 # Bundled photographs whose luminance reads the wrong way round as height: the brick
@@ -80,15 +79,13 @@ def load_image_height(path, wrap=(True, True)) -> ImageHeight:
 _INVERTED = ("brick",)
 
 
-def bundled_height(name: str, wrap=(True, True)) -> ImageHeight:
+def bundled_heights(name: str) -> np.ndarray:
     """One of scikit-image's bundled textures (brick, gravel, grass) as heights in [0, 1].
 
     Heights are the photo's luminance, inverted for brick (see ``_INVERTED``).
     """
-    if name not in BUNDLED_IMAGES:
-        raise ValueError(f"unknown bundled image {name!r}; choose one of {', '.join(BUNDLED_IMAGES)}")
     gray = to_gray(_bundled_pixels(name))
-    return ImageHeight(1.0 - gray if name in _INVERTED else gray, wrap=wrap, label=name)
+    return 1.0 - gray if name in _INVERTED else gray
 
 
 def _bundled_pixels(name: str) -> np.ndarray:

@@ -368,7 +368,7 @@ def check_height_file(scene: Scene) -> None:
     """
     if not scene.is_image_height or scene.height in HEIGHT_NAMES:
         return
-    from .images import load_image_height
+    from .heights import load_image_height
 
     values = load_image_height(scene.height).values
     what = f"height image {Path(scene.height).name}"

@@ -6,8 +6,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from _core_util import FAST, fit_slope, random_uv
-from explorer.heights import BUNDLED_IMAGES, Constant, Dimples, ImageHeight, Ripples, Waves, make_height, rasterize_height
-from explorer.images import bundled_height, load_image_height, to_gray
+from explorer.heights import (BUNDLED_IMAGES, Constant, Dimples, ImageHeight, Ripples, Waves, bundled_height,
+                              load_image_height, make_height, rasterize_height)
+from explorer.images import to_gray
 from explorer.texture import sample_bilinear, texel_centres, texel_coords
 
 PROCEDURAL = [Waves(), Waves(k=1), Ripples(), Dimples(), Dimples(k=3, radius=0.3)]

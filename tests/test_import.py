@@ -35,8 +35,6 @@ def test_check_itself_can_fail():
 
 
 PACKAGE = Path(__file__).resolve().parent.parent / "explorer"
-PENDING_CIRCLES = {frozenset({"explorer.heights", "explorer.images"})}
-"""Circles still to be broken; one that is gone leaves this set (the test says so)."""
 
 
 def import_graph(root: Path) -> dict[str, set[str]]:
@@ -98,8 +96,7 @@ def test_no_import_circles_in_any_package():
     assert {"explorer.app.window", "explorer.render.renderer", "explorer.web.view", "explorer.bench.trade"} <= set(graph)
     assert "explorer.app.typeset" in graph["explorer.app.side_panel"]  # lazy and top-level imports alike are edges
     circles = set(import_circles(graph))
-    assert not circles - PENDING_CIRCLES, sorted(sorted(c) for c in circles - PENDING_CIRCLES)
-    assert not PENDING_CIRCLES - circles, f"broken now, take out of PENDING_CIRCLES: {PENDING_CIRCLES - circles}"
+    assert not circles, sorted(sorted(c) for c in circles)
 
 
 def test_the_circle_check_can_fail(tmp_path):

@@ -49,7 +49,7 @@ async def use_page(base: str, http, hold: float = HOLD) -> None:
     server keeps beyond them is what the pages left behind.
     """
     from ..web.client import PageClient
-    from .serve import _orbit_camera
+    from .serve_common import orbit_camera
 
     page = await PageClient(base).open(http)
     try:
@@ -59,7 +59,7 @@ async def use_page(base: str, http, hold: float = HOLD) -> None:
             await page.update(amplitude=a, event_seq=n)
             await page.until(lambda st, n=n: st.get("frame_seq") == n, 60)
         for n in range(3, 7):
-            await page.trigger("camera", _orbit_camera(0, n), n < 6, n)
+            await page.trigger("camera", orbit_camera(0, n), n < 6, n)
         await page.until(lambda st: st.get("frame_seq") == 6, 60)
         await asyncio.sleep(hold)
     finally:
@@ -101,7 +101,7 @@ def settle(pid: int, seconds: float) -> tuple[float, int]:
 def run_churn(pages: int, size: int, surface: str, technique: str) -> int:
     from ..web.client import spawn_server, stop_server
     from ..web.server import REAP_SECONDS
-    from .serve import print_tail
+    from .serve_common import print_tail
 
     env = dict(os.environ)
     env.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")

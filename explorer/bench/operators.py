@@ -34,7 +34,7 @@ def variants(blurs) -> list[tuple[str, float]]:
 
 def operator_study(resolutions, noises, blurs, brick_resolutions) -> list[dict]:
     """Rows {height, texels, noise, operator, blur, rel_err} (see the module docstring)."""
-    from ..images import bundled_height
+    from ..heights import bundled_height
     from .measure import downsample
 
     uv = np.random.default_rng(7).random((POINTS, 2))

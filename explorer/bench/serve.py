@@ -35,6 +35,8 @@ import time
 
 import numpy as np
 
+from .serve_common import orbit_camera, print_tail
+
 GOAL_P95_MS = 150.0
 GOAL_DRAG_TRAIL_MS = 100.0
 """During a drag the CPU image (a preview) trails the 3D view by at most this, at p95."""
@@ -115,12 +117,6 @@ def _readout_amplitude(readout) -> float | None:
     return None
 
 
-def _orbit_camera(k: int, n: int) -> dict:
-    """Student k's n-th camera of a drag around the sphere (3.5 degrees a step, a phase of its own)."""
-    a = np.radians(3.5 * n + 37.0 * k)
-    return {"position": [4.4 * np.cos(a), 4.4 * np.sin(a), 2.4], "focalPoint": [0.0, 0.0, 0.0], "viewUp": [0, 0, 1]}
-
-
 async def _student(k: int, base: str, seconds: float, rate: float, http, out: dict, start_at: float,
                    drag: bool = False) -> None:
     from ..web.client import PageClient
@@ -162,7 +158,7 @@ async def _student(k: int, base: str, seconds: float, rate: float, http, out: di
             n += 1
             sent[n] = loop.time()
             if drag:
-                await page.trigger("camera", _orbit_camera(k, n), True, n)
+                await page.trigger("camera", orbit_camera(k, n), True, n)
             else:
                 await page.update(amplitude=mine[n % 2], event_seq=n)
             out["drags" if drag else "events"] += 1
@@ -170,7 +166,7 @@ async def _student(k: int, base: str, seconds: float, rate: float, http, out: di
             if drag and (loop.time() - held >= DRAG_HOLD or loop.time() >= end):
                 n += 1
                 released[n] = loop.time()
-                await page.trigger("camera", _orbit_camera(k, n - 1), False, n)  # let go: the full picture
+                await page.trigger("camera", orbit_camera(k, n - 1), False, n)  # let go: the full picture
                 await asyncio.sleep(DRAG_PAUSE)
                 held = loop.time()
         grace = loop.time() + 10.0
@@ -296,13 +292,3 @@ def run(args: argparse.Namespace) -> int:
                                                  f"another amplitude, e.g. {out['shared'][:3]}"))
     print_tail(out["errors"])
     return 0
-
-
-def print_tail(errors: list[str]) -> None:
-    """The first errors, one line each, and the machine's load average (the closing lines of a serve bench)."""
-    for e in errors[:5]:
-        print(f"    {e}")
-    try:
-        print("  load average (1, 5, 15 min): " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
-    except OSError:
-        pass

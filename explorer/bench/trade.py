@@ -157,7 +157,7 @@ class Config:
 def build_configs(plan: Plan, workdir: Path) -> list[Config]:
     """The fixed set of configurations of ``plan`` (image files for custom heights go to ``workdir``)."""
     from ..heights import Waves, rasterize_height
-    from ..images import bundled_height
+    from ..heights import bundled_height
     from ..scene import Scene
     from .measure import downsample, write_height_file as _write_height
 

@@ -59,6 +59,11 @@ def run(args: argparse.Namespace) -> int:
 
     if any(find_spec(name) is None for name in ("trame", "trame_vtk", "trame_vuetify")):
         raise UsageError("serve needs the web extra: pip install 'bump-explorer[web]'")
+    from ..web.trame_glue import self_check
+
+    wrong = self_check()  # the trame internals the server binds pages through (explorer.web.trame_glue)
+    if wrong is not None:
+        raise UsageError(wrong)
     if not 16 <= args.size <= 2048:
         raise ValueError(f"--size must be in 16..2048, got {args.size}")
     from ..app.window import prepare_offscreen

@@ -127,12 +127,13 @@ class BoundedUnChunker:
 
     def process_chunk(self, chunk: bytes):
         import msgpack
-        from wslink.chunking import HEADER_LENGTH, _decode_header
 
-        if len(chunk) < HEADER_LENGTH:
+        from .trame_glue import chunk_header
+
+        parts = chunk_header(chunk)
+        if parts is None:
             raise ValueError("a websocket chunk shorter than its header")
-        header, content = chunk[:HEADER_LENGTH], bytes(chunk[HEADER_LENGTH:])
-        mid, offset, total = _decode_header(header)
+        mid, offset, total, content = parts
         if mid in self.dropped:
             gone = self.dropped[mid]
             gone[1] += len(content)
@@ -240,9 +241,9 @@ def page_socket(protocol, web_app, max_message: int, too_big):
     and one-line RPC errors."""
     import asyncio
 
-    from wslink.backends.aiohttp import AioHttpWsHandler
+    from .trame_glue import set_unchunker, socket_class
 
-    class PageSocket(AioHttpWsHandler):
+    class PageSocket(socket_class()):
         async def onConnect(self, request, client_id):
             await super().onConnect(request, client_id)
 
@@ -251,7 +252,7 @@ def page_socket(protocol, web_app, max_message: int, too_big):
                 if rid is not None:  # answered, as a refused change is: the page's client would resend it
                     asyncio.ensure_future(self.sendWrappedMessage(rid, None, client_id=client_id))
 
-            self.unchunkers[client_id] = BoundedUnChunker(max_message, refused)
+            set_unchunker(self, client_id, BoundedUnChunker(max_message, refused))
 
         async def sendWrappedError(self, rpcid, code, message, data=None, client_id=None):
             await super().sendWrappedError(rpcid, code, scrub(message), one_line_rpc_error(data), client_id)

@@ -39,6 +39,7 @@ import math
 from ..app.widget_specs import SLIDERS, widget_values
 from ..app.keymap import KEYMAP, WINDOW_KEYS
 from ..app.layout import TOGGLE_LABELS, TOGGLES
+from . import trame_glue
 
 DEG = "\u00b0"
 WIDGET_KEYS = (*SLIDERS, *TOGGLES)
@@ -409,11 +410,11 @@ class Page:
 
     def scene_delta(self) -> dict:
         """What changed in the 3D scene since it was last serialized (run where the views are updated)."""
-        return self.vtk_view._helper.scene(self.view.render_window, new_state=False)
+        return trame_glue.scene(self.vtk_view, self.view.render_window, full=False)
 
     def scene_full(self) -> dict:
         """The whole 3D scene, for a page mounting its view (run where the views are updated)."""
-        return self.vtk_view._helper.scene(self.view.render_window, new_state=True)
+        return trame_glue.scene(self.vtk_view, self.view.render_window, full=True)
 
     def set_scene(self, full: dict) -> None:
         """Put the whole scene where a (re)connecting page's view mounts it from."""
@@ -433,15 +434,10 @@ class Page:
         session. The scene's cached properties in trame-vtk go too (:func:`explorer.web.scene_sync.forget`),
         and the render window is finalized, in case anything gave it an OpenGL context.
         """
-        from trame_vtk.modules import vtk as vtk_module
-
         from .scene_sync import forget
 
-        helper = vtk_module.HELPERS_PER_SERVER.pop(self.server.name, None)
-        root = getattr(helper, "_root_protocol", None)
-        for link in root.getLinkProtocols() if root is not None else ():
-            if hasattr(link, "context"):  # trame-vtk's local rendering: the scene's serialization context
-                forget(link.context)
+        for context in trame_glue.release_helper(self.server):  # the scene's serialization contexts
+            forget(context)
         self.vtk_view.release_resources()
         self.view.release()
 

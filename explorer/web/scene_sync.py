@@ -36,6 +36,8 @@ from __future__ import annotations
 
 import time
 
+from .trame_glue import remove_from_cache, replace_observed, replace_serialize, replace_serializer
+
 _MEMO = "_bump_explorer_mappers"  # on trame-vtk's synchronization context (one per page): mapper id -> (stamp, result)
 _SEEN = "_bump_explorer_serialized"  # on the same context: object id -> the object, as last described
 _WALK = "_bump_explorer_walk"  # on the same context, during a description: the ids described so far
@@ -118,8 +120,6 @@ def noting(serialize):
     each description from the render window down, the objects no longer in the scene are let go,
     their entries dropped.
     """
-    from trame_vtk.modules.vtk.serializers.cache import remove_from_cache
-
     def serialize_noted(parent, instance, instance_id, context, depth):
         held = context.__dict__.setdefault(_SEEN, {})
         if held.get(instance_id) is not instance:  # new here, or another object at a freed one's address
@@ -145,53 +145,14 @@ def noting(serialize):
 
 def forget(context) -> None:
     """Drop trame-vtk's cached properties of the objects a page's ``context`` serialized (the page ended)."""
-    from trame_vtk.modules.vtk.serializers.cache import remove_from_cache
-
     for instance_id in context.__dict__.pop(_SEEN, {}):
         remove_from_cache(instance_id)
     context.__dict__.pop(_MEMO, None)
 
 
 def install() -> None:
-    """Memoize trame-vtk's serialization of every polygonal mapper class (idempotent).
-
-    trame-vtk registers its serializers again for every page it sets up, from the names
-    in its ``initialize`` module: the memoized one replaces the name there too.
-    """
-    from trame_vtk.modules.vtk.serializers import initialize, mappers
-    from trame_vtk.modules.vtk.serializers.registry import SERIALIZERS
-
-    original = mappers.generic_mapper_serializer
-    wrapped = initialize.generic_mapper_serializer
-    if getattr(wrapped, "__wrapped__", None) is not original:
-        wrapped = memoized(original)
-        initialize.generic_mapper_serializer = wrapped
-    for name, fn in list(SERIALIZERS.items()):
-        if fn is original:
-            SERIALIZERS[name] = wrapped
-    _install_noting()
-
-
-def _serialize_module():
-    """trame-vtk's ``serializers.serialize`` module (the package's attribute of that name is its function)."""
-    import importlib
-
-    return importlib.import_module("trame_vtk.modules.vtk.serializers.serialize")
-
-
-def _install_noting() -> None:
-    """No deletion observers; every module's ``serialize`` through :func:`noting` (each imported it by name)."""
-    from trame_vtk.modules.vtk import serializers
-    from trame_vtk.modules.vtk.protocols import local_rendering
-    from trame_vtk.modules.vtk.serializers import actors, data, mappers, properties, render_windows, textures
-
-    module = _serialize_module()
-    if not isinstance(module.DELETE_CALLBACKS, _Observed):
-        module.DELETE_CALLBACKS = _Observed()
-    original = module.serialize
-    noted = getattr(serializers, "_bump_explorer_noted", None)
-    if noted is None:
-        noted = serializers._bump_explorer_noted = noting(original)
-    for module in (serializers, actors, data, mappers, properties, render_windows, textures, local_rendering):
-        if getattr(module, "serialize", None) is original:
-            module.serialize = noted
+    """Memoize trame-vtk's serialization of every polygonal mapper class; describe every object through
+    :func:`noting`, with no deletion observers (idempotent)."""
+    replace_serializer("mappers", "generic_mapper_serializer", memoized)
+    replace_observed(_Observed)
+    replace_serialize(noting)

@@ -17,7 +17,7 @@ session), and ``/ws/<id>`` (a session's websocket; the id is random and also its
 The page sends values and events, never paths: a height image is one of the bundled
 names, or a PNG uploaded as bytes, at most :data:`MAX_UPLOAD_BYTES` and
 :data:`MAX_UPLOAD_PIXELS`, decoded by the command line's own checks
-(:func:`explorer.images.load_image_height`).
+(:func:`explorer.heights.load_image_height`).
 
 More than one process (``serve --workers N``): this server is then the front of N others,
 each a whole classroom server holding its share of the class (:mod:`explorer.web.workers`).
@@ -51,6 +51,7 @@ from ..app.state import AppState
 from ..render.context import scene_camera
 from .guard import LAUNCH_BODY_BYTES, ClientLimit, PageTokens, page_socket, quiet_library_logs, scrub
 from .sessions import ClassFull, Sessions
+from .trame_glue import SessionWebApp, page_protocol, protocol_ready, static_folder
 
 MAX_UPLOAD_BYTES = 4 * 1024 * 1024
 MAX_UPLOAD_PIXELS = 2048 * 2048
@@ -62,24 +63,6 @@ REAP_SECONDS = 5.0
 FULL_PAGE = """<!doctype html><html><head><meta charset="utf-8"><title>bump-explorer: the class is full</title></head>
 <body style="font: 20px sans-serif; margin: 3em; background: #0b1014; color: #e8eef2"><h1>bump-explorer</h1>
 <p>{message}</p></body></html>"""
-
-
-class _SessionWebApp:
-    """What wslink's websocket handler needs of its web app, per session (no timeout, no shutdown)."""
-
-    ws_compress = False  # the images are JPEG: deflating them costs time and saves nothing
-
-    def __init__(self):
-        self.last_active_client_id = None
-
-    def shutdown_schedule(self):
-        pass
-
-    def shutdown_cancel(self):
-        pass
-
-    async def stop(self):
-        pass
 
 
 def static_dirs() -> tuple[str, dict[str, str]]:
@@ -95,7 +78,7 @@ def static_dirs() -> tuple[str, dict[str, str]]:
     srv.enable_module(client_module)
     with VAppLayout(srv):
         vtk_widgets.VtkLocalView(vtk.vtkRenderWindow())
-    return srv._www, dict(srv.serve)
+    return static_folder(srv), dict(srv.serve)
 
 
 ANSWERS_KEPT = 200_000
@@ -377,8 +360,6 @@ class Classroom:
         The first views are computed (in the render worker) before the page can connect, so
         the scene the page's vtk.js view mounts with is complete.
         """
-        from trame_server.protocol import CoreServer
-
         from .page import Page
         from .view import PageView
 
@@ -389,14 +370,10 @@ class Classroom:
             first, _ = await loop.run_in_executor(self._worker, view.update, s.state)
             page = Page(s.id, view, self, s.state, follow_mode=self.sessions.follow_mode, teacher=s.teacher)
             page.server.state.update(first)
-            CoreServer.bind_server(page.server)  # the protocol made next belongs to this page's trame server
-            page.server._server_options = None
-            protocol = CoreServer()
-            CoreServer.server = None  # the class attribute would keep the last page (and its scene) after it ends
-            protocol.updateSecret(s.id)
-            handler = page_socket(protocol, _SessionWebApp(), MAX_MESSAGE_BYTES,
+            protocol = page_protocol(page.server, s.id)
+            handler = page_socket(protocol, SessionWebApp(), MAX_MESSAGE_BYTES,
                                   lambda size, sid=s.id: self._refuse_upload(sid, too_big(size)))
-            protocol.port_callback(self.port)  # the page's trame server is ready
+            protocol_ready(protocol, self.port)
             page.set_scene(await loop.run_in_executor(self._worker, page.scene_full))
             page.ready()
         except BaseException:
@@ -715,7 +692,7 @@ class Classroom:
             self._refuse_upload(sid, _one_line(exc).replace(str(path), "the PNG"))
 
     def _store_upload(self, sid: str, upload) -> Path:
-        from ..images import load_image_height
+        from ..heights import load_image_height
 
         if isinstance(upload, list):
             upload = upload[0] if upload else None

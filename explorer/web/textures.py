@@ -12,12 +12,13 @@ removal of a texture the actor does not hold is a no-op in vtk.js).
 
 from __future__ import annotations
 
+from .trame_glue import reference_id, replace_serializer, wrap_id
+
 _SENT = "_bump_explorer_textures"  # on trame-vtk's synchronization context (one per page): actor id -> texture ids
 
 
 def replacing(serializer):
     """``serializer`` (trame-vtk's generic actor serializer), removing the textures an actor no longer has."""
-    from trame_vtk.modules.vtk.serializers.utils import reference_id, wrap_id
 
     def serialize_actor(parent, actor, actor_id, context, depth):
         result = serializer(parent, actor, actor_id, context, depth)
@@ -37,16 +38,5 @@ def replacing(serializer):
 
 
 def install() -> None:
-    """Replace trame-vtk's generic actor serializer by :func:`replacing` of it (idempotent; see
-    :func:`explorer.web.scene_sync.install` for why the name in ``initialize`` is replaced too)."""
-    from trame_vtk.modules.vtk.serializers import actors, initialize
-    from trame_vtk.modules.vtk.serializers.registry import SERIALIZERS
-
-    original = actors.generic_actor_serializer
-    wrapped = initialize.generic_actor_serializer
-    if getattr(wrapped, "__wrapped__", None) is not original:
-        wrapped = replacing(original)
-        initialize.generic_actor_serializer = wrapped
-    for name, fn in list(SERIALIZERS.items()):
-        if fn is original:
-            SERIALIZERS[name] = wrapped
+    """Serialize actors through :func:`replacing` of trame-vtk's generic actor serializer (idempotent)."""
+    replace_serializer("actors", "generic_actor_serializer", replacing)
