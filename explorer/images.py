@@ -92,7 +92,7 @@ def _bundled_pixels(name: str) -> np.ndarray:
     """The photo's pixels, read straight from scikit-image's data folder with Pillow.
 
     The same array as ``skimage.data.<name>()`` (a test holds them equal), without
-    importing ``skimage.io``, which costs about half a second of start-up; through
+    importing ``skimage.io``, which is slow to import (every command's start-up would pay it); through
     ``skimage.data`` where the file is not in the package.
     """
     from importlib.util import find_spec

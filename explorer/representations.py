@@ -34,7 +34,7 @@ from .frame import TangentFrame
 from .heights import HeightField
 from .surfaces import Surface
 from .texture import TextureMap, texel_centres
-from .vecmath import any_perpendicular, cross, dot, normalize
+from .vecmath import any_perpendicular, cross, dot, normalize, tiny_for
 
 NORMAL_CONVENTIONS = ("opengl", "directx")
 
@@ -283,9 +283,11 @@ def rotation_map(normals_tangent, wrap=(True, True)) -> TextureMap:
 
 
 def normalize_quat(q) -> np.ndarray:
-    """Unit quaternions (renormalizes bilinearly blended ones); zero becomes the identity."""
+    """Unit quaternions (renormalizes bilinearly blended ones); one of no length (not above
+    :func:`~explorer.vecmath.tiny_for`, the threshold of every normalization) becomes the identity."""
     q = np.asarray(q, dtype=np.float64)
     length = np.linalg.norm(q, axis=-1, keepdims=True)
     ident = np.zeros_like(q)
     ident[..., 0] = 1.0
-    return np.where(length > 1e-300, q / np.where(length > 1e-300, length, 1.0), ident)
+    some = length > tiny_for(np.float64)
+    return np.where(some, q / np.where(some, length, 1.0), ident)

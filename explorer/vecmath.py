@@ -4,6 +4,22 @@ Every function works on arrays of 3-vectors of any leading shape, ``(..., 3)``,
 and keeps the floating dtype it is given (float64 by default, float32 accepted).
 No function here returns NaN for finite input: normalizing a zero vector yields
 the supplied fallback instead.
+
+**The rule of normalization** (every unit vector of the explorer, in the numpy reference
+and in the compiled twins, is made by it). With t = :func:`tiny_for` of the dtype (the
+square root of its smallest normal number):
+
+* where |v|^2 lies strictly inside :func:`direct_range`, (3 t^2, the largest float),
+  v / |v| with one square root and three divisions (|v|^2 neither underflows nor overflows);
+* elsewhere, where the largest component exceeds t, v is first divided by that component,
+  then by its length (exact for huge and tiny vectors: a huge or zero amplitude);
+* where no component exceeds t, v has no direction: the caller's fallback, unchanged.
+
+:func:`normalize` is the rule for arrays. Its compiled twins, ``explorer.render.fast.kernels.unit``
+(one float64 vector) and ``unit_lanes`` (its first case without a branch, so that a loop of it
+vectorizes, with a flag where the other cases are needed), follow it operation for operation,
+so they give the same bits. Quaternions (:func:`explorer.representations.normalize_quat` and its
+compiled twin) are renormalized with the same threshold on their length, the identity their fallback.
 """
 
 from __future__ import annotations
@@ -55,12 +71,18 @@ def norm(a) -> np.ndarray:
 
 
 def tiny_for(dtype) -> float:
-    """Lengths below this are treated as zero when normalizing (scaled to the dtype)."""
+    """The one threshold of normalization: a vector none of whose components exceeds this has no direction."""
     return float(np.finfo(dtype).tiny) ** 0.5
 
 
+def direct_range(dtype) -> tuple[float, float]:
+    """The open interval of |v|^2 in which v / |v| is computed directly (it neither underflows nor overflows)."""
+    t = tiny_for(dtype)
+    return 3 * t * t, float(np.finfo(dtype).max)
+
+
 def normalize(a, fallback=(0.0, 0.0, 1.0)) -> np.ndarray:
-    """Unit vectors along ``a``; where ``|a|`` is (numerically) zero, ``fallback``.
+    """Unit vectors along ``a``; where ``a`` has no direction, ``fallback`` (the module's rule).
 
     Parameters
     ----------
@@ -78,10 +100,11 @@ def normalize(a, fallback=(0.0, 0.0, 1.0)) -> np.ndarray:
     """
     a = as_float(a)
     t = tiny_for(a.dtype)
+    lo, hi = direct_range(a.dtype)
     with np.errstate(over="ignore"):
         sq = dot(a, a)
     # Fast path: the squared length neither underflows nor overflows (then max |a_i| > t).
-    fast = (sq > 3 * t * t) & (sq < np.finfo(a.dtype).max)
+    fast = (sq > lo) & (sq < hi)
     out = a / np.sqrt(np.where(fast, sq, 1.0))[..., None]
     if not np.all(fast):
         slow = ~fast

@@ -209,18 +209,23 @@ def test_fused_kernels_equal_the_numpy_reference(renderer, technique, variant):
     assert np.abs(f.rgb[f.mask] - ref).max() < 2e-6
 
 
-@pytest.mark.parametrize("scale", [1.0, 1e-90, 1e-120, 1e-149, 1e95, 1e120, 1e300])
-def test_the_kernels_unit_vector_is_numpys_normalize_on_both_of_its_paths(scale):
+@pytest.mark.parametrize("scale", [1.0, 1e-90, 1e-120, 1e-149, 1e-153, 1e-160, 1e95, 1e120, 1e300])
+def test_the_kernels_unit_vector_is_numpys_normalize_bit_for_bit(scale):
     """kernels.unit takes one square root where |v|^2 is representable and scales by the largest
-    component first elsewhere (tiny and huge vectors): both agree with the core's normalize."""
+    component first elsewhere (tiny and huge vectors), with vecmath's threshold and fallback: on
+    every path it gives the core's normalize, bit for bit."""
     from explorer.render.fast import kernels
+    from explorer.vecmath import tiny_for
 
     rng = np.random.default_rng(3)
     for v in rng.normal(size=(200, 3)) * scale:
         got = np.array(kernels.unit(*v, 0.0, 0.0, 1.0))
-        np.testing.assert_allclose(got, normalize(v), rtol=0, atol=4e-16)
-    assert kernels.unit(1e-151, 0.0, 0.0, 0.3, 0.4, 0.5) == (0.3, 0.4, 0.5)  # no direction: the fallback
-    assert kernels.unit(0.0, 0.0, 0.0, 0.0, 0.0, 1.0) == (0.0, 0.0, 1.0)
+        np.testing.assert_array_equal(got, normalize(v))
+    t = tiny_for(np.float64)
+    for v in ((t, 0.0, 0.0), (0.0, -t, t / 2), (0.0, 0.0, 0.0)):  # no direction: the fallback, in both
+        assert kernels.unit(*v, 0.3, 0.4, 0.5) == (0.3, 0.4, 0.5)
+        np.testing.assert_array_equal(normalize(v, fallback=(0.3, 0.4, 0.5)), (0.3, 0.4, 0.5))
+    assert kernels.unit(2 * t, 0.0, 0.0, 0.3, 0.4, 0.5) == (1.0, 0.0, 0.0) == tuple(normalize((2 * t, 0.0, 0.0)))
 
 
 def _big_triangle_dot3(renorm, cube_size=16):
@@ -684,7 +689,7 @@ def test_rotation_lookup_with_its_own_frame_is_the_frame_quantitys(where):
 def test_rotation_lookup_by_blocks_is_its_pixel_by_pixel_twin():
     """The rotation lookup computes a block of pixels at a time, its frames and rotations vectorized; every
     pixel has the bits of the same pixel computed by itself (rotation._framed_pixel), with Ou scaled so
-    that |t|^2 underflows or overflows (unit_exact's scaled path), Ou along n or zero (no frame: left and
+    that |t|^2 underflows or overflows (unit's scaled path), Ou along n or zero (no frame: left and
     counted), NaN, and sizes around a block."""
     from explorer.render.fast import kernels
     from explorer.render.fast import rotation

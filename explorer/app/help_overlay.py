@@ -1,8 +1,8 @@
 """The key help: a dark box listing every key and mouse action, never across part of the legend.
 
 Drawn in its own renderer on a layer above the others; that renderer draws only while
-the help is shown (an empty overlay layer still costs about 10 ms a frame under
-llvmpipe). The rows come from :func:`explorer.app.keymap.help_lines`; sizes from the
+the help is shown (under llvmpipe even an empty overlay layer adds to the cost of every
+frame). The rows come from :func:`explorer.app.keymap.help_lines`; sizes from the
 layout's base font, shrunk only to fit the window, in one column or two (whichever lets
 the text be larger: a projector's larger font takes two).
 """

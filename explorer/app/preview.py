@@ -3,8 +3,7 @@
 VTK redraws the 3D view of every step of an orbit, pan or wheel zoom; the CPU image
 follows in the same frame (:mod:`explorer.app.events`). A full re-render after a
 camera change re-rasterizes and recomputes every per-pixel input, which on a slow
-machine costs more than VTK's whole frame (at 512^2 on two cores: about 14 ms against
-10). Then, only while the camera is being moved, the picture is rendered with k times
+machine costs more than VTK's whole frame (``bench interaction`` measures both). Then, only while the camera is being moved, the picture is rendered with k times
 fewer pixels in each direction, the same camera and scene otherwise, and shown
 enlarged k times (interpolated linearly, as the full picture is); the release, or a
 pause after the last wheel step, brings the full picture back. This is interactive
@@ -18,7 +17,7 @@ The budget is what VTK's frame leaves the picture: the median of VTK's recent fr
 this window (the time from the end of the camera sync to the end of the redraw) less
 the median of the camera steps' other work on the CPU (the 3D layers, the panel, the
 copy into the image: the window's update without the renderer's), so that a whole camera
-step costs the CPU no more than VTK's own drawing. A machine whose GPU draws in 2 ms
+step costs the CPU no more than VTK's own drawing. A machine whose GPU draws quickly
 gets previews sooner, and one whose CPU renders within the frame never sees them.
 """
 

@@ -69,8 +69,8 @@ def polydata_from_mesh(mesh: TriMesh):
     """A PyVista PolyData with the mesh's positions, faces, unit normals and (u, v) texture coordinates.
 
     The triangles go in as offsets and connectivity (``from_regular_faces``), not as VTK's legacy
-    cell list: 0.4 against 9.9 ms at the displacement grid's 147k triangles, which the 3D view
-    pays at every amplitude step while it shows the true displacement.
+    cell list, which VTK reads cell by cell: the 3D view builds this at every amplitude step while
+    it shows the true displacement, on a grid of many triangles.
     """
     import pyvista as pv
 
@@ -180,9 +180,9 @@ class SceneView:
             renderer.AddActor(a)
             self.arrows[name] = a
             # A 2D text anchored at a world point: much cheaper under llvmpipe than a billboard
-            # text actor (about 0.7 ms each per frame here), and never hidden behind the surface.
+            # text actor, and never hidden behind the surface.
             # A text mapper under a 2D actor, not a vtkTextActor: that one renders its text again
-            # whenever it moves (0.1 ms a label a frame here); the mapper only when the text changes.
+            # whenever it moves; the mapper only when the text changes.
             text = vtk.vtkTextMapper()
             text.SetInput({"N'": "N\u2032", "exact": "exact"}.get(name, name) if font_file() else name)
             label = vtk.vtkActor2D()
@@ -281,7 +281,7 @@ class SceneView:
         self._surface = ctx.surface
         self._update_culling()
         # a mapper per mesh: it keeps its buffers on the GPU, so a switch back to a mesh shown before builds and
-        # uploads none (a surface switch's redraw 2.1-3.3 -> 1.5-2.6 ms over an unchanged one, A/B)
+        # uploads none (the redraw after a switch costs less)
         self.surface_actor.SetMapper(self.memo.get("surface_mapper", (mesh.key,),
                                                    lambda: surface_mapper(polydata_from_mesh(mesh))))
 
@@ -728,7 +728,7 @@ class SceneView:
     def _update_culling(self) -> None:
         """Cull the back faces where no pixel can see one (a closed surface seen from outside, the test the
         CPU image makes: :func:`~explorer.render.context.sees_only_fronts`): that halves llvmpipe's
-        fragment work (~4 ms a frame at 1200x600). The plane, the open cylinder and an eye inside the
+        fragment work. The plane, the open cylinder and an eye inside the
         sphere or torus keep both sides, lit from the side they face, as the CPU image lights them."""
         cull = self._camera is not None and sees_only_fronts(self._surface, self._camera)
         prop = self.surface_actor.GetProperty()

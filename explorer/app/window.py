@@ -141,7 +141,7 @@ class Explorer:
         with :data:`explorer.app.sizes.SLIDE`, text never under 11 px).
     defer_picture : bool
         Open the window before the first CPU image (a first run, whose picture waits
-        about 20 s for numba to compile the renderer): until :meth:`show` has put the
+        for numba to compile the renderer): until :meth:`show` has put the
         window on screen, the image view says what is happening instead
         (:data:`FIRST_RUN_MESSAGE`), then the picture is made in the event loop.
 

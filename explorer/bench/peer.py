@@ -11,8 +11,8 @@ Under Mesa's llvmpipe that is software rasterization on the same cores as ours.
 
 The frame asks for 8 samples a pixel (:data:`PEER_MULTI_SAMPLES`), as PyVista's default
 theme does and as the benchmarks' peer always has (Mesa's llvmpipe gives 4); under
-llvmpipe that multisampling makes the frame about four times dearer (24-30 ms against
-6-8 ms on two cores). Our CPU image takes one sample a pixel and the app's window draws
+llvmpipe that multisampling makes the frame several times dearer (``bench render`` prints
+both). Our CPU image takes one sample a pixel and the app's window draws
 without multisampling, so ``bench render`` also times the frame with one sample
 (``multi_samples=0``), the like-for-like peer, and prints the goals' figures against both.
 """

@@ -47,9 +47,8 @@ The configurations
   with the exponent p of cost = c work^p fitted by least squares on log-log.
 
 Sizes: the full run renders the trade scenes at 256^2 and takes medians of 5 full
-renders and 21 re-shades (scaling points: 3 and 11); it takes about 9 minutes on two
-cores (about 13 minutes with the gradient and samples axes). ``--quick`` runs the same machinery at 40^2, with 1 full render and 2 re-shades, fewer options
-and a 64^2 version of the brick image, in about 10 s, for CI; the new axes add a few seconds
+renders and 21 re-shades (scaling points: 3 and 11), which takes minutes. ``--quick`` runs the same machinery at 40^2, with 1 full render and 2 re-shades, fewer options
+and a 64^2 version of the brick image, quick enough for CI, with the new axes small too
 (samples: 32^2 pixels, N = 1, 2, 4, two techniques; operators: 16^2 and 64^2 texels).
 """
 

@@ -177,17 +177,18 @@ def same_view(a, b, tol: float = 1e-6) -> bool:
     direction (a camera keeps only the part of its up orthogonal to where it looks)."""
     import numpy as np
 
+    from ..vecmath import normalize
+
     ea, ta, ua = (np.asarray(x, dtype=np.float64) for x in a)
     eb, tb, ub = (np.asarray(x, dtype=np.float64) for x in b)
     scale = max(1.0, float(np.linalg.norm(ea - ta)))
     if not (np.allclose(ea, eb, atol=tol * scale) and np.allclose(ta, tb, atol=tol * scale)):
         return False
-    d = (ta - ea) / max(1e-300, float(np.linalg.norm(ta - ea)))
+    d = normalize(ta - ea, fallback=(0.0, 0.0, 0.0))  # eye on the target: no direction to take out
 
     def across(u):
         u = u - (u @ d) * d
-        n = float(np.linalg.norm(u))
-        return u / n if n > 0 else u
+        return normalize(u, fallback=u)
 
     return bool(np.allclose(across(ua), across(ub), atol=1e-5))
 

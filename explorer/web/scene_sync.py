@@ -4,7 +4,7 @@ Every picture a page gets comes with the 3D scene's delta for vtk.js
 (:meth:`explorer.web.page.Page.scene_delta`). trame-vtk builds it by serializing the
 whole render window: for each of the scene's dozen mappers it copies the input through
 a ``vtkDataSetSurfaceFilter``, re-exports the cells, hashes every array (MD5) and reads
-its ranges -- a third of a slider move's draw on the server (4 of 12-16 ms), though a
+its ranges -- a large share of a slider move's draw on the server, though a
 slider move changes one mapper at most (the light's ray): the arrows move by their
 actors' matrices.
 

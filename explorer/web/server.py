@@ -242,8 +242,8 @@ class Classroom:
         """Render the start state, then every technique and Dot3 variant on a small picture.
 
         One render worker serves the whole class, so a kernel numba compiles on a student's
-        first switch (1-3 s each in a fresh install) would stall every page; here each one
-        is compiled, or loaded from numba's cache (about 1 s in all), before the URL is printed.
+        first switch (in a fresh install) would stall every page; here each one is compiled, or
+        loaded from numba's cache, before the URL is printed.
         """
         from ..scene import RENORM_MODES, TECHNIQUE_NAMES
         from .view import PageView
@@ -435,8 +435,7 @@ class Classroom:
 
         A drag asks for a picture up to :data:`explorer.web.page.CAMERA_RATE` times a second, a
         slider move a few times: served in plain turns, two students dragging took the render
-        worker from the other 28 (measured with ``bench serve --drag``: p50 24 to 206 ms for their
-        moves). A drag then gets the worker's spare time, which is most of it in a class.
+        worker from the other 28 (``bench serve --drag`` shows it in the others' latency). A drag then gets the worker's spare time, which is most of it in a class.
         """
         while True:
             ready = [sid for sid in self._queue if sid not in self._busy]  # busy: its picture is being sent

@@ -23,11 +23,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from ...vecmath import direct_range, tiny_for
 from . import lighting
 from .jit import njit, prange
 
-_TINY = 1e-150
-_UNIT_LO, _UNIT_HI = 1e-200, 1e200
+NO_DIRECTION = tiny_for(np.float64)  # explorer.vecmath's rule of normalization, for float64 (see unit)
+_DIRECT_LO, _DIRECT_HI = direct_range(np.float64)
 
 
 @njit(cache=True, inline="always")
@@ -182,7 +184,7 @@ def _frame_at(p, ax, ay, az, bx, by, bz, fx, fy, fz, n, base, w):
     if length <= 1e-9 * size:
         nx, ny, nz = fx, fy, fz
     else:
-        nx, ny, nz = unit_exact(cx, cy, cz, fx, fy, fz)
+        nx, ny, nz = unit(cx, cy, cz, fx, fy, fz)
     n[p, 0], n[p, 1], n[p, 2] = nx, ny, nz
     mirrored = (cx * nx + cy * ny + cz * nz) < 0 and length > 1e-9 * size
     w[p] = -1.0 if mirrored else 1.0
@@ -217,7 +219,7 @@ _SINCOS_REDUCED = 524288.0  # 2^19: below it :func:`_sincos_reduced` is :func:`s
 @njit(cache=True, inline="always")
 def sincos(x):
     """(sin x, cos x) within 2 ulp of libm's, in one reduction and two short polynomials with no call (libm's
-    sin and cos cost 12 ns each here: three quarters of the surface pass of a sphere).
+    sin and cos, a call each, were most of the surface pass of a sphere).
 
     x = k pi/2 + r with |r| <= pi/4 (Cody and Waite's reduction with fdlibm's three-part pi/2: k times
     each of the first two parts is exact for |x| < 2^19), then fdlibm's kernels without their tail
@@ -308,24 +310,24 @@ the rotation lookup): its rows of work (at most 19 x 256 doubles) stay in the co
 
 
 @njit(cache=True, inline="always")
-def unit_exact_lanes(x, y, z):
-    """:func:`unit_exact`'s v / |v| without a branch (so that a loop of it vectorizes), and whether it does
-    not apply (|v|^2 out of range, or NaN: then :func:`unit_exact` itself is needed)."""
+def unit_lanes(x, y, z):
+    """:func:`unit`'s v / |v| without a branch (so that a loop of it vectorizes), and whether it does
+    not apply (|v|^2 out of range, or NaN: then :func:`unit` itself is needed)."""
     sq = x * x + y * y + z * z
     r = math.sqrt(sq)
-    return x / r, y / r, z / r, not ((sq > 3 * _SQRT_TINY * _SQRT_TINY) & (sq < _MAX))
+    return x / r, y / r, z / r, not ((sq > _DIRECT_LO) & (sq < _DIRECT_HI))
 
 
 @njit(cache=True, inline="always")
 def _frame_lanes(ax, ay, az, bx, by, bz, fx, fy, fz):
     """:func:`_frame_at`'s Ou x Ov, n and sign without a branch (so that a loop of it vectorizes), and
-    whether they need :func:`unit_exact`'s scaled path (|Ou x Ov|^2 out of range, or NaN): then they are
+    whether they need :func:`unit`'s scaled path (|Ou x Ov|^2 out of range, or NaN): then they are
     not its, and the caller computes that point by :func:`_frame_at`."""
     cx, cy, cz = ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx
     size = (math.sqrt(ax * ax + ay * ay + az * az) + math.sqrt(bx * bx + by * by + bz * bz)) ** 2
     length = math.sqrt(cx * cx + cy * cy + cz * cz)
     flat = length <= 1e-9 * size
-    ux, uy, uz, scaled = unit_exact_lanes(cx, cy, cz)
+    ux, uy, uz, scaled = unit_lanes(cx, cy, cz)
     nx = fx if flat else ux
     ny = fy if flat else uy
     nz = fz if flat else uz
@@ -423,7 +425,7 @@ def surface_geometry(kind, a, b, uv, point, ou, ov, n, base, w):
     point): the block's u and v copied into rows of a flat work array, a loop without
     branches over them (:func:`_surface_lanes`, which LLVM vectorizes), then the rows stored. The rare point
     whose angle is beyond :func:`_sincos_reduced`'s range (or NaN), or whose normal needs
-    :func:`unit_exact`'s scaled path, is computed again by itself.
+    :func:`unit`'s scaled path, is computed again by itself.
     """
     m_all = uv.shape[0]
     for blk in prange((m_all + BLOCK - 1) // BLOCK):
@@ -451,7 +453,7 @@ def frame_at(p, ou, n, s):
     TangentFrame.from_tangents; the same bits). t is NaN where Ou has no direction off n."""
     nx, ny, nz = n[p, 0], n[p, 1], n[p, 2]
     d = ou[p, 0] * nx + ou[p, 1] * ny + ou[p, 2] * nz
-    tx, ty, tz = unit_exact(ou[p, 0] - d * nx, ou[p, 1] - d * ny, ou[p, 2] - d * nz, math.nan, math.nan, math.nan)
+    tx, ty, tz = unit(ou[p, 0] - d * nx, ou[p, 1] - d * ny, ou[p, 2] - d * nz, math.nan, math.nan, math.nan)
     return tx, ty, tz, s * (ny * tz - nz * ty), s * (nz * tx - nx * tz), s * (nx * ty - ny * tx)
 
 
@@ -475,8 +477,8 @@ def towards(eye, points, out):
     """Unit vectors from each point towards ``eye`` (the twin of Camera.view_vectors; the same bits)."""
     ex, ey, ez = eye[0], eye[1], eye[2]
     for p in prange(points.shape[0]):
-        out[p, 0], out[p, 1], out[p, 2] = unit_exact(ex - points[p, 0], ey - points[p, 1], ez - points[p, 2],
-                                                     0.0, 0.0, 1.0)
+        out[p, 0], out[p, 1], out[p, 2] = unit(ex - points[p, 0], ey - points[p, 1], ez - points[p, 2],
+                                               0.0, 0.0, 1.0)
 
 
 @njit(cache=True, parallel=True)
@@ -500,45 +502,17 @@ def to_rgb8(rgb, out):
 
 @njit(cache=True, inline="always")
 def unit(x, y, z, fx, fy, fz):
-    """(x, y, z) / |(x, y, z)|, or the fallback f where it has no direction (largest component <= 1e-150).
-
-    Where |v|^2 is in (1e-200, 1e200), one square root and one division; elsewhere (tiny or
-    huge vectors: zero or huge amplitude) the components are scaled by the largest first, so
-    nothing underflows or overflows. Within a few ulp of :func:`explorer.vecmath.normalize`.
-    """
-    s = x * x + y * y + z * z
-    if _UNIT_LO < s < _UNIT_HI:  # |v|^2 neither underflows nor overflows: one square root, one division
-        inv = 1.0 / math.sqrt(s)
-        return x * inv, y * inv, z * inv
-    m = max(abs(x), abs(y), abs(z))
-    if m <= _TINY:
-        return fx, fy, fz
-    inv = 1.0 / m  # scale first: no overflow or underflow for huge or tiny vectors
-    x *= inv
-    y *= inv
-    z *= inv
-    inv = 1.0 / math.sqrt(x * x + y * y + z * z)
-    return x * inv, y * inv, z * inv
-
-
-_SQRT_TINY = float(np.finfo(np.float64).tiny) ** 0.5  # explorer.vecmath.tiny_for(float64)
-_MAX = float(np.finfo(np.float64).max)
-
-
-@njit(cache=True, inline="always")
-def unit_exact(x, y, z, fx, fy, fz):
-    """explorer.vecmath.normalize of one float64 vector, operation for operation (the same bits).
+    """:func:`explorer.vecmath.normalize` of one float64 vector, operation for operation (the same bits).
 
     v / |v| when |v|^2 neither underflows nor overflows; else scaled by the largest
-    component first; ``f`` where v has no direction.
+    component first; ``f`` where v has no direction (the rule and its threshold are vecmath's).
     """
     sq = x * x + y * y + z * z
-    t = _SQRT_TINY
-    if sq > 3 * t * t and sq < _MAX:
+    if sq > _DIRECT_LO and sq < _DIRECT_HI:
         r = math.sqrt(sq)
         return x / r, y / r, z / r
     m = max(abs(x), abs(y), abs(z))
-    if not m > t:
+    if not m > NO_DIRECTION:
         return fx, fy, fz
     x, y, z = x / m, y / m, z / m
     r = math.sqrt(x * x + y * y + z * z)
@@ -552,7 +526,7 @@ def displace_exact(points, ou, ov, n, dn_du, dn_dv, b, bu, bv, w, amplitude, out
     The twin of :meth:`explorer.render.mesh.DisplacementSamples.displace` on a parametric
     surface, operation for operation (the same bits, tested): the normal is
     w (Ou + a (Bu n + B dn/du)) x (Ov + a (Bv n + B dn/dv)) normalized as
-    :func:`unit_exact` (n where it has no direction), w the bitangent sign
+    :func:`unit` (n where it has no direction), w the bitangent sign
     (:func:`explorer.frame.handedness`, amplitude-free: computed once per grid).
     Nothing is dropped: this is the reference's normal, not Blinn's.
     """
@@ -568,7 +542,7 @@ def displace_exact(points, ou, ov, n, dn_du, dn_dv, b, bu, bv, w, amplitude, out
         cx = w[k] * (tuy * tvz - tuz * tvy)
         cy = w[k] * (tuz * tvx - tux * tvz)
         cz = w[k] * (tux * tvy - tuy * tvx)
-        out_normals[k, 0], out_normals[k, 1], out_normals[k, 2] = unit_exact(cx, cy, cz, nx, ny, nz)
+        out_normals[k, 0], out_normals[k, 1], out_normals[k, 2] = unit(cx, cy, cz, nx, ny, nz)
         ab = a * b[k]
         out_points[k, 0] = points[k, 0] + ab * nx
         out_points[k, 1] = points[k, 1] + ab * ny
@@ -579,10 +553,10 @@ def displace_exact(points, ou, ov, n, dn_du, dn_dv, b, bu, bv, w, amplitude, out
 def lookup_unit(texels, uv, width, height, out):
     """Unit vectors of bilinear lookups (wrapping) of a W x H map of vectors, flat (T, 3), at (P, 2) uv:
     normalize(map.sample(uv)) summed in the order of explorer.texture.apply_stencil and normalized as
-    :func:`unit_exact` (the same bits)."""
+    :func:`unit` (the same bits)."""
     for p in prange(out.shape[0]):
         st = texel_stencil(uv[p, 0], uv[p, 1], width, height, True, True)
-        out[p, 0], out[p, 1], out[p, 2] = unit_exact(blend(texels, st, 0), blend(texels, st, 1),
+        out[p, 0], out[p, 1], out[p, 2] = unit(blend(texels, st, 0), blend(texels, st, 1),
                                                      blend(texels, st, 2), 0.0, 0.0, 1.0)
 
 
@@ -654,15 +628,6 @@ def _shade_world_pixel(k, base, bump, amplitude, fallback, points, light, point_
                  ks, shin, albedo, lc, index, out)
 
 
-@njit(cache=True, inline="always")
-def _unit_lanes(x, y, z):
-    """:func:`unit`'s one-square-root path without a branch, and whether it does not apply (|v|^2 out of
-    (1e-200, 1e200), or NaN: then :func:`unit` itself is needed)."""
-    s = x * x + y * y + z * z
-    inv = 1.0 / math.sqrt(s)
-    return x * inv, y * inv, z * inv, not ((_UNIT_LO < s) & (s < _UNIT_HI))
-
-
 @njit(cache=True, error_model="numpy")
 def _world_lanes8(m, t, lx0, ly0, lz0, point_light, light, ka, kd, ks, a0, a1, a2, c0, c1, c2):
     """A block of :func:`_shade_world8` in place, without a branch: rows base + a bump (0-2), view (3-5),
@@ -671,12 +636,12 @@ def _world_lanes8(m, t, lx0, ly0, lz0, point_light, light, ka, kd, ks, a0, a1, a
     :func:`lighting.lit` with the exponent 8, operation for operation."""
     b = BLOCK
     for i in range(m):
-        nx, ny, nz, odd_n = _unit_lanes(t[i], t[b + i], t[2 * b + i])
+        nx, ny, nz, odd_n = unit_lanes(t[i], t[b + i], t[2 * b + i])
         if point_light:
-            lx, ly, lz, odd_l = _unit_lanes(light[0] - t[6 * b + i], light[1] - t[7 * b + i], light[2] - t[8 * b + i])
+            lx, ly, lz, odd_l = unit_lanes(light[0] - t[6 * b + i], light[1] - t[7 * b + i], light[2] - t[8 * b + i])
         else:
             lx, ly, lz, odd_l = lx0, ly0, lz0, False
-        hx, hy, hz, odd_h = _unit_lanes(lx + t[3 * b + i], ly + t[4 * b + i], lz + t[5 * b + i])
+        hx, hy, hz, odd_h = unit_lanes(lx + t[3 * b + i], ly + t[4 * b + i], lz + t[5 * b + i])
         s = t[10 * b + i]
         nx, ny, nz = s * nx, s * ny, s * nz
         diff, spec = lighting.diffuse_specular(nx * lx + ny * ly + nz * lz, nx * hx + ny * hy + nz * hz, 8.0)

@@ -42,13 +42,13 @@ def _bake(base, g, amplitude, mistake, bits8, green_sign, out):
             x = base[k, 0] + amplitude * g[k, 0]
             y = base[k, 1] + amplitude * g[k, 1]
             z = base[k, 2] + amplitude * g[k, 2]
-        x, y, z = kernels.unit_exact(x, y, z, 0.0, 0.0, 1.0)
+        x, y, z = kernels.unit(x, y, z, 0.0, 0.0, 1.0)
         if bits8:  # c = round(255 (x/2 + 1/2)) of x snapped to SNAP8 (codes8), read back as 2c/255 - 1, renormalized
             x, y, z = np.rint(x * _INV_SNAP8) * SNAP8, np.rint(y * _INV_SNAP8) * SNAP8, np.rint(z * _INV_SNAP8) * SNAP8
             x = min(max(np.rint((x * 0.5 + 0.5) * 255.0), 0.0), 255.0) * (2.0 / 255.0) - 1.0
             y = (min(max(np.rint((y * 0.5 + 0.5) * 255.0), 0.0), 255.0) * (2.0 / 255.0) - 1.0) * green_sign
             z = min(max(np.rint((z * 0.5 + 0.5) * 255.0), 0.0), 255.0) * (2.0 / 255.0) - 1.0
-            x, y, z = kernels.unit_exact(x, y, z, 0.0, 0.0, 1.0)
+            x, y, z = kernels.unit(x, y, z, 0.0, 0.0, 1.0)
         else:
             y *= green_sign
         out[k, 0], out[k, 1], out[k, 2] = x, y, z

@@ -40,7 +40,7 @@ def _rotate_by(q0, q1, q2, q3):
     """+z rotated by the quaternion q renormalized (identity if zero): v + 2w (r x v) + 2 r x (r x v). No
     branch: the identity is picked by selects, so that a loop of it vectorizes."""
     length = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-    some = length > 1e-300
+    some = length > kernels.NO_DIRECTION  # normalize_quat's rule
     w = q0 / length if some else 1.0
     x = q1 / length if some else 0.0
     y = q2 / length if some else 0.0
@@ -82,14 +82,14 @@ def _framed_pixel(quats, uv, width, height, ou, n, w, out, p):
 def _framed_lanes(m, t):
     """A block of :func:`_rotate_z_framed` in place, without a branch (vectorized): rows q (0-3), Ou
     (4-6), n (7-9), the bitangent sign (10) in; N' (0-2) out, and row 11 = 1 where the frame's t needs
-    :func:`kernels.unit_exact`'s other paths (then the caller computes the pixel by itself).
+    :func:`kernels.unit`'s other paths (then the caller computes the pixel by itself).
     :func:`kernels.frame_at` and :func:`_rotate_by`, operation for operation."""
     b = kernels.BLOCK
     for i in range(m):
         nx, ny, nz = t[7 * b + i], t[8 * b + i], t[9 * b + i]
         ax, ay, az = t[4 * b + i], t[5 * b + i], t[6 * b + i]
         d = ax * nx + ay * ny + az * nz
-        tx, ty, tz, odd = kernels.unit_exact_lanes(ax - d * nx, ay - d * ny, az - d * nz)
+        tx, ty, tz, odd = kernels.unit_lanes(ax - d * nx, ay - d * ny, az - d * nz)
         s = t[10 * b + i]
         bx, by, bz = s * (ny * tz - nz * ty), s * (nz * tx - nx * tz), s * (nx * ty - ny * tx)
         vx, vy, vz = _rotate_by(t[i], t[b + i], t[2 * b + i], t[3 * b + i])
@@ -109,7 +109,7 @@ def _rotate_z_framed(quats, uv, width, height, ou, n, w, out):
     A block of :data:`kernels.BLOCK` pixels at a time: the blended quaternions (the map's
     lookups) and the pixels' Ou, n and sign copied into rows of a flat work array,
     :func:`_framed_lanes` over them (vectorized), then N' stored; a pixel whose t needs
-    unit_exact's scaling, or has no direction, is computed again by itself.
+    unit's scaling, or has no direction, is computed again by itself.
     """
     b = kernels.BLOCK
     lost = 0
