@@ -97,7 +97,7 @@ def assert_camera(got, eye, target, up, tol=1e-3):
 @pytest.mark.parametrize("key", [("Home", "Home", 36), ("r", "KeyR", 82), ("o", "KeyO", 79)],
                          ids=["Home", "r", "o (the next surface's preset)"])
 def test_after_a_drag_home_r_and_a_preset_put_vtk_js_on_the_servers_camera(server, key):
-    from explorer.app.keys import apply_key
+    from explorer.app.keymap import apply_key
     from explorer.app.state import AppState
 
     start = AppState(scene=Scene(size=(SIZE, SIZE)))
