@@ -49,7 +49,7 @@ async def use_page(base: str, http, hold: float = HOLD) -> None:
     server keeps beyond them is what the pages left behind.
     """
     from ..web.client import PageClient
-    from .classroom import orbit_camera
+    from .serve_common import orbit_camera
 
     page = await PageClient(base).open(http)
     try:
@@ -101,7 +101,7 @@ def settle(pid: int, seconds: float) -> tuple[float, int]:
 def run_churn(pages: int, size: int, surface: str, technique: str) -> int:
     from ..web.client import spawn_server, stop_server
     from ..web.server import REAP_SECONDS
-    from .classroom import print_tail
+    from .serve_common import print_tail
 
     env = dict(os.environ)
     env.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")

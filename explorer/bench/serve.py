@@ -35,7 +35,7 @@ import time
 
 import numpy as np
 
-from .classroom import orbit_camera, print_tail
+from .serve_common import orbit_camera, print_tail
 
 GOAL_P95_MS = 150.0
 GOAL_DRAG_TRAIL_MS = 100.0

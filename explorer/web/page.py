@@ -39,6 +39,7 @@ import math
 from ..app.widget_specs import SLIDERS, widget_values
 from ..app.keymap import KEYMAP, WINDOW_KEYS
 from ..app.layout import TOGGLE_LABELS, TOGGLES
+from . import trame_glue
 
 DEG = "\u00b0"
 WIDGET_KEYS = (*SLIDERS, *TOGGLES)
@@ -176,17 +177,18 @@ def same_view(a, b, tol: float = 1e-6) -> bool:
     direction (a camera keeps only the part of its up orthogonal to where it looks)."""
     import numpy as np
 
+    from ..vecmath import normalize
+
     ea, ta, ua = (np.asarray(x, dtype=np.float64) for x in a)
     eb, tb, ub = (np.asarray(x, dtype=np.float64) for x in b)
     scale = max(1.0, float(np.linalg.norm(ea - ta)))
     if not (np.allclose(ea, eb, atol=tol * scale) and np.allclose(ta, tb, atol=tol * scale)):
         return False
-    d = (ta - ea) / max(1e-300, float(np.linalg.norm(ta - ea)))
+    d = normalize(ta - ea, fallback=(0.0, 0.0, 0.0))  # eye on the target: no direction to take out
 
     def across(u):
         u = u - (u @ d) * d
-        n = float(np.linalg.norm(u))
-        return u / n if n > 0 else u
+        return normalize(u, fallback=u)
 
     return bool(np.allclose(across(ua), across(ub), atol=1e-5))
 
@@ -409,11 +411,11 @@ class Page:
 
     def scene_delta(self) -> dict:
         """What changed in the 3D scene since it was last serialized (run where the views are updated)."""
-        return self.vtk_view._helper.scene(self.view.render_window, new_state=False)
+        return trame_glue.scene(self.vtk_view, self.view.render_window, full=False)
 
     def scene_full(self) -> dict:
         """The whole 3D scene, for a page mounting its view (run where the views are updated)."""
-        return self.vtk_view._helper.scene(self.view.render_window, new_state=True)
+        return trame_glue.scene(self.vtk_view, self.view.render_window, full=True)
 
     def set_scene(self, full: dict) -> None:
         """Put the whole scene where a (re)connecting page's view mounts it from."""
@@ -433,15 +435,10 @@ class Page:
         session. The scene's cached properties in trame-vtk go too (:func:`explorer.web.scene_sync.forget`),
         and the render window is finalized, in case anything gave it an OpenGL context.
         """
-        from trame_vtk.modules import vtk as vtk_module
-
         from .scene_sync import forget
 
-        helper = vtk_module.HELPERS_PER_SERVER.pop(self.server.name, None)
-        root = getattr(helper, "_root_protocol", None)
-        for link in root.getLinkProtocols() if root is not None else ():
-            if hasattr(link, "context"):  # trame-vtk's local rendering: the scene's serialization context
-                forget(link.context)
+        for context in trame_glue.release_helper(self.server):  # the scene's serialization contexts
+            forget(context)
         self.vtk_view.release_resources()
         self.view.release()
 

@@ -1,5 +1,5 @@
-"""What the classroom server's benches share (``bench serve``, ``bench serve --churn``): a simulated
-student's drag of the 3D view and the benches' closing lines."""
+"""What the serve benches share (:mod:`explorer.bench.serve`, :mod:`explorer.bench.churn`): a student's
+orbit of the 3D view, and their closing lines."""
 
 from __future__ import annotations
 
