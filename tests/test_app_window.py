@@ -186,7 +186,7 @@ def test_image_buffer_is_the_frame_rounded_with_rows_flipped(fresh):
     assert rgb.dtype == np.float32
     expected = np.clip(rgb * np.float32(255) + np.float32(0.5), 0, 255).astype(np.uint8)[::-1]
     np.testing.assert_array_equal(image(ex), expected)
-    from explorer.render import kernels
+    from explorer.render.fast import kernels
 
     edges = (np.arange(256, dtype=np.float32) + np.float32(0.5)) / np.float32(255)  # halfway between levels
     x = np.concatenate([edges, np.nextafter(edges, np.float32(0)), np.nextafter(edges, np.float32(1)),

@@ -18,7 +18,7 @@ import pytest
 from explorer.render.camera import Camera, preset_camera
 from explorer.render.mesh import TriMesh, load_mesh, tessellate
 from explorer.render.raster import Raster, rasterize, rasterize_reference
-from explorer.render import raster_kernels
+from explorer.render.fast import raster_kernels
 from explorer.render.fast.raster_kernels import project, rasterize_fast
 from explorer.surfaces import make_surface
 

@@ -324,7 +324,7 @@ def test_teacher_mode_students_follow_and_detach():
 def test_after_the_warm_up_a_technique_switch_compiles_nothing():
     """Every kernel a student's switch (technique, Dot3 renormalization, 8-bit map, mistake) needs is
     compiled before the server listens: nothing new is compiled while the class works."""
-    from explorer.render import jit
+    from explorer.render.fast import jit
     from explorer.scene import RENORM_MODES, TECHNIQUE_NAMES
 
     c = Classroom(START, host="127.0.0.1", port=0, log=io.StringIO())

@@ -177,7 +177,7 @@ class ImageView:
         if a.dtype == np.uint8:
             self.buffer[...] = a[::-1, :, :3]
         elif a.dtype == np.float32 and a.shape[2] == 3:
-            from ..render import kernels
+            from ..render.fast import kernels
 
             kernels.to_rgb8(a, self._pixels)  # the numpy lines below in one compiled pass (alpha kept)
         else:
@@ -203,7 +203,7 @@ class ImageView:
             image.SetOrigin((k - 1) / 2, full_height - 1 - (k - 1) / 2 - k * (h - 1), 0.0)
             self._preview = (buffer, image, scalars, k)
         buffer, image, scalars, _ = self._preview
-        from ..render import kernels
+        from ..render.fast import kernels
 
         kernels.to_rgb8(a, buffer)  # RGB of the RGBA buffer (alpha kept)
         scalars.Modified()

@@ -100,13 +100,13 @@ def open_lesson(name: str, window_size=(1400, 860), off_screen: bool = False, st
                 projector: bool = False, defer_picture: bool | None = None):
     """An :class:`explorer.app.window.Explorer` showing lesson ``name`` at ``step`` (1-based).
 
-    ``defer_picture`` (None: a window on a first run, see :func:`explorer.render.jit.first_run`)
+    ``defer_picture`` (None: a window on a first run, see :func:`explorer.render.fast.jit.first_run`)
     opens the window before the first CPU image; the step's probe is then checked against the
     picture once it is made. Returns (explorer, stepper); the explorer's n / b keys walk the stepper.
     """
     from ..app.state import AppState
     from ..app.window import Explorer
-    from ..render.jit import announce_first_compile, first_run
+    from ..render.fast.jit import announce_first_compile, first_run
 
     stepper = Stepper(name)
     first = stepper.current

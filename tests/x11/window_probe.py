@@ -42,7 +42,7 @@ def main(argv):
 
         ex, _ = open_lesson(argv[1], window_size=size)
     elif mode == "first":
-        from explorer.render.jit import first_run
+        from explorer.render.fast.jit import first_run
 
         ex = Explorer(AppState(), window_size=size, defer_picture=first_run())  # as explorer.commands.explore
     else:
