@@ -35,7 +35,7 @@ def none(ctx, out) -> None:
 
 def blinn_lit(name: str):
     """The colours of the technique ``name`` of Blinn's N' = origin + a G (its ``terms``, see
-    :func:`explorer.render.techniques.base.blinn_technique`)."""
+    ``blinn`` and ``offset-map``)."""
 
     def fast(ctx, out: np.ndarray) -> None:
         from ..techniques import TECHNIQUES

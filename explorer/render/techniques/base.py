@@ -89,7 +89,8 @@ class Technique:
     order : int
         Its place in the lecture's order: every list of techniques is sorted by it (then by name).
     terms : callable or None
-        ``terms(ctx) -> BlinnTerms``: the terms a technique of Blinn's N' lights (:func:`blinn_technique`).
+        ``terms(ctx) -> BlinnTerms``: the terms a technique of Blinn's N' lights (``blinn``,
+        ``offset-map``; its compiled twin reads them).
     """
 
     name: str
@@ -126,20 +127,12 @@ def light_world(ctx: ShadeContext, normal) -> Shading:
     return Shading(d, s, normal, dot(lit, ctx.light_dirs))
 
 
-def blinn_technique(name: str, slide: str, summary: str, terms: Callable[[ShadeContext], "BlinnTerms"],
-                    **record) -> Technique:
-    """A technique that lights Blinn's N' = origin + a G from the terms ``terms(ctx)``.
-
-    ``blinn`` and ``offset-map`` differ only in where Bu and Bv come from (the height
-    field, or the stored offset-vector map): both are this, with their own terms and
-    ``record`` (formula, colour, order: :class:`Technique`'s fields).
-    """
-
-    def shade(ctx: ShadeContext) -> Shading:
-        return light_world(ctx, terms(ctx).unit_normal(ctx.amplitude, ctx.scene.mistake))
+def blinn_inputs(terms: Callable[[ShadeContext], "BlinnTerms"]) -> Callable[[ShadeContext], list]:
+    """The per-pixel arrays a light change re-reads in a technique that lights Blinn's N' from ``terms(ctx)``
+    (``blinn``, ``offset-map``): the terms, n and V (``bench render``'s memory floor)."""
 
     def inputs(ctx: ShadeContext) -> list:
         t = terms(ctx)
         return [t.base, t.g, ctx.geometry.n, ctx.view_dirs]
 
-    return Technique(name, slide, summary, shade, inputs=inputs, terms=terms, mistake_formula=BLINN_MISTAKE, **record)
+    return inputs

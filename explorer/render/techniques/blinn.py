@@ -10,7 +10,22 @@ unit-n + D instead of Ou x Ov + D.
 
 from __future__ import annotations
 
-from .base import blinn_technique
+from .base import BLINN_MISTAKE, Shading, Technique, blinn_inputs, light_world
 
-TECHNIQUE = blinn_technique("blinn", "Bump Mapping", "N' = Ou x Ov + D from the height derivatives, per pixel",
-                            lambda ctx: ctx.blinn, formula="N′ = Ou×Ov + D per pixel", colour="#1f77b4", order=1)
+
+def terms(ctx):
+    """Blinn's terms at each covered pixel (:data:`explorer.render.context.blinn`): base = Ou x Ov and
+    G = Bu (n x Ov) - Bv (n x Ou), from the height's own Bu, Bv there."""
+    return ctx.blinn
+
+
+def shade(ctx) -> Shading:
+    """N' = base + a G, normalized (the mistake: n + a G), lit by N'.L and (N'.H)^8 in world space."""
+    t = terms(ctx)
+    n_prime = t.unit_normal(ctx.amplitude, ctx.scene.mistake)
+    return light_world(ctx, n_prime)
+
+
+TECHNIQUE = Technique("blinn", "Bump Mapping", "N' = Ou x Ov + D from the height derivatives, per pixel", shade,
+                      inputs=blinn_inputs(terms), terms=terms, formula="N′ = Ou×Ov + D per pixel",
+                      mistake_formula=BLINN_MISTAKE, colour="#1f77b4", order=1)

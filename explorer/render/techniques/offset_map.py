@@ -14,7 +14,7 @@ from ...bump import blinn_terms
 from ...representations import offset_map as bake_offset_map
 from ..context import derived
 from ..twins import accelerated
-from .base import blinn_technique
+from .base import BLINN_MISTAKE, Shading, Technique, blinn_inputs, light_world
 
 
 @derived(uses=("bump_field", "map_resolution"))
@@ -33,6 +33,18 @@ def offset_blinn(q):
     return blinn_terms(q.geometry, buv[:, 0], buv[:, 1])
 
 
-TECHNIQUE = blinn_technique("offset-map", "Bump Mapping Representation", "N' from a stored (Bu, Bv) offset-vector map",
-                            lambda ctx: ctx.offset_blinn, formula="N′ = Ou×Ov + D, (Bu,Bv) stored", colour="#17becf",
-                            order=2)
+def terms(ctx):
+    """Blinn's terms at each covered pixel with the stored (Bu, Bv) (:data:`offset_blinn`)."""
+    return ctx.offset_blinn
+
+
+def shade(ctx) -> Shading:
+    """N' = base + a G as ``blinn`` builds it, from the stored (Bu, Bv), normalized and lit in world space."""
+    t = terms(ctx)
+    n_prime = t.unit_normal(ctx.amplitude, ctx.scene.mistake)
+    return light_world(ctx, n_prime)
+
+
+TECHNIQUE = Technique("offset-map", "Bump Mapping Representation", "N' from a stored (Bu, Bv) offset-vector map", shade,
+                      inputs=blinn_inputs(terms), terms=terms, formula="N′ = Ou×Ov + D, (Bu,Bv) stored",
+                      mistake_formula=BLINN_MISTAKE, colour="#17becf", order=2)
