@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import logging
+import math
 import re
 import secrets
 import time
@@ -29,6 +30,23 @@ MAX_PENDING_MESSAGES = 8
 """Messages of one websocket whose chunks are still arriving."""
 LAUNCH_BODY_BYTES = 4096
 """The largest launcher POST body read (a page sends a few dozen bytes)."""
+
+
+def finite_triple(x) -> tuple[float, float, float] | None:
+    """``x`` as three finite floats (a point or a vector a page sent), or None."""
+    try:
+        t = tuple(float(v) for v in x)
+    except (TypeError, ValueError):
+        return None
+    return t if len(t) == 3 and all(math.isfinite(v) for v in t) else None
+
+
+def camera_look_at(camera) -> tuple | None:
+    """(eye, target, up) of a vtk.js camera's properties, or None if they are not three finite points."""
+    if not isinstance(camera, dict):
+        return None
+    t = tuple(finite_triple(camera.get(k)) for k in ("position", "focalPoint", "viewUp"))
+    return t if all(t) else None
 
 
 class PageTokens:

@@ -40,6 +40,7 @@ from ..app.widget_specs import SLIDERS, widget_values
 from ..app.keymap import KEYMAP, WINDOW_KEYS
 from ..app.layout import TOGGLE_LABELS, TOGGLES
 from . import trame_glue
+from .guard import camera_look_at
 
 DEG = "\u00b0"
 WIDGET_KEYS = (*SLIDERS, *TOGGLES)
@@ -161,15 +162,6 @@ def close_enough(a, b) -> bool:
     if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
         return math.isclose(float(a), float(b), rel_tol=1e-6, abs_tol=1e-9)
     return a == b
-
-
-def _look_at(camera) -> tuple | None:
-    """(eye, target, up) of a vtk.js camera's properties, or None if they are not three finite points."""
-    try:
-        t = tuple(tuple(float(x) for x in camera[k]) for k in ("position", "focalPoint", "viewUp"))
-    except (TypeError, ValueError, KeyError):
-        return None
-    return t if all(len(p) == 3 and all(math.isfinite(x) for x in p) for p in t) else None
 
 
 def same_view(a, b, tol: float = 1e-6) -> bool:
@@ -372,7 +364,7 @@ class Page:
                                                                                                     moving))
 
         def _camera(camera=None, moving=False, seq=None):
-            self.client_camera = _look_at(camera)
+            self.client_camera = camera_look_at(camera)
             h.on_camera(sid, camera, moving, seq)
 
         srv.controller.trigger("camera")(_camera)
@@ -389,7 +381,7 @@ class Page:
         values.update(page)
         camera = values.pop("camera3d", None)
         if camera is not None:
-            shown = _look_at(camera)
+            shown = camera_look_at(camera)
             if self.client_camera is None or shown is None or not same_view(shown, self.client_camera):
                 self.cameras_set += 1  # numbered: the same camera again (Home twice, a drag between) is a change
                 values["camera3d"] = dict(camera, n=self.cameras_set)

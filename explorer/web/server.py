@@ -49,7 +49,8 @@ from ..app.widget_specs import SLIDERS, TOGGLE_CHANGES
 from ..app.keymap import WINDOW_KEYS, apply_key
 from ..app.state import AppState
 from ..render.context import scene_camera
-from .guard import LAUNCH_BODY_BYTES, ClientLimit, PageTokens, page_socket, quiet_library_logs, scrub
+from .guard import (LAUNCH_BODY_BYTES, ClientLimit, PageTokens, camera_look_at, finite_triple, page_socket,
+                    quiet_library_logs, scrub)
 from .sessions import ClassFull, Sessions
 from .trame_glue import SessionWebApp, page_protocol, protocol_ready, static_folder
 
@@ -155,14 +156,6 @@ def event_number(seq, last: int) -> int | None:
         return None
     seq = int(seq)
     return seq if last < seq < EVENT_NUMBERS else None
-
-
-def _finite_triple(x) -> tuple[float, float, float] | None:
-    try:
-        t = tuple(float(v) for v in x)
-    except (TypeError, ValueError):
-        return None
-    return t if len(t) == 3 and all(np.isfinite(t)) else None
 
 
 class Classroom:
@@ -587,7 +580,7 @@ class Classroom:
             ray = pick.get("ray") if isinstance(pick, dict) else None
             if not isinstance(ray, (list, tuple)) or len(ray) != 2:
                 continue
-            near, far = _finite_triple(ray[0]), _finite_triple(ray[1])
+            near, far = finite_triple(ray[0]), finite_triple(ray[1])
             uv = s.data["page"].view.probe_on_ray(near, far) if near and far else None
             if uv is not None:
                 self._changed(sid, s.state.replace(probe=uv))
@@ -642,10 +635,11 @@ class Classroom:
         seq = int(seq) if isinstance(seq, (int, float)) and np.isfinite(seq) else None
         was_moving = s.data.get("camera_moving", False)
         s.data["camera_moving"] = bool(moving)
-        eye, target, up = (_finite_triple(camera.get(k)) for k in ("position", "focalPoint", "viewUp"))
-        if not (eye and target and up):
+        look_at = camera_look_at(camera)
+        if look_at is None:
             self._refuse(sid, "camera refused: its position, focal point and up must be 3 finite numbers each")
             return
+        eye, target, up = look_at
         scale = camera.get("parallelScale")  # an orthographic view keeps its projection, zoomed as vtk.js zoomed it
         height = 2.0 * float(scale) if isinstance(scale, (int, float)) and np.isfinite(scale) and scale > 0 else None
         now = scene_camera(s.state.scene)

@@ -91,10 +91,6 @@ class Workers:
                 proc.wait()
         self.procs = []
 
-    @property
-    def pids(self) -> list[int]:
-        return [p.pid for p in self.procs]
-
     # ------------------------------------------------------------ the front's routes
     def alive(self, sid: str) -> bool:
         """Whether the page of session ``sid`` is open: its websocket relayed now, or launched moments ago."""
