@@ -154,6 +154,12 @@ def label_texts(mistake: bool, unicode_ok: bool | None = None) -> dict:
             "exact": "exact"}
 
 
+def panel_legend(state, glyph_scale: float = 1.0, outside: bool = False) -> list[tuple[str, tuple]]:
+    """The legend of ``state``: each arrow shown with its formula, and how far the arrows were scaled to fit
+    the view (``glyph_scale``) or that they leave it (``outside``): :func:`explorer.app.formulas.legend_lines`."""
+    return legend_lines(state.scene.mistake, state.displaced, state.glyphs, state.field, glyph_scale, outside)
+
+
 def readout_lines(state, vectors: dict, seen: bool | None, reading: PixelReading | None,
                   slide: bool = False) -> list[str]:
     """The readout: the probe, the technique and its formula, the picture's N' at the probe's pixel, then Blinn's
@@ -244,6 +250,6 @@ def panel_model(state, vectors: dict, frame, marker, glyph_scale: float = 1.0, s
             marker = marker_position(scene_camera(s), point, size, frame.raster, state.probe)
     seen = None if frame is None else (marker is not None and bool(marker[2]))
     reading = reading_at_marker(frame, marker, size)
-    legend = legend_lines(s.mistake, state.displaced, state.glyphs, state.field, glyph_scale, outside)
+    legend = panel_legend(state, glyph_scale, outside)
     return PanelModel(legend, readout_lines(state, vectors, seen, reading, slide), label_texts(s.mistake, unicode_ok),
                       marker, reading)

@@ -43,8 +43,7 @@ from .preview import PreviewPolicy, preview_size
 from .renderers import Renderers
 from .state import AppState, is_finite_state
 from .timers import Timers
-from .panel_model import panel_model
-from .formulas import legend_lines
+from .panel_model import panel_legend, panel_model
 from .typeset import font_file
 
 DEFAULT_WINDOW = (1280, 680)
@@ -477,9 +476,8 @@ class Explorer:
         self.panel.set_readout(self.panel_model.readout)
 
     def _legend(self) -> list:
-        s = self.state
         outside = self.scene_view is not None and self.scene_view.glyphs_outside
-        return legend_lines(s.scene.mistake, s.displaced, s.glyphs, s.field, self.glyph_scale, outside)
+        return panel_legend(self.state, self.glyph_scale, outside)
 
     def _update_legend(self) -> None:
         self.panel.set_legend(self._legend())

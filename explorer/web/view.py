@@ -28,8 +28,7 @@ import numpy as np
 from ..app.layers import AppContext, layer_keys, layers_to_update
 from ..app.preview import preview_size
 from ..app.state import AppState
-from ..app.panel_model import panel_model
-from ..app.formulas import legend_lines
+from ..app.panel_model import panel_legend, panel_model
 from ..app.view2d import frame_picture, marker_position, pixel_uv
 from ..memo import Memo
 from ..render.context import scene_camera
@@ -264,8 +263,7 @@ class PageView:
         return panel_model(state, vectors, self.frame, self.marker, self.glyph_scale, size).readout
 
     def _legend(self, state: AppState) -> list[list[str]]:
-        lines = legend_lines(state.scene.mistake, state.displaced, state.glyphs, state.field, self.glyph_scale,
-                             self.scene_view.glyphs_outside)
+        lines = panel_legend(state, self.glyph_scale, self.scene_view.glyphs_outside)
         return [[text, css(colour)] for text, colour in lines]
 
     # ------------------------------------------------------------ the light, dragged as the window's handle is
